@@ -1,0 +1,32 @@
+# legstudio — set-up, run, test, bench.  `make run` and `make test` are the README's two commands.
+PY ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup run test lint bench clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: setup
+	$(BIN)/legstudio studio
+
+lint: setup
+	$(BIN)/ruff check app planner robots terrains sim tests examples
+	$(BIN)/ruff format --check app planner robots terrains sim tests examples
+	$(BIN)/pyright
+
+test: lint
+	$(BIN)/python -m pytest -n 2 --timeout 900 -q
+
+bench: setup
+	$(BIN)/python -m planner.bench --out BENCHMARKS.md
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

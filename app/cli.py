@@ -1,0 +1,137 @@
+"""The ``legstudio`` command line (contract in shared/DESIGN.md).
+
+Exit status 0 when a plan/check document was written (whatever its status); non-zero with a
+one-line reason on stderr when the input was invalid.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from planner.errors import LegstudioError
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from app.io import load_scenario, save_document
+    from planner.pipeline import plan
+
+    scenario = load_scenario(args.scenario)
+
+    def progress(frac: float, msg: str) -> None:
+        if not args.quiet:
+            print(f"[{frac * 100:5.1f}%] {msg}", file=sys.stderr)
+
+    result = plan(scenario, progress=progress, motion=not args.no_motion)
+    out = Path(args.output) if args.output else Path(f"{scenario.name}.plan.json")
+    save_document(out, result)
+    n_steps = sum(1 for f in result.footsteps if f.phase > 0)
+    print(
+        f"{out}: {result.status}, {n_steps} steps, "
+        f"footsteps {result.stats.footstep_solve_s:.2f} s, motion {result.stats.motion_solve_s:.2f} s"
+        + (f" — {result.message}" if result.message else "")
+    )
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from app.io import load_plan, save_document
+
+    try:
+        from sim.check import check_plan
+    except ImportError:
+        print("legstudio check: the MuJoCo check is not available in this build", file=sys.stderr)
+        return 2
+    plan_doc = load_plan(args.plan)
+    result = check_plan(plan_doc)
+    out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
+    save_document(out, result)
+    print(f"{out}: ok={result.ok} reached_goal={result.reached_goal} fell={result.fell}")
+    return 0
+
+
+def _cmd_studio(args: argparse.Namespace) -> int:
+    from app.studio import run_studio
+
+    run_studio(
+        port=args.port, api_port=args.api_port, scenario=args.scenario, host=args.host
+    )
+    return 0
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from app.server import run_server
+
+    run_server(port=args.port, host=args.host)
+    return 0
+
+
+def _cmd_scenarios(_args: argparse.Namespace) -> int:
+    from terrains import scenarios
+
+    for name in scenarios.names():
+        print(name)
+    return 0
+
+
+def _cmd_schemas(args: argparse.Namespace) -> int:
+    from app.io import SCHEMA_DIR, write_schemas
+
+    for p in write_schemas(Path(args.dir) if args.dir else SCHEMA_DIR):
+        print(p)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="legstudio",
+        description="Footstep, gait and robust CoM planning for legged robots on rough terrain.",
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+
+    sp = sub.add_parser("plan", help="plan a scenario file (or built-in scenario name)")
+    sp.add_argument("scenario", help="SCENARIO.json or a built-in name, e.g. flat-littledog")
+    sp.add_argument("-o", "--output", help="plan file to write (default NAME.plan.json)")
+    sp.add_argument("--no-motion", action="store_true", help="stage 1 only")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    sp.set_defaults(func=_cmd_plan)
+
+    sc = sub.add_parser("check", help="run a plan through MuJoCo physics")
+    sc.add_argument("plan", help="PLAN.json")
+    sc.add_argument("-o", "--output", help="check file to write (default PLAN.check.json)")
+    sc.set_defaults(func=_cmd_check)
+
+    ss = sub.add_parser("studio", help="the browser studio (and the REST API beside it)")
+    ss.add_argument("--port", type=int, default=8080)
+    ss.add_argument("--api-port", type=int, default=8000)
+    ss.add_argument("--host", default="127.0.0.1")
+    ss.add_argument("--scenario", default="stepping_stones-littledog")
+    ss.set_defaults(func=_cmd_studio)
+
+    sv = sub.add_parser("serve", help="the REST API alone")
+    sv.add_argument("--port", type=int, default=8000)
+    sv.add_argument("--host", default="127.0.0.1")
+    sv.set_defaults(func=_cmd_serve)
+
+    sub.add_parser("scenarios", help="list built-in scenarios").set_defaults(func=_cmd_scenarios)
+    sj = sub.add_parser("schemas", help="write the JSON schemas of the documents")
+    sj.add_argument("--dir")
+    sj.set_defaults(func=_cmd_schemas)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except LegstudioError as e:
+        print(f"legstudio {args.command}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"legstudio {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

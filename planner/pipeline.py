@@ -1,0 +1,77 @@
+"""The whole planner: scenario in, plan document out (stage 1, then stage 2 and the ZMP
+baseline). Pure: no I/O, no UI. Invalid input raises :class:`ScenarioError` before solving;
+infeasible or failed stages become a plan with that status and a message saying why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import robots
+from planner.errors import InfeasibleError, PlanningError, ScenarioError
+from planner.plan import Plan, Stats
+from planner.scenario import Scenario
+
+#: progress callback: (fraction in [0, 1], what is happening)
+Progress = Callable[[float, str], None]
+
+
+def _noop(_f: float, _msg: str) -> None:
+    pass
+
+
+def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True) -> Plan:
+    """Plan footsteps, gait and (if ``motion`` and ``scenario.motion.enabled``) the CoM motion."""
+    from planner import footsteps as stage1  # local: heavy solver imports
+
+    report = progress or _noop
+    robot = robots.load(scenario.robot)
+    regions = scenario.region_objects()
+    base = dict(robot=robot.id, legs=list(robot.leg_names), scenario=scenario)
+    report(0.0, "footsteps: building the MIQP")
+    try:
+        fs = stage1.plan_footsteps(scenario, robot, regions, progress=report)
+    except ScenarioError:
+        raise
+    except InfeasibleError as e:
+        return Plan(status="infeasible", message=str(e), **base)
+    except PlanningError as e:
+        return Plan(status="error", message=str(e), **base)
+    stats = Stats(
+        footstep_solve_s=fs.solve_time_s,
+        footstep_build_s=fs.build_time_s,
+        integer_variables=fs.integer_variables,
+        solver=fs.solver,
+        gap=fs.gap,
+        objective=fs.objective,
+    )
+    if fs.status not in ("optimal", "feasible"):
+        return Plan(status=fs.status, message=fs.message, footsteps=fs.footsteps, stats=stats, **base)
+    result = Plan(status=fs.status, message=fs.message, footsteps=fs.footsteps, stats=stats, **base)
+    if not (motion and scenario.motion.enabled):
+        report(1.0, "done")
+        return result
+    try:
+        from planner import motion as stage2
+        from planner import zmp as baseline
+    except ImportError:  # stage 2 not available in this build
+        report(1.0, "done (no motion stage)")
+        return result
+    report(0.7, "motion: solving the CWC-margin SOCP")
+    mres = stage2.plan_motion(scenario, robot, regions, fs.footsteps)
+    stats.motion_solve_s = mres.solve_time_s
+    stats.motion_build_s = mres.build_time_s
+    if mres.motion is None:
+        result.status = "infeasible" if mres.status == "infeasible" else "error"
+        result.message = f"motion: {mres.message}"
+        return result
+    result.motion = mres.motion
+    report(0.9, "zmp: baseline")
+    zres = baseline.plan_zmp(scenario, robot, regions, fs.footsteps, mres.motion)
+    result.zmp = zres.zmp
+    if mres.status == "feasible" and result.status == "optimal":
+        result.status = "feasible"
+    msgs = [m for m in (fs.message, mres.message) if m]
+    result.message = "; ".join(msgs)
+    report(1.0, "done")
+    return result

@@ -1,0 +1,132 @@
+"""The scenario document (``legstudio.scenario/1``): what a user asks the planner for.
+
+Pydantic models with strict types: booleans are not numbers, floats are finite, sizes are
+bounded, unknown fields are refused. Field errors name the field (``regions.3``) and the
+reason. Geometry is validated here (convex, planar, counter-clockwise regions) so that an
+invalid scenario is rejected before anything is solved.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+import robots
+from terrains.region import ConvexRegion, RegionError
+
+SCENARIO_FORMAT = "legstudio.scenario/1"
+
+MAX_REGIONS = 200
+MAX_VERTICES = 64
+MAX_FOOTSTEPS = 240
+COORD_LIMIT = 1000.0  # [m] coordinates beyond this are refused as nonsense
+
+Coord = Annotated[float, Field(ge=-COORD_LIMIT, le=COORD_LIMIT)]
+Point3 = Annotated[list[Coord], Field(min_length=3, max_length=3)]
+Point2 = Annotated[list[Coord], Field(min_length=2, max_length=2)]
+Angle = Annotated[float, Field(ge=-4 * math.pi, le=4 * math.pi)]  # [rad]
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(
+        extra="forbid", strict=True, allow_inf_nan=False, validate_default=True
+    )
+
+
+class RegionSpec(StrictModel):
+    """A convex planar footstep region: vertices CCW seen from above, optional own μ."""
+
+    vertices: Annotated[list[Point3], Field(min_length=3, max_length=MAX_VERTICES)]
+    mu: Annotated[float, Field(gt=0, le=10)] | None = None
+
+    @model_validator(mode="after")
+    def _geometry(self) -> RegionSpec:
+        try:
+            ConvexRegion.from_vertices(self.vertices, self.mu if self.mu is not None else 1.0)
+        except RegionError as e:
+            raise ValueError(str(e)) from None
+        return self
+
+
+class Pose2(StrictModel):
+    """A planar pose: base position ``xy`` [m] and yaw [rad] (counter-clockwise from +x)."""
+
+    xy: Point2
+    yaw: Angle = 0.0
+
+
+class Costs(StrictModel):
+    """Stage-1 objective weights (thesis eq. 3.14–3.16, 4.6–4.7). Tuning guide:
+
+    the goal weight dominates; the trim reward must exceed the marginal displacement and
+    duration cost of one extra step or the plan will not shorten; raise ``terrain`` to make
+    the gait crawl (more legs in support) earlier on rough ground.
+    """
+
+    goal: Annotated[float, Field(ge=0, le=1e6)] = 100.0  # Q_goal on final footholds [1/m^2]
+    goal_yaw: Annotated[float, Field(ge=0, le=1e6)] = 10.0  # weight on final yaw error [1/rad^2]
+    trim: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # reward per trimmed footstep (q_t = -trim)
+    displacement: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # Q_r on contact-centre steps
+    duration: Annotated[float, Field(ge=0, le=1e6)] = 0.05  # c_t per phase index
+    terrain: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # Q_u on the roughness products u
+    roughness_threshold: Annotated[float, Field(gt=0, le=1.0)] = 0.02  # γ_z [m]
+
+
+class MotionSettings(StrictModel):
+    """Stage-2 settings (thesis eq. 4.8–4.10, §5.3.1)."""
+
+    dt: Annotated[float, Field(ge=0.02, le=0.5)] = 0.1  # knot spacing [s]
+    swing_duration: Annotated[float, Field(ge=0.1, le=3.0)] = 0.4  # one phase's swing [s]
+    friction_edges: Annotated[int, Field(ge=3, le=16)] = 4  # n_e edges per cone
+    margin_lower_bound: Annotated[float, Field(ge=0, le=1e3)] = 0.0  # ε_L [N, N m]
+    com_ellipsoid: Annotated[list[Annotated[float, Field(gt=0, le=1.0)]], Field(min_length=3, max_length=3)] = [0.01, 0.01, 0.005]  # semi-axes [m]
+    weight_angular: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_k
+    weight_acceleration: Annotated[float, Field(ge=0, le=1e6)] = 0.01  # c_a
+    weight_margin: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_ε
+    com_height: Annotated[float, Field(gt=0, le=5.0)] | None = None  # [m] above feet; None = robot's
+    enabled: bool = True
+
+
+class SolverSettings(StrictModel):
+    """Solver choice and limits. ``name='auto'`` picks Gurobi, then MOSEK, then SCIP."""
+
+    name: Literal["auto", "scip", "gurobi", "mosek", "highs"] = "scip"
+    time_limit_s: Annotated[float, Field(gt=0, le=3600)] = 30.0
+    mip_gap: Annotated[float, Field(ge=0, le=1.0)] = 1e-3  # relative optimality gap
+    threads: Annotated[int, Field(ge=1, le=64)] = 2
+    chunk_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] | None = None  # receding horizon
+
+
+class Scenario(StrictModel):
+    """A planning request: robot, terrain, start, goal, horizon, costs and settings."""
+
+    format: Literal["legstudio.scenario/1"] = SCENARIO_FORMAT
+    name: Annotated[str, Field(max_length=200)] = "untitled"
+    description: Annotated[str, Field(max_length=4000)] = ""
+    robot: str
+    regions: Annotated[list[RegionSpec], Field(min_length=1, max_length=MAX_REGIONS)]
+    friction: Annotated[float, Field(gt=0, le=10)] = 1.0
+    start: Pose2
+    goal: Pose2
+    max_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] = 24
+    costs: Costs = Costs()
+    motion: MotionSettings = MotionSettings()
+    solver: SolverSettings = SolverSettings()
+
+    @field_validator("robot")
+    @classmethod
+    def _known_robot(cls, v: str) -> str:
+        if v not in robots.available():
+            raise ValueError(
+                f"unknown robot {v!r}; built-in robots are {', '.join(robots.available())}"
+            )
+        return v
+
+    def region_objects(self) -> list[ConvexRegion]:
+        """The regions as geometry, each with its own μ or the scenario's friction."""
+        return [
+            ConvexRegion.from_vertices(r.vertices, r.mu if r.mu is not None else self.friction)
+            for r in self.regions
+        ]

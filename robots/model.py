@@ -1,0 +1,116 @@
+"""The planner-facing description of a legged robot.
+
+Every built-in robot is a data folder under ``robots/<id>/`` (description, URDF/MJCF or the
+generator's parameters, README with provenance). Loading one gives a :class:`RobotModel`, the
+only thing the planner sees of a robot. Numbers that the kinematic model can tell (hip
+offsets, nominal stance, reach, mass, inertia) are derived from it, not typed by hand.
+
+Frames: ``B`` is the trunk (base) frame, x forward, y left, z up, origin at the base link
+origin. ``W`` is the world frame, z up. Units: metres, radians, kilograms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """One leg as the planner sees it.
+
+    Attributes:
+        name: contract leg name (``LF RF LH RH`` or ``L1 R1 L2 R2 L3 R3``).
+        hip_B: hip (first leg joint) position in the base frame [m], shape (3,).
+        nominal_foot_B: nominal foot position in the base frame when standing at
+            ``RobotModel.nominal_height`` [m], shape (3,); its z is ``-nominal_height``
+            plus the hip/base offset, i.e. the foot lies on the ground.
+        reach_radius: radius of the largest horizontal disc centred at the nominal foot,
+            at nominal height, that lies inside the sampled foot workspace [m] (thesis §3.2.1:
+            "polígono inscrito en el mayor círculo ... contenido en el espacio de trabajo").
+        reach_box_B: (lo, hi) corners, relative to ``nominal_foot_B``, of the largest
+            axis-aligned box (base frame, x-y at nominal height) inside the sampled
+            workspace [m], each shape (2,).
+        side: +1 for a left leg, -1 for a right leg (the sign of its hip's y).
+        joint_names: the leg's joint names in the kinematic model, hip to foot.
+        foot_frame: name of the foot frame in the kinematic model.
+    """
+
+    name: str
+    hip_B: np.ndarray
+    nominal_foot_B: np.ndarray
+    reach_radius: float
+    reach_box_B: tuple[np.ndarray, np.ndarray]
+    side: int
+    joint_names: tuple[str, ...] = ()
+    foot_frame: str = ""
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A legged robot: legs in contract order, mass properties and limits.
+
+    Attributes:
+        id: built-in id (``littledog``, ``hexapod``, ``go2``).
+        title: human-readable name.
+        legs: the legs in contract order (quadruped ``LF RF LH RH``; hexapod
+            ``L1 R1 L2 R2 L3 R3``).
+        mass: total mass [kg].
+        inertia_B: composite rotational inertia about the CoM, base axes [kg m^2], (3, 3).
+        com_B: CoM position in the base frame at the nominal stance [m], (3,).
+        nominal_height: base origin height above the ground at the nominal stance [m].
+        dz_max: largest height change of one foot between consecutive footholds [m]
+            (thesis eq. 3.6).
+        swing_height: default swing apex above the higher of lift-off and touch-down [m].
+        foot_radius: radius of the spherical foot [m].
+        urdf_path: URDF of the robot (generated or shipped), or None.
+        package_dirs: directories to resolve ``package://`` URIs of the URDF.
+        q_nominal: joint positions of the nominal stance, keyed by joint name [rad].
+        provenance: where the numbers come from (one line; the folder README has more).
+    """
+
+    id: str
+    title: str
+    legs: tuple[LegGeometry, ...]
+    mass: float
+    inertia_B: np.ndarray
+    com_B: np.ndarray
+    nominal_height: float
+    dz_max: float
+    swing_height: float
+    foot_radius: float
+    urdf_path: Path | None = None
+    package_dirs: tuple[Path, ...] = ()
+    q_nominal: dict[str, float] = field(default_factory=dict)
+    provenance: str = ""
+
+    @property
+    def leg_names(self) -> tuple[str, ...]:
+        return tuple(leg.name for leg in self.legs)
+
+    @property
+    def n_legs(self) -> int:
+        return len(self.legs)
+
+    def leg(self, name: str) -> LegGeometry:
+        for leg in self.legs:
+            if leg.name == name:
+                return leg
+        raise KeyError(f"robot {self.id!r} has no leg {name!r}; legs are {self.leg_names}")
+
+    def nominal_stance_W(self, xy: tuple[float, float] | np.ndarray, yaw: float) -> np.ndarray:
+        """Nominal foot positions in the world for a base at ``xy`` with ``yaw`` [m], (n_legs, 3).
+
+        The z component is relative to the ground (0); callers put the feet on terrain.
+        """
+        c, s = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, -s], [s, c]])
+        feet = np.array([leg.nominal_foot_B[:2] for leg in self.legs])
+        xy_W = feet @ R.T + np.asarray(xy, dtype=float)
+        return np.column_stack([xy_W, np.zeros(len(self.legs))])
+
+
+class UnknownRobotError(ValueError):
+    """The robot id is not one of the built-in robots."""

@@ -1,0 +1,129 @@
+"""Named terrain builders: each returns a list of region dicts ``{"vertices", "mu"?}``.
+
+The builders produce the regions of the thesis' test scenes (§5.2, §5.3): flat ground,
+stepping stones (13 regions), two tilted blocks (4 regions), stairs, gaps and the rough
+μ = 0.5 terrain of §5.3.2. Sizes scale with ``scale`` so the same scene suits a small robot
+(LittleDog, BH3R) and a larger one (Go2). Vertices are counter-clockwise from above; every
+region is a planar convex polygon (see :mod:`terrains.region`). Lengths in metres.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+Region = dict
+
+
+def rectangle(
+    x0: float, x1: float, y0: float, y1: float, z: float = 0.0, *, pitch: float = 0.0,
+    roll: float = 0.0, mu: float | None = None,
+) -> Region:
+    """Axis-aligned rectangle ``[x0,x1]×[y0,y1]``, at height ``z`` at its centre, optionally
+    tilted: ``pitch`` raises +x (z grows by tan(pitch) per m of x), ``roll`` raises +y [rad]."""
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    verts = []
+    for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+        zz = z + np.tan(pitch) * (x - cx) + np.tan(roll) * (y - cy)
+        verts.append([float(x), float(y), float(round(zz, 12))])
+    region: Region = {"vertices": verts}
+    if mu is not None:
+        region["mu"] = float(mu)
+    return region
+
+
+def flat(length: float = 3.0, width: float = 1.2, *, scale: float = 1.0) -> list[Region]:
+    """One large flat region from x = -0.5 to ``length`` (scaled)."""
+    s = scale
+    return [rectangle(-0.5 * s, length * s, -0.5 * width * s, 0.5 * width * s)]
+
+
+def stepping_stones(*, scale: float = 1.0, seed: int = 3) -> list[Region]:
+    """Thesis §5.2.1: 13 regions — a start pad, 11 stones in a staggered field, a goal pad.
+
+    The stones leave gaps the robot must step across; their heights vary by up to 3 cm
+    (scaled) so the terrain-roughness terms are exercised.
+    """
+    s = scale
+    rng = np.random.default_rng(seed)
+    regions = [rectangle(-0.35 * s, 0.35 * s, -0.3 * s, 0.3 * s)]
+    xs = [0.55, 0.55, 0.85, 0.85, 1.05, 1.15, 1.35, 1.35, 1.6, 1.6, 1.05]
+    ys = [0.16, -0.16, 0.2, -0.12, 0.0, 0.3, 0.18, -0.16, 0.12, -0.2, -0.32]
+    for x, y in zip(xs, ys):
+        z = float(rng.uniform(0.0, 0.03)) * s
+        hx, hy = 0.13 * s, 0.14 * s
+        regions.append(rectangle(x * s - hx, x * s + hx, y * s - hy, y * s + hy, z))
+    regions.append(rectangle(1.8 * s, 2.5 * s, -0.45 * s, 0.45 * s, 0.0))
+    return regions
+
+
+def tilted_blocks(*, scale: float = 1.0, angle: float = 0.15) -> list[Region]:
+    """Thesis §5.2.1 fig. 5.3: 4 regions — flat start, two blocks tilted ±``angle`` [rad]
+    about the walking direction and toward it, flat end; the goal 2 m ahead."""
+    s = scale
+    return [
+        rectangle(-0.4 * s, 0.45 * s, -0.4 * s, 0.4 * s, 0.0),
+        rectangle(0.5 * s, 1.0 * s, -0.4 * s, 0.4 * s, 0.04 * s, roll=angle, pitch=0.5 * angle),
+        rectangle(1.05 * s, 1.55 * s, -0.4 * s, 0.4 * s, 0.04 * s, roll=-angle, pitch=-0.5 * angle),
+        rectangle(1.6 * s, 2.6 * s, -0.4 * s, 0.4 * s, 0.0),
+    ]
+
+
+def stairs(
+    *, steps: int = 4, rise: float = 0.04, run: float = 0.3, scale: float = 1.0
+) -> list[Region]:
+    """A landing, ``steps`` stairs of ``rise`` and ``run``, a top landing (scaled)."""
+    s = scale
+    regions = [rectangle(-0.5 * s, 0.4 * s, -0.4 * s, 0.4 * s, 0.0)]
+    x = 0.4
+    for k in range(1, steps + 1):
+        regions.append(rectangle(x * s + 0.01 * s, (x + run) * s, -0.4 * s, 0.4 * s, k * rise * s))
+        x += run
+    regions.append(rectangle(x * s + 0.01 * s, (x + 1.0) * s, -0.4 * s, 0.4 * s, steps * rise * s))
+    return regions
+
+
+def gaps(*, gap: float = 0.08, pads: int = 5, pad: float = 0.3, scale: float = 1.0) -> list[Region]:
+    """Flat pads of length ``pad`` separated by gaps of ``gap`` (scaled)."""
+    s = scale
+    regions = []
+    x = -0.5
+    for k in range(pads):
+        length = 0.9 if k in (0, pads - 1) else pad
+        regions.append(rectangle(x * s, (x + length) * s, -0.4 * s, 0.4 * s, 0.0))
+        x += length + gap
+    return regions
+
+
+def rough(*, scale: float = 1.0, mu: float = 0.5, seed: int = 7) -> list[Region]:
+    """Thesis §5.3.2: rough terrain with μ = 0.5 — flat stretches and clusters of blocks at
+    different heights and tilts, so the gait must change where the height changes."""
+    s = scale
+    rng = np.random.default_rng(seed)
+    regions = [rectangle(-0.5 * s, 0.4 * s, -0.35 * s, 0.35 * s, 0.0, mu=mu)]
+    x = 0.42
+    for k in range(6):
+        z = float(rng.choice([0.03, 0.06, 0.02, 0.05, 0.035, 0.0])) if k % 2 == 0 else 0.0
+        tilt = float(rng.uniform(-0.12, 0.12)) if k % 2 == 0 else 0.0
+        length = 0.28 if k % 2 == 0 else 0.35
+        for y0, y1 in ((-0.35, -0.01), (0.01, 0.35)) if k % 2 == 0 else ((-0.35, 0.35),):
+            dz = float(rng.uniform(-0.01, 0.01)) if k % 2 == 0 else 0.0
+            regions.append(
+                rectangle(
+                    x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt, mu=mu
+                )
+            )
+        x += length + 0.02
+    regions.append(rectangle(x * s, (x + 0.9) * s, -0.35 * s, 0.35 * s, 0.0, mu=mu))
+    return regions
+
+
+BUILDERS: dict[str, Callable[..., list[Region]]] = {
+    "flat": flat,
+    "stepping_stones": stepping_stones,
+    "tilted_blocks": tilted_blocks,
+    "stairs": stairs,
+    "gaps": gaps,
+    "rough": rough,
+}

@@ -1,0 +1,79 @@
+"""Scenario documents: built-ins validate, bad input names the field, files save atomically."""
+
+import json
+
+import pytest
+
+from app.io import load_scenario, parse_scenario, save_document, schemas
+from planner.errors import ScenarioError
+from terrains import scenarios
+
+BASE = {
+    "format": "legstudio.scenario/1",
+    "robot": "littledog",
+    "regions": [{"vertices": [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]}],
+    "start": {"xy": [0.5, 0.5], "yaw": 0.0},
+    "goal": {"xy": [0.6, 0.5], "yaw": 0.0},
+}
+
+
+@pytest.mark.parametrize("name", scenarios.names())
+def test_builtin_scenarios_validate(name):
+    sc = load_scenario(name)
+    assert sc.name == name
+    assert sc.robot in name
+
+
+def test_builtin_files_match_generator():
+    for name, doc in scenarios.build_all().items():
+        assert scenarios.path_of(name).read_text() == scenarios.dumps(doc), name
+
+
+def test_thesis_scenes_present():
+    stones = scenarios.load("stepping_stones-littledog")
+    assert len(stones["regions"]) == 13
+    assert stones["goal"]["xy"] == [2.0, 0.0]
+    assert stones["goal"]["yaw"] == pytest.approx(0.785398, abs=1e-5)
+    assert len(scenarios.load("tilted_blocks-hexapod")["regions"]) == 4
+    rough = load_scenario("rough-littledog")
+    assert all(r.mu == 0.5 for r in rough.region_objects())
+
+
+@pytest.mark.parametrize(
+    "patch, field",
+    [
+        ({"robot": "spot"}, "robot"),
+        ({"friction": 0.0}, "friction"),
+        ({"friction": True}, "friction"),
+        ({"max_footsteps": 1.5}, "max_footsteps"),
+        ({"regions": [{"vertices": [[0, 0, 0], [0, 1, 0], [1, 1, 0], [1, 0, 0]]}]}, "regions[0]"),
+        ({"regions": [{"vertices": [[0, 0, 0], [1, 0, 0], [1, 1, 0]], "mu": -1}]}, "regions[0].mu"),
+        ({"start": {"xy": [0.0]}}, "start.xy"),
+        ({"colour": "red"}, "colour"),
+        ({"goal": {"xy": [float("nan"), 0.0]}}, "goal.xy[0]"),
+    ],
+)
+def test_bad_input_names_the_field(patch, field):
+    doc = {**BASE, **patch}
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(doc)
+    assert e.value.field == field, str(e.value)
+
+
+def test_malformed_json():
+    with pytest.raises(ScenarioError):
+        parse_scenario("{not json")
+
+
+def test_atomic_save_roundtrip(tmp_path):
+    sc = parse_scenario(BASE)
+    p = save_document(tmp_path / "s.json", sc)
+    assert parse_scenario(p.read_text()) == sc
+    assert [q.name for q in tmp_path.iterdir()] == ["s.json"]
+
+
+def test_published_schemas_are_current():
+    from app.io import SCHEMA_DIR
+
+    for name, schema in schemas().items():
+        assert json.loads((SCHEMA_DIR / name).read_text()) == schema, f"regenerate {name}"

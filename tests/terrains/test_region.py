@@ -1,0 +1,70 @@
+"""Convex region geometry: validation and half-space form (hypothesis for geometry)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from terrains.region import ConvexRegion, RegionError
+
+SQUARE = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+
+
+def test_square_halfspaces():
+    r = ConvexRegion.from_vertices(SQUARE, 0.7)
+    assert r.contains([0.5, 0.5, 0.0])
+    assert not r.contains([1.2, 0.5, 0.0])
+    assert not r.contains([0.5, 0.5, 0.1])
+    np.testing.assert_allclose(r.normal, [0, 0, 1])
+    A, b = r.halfspaces_3d()
+    assert A.shape == (6, 3) and np.all(A @ [0.5, 0.5, 0] <= b + 1e-12)
+
+
+def test_tilted_plane_height():
+    V = [[0, 0, 0], [1, 0, 0.1], [1, 1, 0.3], [0, 1, 0.2]]
+    r = ConvexRegion.from_vertices(V, 0.5)
+    assert r.height_at([0.5, 0.5]) == pytest.approx(0.15)
+    a, b, c = r.plane_z
+    assert (a, b, c) == pytest.approx((0.1, 0.2, 0.0))
+
+
+@pytest.mark.parametrize(
+    "verts, reason",
+    [
+        (SQUARE[::-1], "counter-clockwise"),
+        ([[0, 0, 0], [1, 0, 0], [0.5, 0.2, 0], [1, 1, 0], [0, 1, 0]], "convex"),
+        ([[0, 0, 0], [1, 0, 0], [1, 1, 0.3], [0, 1, 0]], "coplanar"),
+        ([[0, 0, 0], [1, 0, 0], [2, 0, 0]], "collinear"),
+        ([[0, 0, 0], [1, 0, 0]], "at least 3"),
+        ([[0, 0, 0], [1, 0, 5], [1, 0.001, 5], [0, 0.001, 0]], "steep"),
+    ],
+)
+def test_invalid_regions_are_refused_with_reason(verts, reason):
+    with pytest.raises(RegionError, match=reason):
+        ConvexRegion.from_vertices(verts, 1.0)
+
+
+def test_mu_must_be_positive():
+    with pytest.raises(RegionError, match="mu"):
+        ConvexRegion.from_vertices(SQUARE, 0.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    n=st.integers(3, 12),
+    radius=st.floats(0.05, 2.0),
+    cx=st.floats(-5, 5),
+    cy=st.floats(-5, 5),
+    tilt=st.floats(-0.5, 0.5),
+    phase=st.floats(0, 6.28),
+)
+def test_regular_polygons_contain_their_centre_and_vertices(n, radius, cx, cy, tilt, phase):
+    ang = phase + np.arange(n) * 2 * np.pi / n
+    xy = np.column_stack([cx + radius * np.cos(ang), cy + radius * np.sin(ang)])
+    z = np.tan(tilt) * (xy[:, 0] - cx)
+    r = ConvexRegion.from_vertices(np.column_stack([xy, z]), 1.0)
+    assert r.contains([cx, cy, float(r.height_at([cx, cy]))])
+    for v in r.vertices:
+        assert r.contains(v, tol=1e-6)
+    # a point pushed outward beyond an edge is outside
+    assert not r.contains_xy([cx + 1.01 * radius / np.cos(np.pi / n) * 1.0 + radius, cy])
