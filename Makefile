@@ -18,15 +18,15 @@ run: setup
 	$(BIN)/legstudio studio
 
 lint: setup
-	$(BIN)/ruff check app planner robots terrains sim tests examples
-	$(BIN)/ruff format --check app planner robots terrains sim tests examples
+	$(BIN)/ruff check app planner robots terrains sim bench tests examples
+	$(BIN)/ruff format --check app planner robots terrains sim bench tests examples
 	$(BIN)/pyright
 
 test: lint
 	$(BIN)/python -m pytest -n 2 --timeout 900 -q
 
 bench: setup
-	$(BIN)/python -m planner.bench --out BENCHMARKS.md
+	$(BIN)/python -m bench --out BENCHMARKS.md
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
