@@ -29,7 +29,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     n_steps = sum(1 for f in result.footsteps if f.phase > 0)
     print(
         f"{out}: {result.status}, {n_steps} steps, "
-        f"footsteps {result.stats.footstep_solve_s:.2f} s, motion {result.stats.motion_solve_s:.2f} s"
+        f"footsteps {result.stats.footstep_solve_s:.2f} s, "
+        f"motion {result.stats.motion_solve_s:.2f} s"
         + (f" — {result.message}" if result.message else "")
     )
     return 0
@@ -54,9 +55,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 def _cmd_studio(args: argparse.Namespace) -> int:
     from app.studio import run_studio
 
-    run_studio(
-        port=args.port, api_port=args.api_port, scenario=args.scenario, host=args.host
-    )
+    run_studio(port=args.port, api_port=args.api_port, scenario=args.scenario, host=args.host)
     return 0
 
 

@@ -54,8 +54,9 @@ def load_scenario(path_or_name: str | os.PathLike) -> Scenario:
         if p.suffix == "" and str(path_or_name) in builtin.names():
             return parse_scenario(builtin.load(str(path_or_name)))
         raise ScenarioError(
-            "scenario", f"no file {str(p)!r} and no built-in scenario of that name "
-            f"(built-in: {', '.join(builtin.names())})"
+            "scenario",
+            f"no file {str(p)!r} and no built-in scenario of that name "
+            f"(built-in: {', '.join(builtin.names())})",
         )
     try:
         text = p.read_text()
@@ -97,7 +98,9 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 
 def save_document(path: str | os.PathLike, doc: BaseModel | dict) -> Path:
     """Save a scenario / plan / check document as JSON, atomically."""
-    text = doc.model_dump_json(indent=1) if isinstance(doc, BaseModel) else json.dumps(doc, indent=1)
+    text = (
+        doc.model_dump_json(indent=1) if isinstance(doc, BaseModel) else json.dumps(doc, indent=1)
+    )
     return atomic_write_text(path, text + "\n")
 
 

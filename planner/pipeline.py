@@ -27,16 +27,26 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
     report = progress or _noop
     robot = robots.load(scenario.robot)
     regions = scenario.region_objects()
-    base = dict(robot=robot.id, legs=list(robot.leg_names), scenario=scenario)
+
+    def doc(status: str, message: str, **kw) -> Plan:
+        return Plan(
+            status=status,  # type: ignore[arg-type]
+            message=message,
+            robot=robot.id,
+            legs=list(robot.leg_names),
+            scenario=scenario,
+            **kw,
+        )
+
     report(0.0, "footsteps: building the MIQP")
     try:
         fs = stage1.plan_footsteps(scenario, robot, regions, progress=report)
     except ScenarioError:
         raise
     except InfeasibleError as e:
-        return Plan(status="infeasible", message=str(e), **base)
+        return doc("infeasible", str(e))
     except PlanningError as e:
-        return Plan(status="error", message=str(e), **base)
+        return doc("error", str(e))
     stats = Stats(
         footstep_solve_s=fs.solve_time_s,
         footstep_build_s=fs.build_time_s,
@@ -45,9 +55,9 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
         gap=fs.gap,
         objective=fs.objective,
     )
+    result = doc(fs.status, fs.message, footsteps=fs.footsteps, stats=stats)
     if fs.status not in ("optimal", "feasible"):
-        return Plan(status=fs.status, message=fs.message, footsteps=fs.footsteps, stats=stats, **base)
-    result = Plan(status=fs.status, message=fs.message, footsteps=fs.footsteps, stats=stats, **base)
+        return result
     if not (motion and scenario.motion.enabled):
         report(1.0, "done")
         return result

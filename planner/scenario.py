@@ -81,11 +81,15 @@ class MotionSettings(StrictModel):
     swing_duration: Annotated[float, Field(ge=0.1, le=3.0)] = 0.4  # one phase's swing [s]
     friction_edges: Annotated[int, Field(ge=3, le=16)] = 4  # n_e edges per cone
     margin_lower_bound: Annotated[float, Field(ge=0, le=1e3)] = 0.0  # ε_L [N, N m]
-    com_ellipsoid: Annotated[list[Annotated[float, Field(gt=0, le=1.0)]], Field(min_length=3, max_length=3)] = [0.01, 0.01, 0.005]  # semi-axes [m]
+    com_ellipsoid: Annotated[
+        list[Annotated[float, Field(gt=0, le=1.0)]], Field(min_length=3, max_length=3)
+    ] = [0.01, 0.01, 0.005]  # semi-axes [m]
     weight_angular: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_k
     weight_acceleration: Annotated[float, Field(ge=0, le=1e6)] = 0.01  # c_a
     weight_margin: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_ε
-    com_height: Annotated[float, Field(gt=0, le=5.0)] | None = None  # [m] above feet; None = robot's
+    com_height: Annotated[float, Field(gt=0, le=5.0)] | None = (
+        None  # [m] above feet; None = robot's
+    )
     enabled: bool = True
 
 

@@ -17,8 +17,15 @@ Region = dict
 
 
 def rectangle(
-    x0: float, x1: float, y0: float, y1: float, z: float = 0.0, *, pitch: float = 0.0,
-    roll: float = 0.0, mu: float | None = None,
+    x0: float,
+    x1: float,
+    y0: float,
+    y1: float,
+    z: float = 0.0,
+    *,
+    pitch: float = 0.0,
+    roll: float = 0.0,
+    mu: float | None = None,
 ) -> Region:
     """Axis-aligned rectangle ``[x0,x1]×[y0,y1]``, at height ``z`` at its centre, optionally
     tilted: ``pitch`` raises +x (z grows by tan(pitch) per m of x), ``roll`` raises +y [rad]."""
@@ -110,9 +117,7 @@ def rough(*, scale: float = 1.0, mu: float = 0.5, seed: int = 7) -> list[Region]
         for y0, y1 in ((-0.35, -0.01), (0.01, 0.35)) if k % 2 == 0 else ((-0.35, 0.35),):
             dz = float(rng.uniform(-0.01, 0.01)) if k % 2 == 0 else 0.0
             regions.append(
-                rectangle(
-                    x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt, mu=mu
-                )
+                rectangle(x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt, mu=mu)
             )
         x += length + 0.02
     regions.append(rectangle(x * s, (x + 0.9) * s, -0.35 * s, 0.35 * s, 0.0, mu=mu))

@@ -78,10 +78,13 @@ class ConvexRegion:
             raise RegionError(f"vertices are not coplanar (deviation {dev:.2e} m)")
         xy = V[:, :2]
         edges = np.roll(xy, -1, axis=0) - xy
-        cross = edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1] - edges[:, 1] * np.roll(
-            edges, -1, axis=0
-        )[:, 0]
-        area = 0.5 * float(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1]))
+        cross = (
+            edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
+            - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
+        )
+        area = 0.5 * float(
+            np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+        )
         if area <= 0:
             raise RegionError("vertices must be counter-clockwise seen from above (+z)")
         if area < MIN_AREA:
