@@ -83,6 +83,7 @@ class JobInfo:
         error: why the job failed or was cancelled (``None`` otherwise).
         name: the scenario name of the payload (plan) or of the plan's scenario (check).
         time_limit_s: wall-time limit of the job [s].
+        pid: the worker process id while it runs (and after, for the record).
         created, started, finished: UNIX timestamps [s] (``None`` until reached).
     """
 
@@ -95,6 +96,7 @@ class JobInfo:
     error: str | None = None
     name: str = ""
     time_limit_s: float = 0.0
+    pid: int | None = None
     created: float = 0.0
     started: float | None = None
     finished: float | None = None
@@ -511,6 +513,7 @@ class JobRunner:
         job.process, job.conn = proc, parent_conn
         job.deadline = time.monotonic() + job.info.time_limit_s
         job.info.state = "running"
+        job.info.pid = proc.pid
         job.info.started = time.time()
         job.info.message = "started"
         self._running[job.info.id] = job
