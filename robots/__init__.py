@@ -7,7 +7,7 @@ Each robot lives in ``robots/<id>/`` with its description and a README with prov
 from __future__ import annotations
 
 import importlib
-from functools import lru_cache
+from functools import cache
 
 from robots.model import LegGeometry, RobotModel, UnknownRobotError
 
@@ -21,7 +21,7 @@ def available() -> tuple[str, ...]:
     return ROBOT_IDS
 
 
-@lru_cache(maxsize=None)
+@cache
 def load(robot_id: str) -> RobotModel:
     """Load a built-in robot by id (cached: models are immutable)."""
     if robot_id not in ROBOT_IDS:
