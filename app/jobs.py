@@ -198,9 +198,16 @@ def _worker_main(kind: str, payload: dict, conn: mpc.Connection) -> None:
         conn.send(("failed", f"invalid input: {e}"))
     except LegstudioError as e:
         conn.send(("failed", f"{type(e).__name__}: {e}"))
-    except BaseException as e:  # a genuine bug: say where
-        tb = traceback.format_exc(limit=-3)
-        conn.send(("failed", f"internal error: {type(e).__name__}: {e}\n{tb}"))
+    except BaseException as e:  # a genuine bug: one line for the caller, the trace on stderr
+        traceback.print_exc()
+        where = traceback.extract_tb(e.__traceback__)[-1]
+        conn.send(
+            (
+                "failed",
+                f"internal error: {type(e).__name__}: {e} "
+                f"(at {os.path.basename(where.filename)}:{where.lineno})",
+            )
+        )
     else:
         conn.send(("done", result))
     finally:
