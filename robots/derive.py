@@ -24,9 +24,12 @@ Method (per leg, base frame B fixed at the origin, i.e. at nominal height above 
    nominal feet minus a foot radius, and two overlapping boxes are split at the midpoint of
    their nominal feet along the axis that separates them most.
 5. ``dz_max``: continuation along the vertical line through the nominal foot (steps of h / 2)
-   gives the reachable height above and depth below it; ``dz_max = min(up, down)`` over the
-   legs. ``swing_height`` is 20 % of the leg length (sum of the link offsets), at most half the
-   upward range.
+   gives the reachable height above (``up``) and depth below (``down``) it. The trunk rides at
+   nominal height above the contact centre (the mean foot height, thesis §3.2.1), so when one of
+   n_l feet is dz higher than the others the trunk rises dz / n_l: that foot needs
+   ``up >= dz (1 - 1/n_l)`` and the others ``down >= dz / n_l`` (and the converse for a lower
+   foot); hence ``dz_max = min(up, down) * n_l / (n_l - 1)``, the smallest over the legs.
+   ``swing_height`` is 20 % of the leg length (sum of the link offsets), at most half ``up``.
 6. Mass properties: ``computeTotalMass``, ``centerOfMass`` and ``ccrba`` (the composite
    rotational inertia about the CoM, base axes) at ``q_nominal``.
 """
@@ -192,6 +195,8 @@ def project(
     for _ in range(iterations):
         p, J = chain.fk_jacobian(Q)
         r = target - p[:, comp]  # (N, m)
+        if np.abs(r).max() < 0.01 * tol:
+            break
         J = J[:, comp, :]
         JJt = J @ J.transpose(0, 2, 1) + 1e-9 * np.eye(len(comp))
         step = (J.transpose(0, 2, 1) @ np.linalg.solve(JJt, r[:, :, None]))[:, :, 0]
@@ -333,6 +338,30 @@ def _centred_box(mask: np.ndarray, i0: int, j0: int) -> tuple[int, int]:
     return best
 
 
+def _is_mirror(a: LegChain, qa: np.ndarray, b: LegChain, qb: np.ndarray) -> bool:
+    """Is leg ``b`` leg ``a`` mirrored in the x-z plane (y -> -y), nominal posture included?
+
+    True when some per-joint sign map s (q_b = s q_a) maps a's limits onto b's and its foot
+    positions onto the mirror images of a's, checked on random configurations.
+    """
+    if len(a.axes) != len(b.axes):
+        return False
+    flip = np.array([1.0, -1.0, 1.0])
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(a.lower, a.upper, size=(16, len(a.axes)))
+    pa = a.fk(np.vstack([qa[None], Q])) * flip
+    for bits in range(2 ** len(a.axes)):
+        s = np.array([-1.0 if bits >> k & 1 else 1.0 for k in range(len(a.axes))])
+        lo, hi = np.minimum(s * a.lower, s * a.upper), np.maximum(s * a.lower, s * a.upper)
+        if not (np.allclose(lo, b.lower) and np.allclose(hi, b.upper)):
+            continue
+        if not np.allclose(qb, s * qa, atol=1e-9):
+            continue
+        if np.allclose(b.fk(np.vstack([qa[None], Q]) * s), pa, atol=1e-9):
+            return True
+    return False
+
+
 def _symmetrise(reaches: list[LegReach], hips: list[np.ndarray], feet: np.ndarray) -> None:
     """Left/right mirror legs get the same (the more conservative) disc and box, in place."""
     flip = np.array([1.0, -1.0, 1.0])
@@ -393,7 +422,21 @@ def derive_robot_model(
     nominal_feet = centres.copy()
     nominal_feet[:, 2] = -nominal_height
 
-    reaches = [leg_reach(c, qi) for c, qi in zip(chains, qn, strict=True)]
+    reaches: list[LegReach] = []
+    for k, (c, qi) in enumerate(zip(chains, qn, strict=True)):
+        twin = next((i for i in range(k) if _is_mirror(chains[i], qn[i], c, qi)), None)
+        if twin is None:
+            reaches.append(leg_reach(c, qi))
+        else:  # the same leg mirrored in the x-z plane: mirror its numbers
+            r = reaches[twin]
+            reaches.append(
+                replace(
+                    r,
+                    box_lo=np.array([r.box_lo[0], -r.box_hi[1]]),
+                    box_hi=np.array([r.box_hi[0], -r.box_lo[1]]),
+                    reached_xy=r.reached_xy * [1.0, -1.0],
+                )
+            )
     hips = [c.translations[0].copy() for c in chains]
     sides = [1 if h[1] > 0 else -1 for h in hips]
     for leg, h in zip(legs, hips, strict=True):
@@ -447,7 +490,8 @@ def derive_robot_model(
             )
         )
 
-    dz_max = min(min(r.z_up, r.z_down) for r in reaches)
+    n_l = len(reaches)
+    dz_max = min(min(r.z_up, r.z_down) for r in reaches) * n_l / (n_l - 1)
     swing = min(min(0.2 * r.leg_length, 0.5 * r.z_up) for r in reaches)
 
     mass = float(pin.computeTotalMass(model))

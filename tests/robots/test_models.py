@@ -106,7 +106,9 @@ def test_reach_disc_and_box_reachable(robot):
         ring = [centre + leg.reach_radius * np.array([np.cos(a), np.sin(a), 0]) for a in angles]
         lo, hi = leg.reach_box_B
         corners = [centre + np.array([x, y, 0]) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
-        steps = [centre + np.array([0, 0, s * robot.dz_max]) for s in (-1, 1)]
+        # dz_max assumes the trunk follows the contact centre: one foot moves (1 - 1/n) dz_max.
+        dz = robot.dz_max * (1 - 1 / robot.n_legs)
+        steps = [centre + np.array([0, 0, s * dz]) for s in (-1, 1)]
         for target in ring + corners + steps:
             # Walk there from the nominal posture in small steps (the set is connected to it).
             q = q0
