@@ -1,0 +1,229 @@
+"""The plan as a function of time, for playback in the studio (pure; unit-tested).
+
+A :class:`Timeline` is built from a plan document (dict, ``legstudio.plan/1``) and the robot's
+planner model. It answers, for any time ``t`` [s]: where each foot is (stance feet at their
+contact point, swing feet on an arc between the two contacts around the swing), which feet are
+in contact with which force, where the CoM is, and the trunk pose.
+
+What is planned and what is only drawn, honestly:
+
+* contacts, forces, CoM and the gait come from the plan (``motion``; stage 2);
+* the swing arcs are drawn, not planned: a smooth blend between lift-off and touch-down with
+  the robot's ``swing_height`` apex (the planner does not optimise swing trajectories);
+* the trunk is kept level (roll = pitch = 0, the planner plans the CoM, not the trunk
+  orientation); its yaw is stage 1's planned yaw of each cycle, blended linearly between
+  touch-downs (or, if the footsteps do not match the contacts, the best rigid fit of the
+  nominal stance to the current feet), and its position puts the model's CoM on the planned
+  CoM.
+
+When the plan has no motion (stage 1 only), the timing is synthesised from the phases (one
+``motion.swing_duration`` per phase) and the trunk sits ``nominal_height`` above the feet; the
+studio says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.studio_scene import fit_yaw, rot_z, swing_point
+
+
+@dataclass(frozen=True)
+class Swing:
+    leg: int
+    t_lift: float  # [s]
+    t_touch: float  # [s]
+    p0: np.ndarray  # lift-off foothold [m]
+    p1: np.ndarray  # touch-down foothold [m]
+
+
+class Timeline:
+    """Playback of a plan. ``legs`` in contract order; ``t`` the knot times [s]."""
+
+    def __init__(self, plan: dict, robot) -> None:
+        self.robot = robot
+        self.legs: list[str] = list(plan.get("legs") or robot.leg_names)
+        self.leg_index = {name: i for i, name in enumerate(self.legs)}
+        self.feet_B = np.array([robot.leg(n).nominal_foot_B for n in self.legs], dtype=float)
+        self.com_B = np.asarray(robot.com_B, dtype=float)
+        self.apex = float(robot.swing_height)
+        motion = plan.get("motion")
+        self.planned_motion = motion is not None
+        if motion is not None:
+            self._from_motion(plan, motion)
+        else:
+            self._from_phases(plan)
+        self.swings = self._swings()
+        self._yaw_t, self._yaw = self._planned_yaw(plan.get("footsteps") or [])
+
+    # ----------------------------------------------------------------- construction
+    def _from_motion(self, plan: dict, motion: dict) -> None:
+        self.t = np.asarray(motion["t"], dtype=float)
+        self.com = np.asarray(motion["com"], dtype=float)
+        self.contacts: list[list[dict]] = [list(c) for c in motion["contacts"]]
+        self.margin = np.asarray(motion.get("cwc_margin") or [np.nan] * len(self.t), float)
+        k = np.asarray(motion.get("angular_momentum") or np.zeros((len(self.t), 3)), float)
+        self.k_l1 = np.abs(k).sum(axis=1)
+        bound = motion.get("angular_momentum_bound")
+        self.k_bound = np.asarray(bound, float) if bound else None
+        zmp = plan.get("zmp")
+        self.zmp_com = np.asarray(zmp["com"], float) if zmp else None
+        self.zmp_path = np.asarray(zmp["zmp"], float) if zmp else None
+        self.zmp_margin = np.asarray(zmp["cwc_margin"], float) if zmp else None
+        self.zmp_t = np.asarray(zmp["t"], float) if zmp else None
+
+    def _from_phases(self, plan: dict) -> None:
+        scenario = plan.get("scenario") or {}
+        T = float((scenario.get("motion") or {}).get("swing_duration", 0.4))
+        dt = float((scenario.get("motion") or {}).get("dt", 0.1))
+        steps = plan.get("footsteps") or []
+        n_phase = max((s["phase"] for s in steps), default=0)
+        end = max(n_phase * T, dt)
+        self.t = np.arange(0.0, end + 1e-9, dt)
+        current = {}
+        moves: dict[int, list[dict]] = {}
+        for s in steps:
+            if s["phase"] == 0:
+                current[s["leg"]] = s
+            else:
+                moves.setdefault(s["phase"], []).append(s)
+        mu_default = float(scenario.get("friction", 1.0))
+        self.contacts = []
+        for tk in self.t:
+            # the phase whose swing contains tk (phase p swings over ((p-1)T, pT))
+            p_now = int(np.floor(tk / T + 1e-9)) + 1
+            done = {}
+            for p in range(1, min(p_now, n_phase + 1)):
+                for s in moves.get(p, []):
+                    done[s["leg"]] = s
+            swinging = {s["leg"] for s in moves.get(p_now, [])} if tk > 1e-9 else set()
+            knot = []
+            for leg in self.legs:
+                if leg in swinging:
+                    continue
+                s = done.get(leg, current.get(leg))
+                if s is None:
+                    continue
+                knot.append(
+                    {
+                        "leg": leg,
+                        "position": s["position"],
+                        "normal": [0.0, 0.0, 1.0],
+                        "mu": mu_default,
+                        "force": None,
+                    }
+                )
+            self.contacts.append(knot)
+        self.com = None
+        self.margin = None
+        self.k_l1 = None
+        self.k_bound = None
+        self.zmp_com = self.zmp_path = self.zmp_margin = self.zmp_t = None
+
+    def _swings(self) -> list[Swing]:
+        L, K = len(self.legs), len(self.t)
+        pos = np.full((K, L, 3), np.nan)
+        for k, knot in enumerate(self.contacts):
+            for c in knot:
+                i = self.leg_index.get(c["leg"])
+                if i is not None:
+                    pos[k, i] = c["position"]
+        self._pos = pos
+        self._in_contact = ~np.isnan(pos[:, :, 0])
+        swings = []
+        for i in range(L):
+            c = self._in_contact[:, i]
+            k = 0
+            while k < K:
+                if c[k]:
+                    k += 1
+                    continue
+                j = k
+                while j < K and not c[j]:
+                    j += 1
+                lo, hi = k - 1, j  # last knot in contact before, first after
+                if lo >= 0 and hi < K:
+                    swings.append(
+                        Swing(i, float(self.t[lo]), float(self.t[hi]), pos[lo, i], pos[hi, i])
+                    )
+                k = j
+        return swings
+
+    def _planned_yaw(self, steps: list[dict]) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Trunk yaw samples from stage 1: each swing lands on that leg's next footstep, whose
+        ``yaw`` is the planned trunk yaw of its cycle; (None, None) if they do not match."""
+        per_leg: dict[int, list[dict]] = {}
+        for s in steps:
+            if s["leg"] in self.leg_index:
+                per_leg.setdefault(self.leg_index[s["leg"]], []).append(s)
+        if not steps:
+            return None, None
+        samples = [(0.0, float(steps[0]["yaw"]))]
+        count: dict[int, int] = {}
+        for sw in sorted(self.swings, key=lambda s: s.t_touch):
+            k = count.get(sw.leg, 0) + 1
+            count[sw.leg] = k
+            seq = per_leg.get(sw.leg, [])
+            if k >= len(seq) or np.linalg.norm(np.asarray(seq[k]["position"]) - sw.p1) > 1e-3:
+                return None, None
+            samples.append((sw.t_touch, float(seq[k]["yaw"])))
+        ts = np.array([s[0] for s in samples])
+        ys = np.unwrap(np.array([s[1] for s in samples]))
+        return ts, ys
+
+    # ----------------------------------------------------------------- queries
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1]) if len(self.t) else 0.0
+
+    def knot(self, t: float) -> int:
+        """Index of the last knot at or before ``t``."""
+        return int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 1))
+
+    def contacts_at(self, t: float) -> list[dict]:
+        return self.contacts[self.knot(t)]
+
+    def feet_at(self, t: float) -> np.ndarray:
+        """Foot positions (n_legs, 3) [m] at time ``t``."""
+        k = self.knot(t)
+        feet = np.empty((len(self.legs), 3))
+        for i in range(len(self.legs)):
+            sw = next((s for s in self.swings if s.leg == i and s.t_lift <= t <= s.t_touch), None)
+            if sw is not None:
+                feet[i] = swing_point(
+                    sw.p0, sw.p1, (t - sw.t_lift) / (sw.t_touch - sw.t_lift), self.apex
+                )
+                continue
+            col = self._in_contact[:, i]
+            before = np.nonzero(col[: k + 1])[0]
+            idx = before[-1] if len(before) else np.nonzero(col)[0][0] if col.any() else None
+            feet[i] = self._pos[idx, i] if idx is not None else np.nan
+        return feet
+
+    def com_at(self, t: float) -> np.ndarray | None:
+        if self.com is None:
+            return None
+        return np.array([np.interp(t, self.t, self.com[:, j]) for j in range(3)])
+
+    def base_at(self, t: float, feet: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Trunk position [m] and yaw [rad] at ``t`` (level trunk; see the module docstring)."""
+        feet = self.feet_at(t) if feet is None else feet
+        ok = ~np.isnan(feet[:, 0])
+        yaw, txy = fit_yaw(feet[ok], self.feet_B[ok])
+        if self._yaw_t is not None:
+            yaw = float(np.interp(t, self._yaw_t, self._yaw))
+            R = rot_z(yaw)[:2, :2]
+            txy = feet[ok, :2].mean(axis=0) - R @ self.feet_B[ok, :2].mean(axis=0)
+        com = self.com_at(t)
+        if com is not None:
+            return com - rot_z(yaw) @ self.com_B, yaw
+        z = float(np.mean(feet[ok, 2])) + float(self.robot.nominal_height)
+        return np.array([txy[0], txy[1], z]), yaw
+
+    # ----------------------------------------------------------------- plots
+    def gait_rows(self) -> list[np.ndarray]:
+        """Per leg, a row for the phase diagram: ``n_legs - i`` while in stance, NaN in swing."""
+        L = len(self.legs)
+        return [np.where(self._in_contact[:, i], float(L - i), np.nan) for i in range(L)]

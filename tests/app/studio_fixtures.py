@@ -1,0 +1,177 @@
+"""Hand-built plan documents and a fake job runner for the studio tests.
+
+The plan is a statically plausible crawl on flat ground: one leg moves per phase (LH, LF, RH,
+RF), each swing lasting ``swing_duration``; the CoM sits over the centroid of the support feet
+at the robot's nominal height and the weight is shared equally by the feet in contact. It is
+valid per :class:`planner.plan.Plan` — that is all the display needs; it is not a planner.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import robots
+from app.io import parse_scenario
+from planner.plan import Plan
+from terrains import scenarios as builtin
+
+CRAWL = ("LH", "LF", "RH", "RF")
+
+
+def hand_plan(scenario: str | dict = "flat-littledog", step: float = 0.06, cycles: int = 2) -> dict:
+    doc = builtin.load(scenario) if isinstance(scenario, str) else scenario
+    sc = parse_scenario(doc)
+    robot = robots.load(sc.robot)
+    legs = list(robot.leg_names)
+    feet = robot.nominal_stance_W(sc.start.xy, sc.start.yaw)
+    steps = [
+        {"leg": leg, "position": feet[i].tolist(), "yaw": 0.0, "region": 0, "phase": 0}
+        for i, leg in enumerate(legs)
+    ]
+    order = [leg for leg in CRAWL if leg in legs] or legs
+    phase = 0
+    for _ in range(cycles):
+        for leg in order:
+            phase += 1
+            i = legs.index(leg)
+            feet[i, 0] += step
+            steps.append(
+                {"leg": leg, "position": feet[i].tolist(), "yaw": 0.0, "region": 0, "phase": phase}
+            )
+    T, dt = sc.motion.swing_duration, sc.motion.dt
+    t = np.arange(0.0, phase * T + 1e-9, dt)
+    mass = robot.mass
+    com, contacts, margin, kk, pok = [], [], [], [], []
+    cur = robot.nominal_stance_W(sc.start.xy, sc.start.yaw)
+    moves = [s for s in steps if s["phase"] > 0]
+    for tk in t:
+        p_now = min(int(np.floor(tk / T + 1e-9)) + 1, phase)
+        done = [
+            s
+            for s in moves
+            if s["phase"] < p_now or (s["phase"] == phase and tk >= phase * T - 1e-9)
+        ]
+        pos = cur.copy()
+        for s in done:
+            pos[legs.index(s["leg"])] = s["position"]
+        swinging = (
+            {s["leg"] for s in moves if s["phase"] == p_now} if 0 < tk < phase * T - 1e-9 else set()
+        )
+        knot = [
+            {
+                "leg": leg,
+                "position": pos[i].tolist(),
+                "normal": [0.0, 0.0, 1.0],
+                "mu": sc.friction,
+                "force": [0.0, 0.0, 9.81 * mass / (len(legs) - len(swinging))],
+            }
+            for i, leg in enumerate(legs)
+            if leg not in swinging
+        ]
+        support = np.array([c["position"] for c in knot])
+        c = support.mean(axis=0) + [0, 0, robot.nominal_height]
+        com.append(c.tolist())
+        contacts.append(knot)
+        margin.append(0.5 + 0.1 * np.cos(tk))
+        kk.append([0.0, 0.001 * np.sin(tk), 0.0])
+        pok.append(p_now)
+    K = len(t)
+    zeros = [[0.0, 0.0, 0.0]] * K
+    plan = {
+        "status": "optimal",
+        "message": "hand-built test plan",
+        "robot": robot.id,
+        "legs": legs,
+        "scenario": doc,
+        "footsteps": steps,
+        "motion": {
+            "mass": mass,
+            "t": t.tolist(),
+            "com": com,
+            "com_velocity": zeros,
+            "com_acceleration": zeros,
+            "angular_momentum": kk,
+            "cwc_margin": margin,
+            "contacts": contacts,
+            "phase_of_knot": pok,
+        },
+        "zmp": {
+            "t": t.tolist(),
+            "com": com,
+            "com_acceleration": zeros,
+            "zmp": [[x, y, 0.0] for x, y, _ in com],
+            "cwc_margin": [m - 0.3 for m in margin],
+        },
+        "stats": {"footstep_solve_s": 0.01, "motion_solve_s": 0.02, "solver": "hand"},
+    }
+    return Plan.model_validate(plan).model_dump(mode="json")
+
+
+@dataclass
+class FakeInfo:
+    id: str
+    kind: str = "plan"
+    state: str = "queued"
+    progress: float = 0.0
+    message: str = ""
+    result: dict | None = None
+    error: str | None = None
+
+    @property
+    def final(self) -> bool:
+        return self.state in ("done", "failed", "cancelled")
+
+
+@dataclass
+class FakeRunner:
+    """The JobRunner API (submit/get/cancel/wait) answering ``hand_plan`` of the payload.
+
+    ``gate`` (an Event) holds each job in ``running`` until set, to test a second Plan.
+    """
+
+    gate: threading.Event | None = None
+    delay_s: float = 0.05
+    jobs: dict = field(default_factory=dict)
+    payloads: list = field(default_factory=list)
+
+    def submit(self, kind, payload, *, time_limit_s=None, on_update=None):
+        jid = f"job{len(self.jobs) + 1}"
+        info = FakeInfo(jid)
+        self.jobs[jid] = info
+        self.payloads.append(payload)
+
+        def work():
+            info.state, info.progress, info.message = "running", 0.3, "footsteps"
+            if on_update:
+                on_update(info)
+            if self.gate is not None:
+                self.gate.wait(30)
+            time.sleep(self.delay_s)
+            if info.state == "cancelled":
+                return
+            info.result = hand_plan(payload)
+            info.state, info.progress, info.message = "done", 1.0, "done"
+            if on_update:
+                on_update(info)
+
+        threading.Thread(target=work, daemon=True).start()
+        return jid
+
+    def get(self, jid):
+        return self.jobs[jid]
+
+    def cancel(self, jid):
+        info = self.jobs[jid]
+        if not info.final:
+            info.state, info.error = "cancelled", "cancelled by the user"
+        return info
+
+    def wait(self, jid, timeout=None):
+        end = time.monotonic() + (timeout or 30)
+        while not self.jobs[jid].final and time.monotonic() < end:
+            time.sleep(0.01)
+        return self.jobs[jid]
