@@ -1,0 +1,64 @@
+"""Contact forces that realise a planned wrench (thesis eq. 2.4, 2.6–2.7).
+
+Per knot, the least-squares forces ``min Σ_i |f_i|² + ρ |λ|²`` with ``f_i = Σ_j λ_ij e_ij``,
+``λ ≥ 0`` (inside the inscribed linearised cones, hence inside the exact cones) and
+``Σ_ij λ_ij w_ij = w`` (eq. 2.6–2.7: the forces produce the planned contact wrench about the
+origin). For a degenerate stance the equality is imposed in the generators' span (the planned
+wrench satisfies the cone's equality rows, so nothing is lost). All knots are solved as one
+block-diagonal Clarabel QP.
+"""
+
+from __future__ import annotations
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from planner.cwc import RANK_TOL, contact_wrench_generators, friction_cone_edges
+
+REG = 1e-6  # ρ, makes the QP strictly convex [-]
+
+
+def recover_forces(
+    positions: list[np.ndarray],
+    normals: list[np.ndarray],
+    mus: list[list[float]],
+    wrenches: np.ndarray,
+    n_edges: int,
+) -> tuple[list[np.ndarray], bool]:
+    """Forces (n_c, 3) per knot reproducing ``wrenches[k]`` (origin, (K, 6)); and whether the
+    solver reported success."""
+    P_blocks, A_eq, b_eq = [], [], []
+    sizes = []
+    edges_all = []
+    for P, N, mu, w in zip(positions, normals, mus, wrenches):
+        W = contact_wrench_generators(P, N, mu, n_edges)
+        U, s, _ = np.linalg.svd(W)
+        r = int(np.sum(s > RANK_TOL * s[0]))
+        Ur = U[:, :r]
+        A_eq.append(sp.csc_matrix(Ur.T @ W))
+        b_eq.append(Ur.T @ w)
+        E = [friction_cone_edges(n, m, n_edges) for n, m in zip(N, mu)]
+        edges_all.append(E)
+        H = sp.block_diag([2 * e @ e.T for e in E]) + 2 * REG * sp.eye(W.shape[1])
+        P_blocks.append(H)
+        sizes.append(W.shape[1])
+    n = sum(sizes)
+    Pm = sp.triu(sp.block_diag(P_blocks, format="csc"), format="csc")
+    Aeq = sp.block_diag(A_eq, format="csc")
+    A = sp.vstack([Aeq, -sp.eye(n)], format="csc")
+    b = np.concatenate([np.concatenate(b_eq), np.zeros(n)])
+    cones = [clarabel.ZeroConeT(Aeq.shape[0]), clarabel.NonnegativeConeT(n)]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    solver = clarabel.DefaultSolver(Pm, np.zeros(n), A, b, cones, settings)
+    sol = solver.solve()
+    ok = str(sol.status) in ("Solved", "AlmostSolved")
+    lam = np.maximum(np.asarray(sol.x), 0.0)
+    out, off = [], 0
+    for E, m in zip(edges_all, sizes):
+        lk = lam[off : off + m]
+        ne = n_edges
+        out.append(np.array([lk[i * ne : (i + 1) * ne] @ e for i, e in enumerate(E)]))
+        off += m
+    return out, ok

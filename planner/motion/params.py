@@ -1,0 +1,77 @@
+"""Stage-2 parameters: one documented object (TOWR ``Parameters`` style).
+
+Tuning guide: ``weight_margin`` (c_ε) against ``weight_acceleration`` (c_a) sets how hard the
+CoM works for margin — raise c_a for smoother, slower CoM motion. ``weight_angular`` (c_k)
+penalises the robust bound s on |k_G|_1; the margin can be bought with angular-momentum rate,
+so lowering c_k trades "natural" motion for margin. ``com_ellipsoid`` (thesis §5.3.1: 1.0 ×
+1.0 × 0.5 cm) is the robust set B_r around the nominal r*; the CoM is kept inside it in the
+final pass, so it also bounds how far the last pass may move the CoM from the first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.scenario import MotionSettings
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """Numbers of the motion SOCP (thesis eq. 4.8–4.10), units on every field.
+
+    Attributes:
+        dt: knot spacing [s].
+        swing_duration: one gait phase's swing [s] (rounded to whole knots, ≥ 1).
+        transfer_duration: all-feet-down transfer after each swing [s] (rounded to whole
+            knots, may be 0): the touch-down instant plus the time to shift the load before
+            the next lift-off, as in the gait diagram of thesis fig. 4.3 (phases do not overlap).
+        rest_duration: all-feet-down time at the start and the end [s].
+        friction_edges: n_e edges per linearised friction cone.
+        margin_lower_bound: ε_L of eq. 4.8 [N, N m].
+        com_ellipsoid: semi-axes of B_r (eq. 4.9) [m], (3,).
+        first_pass_radius: radius of the CoM set of the first pass around the footstep-based
+            nominal r* [m]; the second pass re-centres B_r on the first pass' CoM.
+        height_band: the CoM stays within ± this of the nominal height over the stance [m].
+        com_height: CoM height above the mean foot height [m].
+        weight_angular, weight_acceleration, weight_margin: c_k, c_a, c_ε of eq. 4.10.
+    """
+
+    dt: float = 0.1
+    swing_duration: float = 0.4
+    transfer_duration: float = 0.1
+    rest_duration: float = 0.4
+    friction_edges: int = 4
+    margin_lower_bound: float = 0.0
+    com_ellipsoid: tuple[float, float, float] = (0.01, 0.01, 0.005)
+    first_pass_radius: float = 0.25
+    height_band: float = 0.02
+    com_height: float = 0.2
+    weight_angular: float = 1.0
+    weight_acceleration: float = 0.01
+    weight_margin: float = 1.0
+
+    @classmethod
+    def from_settings(cls, settings: MotionSettings, robot) -> MotionParams:
+        """From the scenario's motion settings and the robot (its nominal CoM height)."""
+        height = settings.com_height
+        if height is None:
+            height = float(robot.nominal_height + robot.com_B[2])
+        return cls(
+            dt=settings.dt,
+            swing_duration=settings.swing_duration,
+            transfer_duration=settings.dt,
+            rest_duration=settings.swing_duration,
+            friction_edges=settings.friction_edges,
+            margin_lower_bound=settings.margin_lower_bound,
+            com_ellipsoid=tuple(float(x) for x in settings.com_ellipsoid),
+            com_height=float(height),
+            weight_angular=settings.weight_angular,
+            weight_acceleration=settings.weight_acceleration,
+            weight_margin=settings.weight_margin,
+        )
+
+    def knots(self, duration: float) -> int:
+        """Whole knot intervals in ``duration`` seconds."""
+        return int(np.round(duration / self.dt))
