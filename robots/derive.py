@@ -14,6 +14,7 @@ Method (per leg, base frame B fixed at the origin, i.e. at nominal height above 
    Gauss-Newton IK within the joint limits, started from a reachable neighbour's solution, puts
    the foot centre on it. The set is the part of the workspace connected to the standing
    posture (what a stepping foot can use), and the result is deterministic (no random draws).
+   A leg that is an exact x-z mirror image of an earlier one (checked by FK) reuses its result.
 3. ``reach_radius``: the distance from the nominal foot to the nearest unreachable grid point,
    minus one cell (conservative). ``reach_box_B``: the largest-area axis-aligned box centred on
    the nominal foot whose grid points are all reachable. Both are capped at 0.6 leg lengths.
