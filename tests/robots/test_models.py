@@ -140,3 +140,29 @@ def test_urdf_loads_in_pinocchio(robot):
 def test_unknown_robot():
     with pytest.raises(robots.UnknownRobotError):
         robots.load("nope")
+
+
+def test_reach_sets_of_two_legs_never_overlap(robot):
+    """Discs and boxes of different legs are disjoint (feet cannot be planned into each other)."""
+    feet = [leg.nominal_foot_B[:2] for leg in robot.legs]
+    for i, a in enumerate(robot.legs):
+        for k in range(i + 1, robot.n_legs):
+            b = robot.legs[k]
+            gap = np.linalg.norm(feet[i] - feet[k]) - a.reach_radius - b.reach_radius
+            assert gap >= 2 * robot.foot_radius - 1e-9
+            lo_a, hi_a = feet[i] + a.reach_box_B[0], feet[i] + a.reach_box_B[1]
+            lo_b, hi_b = feet[k] + b.reach_box_B[0], feet[k] + b.reach_box_B[1]
+            assert np.any(hi_a <= lo_b + 1e-9) or np.any(hi_b <= lo_a + 1e-9)
+
+
+def test_mirror_legs_have_mirrored_numbers(robot):
+    flip = np.array([1.0, -1.0, 1.0])
+    for leg in robot.legs:
+        if leg.side < 0:
+            continue
+        twin = next(t for t in robot.legs if np.allclose(t.hip_B, leg.hip_B * flip))
+        np.testing.assert_allclose(twin.nominal_foot_B, leg.nominal_foot_B * flip)
+        assert twin.reach_radius == pytest.approx(leg.reach_radius)
+        lo, hi = leg.reach_box_B
+        np.testing.assert_allclose(twin.reach_box_B[0], [lo[0], -hi[1]])
+        np.testing.assert_allclose(twin.reach_box_B[1], [hi[0], -lo[1]])
