@@ -63,6 +63,8 @@ log = logging.getLogger(__name__)
 MAX_BODY_BYTES = 2 * 1024 * 1024
 #: extra wait of a synchronous request beyond its job's time limit [s]
 SYNC_MARGIN_S = 5.0
+#: no job submitted through the API runs longer than this by default [s]
+MAX_JOB_S = 900.0
 API_VERSION = "1"
 
 
@@ -281,7 +283,7 @@ def _field_errors(errors: list[dict]) -> list[dict]:
     for err in errors:
         loc = [p if isinstance(p, int) else str(p) for p in err.get("loc", ())]
         inner = loc[1:] if loc and loc[0] == "body" else loc
-        if len(inner) >= 2 and inner[0] in ("plan", "check") and inner[1] == "document":
+        if len(inner) >= 2 and inner[0] in ("plan", "check"):
             inner = inner[1:]  # the union's tag (POST /jobs) is not a field
         if err.get("type") in ("union_tag_invalid", "union_tag_not_found"):
             inner = [*inner, "kind"]
@@ -297,9 +299,21 @@ def _field_errors(errors: list[dict]) -> list[dict]:
     return out
 
 
-def create_app(runner: JobRunner | None = None, *, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
-    """The REST app. ``runner`` is shared with the studio; without one the app owns its own
-    (created now, shut down with the app's lifespan)."""
+def create_app(
+    runner: JobRunner | None = None,
+    *,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    max_job_s: float = MAX_JOB_S,
+) -> FastAPI:
+    """The REST app.
+
+    Args:
+        runner: the job runner, shared with the studio; without one the app owns its own
+            (created now, shut down with the app's lifespan).
+        max_body_bytes: larger request bodies get 413.
+        max_job_s: cap on any job's wall-time limit [s] (the default limit follows the
+            scenario's solver time limit, see :func:`app.jobs.default_time_limit`).
+    """
     owned = runner is None
     jobs = runner if runner is not None else JobRunner(max_workers=default_workers())
     started = time.time()
@@ -373,6 +387,9 @@ def create_app(runner: JobRunner | None = None, *, max_body_bytes: int = MAX_BOD
     async def _wait(job_id: str, timeout: float) -> JobInfo:
         return await anyio.to_thread.run_sync(jobs.wait, job_id, timeout)
 
+    def _limit(kind: str, payload: dict, asked: float | None = None) -> float:
+        return min(max_job_s, asked if asked is not None else default_time_limit(kind, payload))
+
     async def _run_sync(kind: Literal["plan", "check"], payload: dict, limit: float) -> dict:
         job_id = jobs.submit(kind, payload, time_limit_s=limit)
         try:
@@ -405,7 +422,7 @@ def create_app(runner: JobRunner | None = None, *, max_body_bytes: int = MAX_BOD
         """Scenario document → plan document. Infeasible scenarios answer 200 with
         ``status: "infeasible"`` and a message saying why."""
         payload = scenario.model_dump(mode="json")
-        return await _run_sync("plan", payload, default_time_limit("plan", payload))
+        return await _run_sync("plan", payload, _limit("plan", payload))
 
     @app.post(
         "/check",
@@ -424,7 +441,7 @@ def create_app(runner: JobRunner | None = None, *, max_body_bytes: int = MAX_BOD
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
         payload = plan.model_dump(mode="json")
-        return await _run_sync("check", payload, default_time_limit("check", payload))
+        return await _run_sync("check", payload, _limit("check", payload))
 
     @app.post(
         "/jobs",
@@ -441,7 +458,8 @@ def create_app(runner: JobRunner | None = None, *, max_body_bytes: int = MAX_BOD
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
         payload = request.document.model_dump(mode="json")
-        job_id = jobs.submit(request.kind, payload, time_limit_s=request.time_limit_s)
+        limit = _limit(request.kind, payload, request.time_limit_s)
+        job_id = jobs.submit(request.kind, payload, time_limit_s=limit)
         view = _view(jobs.get(job_id), result=False)
         return JSONResponse(
             status_code=202,
