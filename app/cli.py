@@ -62,7 +62,7 @@ def _cmd_studio(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from app.server import run_server
 
-    run_server(port=args.port, host=args.host)
+    run_server(port=args.port, host=args.host, workers=args.workers)
     return 0
 
 
@@ -80,6 +80,16 @@ def _cmd_schemas(args: argparse.Namespace) -> int:
     for p in write_schemas(Path(args.dir) if args.dir else SCHEMA_DIR):
         print(p)
     return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
+    return n
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -111,6 +121,12 @@ def build_parser() -> argparse.ArgumentParser:
     sv = sub.add_parser("serve", help="the REST API alone")
     sv.add_argument("--port", type=int, default=8000)
     sv.add_argument("--host", default="127.0.0.1")
+    sv.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="solver processes at once (default CPUs - 1)",
+    )
     sv.set_defaults(func=_cmd_serve)
 
     sub.add_parser("scenarios", help="list built-in scenarios").set_defaults(func=_cmd_scenarios)
