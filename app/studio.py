@@ -28,7 +28,7 @@ from app.io import parse_scenario
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError, ScenarioError
 from terrains import scenarios as builtin
-from terrains.region import RegionError
+from terrains.region import ConvexRegion, RegionError
 
 log = logging.getLogger(__name__)
 
@@ -84,6 +84,7 @@ class Studio:
         self.drawing: list[list[float]] | None = None
         self.draw_plane: tuple[np.ndarray, float] | None = None
         self.layers = {name: True for name in LAYERS}
+        self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
         self._ik = None
         self._ik_robot = None
         self._urdf = None
@@ -261,6 +262,8 @@ class Studio:
                 c.add_notification(title, body, color=color, auto_close_seconds=seconds)
             except Exception:  # a client that just left
                 log.debug("notification to a closed client", exc_info=True)
+        self.notices.append((title, body))
+        del self.notices[:-50]
         log.info("%s: %s", title, body)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
@@ -406,11 +409,10 @@ class Studio:
                 h.value = v
 
     # ===================================================================== terrain editing
-    def region_objects(self):
+    def region_objects(self) -> list[ConvexRegion]:
+        mu0 = self.scenario["friction"]
         return [
-            __import__("terrains.region", fromlist=["ConvexRegion"]).ConvexRegion.from_vertices(
-                r["vertices"], r["mu"] if r.get("mu") is not None else self.scenario["friction"]
-            )
+            ConvexRegion.from_vertices(r["vertices"], r["mu"] if r.get("mu") is not None else mu0)
             for r in self.scenario["regions"]
         ]
 
@@ -914,7 +916,6 @@ class Studio:
                     visible=lv["ZMP baseline"],
                 )
         self._draw_plots()
-        self.scene_version += 1
 
     def _draw_plots(self) -> None:
         tl = self.timeline
@@ -1132,15 +1133,15 @@ class Studio:
 
     def _on_job_update(self, info, payload: dict, revision: int) -> None:
         """Runs on the job runner's thread: keep it quick; hand final results to a thread."""
+        if info.final:  # _finish_job checks (under the lock) that it is still our job
+            threading.Thread(
+                target=self._finish_job, args=(info, payload, revision), daemon=True
+            ).start()
+            return
         if info.id != self.job_id:
             return
         self.gui_progress.value = 100.0 * float(info.progress)
-        if not info.final:
-            self.gui_status.content = f"Planning … {info.progress * 100:.0f} %: {info.message}"
-            return
-        threading.Thread(
-            target=self._finish_job, args=(info, payload, revision), daemon=True
-        ).start()
+        self.gui_status.content = f"Planning … {info.progress * 100:.0f} %: {info.message}"
 
     def _finish_job(self, info, payload: dict, revision: int) -> None:
         with self._lock:
@@ -1176,6 +1177,7 @@ class Studio:
             self._draw_plan()
             self.set_time(0.0)
             self._update_status()
+            self.scene_version += 1  # last: the scene and panel now show this plan
             if not self.timeline.planned_motion:
                 self._notify(
                     None,

@@ -131,6 +131,8 @@ def make_region(vertices, mu: float = 1.0) -> list[list[float]]:
         raise RegionError(f"a region needs at least 3 vertices, got {len(V) if V.ndim else 0}")
     xy = V[:, :2]
     area2 = float(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1]))
+    if abs(area2) < 2e-6:
+        raise RegionError("polygon is self-intersecting or degenerate (zero enclosed area)")
     if area2 < 0:
         V = V[::-1]
     ConvexRegion.from_vertices(V, mu)

@@ -137,11 +137,13 @@ class FakeRunner:
     delay_s: float = 0.05
     jobs: dict = field(default_factory=dict)
     payloads: list = field(default_factory=list)
+    callbacks: dict = field(default_factory=dict)
 
     def submit(self, kind, payload, *, time_limit_s=None, on_update=None):
         jid = f"job{len(self.jobs) + 1}"
         info = FakeInfo(jid)
         self.jobs[jid] = info
+        self.callbacks[jid] = on_update
         self.payloads.append(payload)
 
         def work():
@@ -168,6 +170,8 @@ class FakeRunner:
         info = self.jobs[jid]
         if not info.final:
             info.state, info.error = "cancelled", "cancelled by the user"
+            if self.callbacks.get(jid):
+                self.callbacks[jid](info)
         return info
 
     def wait(self, jid, timeout=None):

@@ -1,0 +1,161 @@
+"""The studio's state machine on a live viser server, without a browser (fake job runner)."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from app.studio import Studio, _with_cursor
+from tests.app.studio_fixtures import FakeRunner, hand_plan
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(cond, timeout=20.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.fixture
+def studio():
+    import viser
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    runner = FakeRunner()
+    st = Studio(server, runner, "flat-littledog")
+    yield st
+    st.close()
+    server.stop()
+
+
+def nodes(st: Studio, prefix: str) -> list[str]:
+    return [n for n in st.server.scene._handle_from_node_name if n.startswith(prefix)]
+
+
+def test_loads_the_scenario_with_one_node_per_region_and_the_robot(studio):
+    assert len(nodes(studio, "/terrain/region_")) == len(studio.scenario["regions"])
+    assert nodes(studio, "/robot/")  # the URDF links
+    assert nodes(studio, "/start") and nodes(studio, "/goal")
+
+
+def test_plan_draws_footholds_com_and_moves_the_robot(studio):
+    job = studio.request_plan()
+    assert job is not None
+    assert wait_for(lambda: studio.scene_version > 0)
+    for leg in ("LF", "RF", "LH", "RH"):
+        assert f"/plan/footholds/{leg}" in nodes(studio, "/plan/footholds/")
+    assert "/plan/com" in nodes(studio, "/plan/com")
+    assert "optimal" in studio.gui_status.content
+    robot = studio.server.scene.get_handle_by_name("/robot")
+    p0 = np.array(robot.position)
+    studio.set_time(studio.timeline.duration)
+    p1 = np.array(robot.position)
+    assert p1[0] - p0[0] > 0.05  # walked forward
+    assert studio.gui_time.value == pytest.approx(round(studio.timeline.duration, 2))
+
+
+def test_second_plan_while_one_runs_is_refused_and_the_first_lands(studio):
+    studio.runner.gate = threading.Event()
+    first = studio.request_plan()
+    assert first is not None
+    assert studio.request_plan() is None
+    assert "already running" in studio.notices[-1][0]
+    assert len(studio.runner.jobs) == 1
+    studio.runner.gate.set()
+    assert wait_for(lambda: studio.scene_version > 0)
+    assert studio.job_id is None
+    assert studio.request_plan() is not None  # free again
+
+
+def test_cancel_leaves_the_scene_consistent(studio):
+    studio.runner.gate = threading.Event()
+    studio.request_plan()
+    studio._on_cancel(None)
+    assert wait_for(lambda: studio.job_id is None)
+    assert "cancelled" in studio.gui_status.content
+    assert studio.plan is None and not nodes(studio, "/plan/")
+    studio.runner.gate.set()
+
+
+def test_drawn_region_is_added_and_used_by_the_next_plan(studio):
+    n = len(studio.scenario["regions"])
+    studio.start_drawing()
+    for p in [(1.0, 1.0, 0.0), (1.3, 1.0, 0.0), (1.3, 1.3, 0.0), (1.0, 1.3, 0.0)]:
+        studio.add_draw_vertex(p)
+    assert studio.finish_drawing()
+    assert len(studio.scenario["regions"]) == n + 1
+    assert f"/terrain/region_{n}" in nodes(studio, "/terrain/region_")
+    studio.request_plan()
+    assert len(studio.runner.payloads[-1]["regions"]) == n + 1
+
+
+def test_invalid_region_is_refused_with_a_notification(studio):
+    before = [r["vertices"] for r in studio.scenario["regions"]]
+    studio.start_drawing()
+    for p in [(1.0, 1.0, 0.0), (1.3, 1.0, 0.0), (1.05, 1.05, 0.0), (1.0, 1.3, 0.0)]:
+        studio.add_draw_vertex(p)
+    assert not studio.finish_drawing()
+    assert studio.notices[-1][0] == "Region refused" and "convex" in studio.notices[-1][1]
+    assert [r["vertices"] for r in studio.scenario["regions"]] == before
+    assert not nodes(studio, "/drawing")
+
+
+def test_bad_scenario_upload_names_the_field(studio):
+    doc = dict(studio.scenario, friction=-1.0)
+    assert not studio._set_scenario(doc, what="upload")
+    title, body = studio.notices[-1]
+    assert title == "Scenario upload refused" and body.startswith("friction")
+    assert studio.scenario["friction"] > 0
+
+
+def test_region_height_edit_marks_the_plan_stale(studio):
+    studio.show_plan(hand_plan("flat-littledog"))
+    assert "press Plan" not in studio.gui_status.content
+    verts = studio.scenario["regions"][0]["vertices"]
+    moved = [[x, y, z + 0.01] for x, y, z in verts]
+    assert studio._edit_region(0, moved, None)
+    assert studio.scenario["regions"][0]["vertices"][0][2] == pytest.approx(verts[0][2] + 0.01)
+    assert "press Plan" in studio.gui_status.content
+
+
+def test_infeasible_plan_is_a_notification_saying_what_to_change(studio):
+    bad = dict(
+        hand_plan("flat-littledog"),
+        status="infeasible",
+        message="footsteps: goal not reachable in 4 steps",
+        footsteps=[],
+        motion=None,
+        zmp=None,
+    )
+    studio.show_plan(bad)
+    title, body = studio.notices[-1]
+    assert title == "Plan infeasible" and "Max footsteps" in body
+    assert studio.plan is None
+
+
+def test_replay_file_is_standalone_html_with_the_scene(studio):
+    studio.show_plan(hand_plan("flat-littledog"))
+    html = studio.replay_html(fps=5.0)
+    assert "window.__VISER_EMBED_DATA__" in html
+    assert len(html) > 100_000
+
+
+def test_plot_cursor_is_a_vertical_line_at_the_current_time():
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    y = np.array([1.0, 2.0, np.nan, 4.0])
+    x, (yy, cur) = _with_cursor(t, [y], 0.15)
+    assert list(x) == [0.0, 0.1, 0.15, 0.15, 0.2, 0.3]
+    assert np.isnan(yy[2]) and yy[1] == 2.0 and yy[5] == 4.0  # gap kept, knots untouched
+    assert cur[2] == 1.0 and cur[3] == 4.0 and np.isnan(cur[[0, 1, 4, 5]]).all()

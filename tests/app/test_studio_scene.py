@@ -1,0 +1,140 @@
+"""The studio's pure geometry helpers (app/studio_scene.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from app import studio_scene as geo
+from terrains.region import ConvexRegion, RegionError
+
+SQUARE = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+
+
+def test_mu_colors_distinguish_slippery_from_grippy():
+    low, mid, high = geo.mu_color(0.2), geo.mu_color(0.7), geo.mu_color(1.2)
+    assert len({low, mid, high}) == 3
+    assert low[0] > low[2]  # slippery: red dominates
+    assert high[2] > high[0]  # grippy: blue-green dominates
+    assert geo.mu_color(5.0) == high  # clipped
+
+
+@given(st.floats(-math.pi + 1e-6, math.pi - 1e-6))
+def test_yaw_quaternion_round_trip(yaw):
+    assert geo.wxyz_yaw(geo.yaw_wxyz(yaw)) == pytest.approx(yaw, abs=1e-9)
+
+
+def test_pick_ground_projects_on_ground_not_camera_plane():
+    # an oblique ray from a camera at (0, -2, 2) looking at (0.5, 0.5, 0)
+    o = np.array([0.0, -2.0, 2.0])
+    d = np.array([0.5, 2.5, -2.0])
+    p, region = geo.pick_ground(o, d / np.linalg.norm(d), [])
+    assert region is None
+    np.testing.assert_allclose(p, [0.5, 0.5, 0.0], atol=1e-12)
+
+
+def test_pick_ground_hits_the_raised_region_under_the_cursor():
+    raised = ConvexRegion.from_vertices([[x, y, 0.2] for x, y, _ in SQUARE], 1.0)
+    o, d = np.array([0.5, 0.5, 3.0]), np.array([0.0, 0.0, -1.0])
+    p, region = geo.pick_ground(o, d, [raised])
+    assert region == 0 and p[2] == pytest.approx(0.2)
+    # outside the raised region the ground is hit
+    p, region = geo.pick_ground([3.0, 3.0, 3.0], d, [raised])
+    assert region is None and p[2] == pytest.approx(0.0)
+    # with a fixed drawing plane, the region is ignored
+    p, region = geo.pick_ground(o, d, [raised], plane=(np.array([0, 0, 1.0]), 0.05))
+    assert p[2] == pytest.approx(0.05)
+    # a ray going up never meets the ground
+    assert geo.pick_ground(o, -d, []) is None
+
+
+def test_make_region_accepts_clockwise_clicks_and_refuses_bad_polygons():
+    cw = SQUARE[::-1]
+    out = geo.make_region(cw)
+    assert ConvexRegion.from_vertices(out, 1.0).area_xy == pytest.approx(1.0)
+    with pytest.raises(RegionError, match="convex"):
+        geo.make_region([[0, 0, 0], [1, 0, 0], [0.2, 0.2, 0], [0, 1, 0]])
+    with pytest.raises(RegionError, match="collinear|degenerate"):
+        geo.make_region([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
+    with pytest.raises(RegionError, match="at least 3"):
+        geo.make_region([[0, 0, 0], [1, 0, 0]])
+    with pytest.raises(RegionError, match="self-intersecting|convex"):
+        geo.make_region([[0, 0, 0], [1, 1, 0], [1, 0, 0], [0, 1, 0]])
+
+
+@given(st.floats(-0.3, 0.3), st.floats(-0.5, 0.5), st.floats(-0.5, 0.5))
+def test_region_pose_round_trip_keeps_outline(height, tx, ty):
+    V = geo.set_region_pose(SQUARE, height=height, tilt_x=tx, tilt_y=ty)
+    pose = geo.region_pose(V)
+    assert pose["height"] == pytest.approx(height, abs=1e-5)
+    assert pose["tilt_x"] == pytest.approx(tx, abs=1e-5)
+    assert pose["tilt_y"] == pytest.approx(ty, abs=1e-5)
+    np.testing.assert_allclose(np.asarray(V)[:, :2], np.asarray(SQUARE)[:, :2])
+    ConvexRegion.from_vertices(V, 1.0)  # still planar, convex, CCW
+
+
+def test_move_vertex_stays_on_the_tilted_plane_and_move_region_rotates_about_centroid():
+    tilted = geo.set_region_pose(SQUARE, height=0.1, tilt_x=0.2)
+    V = geo.move_vertex(tilted, 2, (1.3, 1.2))
+    ConvexRegion.from_vertices(V, 1.0)  # planar
+    assert V[2][:2] == [1.3, 1.2]
+    M = np.asarray(geo.move_region(SQUARE, (1.0, 0.0, 0.05), yaw=math.pi / 2))
+    np.testing.assert_allclose(M.mean(axis=0), [1.5, 0.5, 0.05], atol=1e-6)
+    np.testing.assert_allclose(M[0], [2.0, 0.0, 0.05], atol=1e-6)
+
+
+def test_region_mesh_is_a_closed_slab_with_top_facing_up():
+    verts, faces = geo.region_mesh(SQUARE, depth=0.03)
+    assert faces.max() < len(verts) and faces.min() >= 0
+    top = faces[: len(SQUARE) - 2]
+    for f in top:
+        n = np.cross(verts[f[1]] - verts[f[0]], verts[f[2]] - verts[f[0]])
+        assert n[2] > 0
+    # closed: every edge is shared by exactly two faces
+    edges = {}
+    for f in faces:
+        for a, b in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])):
+            key = tuple(sorted((int(a), int(b))))
+            edges[key] = edges.get(key, 0) + 1
+    assert set(edges.values()) == {2}
+    assert verts[:, 2].min() == pytest.approx(-0.03)
+
+
+@pytest.mark.parametrize("mu", [0.3, 1.0])
+def test_cone_half_angle_is_atan_mu(mu):
+    n = np.array([0.2, 0.0, 1.0]) / np.linalg.norm([0.2, 0.0, 1.0])
+    apex = np.array([0.1, 0.2, 0.3])
+    verts, faces = geo.cone_mesh(apex, n, mu, height=0.05)
+    for v in verts[1:]:
+        d = v - apex
+        ang = math.acos(float(d @ n) / np.linalg.norm(d))
+        assert ang == pytest.approx(math.atan(mu), abs=1e-9)
+    assert faces.shape == (16, 3)
+
+
+def test_force_arrows_scale_with_force():
+    c = [{"position": [0, 0, 0], "normal": [0, 0, 1], "mu": 1, "force": [1.0, 0, 10.0]}]
+    a = geo.force_arrows(c, 0.01)
+    np.testing.assert_allclose(a[0, 1], [0.01, 0, 0.1])
+
+
+def test_swing_arc_starts_ends_at_footholds_and_clears_both():
+    p0, p1 = np.array([0, 0, 0.0]), np.array([0.1, 0, 0.04])
+    arc = geo.swing_arc(p0, p1, apex=0.03, samples=21)
+    np.testing.assert_allclose(arc[0], p0)
+    np.testing.assert_allclose(arc[-1], p1)
+    assert arc[10, 2] >= 0.04 + 0.03 - 1e-9  # above the higher foothold by the apex
+    assert np.all(np.diff(arc[:, 0]) >= 0)
+
+
+@given(st.floats(-3.0, 3.0), st.floats(-1, 1), st.floats(-1, 1))
+def test_fit_yaw_recovers_a_rigid_motion(yaw, tx, ty):
+    B = np.array([[0.1, 0.06, 0], [0.1, -0.06, 0], [-0.1, 0.06, 0], [-0.1, -0.06, 0]])
+    W = B @ geo.rot_z(yaw).T + [tx, ty, 0]
+    y, t = geo.fit_yaw(W, B)
+    assert geo.wrap_angle(y - yaw) == pytest.approx(0.0, abs=1e-9)
+    np.testing.assert_allclose(t, [tx, ty], atol=1e-9)

@@ -1,0 +1,92 @@
+"""Plan playback (app/studio_timeline.py) and the display IK (app/studio_ik.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import robots
+from app.studio_ik import LegIK
+from app.studio_scene import rot_z
+from app.studio_timeline import Timeline
+from tests.app.studio_fixtures import hand_plan
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return robots.load("littledog")
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return hand_plan("flat-littledog")
+
+
+def test_stance_feet_are_at_their_contacts_at_every_knot(plan, robot):
+    tl = Timeline(plan, robot)
+    for k, tk in enumerate(tl.t):
+        feet = tl.feet_at(float(tk))
+        for c in plan["motion"]["contacts"][k]:
+            np.testing.assert_allclose(feet[tl.leg_index[c["leg"]]], c["position"], atol=1e-9)
+
+
+def test_one_swing_per_step_lifting_above_both_footholds(plan, robot):
+    tl = Timeline(plan, robot)
+    n_steps = sum(1 for s in plan["footsteps"] if s["phase"] > 0)
+    assert len(tl.swings) == n_steps
+    for sw in tl.swings:
+        mid = tl.feet_at(0.5 * (sw.t_lift + sw.t_touch))[sw.leg]
+        assert mid[2] > max(sw.p0[2], sw.p1[2]) + 0.5 * robot.swing_height
+        # the swing lands where the plan's next contact of that leg is
+        k = tl.knot(sw.t_touch)
+        c = next(c for c in plan["motion"]["contacts"][k] if c["leg"] == tl.legs[sw.leg])
+        np.testing.assert_allclose(sw.p1, c["position"])
+
+
+def test_trunk_puts_the_model_com_on_the_planned_com(plan, robot):
+    tl = Timeline(plan, robot)
+    for t in np.linspace(0, tl.duration, 7):
+        base, yaw = tl.base_at(float(t))
+        np.testing.assert_allclose(base + rot_z(yaw) @ robot.com_B, tl.com_at(float(t)), atol=1e-9)
+        assert yaw == pytest.approx(0.0)  # the planned yaw of every cycle
+
+
+def test_gait_rows_are_gaps_exactly_in_swing(plan, robot):
+    tl = Timeline(plan, robot)
+    rows = tl.gait_rows()
+    for k, knot in enumerate(plan["motion"]["contacts"]):
+        legs_in = {c["leg"] for c in knot}
+        for i, leg in enumerate(tl.legs):
+            assert np.isnan(rows[i][k]) == (leg not in legs_in)
+
+
+def test_footsteps_only_plan_is_timed_by_phases(plan, robot):
+    p = dict(plan, motion=None, zmp=None)
+    tl = Timeline(p, robot)
+    assert not tl.planned_motion
+    n_phase = max(s["phase"] for s in p["footsteps"])
+    T = p["scenario"].get("motion", {}).get("swing_duration", 0.4)
+    assert tl.duration == pytest.approx(n_phase * T)
+    last = {s["leg"]: s["position"] for s in p["footsteps"]}
+    feet = tl.feet_at(tl.duration)
+    for leg, pos in last.items():
+        np.testing.assert_allclose(feet[tl.leg_index[leg]], pos, atol=1e-9)
+    base, _ = tl.base_at(0.0)
+    assert base[2] == pytest.approx(robot.nominal_height)
+
+
+def test_ik_reaches_the_nominal_and_a_displaced_stance(robot):
+    ik = LegIK(robot)
+    base = np.array([0.3, -0.1, robot.nominal_height])
+    yaw = 0.4
+    feet = robot.nominal_stance_W(base[:2], yaw)
+    feet[0] += [0.02, 0.01, 0.02]  # a foot lifted and moved: still within reach
+    q, worst = ik.solve(base, yaw, feet)
+    assert worst < 1e-3
+    got_W = ik.foot_positions_B(q) @ rot_z(yaw).T + base
+    np.testing.assert_allclose(got_W, feet, atol=1e-3)
+    # an unreachable foot is reported, not hidden
+    far = feet.copy()
+    far[1] += [0.5, 0, 0]
+    _, worst = ik.solve(base, yaw, far)
+    assert worst > 0.1
