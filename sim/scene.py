@@ -28,6 +28,10 @@ from terrains.region import ConvexRegion
 EXTRUDE_DEPTH = 0.2  # [m] how far each region's solid reaches below its top face
 FLOOR_DROP = 0.5  # [m] the catch floor lies this far below the lowest region vertex
 TIMESTEP = 0.001  # [s] MuJoCo integration step
+#: stiff terrain contact (time constant 4 ms, critically damped; MuJoCo's default 20 ms lets a
+#: foot sink ~4 mm under LittleDog's weight); the terrain's priority makes these the ones used
+CONTACT_SOLREF = [0.004, 1.0]
+CONTACT_SOLIMP = [0.95, 0.99, 0.001, 0.5, 2.0]
 
 
 @dataclass
@@ -92,6 +96,7 @@ def add_terrain(
         )
         g.friction = [r.mu, 0.005, 0.0001]
         g.priority = 1
+        g.solref, g.solimp = CONTACT_SOLREF, CONTACT_SOLIMP
         g.contype, g.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
         names.append(g.name)
     under_start = terrain_height(regions, start_xy) is not None
@@ -107,6 +112,7 @@ def add_terrain(
     )
     f.friction = [mu_floor, 0.005, 0.0001]
     f.priority = 1
+    f.solref, f.solimp = CONTACT_SOLREF, CONTACT_SOLIMP
     f.contype, f.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
     return names, "floor", floor_z
 

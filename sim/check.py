@@ -1,0 +1,366 @@
+"""The MuJoCo check: does the plan walk? ``check_plan(plan) -> CheckResult``.
+
+The scenario's terrain and the planner's robot are built in MuJoCo (:mod:`sim.scene`); the
+tracking controller (:mod:`sim.controller`) follows the plan's motion -- stage 2 (``"cwc"``)
+or the ZMP baseline's CoM over the same footsteps and knots (``"zmp"``); MuJoCo steps at
+1 ms, the controller runs at ``settings.control_hz``. The verdict is measured:
+
+* **fell** -- the trunk origin drops below ``fall_height_fraction`` x nominal height above the
+  local terrain (mean height of the planned stance feet), the trunk tilts more than
+  ``fall_tilt``, or any robot geom other than a foot touches the terrain or the catch floor;
+* **foothold error** -- for every planned touch-down, the distance between the planned
+  foothold and the foot's contact point (sphere centre minus radius along the planned normal)
+  at its first terrain contact in the window from 30 % of the swing to 0.25 s after the
+  planned touch-down (no contact in the window: measured at the window's end, "missed");
+* **slip** -- per stance (the initial one included), the largest horizontal drift of the foot
+  from where it was 20 ms after touch-down, until the planned lift-off;
+* **reached_goal** -- the run completed the plan (a fall stops it 0.3 s later) and the final
+  trunk x-y lies within ``goal_tolerance_m`` of the scenario goal, its yaw within
+  ``goal_yaw_tolerance``.
+
+``ok = reached_goal and not fell and max_foothold_error_m <= foothold_tolerance_m and
+max_slip_m <= slip_tolerance_m``; ``reason`` says which failed.
+
+Recording format (``CheckResult.recording``), sampled at ``record_hz`` (30 Hz), plan time
+``t`` (negative while settling before the plan starts); all lists share the length of ``t``:
+
+* ``base_position`` [[x, y, z]] m and ``base_quaternion`` [[w, x, y, z]] of the trunk;
+* ``joint_positions`` [[q...]] rad in ``joint_names`` order (the URDF joint names, so a
+  URDF viewer can pose the robot directly);
+* ``feet`` [[[x, y, z] per leg]] foot-sphere centres and ``contacts`` [[bool per leg]], in
+  ``legs`` order;
+* the planned ghost at the same times: ``planned_base_position``, ``planned_base_yaw``,
+  ``planned_com``, ``planned_feet``.
+
+Numbers are rounded to 0.1 mm / 1e-4 rad to keep the document compact.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+import robots
+from planner.plan import Plan
+from sim.controller import LegIK, TrackingController, control_table
+from sim.document import CheckResult, CheckSettings, Recording, Touchdown
+from sim.gains import gains_for
+from sim.reference import MotionReference
+from sim.scene import build_scene
+
+__all__ = ["CheckResult", "CheckSettings", "check_plan"]
+
+TOUCHDOWN_WINDOW_START = 0.3  # fraction of the swing after which a contact counts as touch-down
+TOUCHDOWN_WINDOW_AFTER = 0.25  # [s] after the planned touch-down
+SLIP_SETTLE = 0.02  # [s] after touch-down before slip is measured
+
+
+def _r(x, nd: int = 4):
+    return np.round(np.asarray(x, dtype=float), nd).tolist()
+
+
+def _yaw_of(R: np.ndarray) -> float:
+    return float(np.arctan2(R[1, 0], R[0, 0]))
+
+
+def _wrap(a: float) -> float:
+    return float((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+@dataclass
+class _Monitor:
+    """Running measurements of the verdict."""
+
+    L: int
+    fell: bool = False
+    fall_reason: str = ""
+    fall_time: float | None = None
+    next_stance: list[int] = field(default_factory=list)
+    touchdowns: list[Touchdown] = field(default_factory=list)
+    slip_anchor: list[np.ndarray | None] = field(default_factory=list)
+    slip_stance: list[int] = field(default_factory=list)
+    slip: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    max_com_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        self.next_stance = [1] * self.L
+        self.slip_anchor = [None] * self.L
+        self.slip_stance = [-1] * self.L
+        self.slip = np.zeros(self.L)
+
+
+def _foot_contacts(data: mujoco.MjData, is_terrain: np.ndarray, foot_of: np.ndarray, L: int):
+    """Which feet touch the terrain, and the first non-foot robot geom touching it (or -1)."""
+    feet = np.zeros(L, dtype=bool)
+    if data.ncon == 0:
+        return feet, -1
+    g = data.contact.geom
+    t1, t2 = is_terrain[g[:, 0]], is_terrain[g[:, 1]]
+    robot_geom = np.where(t1 & ~t2, g[:, 1], np.where(t2 & ~t1, g[:, 0], -1))
+    robot_geom = robot_geom[robot_geom >= 0]
+    legs = foot_of[robot_geom]
+    feet[legs[legs >= 0]] = True
+    others = robot_geom[legs < 0]
+    return feet, int(others[0]) if len(others) else -1
+
+
+def _failed(
+    plan: Plan, motion: str, reason: str, settings: CheckSettings, t0: float
+) -> CheckResult:
+    return CheckResult(
+        ok=False, reached_goal=False, fell=False, max_foothold_error_m=0.0, max_slip_m=0.0,
+        sim_time_s=0.0, wall_time_s=time.perf_counter() - t0, motion=motion,  # type: ignore[arg-type]
+        robot=plan.robot, reason=reason, settings=settings,
+    )  # fmt: skip
+
+
+def check_plan(
+    plan: Plan, settings: CheckSettings | None = None, motion: str = "cwc"
+) -> CheckResult:
+    """Run ``plan`` through MuJoCo physics and measure the verdict (see the module docstring).
+
+    Args:
+        plan: a plan document with footsteps and a stage-2 motion.
+        settings: thresholds and rates (defaults documented in :class:`CheckSettings`).
+        motion: ``"cwc"`` to track the stage-2 motion, ``"zmp"`` the ZMP baseline's.
+
+    Returns:
+        The check document. A plan without a motion (infeasible, or stage 2 not run) gives
+        ``ok = False`` with the reason, without simulating.
+    """
+    wall0 = time.perf_counter()
+    settings = settings or CheckSettings()
+    if motion not in ("cwc", "zmp"):
+        raise ValueError(f"motion must be 'cwc' or 'zmp', got {motion!r}")
+    if plan.status not in ("optimal", "feasible"):
+        return _failed(plan, motion, f"the plan is {plan.status}: {plan.message}", settings, wall0)
+    if plan.motion is None:
+        return _failed(plan, motion, "the plan has no motion (stage 2 not run)", settings, wall0)
+    if motion == "zmp" and plan.zmp is None:
+        return _failed(plan, motion, "the plan has no ZMP baseline", settings, wall0)
+
+    robot = robots.load(plan.robot)
+    gains = gains_for(robot.id)
+    scene = build_scene(plan.scenario, robot, gains)
+    ref = MotionReference(plan, robot, motion)
+    m = scene.model
+    dt = m.opt.timestep
+    t_begin = ref.t_start - settings.settle_s
+    t_stop = ref.t_end + settings.hold_s
+    n_steps = int(round((t_stop - t_begin) / dt))
+    ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
+    rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
+    t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
+    table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks)
+    ctl = TrackingController(scene, table, robot, gains)
+    data = mujoco.MjData(m)
+
+    # initial state: the reference at the plan's first instant
+    data.qpos[:] = scene.start_qpos
+    data.qpos[0:3] = table.base[0]
+    data.qpos[3:7] = [np.cos(table.yaw[0] / 2), 0.0, 0.0, np.sin(table.yaw[0] / 2)]
+    data.qpos[scene.joint_qpos] = table.q[0]
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(m, data)
+
+    L = len(ref.legs)
+    terrain = np.zeros(m.ngeom, dtype=bool)
+    terrain[[*scene.region_geoms, scene.floor_geom]] = True
+    foot_of = np.full(m.ngeom, -1)
+    foot_of[scene.foot_geoms] = np.arange(L)
+    mon = _Monitor(L)
+    rec: dict[str, list] = {k: [] for k in (
+        "t", "base_position", "base_quaternion", "joint_positions", "feet", "contacts",
+        "planned_base_position", "planned_base_yaw", "planned_com", "planned_feet")}  # fmt: skip
+
+    cos_tilt = np.cos(settings.fall_tilt)
+    r_foot = robot.foot_radius
+    stop_at = n_steps
+    step = 0
+    feet_c = np.zeros(L, dtype=bool)
+    for step in range(n_steps + 1):
+        t = t_begin + step * dt
+        if step % ctrl_every == 0:
+            k = step // ctrl_every
+            ctl.control(data, k)
+            feet_c, other = _foot_contacts(data, terrain, foot_of, L)
+            foot_xyz = data.site_xpos[scene.foot_sites]
+            if not mon.fell:
+                _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt)
+                if mon.fell:
+                    stop_at = min(n_steps, step + int(0.3 / dt))
+            if ref.t_start <= t <= ref.t_end:
+                err = float(np.linalg.norm(data.subtree_com[scene.trunk_body] - table.com[k]))
+                mon.max_com_error = max(mon.max_com_error, err)
+            _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot)
+            _slip_checks(mon, ref, t, foot_xyz)
+        if step % rec_every == 0:
+            _record(rec, scene, data, table, table.index(t), t, feet_c)
+        if step >= stop_at:
+            break
+        mujoco.mj_step(m, data)
+    sim_time = step * dt
+
+    # leftover touch-downs never reached (the run stopped early): missed
+    for l in range(L):
+        while mon.next_stance[l] < len(ref.stances[l]):
+            st = ref.stances[l][mon.next_stance[l]]
+            if st.t0 > t_begin + sim_time:
+                foot = data.site_xpos[scene.foot_sites[l]] - r_foot * st.normal
+                mon.touchdowns.append(Touchdown(
+                    leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0, t_actual=None,
+                    planned=_r(st.point), actual=_r(foot),
+                    error_m=float(np.linalg.norm(foot - st.point))))  # fmt: skip
+            mon.next_stance[l] += 1
+
+    R = data.xmat[scene.trunk_body].reshape(3, 3)
+    base_xy = data.xpos[scene.trunk_body][:2].copy()
+    yaw = _yaw_of(R)
+    goal = plan.scenario.goal
+    goal_err = float(np.linalg.norm(base_xy - np.asarray(goal.xy)))
+    yaw_err = abs(_wrap(yaw - goal.yaw))
+    end_base = table.base[table.index(ref.t_end)]
+    completed = t_begin + sim_time >= ref.t_end
+    reached = (
+        completed
+        and goal_err <= settings.goal_tolerance_m
+        and yaw_err <= settings.goal_yaw_tolerance
+    )
+    max_fh = max((td.error_m for td in mon.touchdowns), default=0.0)
+    max_slip = float(mon.slip.max()) if L else 0.0
+    reasons = []
+    if mon.fell:
+        reasons.append(f"fell at t={mon.fall_time:.2f} s: {mon.fall_reason}")
+    if not completed:
+        reasons.append("goal not reached: the run stopped after the fall")
+    elif not reached:
+        reasons.append(
+            f"goal not reached: trunk {goal_err:.3f} m / {yaw_err:.2f} rad from the goal "
+            f"(tolerance {settings.goal_tolerance_m} m / {settings.goal_yaw_tolerance} rad; "
+            f"the plan itself ends {float(np.linalg.norm(end_base[:2] - goal.xy)):.3f} m away)"
+        )
+    if max_fh > settings.foothold_tolerance_m:
+        worst = max(mon.touchdowns, key=lambda td: td.error_m)
+        reasons.append(
+            f"foothold error {max_fh:.3f} m > {settings.foothold_tolerance_m} m "
+            f"({worst.leg} at t={worst.t_planned:.2f} s"
+            + (", missed the touch-down)" if worst.t_actual is None else ")")
+        )
+    if max_slip > settings.slip_tolerance_m:
+        leg = ref.legs[int(np.argmax(mon.slip))]
+        reasons.append(
+            f"stance foot slipped {max_slip:.3f} m > {settings.slip_tolerance_m} m ({leg})"
+        )
+    margins = (
+        plan.motion.cwc_margin if motion == "cwc" else (plan.zmp.cwc_margin if plan.zmp else [])
+    )
+    recording = Recording(
+        rate_hz=1.0 / (rec_every * dt),
+        joint_names=list(scene.names.joints),
+        legs=list(ref.legs),
+        **rec,
+    )
+    return CheckResult(
+        ok=not reasons,
+        reached_goal=reached,
+        fell=mon.fell,
+        max_foothold_error_m=max_fh,
+        max_slip_m=max_slip,
+        sim_time_s=sim_time,
+        wall_time_s=time.perf_counter() - wall0,
+        recording=recording,
+        motion=motion,  # type: ignore[arg-type]
+        robot=robot.id,
+        reason="; ".join(reasons),
+        fall_reason=mon.fall_reason,
+        fall_time_s=mon.fall_time,
+        final_base_xy=_r(base_xy),
+        final_base_yaw=yaw,
+        goal_error_m=goal_err,
+        goal_yaw_error=yaw_err,
+        plan_end_base_error_m=float(np.linalg.norm(base_xy - end_base[:2])),
+        max_com_error_m=mon.max_com_error,
+        max_ik_error_m=table.ik_error,
+        touchdowns=mon.touchdowns,
+        slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
+        min_cwc_margin_planned=float(min(margins)) if margins else None,
+        settings=settings,
+    )
+
+
+def _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt) -> None:
+    R = data.xmat[scene.trunk_body].reshape(3, 3)
+    h = data.xpos[scene.trunk_body][2] - table.ground[k]
+    if other >= 0:
+        name = mujoco.mj_id2name(scene.model, mujoco.mjtObj.mjOBJ_GEOM, other) or ""
+        body = mujoco.mj_id2name(
+            scene.model, mujoco.mjtObj.mjOBJ_BODY, scene.model.geom_bodyid[other]
+        )
+        mon.fell, mon.fall_reason = True, f"{name or 'a geom'} of {body} touched the terrain"
+    elif h < settings.fall_height_fraction * robot.nominal_height:
+        mon.fell, mon.fall_reason = (
+            True,
+            (
+                f"trunk {h:.3f} m above the local terrain < {settings.fall_height_fraction} x "
+                f"nominal {robot.nominal_height:.3f} m"
+            ),
+        )
+    elif R[2, 2] < cos_tilt:
+        mon.fell = True
+        mon.fall_reason = f"trunk tilted {np.degrees(np.arccos(np.clip(R[2, 2], -1, 1))):.0f} deg"
+    if mon.fell:
+        mon.fall_time = t
+
+
+def _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot) -> None:
+    for l in range(len(ref.legs)):
+        k = mon.next_stance[l]
+        sts = ref.stances[l]
+        if k >= len(sts):
+            continue
+        st, prev = sts[k], sts[k - 1]
+        w0 = prev.t1 + TOUCHDOWN_WINDOW_START * (st.t0 - prev.t1)
+        w1 = st.t0 + TOUCHDOWN_WINDOW_AFTER
+        hit = w0 <= t and feet_c[l]
+        if hit or t > w1:
+            p = foot_xyz[l] - r_foot * st.normal
+            mon.touchdowns.append(Touchdown(
+                leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0,
+                t_actual=float(t) if hit else None, planned=_r(st.point), actual=_r(p),
+                error_m=float(np.linalg.norm(p - st.point))))  # fmt: skip
+            mon.next_stance[l] += 1
+
+
+def _slip_checks(mon, ref, t, foot_xyz) -> None:
+    for l in range(len(ref.legs)):
+        idx = -1
+        for i, s in enumerate(ref.stances[l]):
+            lo = -np.inf if i == 0 else s.t0 + SLIP_SETTLE  # the initial stance from the start
+            if lo <= t <= s.t1:
+                idx = i
+                break
+        if idx < 0:
+            mon.slip_stance[l] = -1
+            continue
+        if mon.slip_stance[l] != idx:
+            mon.slip_stance[l] = idx
+            mon.slip_anchor[l] = foot_xyz[l, :2].copy()
+            continue
+        d = float(np.linalg.norm(foot_xyz[l, :2] - mon.slip_anchor[l]))
+        mon.slip[l] = max(mon.slip[l], d)
+
+
+def _record(rec, scene, data, table, k, t, feet_c) -> None:
+    rec["t"].append(round(float(t), 4))
+    rec["base_position"].append(_r(data.qpos[0:3]))
+    rec["base_quaternion"].append(_r(data.qpos[3:7], 5))
+    rec["joint_positions"].append(_r(data.qpos[scene.joint_qpos]))
+    rec["feet"].append(_r(data.site_xpos[scene.foot_sites]))
+    rec["contacts"].append([bool(c) for c in feet_c])
+    rec["planned_base_position"].append(_r(table.base[k]))
+    rec["planned_base_yaw"].append(round(float(table.yaw[k]), 4))
+    rec["planned_com"].append(_r(table.com[k]))
+    rec["planned_feet"].append(_r(table.feet[k]))

@@ -1,0 +1,223 @@
+"""The tracking controller: joint targets by inverse kinematics, stance forces feed-forward.
+
+Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoCo)::
+
+    tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff
+    tau_ff = - J_foot^T (f_plan + f_corr)          (stance legs only)
+
+* ``q_ref`` -- inverse kinematics (pinocchio, damped least squares on each leg's foot frame,
+  warm-started from the previous sample) of the reference: trunk at the planned base pose
+  (planned CoM minus the CoM offset, level, cycle yaw) and each foot on its reference point
+  (stance foothold or swing trajectory, :mod:`sim.reference`). Being a function of the plan
+  alone, it is computed once for the whole plan at :data:`IK_RATE` and interpolated.
+* ``qd_ref`` -- its time derivative (finite differences of the IK samples).
+* ``f_plan`` -- the plan's contact force on each stance foot (ground on foot, world axes).
+* ``f_corr`` -- a CoM-error correction ``base_kp (c_ref - c) + base_kd (v_ref - v)`` shared
+  equally by the stance feet (gains in :mod:`sim.gains`); the joint PD holds the trunk
+  orientation.
+* ``J_foot`` -- MuJoCo's translational Jacobian of the foot site, the leg's joint columns, at
+  the measured state.
+
+MuJoCo's actuator takes one input; the feed-forward rides on it:
+``ctrl = q_ref + (kd qd_ref + tau_ff) / kp`` (``forcerange`` clips the sum to the joint's
+effort limit). One set of gains per robot (:func:`sim.gains.gains_for`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from robots.derive import load_pinocchio
+from robots.model import RobotModel
+from sim.gains import Gains
+from sim.reference import MotionReference
+from sim.scene import Scene
+
+IK_RATE = 100.0  # [Hz] reference IK samples over the plan (interpolated to the ticks)
+IK_ITERATIONS = 4  # damped least-squares steps per sample (warm-started)
+IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
+IK_TOL = 1e-5  # [m] foot error at which the iteration stops
+
+
+class LegIK:
+    """Per-leg inverse kinematics of the foot frames with pinocchio (trunk frame fixed).
+
+    Args:
+        robot: the robot; its URDF is loaded with a free-flyer root (base kept at identity).
+        joint_names: the order of the returned joint vector (e.g. MuJoCo's actuated joints).
+    """
+
+    def __init__(self, robot: RobotModel, joint_names: tuple[str, ...]) -> None:
+        if robot.urdf_path is None:
+            raise ValueError(f"robot {robot.id!r} has no URDF for inverse kinematics")
+        self.model = load_pinocchio(str(robot.urdf_path), tuple(map(str, robot.package_dirs)))
+        self.data = self.model.createData()
+        self.robot = robot
+        m = self.model
+        self.q = pin.neutral(m)
+        self.frames, self.v_idx, self.q_idx = [], [], []
+        for leg in robot.legs:
+            self.frames.append(m.getFrameId(leg.foot_frame))
+            jids = [m.getJointId(n) for n in leg.joint_names]
+            self.q_idx.append(np.array([m.joints[j].idx_q for j in jids]))
+            self.v_idx.append(np.array([m.joints[j].idx_v for j in jids]))
+        self.all_q = np.concatenate(self.q_idx)
+        self.lower = m.lowerPositionLimit[self.all_q]
+        self.upper = m.upperPositionLimit[self.all_q]
+        name_to_q = {
+            n: int(m.joints[m.getJointId(n)].idx_q) for leg in robot.legs for n in leg.joint_names
+        }
+        self.out_idx = np.array([name_to_q[n] for n in joint_names])
+        for n, v in robot.q_nominal.items():
+            if n in name_to_q:
+                self.q[name_to_q[n]] = v
+
+    def solve(
+        self, feet_B: np.ndarray, iterations: int = IK_ITERATIONS
+    ) -> tuple[np.ndarray, float]:
+        """Joint positions putting each foot-frame origin at ``feet_B`` (trunk frame) [rad].
+
+        Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
+        3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
+        to 0.5 rad and joints to their limits. Returns the joints (``joint_names`` order) and
+        the largest remaining foot position error [m].
+        """
+        m, d, q = self.model, self.data, self.q
+        damp = IK_DAMPING**2 * np.eye(3)
+        err = np.inf
+        for it in range(iterations + 1):
+            pin.computeJointJacobians(m, d, q)
+            pin.updateFramePlacements(m, d)
+            E = feet_B - np.array([d.oMf[f].translation for f in self.frames])
+            err = float(np.sqrt((E * E).sum(axis=1).max()))
+            if err < IK_TOL or it == iterations:
+                break
+            J = np.array([
+                pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)[:3, v]
+                for f, v in zip(self.frames, self.v_idx)
+            ])  # fmt: skip
+            Jt = J.transpose(0, 2, 1)
+            y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
+            dq = np.clip((Jt @ y)[:, :, 0], -0.5, 0.5)
+            q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
+        return q[self.out_idx].copy(), err
+
+
+@dataclass
+class ControlTable:
+    """The reference sampled at the controller's ticks (all of it a function of the plan).
+
+    Attributes:
+        t: tick times [s], (N,), uniformly spaced.
+        q, qd: joint targets [rad] and rates [rad/s], (N, n_joints), MuJoCo's joint order.
+        stance: leg in planned stance, (N, L).
+        force: planned ground force on each foot [N], (N, L, 3) (zero in swing).
+        com, com_vel: planned CoM [m] and its velocity [m/s], (N, 3).
+        base, yaw: planned trunk origin [m] (N, 3) and yaw [rad] (N,).
+        feet: reference foot-sphere centres [m], (N, L, 3).
+        ground: local terrain height, mean of the planned stance contact points [m], (N,).
+        ik_error: largest foot error of the IK at the IK samples [m].
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    stance: np.ndarray
+    force: np.ndarray
+    com: np.ndarray
+    com_vel: np.ndarray
+    base: np.ndarray
+    yaw: np.ndarray
+    feet: np.ndarray
+    ground: np.ndarray
+    ik_error: float
+
+    def index(self, t: float) -> int:
+        """The tick at or just before ``t``."""
+        k = int(np.floor((t - self.t[0]) / (self.t[1] - self.t[0]) + 1e-9))
+        return min(max(k, 0), len(self.t) - 1)
+
+
+def base_rotation(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def control_table(
+    ref: MotionReference, ik: LegIK, t_ticks: np.ndarray, ik_rate: float = IK_RATE
+) -> ControlTable:
+    """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated."""
+    L = len(ref.legs)
+    n_ik = int(np.ceil((ref.t_end - ref.t_start) * ik_rate)) + 1
+    t_ik = ref.t_start + np.arange(n_ik) / ik_rate
+    Q, errs = [], []
+    stance = np.zeros((n_ik, L), dtype=bool)
+    force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
+    com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
+    yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
+    for i, t in enumerate(t_ik):
+        t = float(t)
+        base[i], yaw[i] = ref.base_at(t)
+        com[i], com_vel[i] = ref.com_at(t)
+        ground[i] = ref.ground_height_at(t)
+        for l in range(L):
+            stance[i, l] = ref.stance_of(l, t) is not None
+            force[i, l] = ref.force_at(l, t)
+            feet[i, l] = ref.foot_at(l, t)
+        q, e = ik.solve((feet[i] - base[i]) @ base_rotation(yaw[i]))
+        Q.append(q)
+        errs.append(e)
+    Q = np.array(Q)
+    Qd = np.zeros_like(Q)
+    Qd[:-1] = np.diff(Q, axis=0) * ik_rate
+
+    # to the ticks: before the plan its first instant, after it its last
+    tc = np.clip(t_ticks, ref.t_start, ref.t_end)
+    pos = (tc - ref.t_start) * ik_rate
+    i0 = np.clip(np.floor(pos + 1e-9).astype(int), 0, n_ik - 1)
+    i1 = np.minimum(i0 + 1, n_ik - 1)
+    w = np.clip(pos - i0, 0.0, 1.0)
+
+    def lerp(a: np.ndarray) -> np.ndarray:
+        ww = w.reshape((-1,) + (1,) * (a.ndim - 1))
+        return (1 - ww) * a[i0] + ww * a[i1]
+
+    qd = Qd[i0]
+    qd[(t_ticks < ref.t_start) | (t_ticks > ref.t_end)] = 0.0
+    # a stance flag flips at a knot, which lies on the IK grid: take the sample at or before
+    st = stance[np.clip(np.round(pos).astype(int), 0, n_ik - 1)]
+    fo = lerp(force) * st[:, :, None]
+    return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
+                        lerp(yaw), lerp(feet), lerp(ground), float(max(errs)))  # fmt: skip
+
+
+class TrackingController:
+    """The control law of the module docstring, for one scene and one control table."""
+
+    def __init__(self, scene: Scene, table: ControlTable, robot: RobotModel, gains: Gains) -> None:
+        self.scene, self.table, self.gains = scene, table, gains
+        self._jac = np.zeros((3, scene.model.nv))
+        per_leg = [len(leg.joint_names) for leg in robot.legs]
+        starts = np.cumsum([0, *per_leg])
+        self.leg_cols = [np.arange(starts[i], starts[i + 1]) for i in range(len(per_leg))]
+        self.leg_dofs = [scene.joint_dof[c] for c in self.leg_cols]
+        self.tau_ff = np.zeros(len(scene.joint_dof))
+
+    def control(self, data: mujoco.MjData, k: int) -> None:
+        """Set ``data.ctrl`` for control tick ``k`` of the table."""
+        sc, g, tb = self.scene, self.gains, self.table
+        stance = np.flatnonzero(tb.stance[k])
+        tau = np.zeros_like(self.tau_ff)
+        if len(stance):
+            c = data.subtree_com[sc.trunk_body]
+            v = data.qvel[0:3]  # trunk origin velocity (world) stands for the CoM's
+            f_corr = (g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v)) / len(stance)
+            for l in stance:
+                mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
+                tau[self.leg_cols[l]] = -(tb.force[k, l] + f_corr) @ self._jac[:, self.leg_dofs[l]]
+        self.tau_ff = tau
+        data.ctrl[sc.actuators] = tb.q[k] + (g.kd * tb.qd[k] + tau) / g.kp

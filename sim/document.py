@@ -1,0 +1,110 @@
+"""The check document (``legstudio.check/1``) and the check's settings.
+
+Contract fields (shared/DESIGN.md): ``ok``, ``reached_goal``, ``fell``, ``max_foothold_error_m``,
+``max_slip_m``, ``sim_time_s``, ``wall_time_s``, ``recording``. The rest are additions: why it
+failed, the thresholds used, per-touchdown errors, the tracked motion and the base error at the
+end. The recording format is documented in :mod:`sim.check`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+CHECK_FORMAT = "legstudio.check/1"
+
+
+class CheckSettings(BaseModel):
+    """Verdict thresholds and run rates, with documented defaults.
+
+    Attributes:
+        goal_tolerance_m: the final trunk x-y must lie within this of the scenario goal [m].
+        goal_yaw_tolerance: the final trunk yaw within this of the goal yaw [rad].
+        fall_height_fraction: a fall is the trunk origin dropping below this fraction of the
+            robot's nominal height above the local terrain (the mean height of the planned
+            stance feet), at any time; any robot geom other than a foot touching the terrain,
+            or the trunk tilting beyond ``fall_tilt``, is a fall too.
+        fall_tilt: largest trunk tilt (angle of its z axis from vertical) [rad].
+        foothold_tolerance_m: largest accepted distance between a planned foothold and the
+            foot's actual touch-down point [m].
+        slip_tolerance_m: largest accepted horizontal drift of a foot while in planned stance [m].
+        settle_s: time standing at the plan's first reference before the plan clock starts [s].
+        hold_s: time holding the final reference after the plan ends [s].
+        control_hz: controller rate [Hz] (MuJoCo steps at the scene's 1 ms in between).
+        record_hz: recording (display) rate [Hz].
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    goal_tolerance_m: Annotated[float, Field(gt=0)] = 0.10
+    goal_yaw_tolerance: Annotated[float, Field(gt=0)] = 0.25
+    fall_height_fraction: Annotated[float, Field(gt=0, lt=1)] = 0.5
+    fall_tilt: Annotated[float, Field(gt=0, le=3.2)] = 0.8
+    foothold_tolerance_m: Annotated[float, Field(gt=0)] = 0.03
+    slip_tolerance_m: Annotated[float, Field(gt=0)] = 0.02
+    settle_s: Annotated[float, Field(ge=0, le=10)] = 0.3
+    hold_s: Annotated[float, Field(ge=0, le=10)] = 0.5
+    control_hz: Annotated[float, Field(ge=50, le=2000)] = 500.0
+    record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
+
+
+class Touchdown(BaseModel):
+    """One planned touch-down and what physics did."""
+
+    leg: str
+    footstep: int  # index into plan.footsteps (-1 if the stance matched none)
+    t_planned: float  # [s] plan time
+    t_actual: float | None  # [s] first foot contact in the touch-down window; None = missed
+    planned: list[float]  # contact point [m]
+    actual: list[float]  # contact point at touch-down (or the foot's lowest point if missed)
+    error_m: float  # |actual - planned| [m]
+
+
+class Recording(BaseModel):
+    """States at display rate (see :mod:`sim.check` for the format)."""
+
+    rate_hz: float
+    joint_names: list[str]
+    legs: list[str]
+    t: list[float]  # plan time [s] (negative while settling)
+    base_position: list[list[float]]  # [m] trunk origin, world
+    base_quaternion: list[list[float]]  # wxyz
+    joint_positions: list[list[float]]  # [rad], joint_names order
+    feet: list[list[list[float]]]  # [m] foot-sphere centres, legs order
+    contacts: list[list[bool]]  # foot touches terrain, legs order
+    planned_base_position: list[list[float]]  # the ghost: planned trunk origin [m]
+    planned_base_yaw: list[float]  # [rad]
+    planned_com: list[list[float]]  # [m]
+    planned_feet: list[list[list[float]]]  # [m] reference foot-sphere centres
+
+
+class CheckResult(BaseModel):
+    """The verdict of a MuJoCo check of a plan."""
+
+    format: Literal["legstudio.check/1"] = CHECK_FORMAT
+    ok: bool
+    reached_goal: bool
+    fell: bool
+    max_foothold_error_m: float
+    max_slip_m: float
+    sim_time_s: float
+    wall_time_s: float
+    recording: Recording | None = None
+    # additions
+    motion: Literal["cwc", "zmp"] = "cwc"
+    robot: str = ""
+    reason: str = ""  # what failed (empty when ok)
+    fall_reason: str = ""
+    fall_time_s: float | None = None
+    final_base_xy: list[float] = []
+    final_base_yaw: float = 0.0
+    goal_error_m: float = 0.0
+    goal_yaw_error: float = 0.0
+    plan_end_base_error_m: float = 0.0  # final trunk x-y vs the plan's final base x-y [m]
+    max_com_error_m: float = 0.0  # largest CoM tracking error while the plan runs [m]
+    max_ik_error_m: float = 0.0  # largest foot error of the reference IK (reach) [m]
+    touchdowns: list[Touchdown] = []
+    slip_per_leg_m: dict[str, float] = {}
+    min_cwc_margin_planned: float | None = None
+    settings: CheckSettings = CheckSettings()

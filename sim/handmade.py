@@ -1,0 +1,131 @@
+"""Hand-built crawl plans: a plan document made without the optimisers, for testing the check.
+
+A one-leg-at-a-time crawl straight ahead on a scenario's terrain: every leg steps ``step``
+metres along the start heading once per cycle (hind before fore, left side first). The knot
+timeline is stage 2's (:func:`planner.motion.schedule.build_schedule`); the CoM stands over the
+centroid of the support polygon of every swing (the support triangle of a quadruped) and moves
+linearly in time between those centroids while all feet are down, at the robot's nominal CoM
+height over the mean foot height. Contact forces are the minimum-norm forces whose resultant
+is the gravito-inertial force ``m (c̈ - g)`` with zero moment about the CoM. The goal of the
+returned plan's scenario is its final stance centre, so a perfect tracker reaches it.
+
+These plans are statically stable by construction (CoM over the support polygon, slow), which
+is what makes them a fair test of the controller before the planners exist.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.motion.params import MotionParams
+from planner.motion.schedule import build_schedule
+from planner.plan import ContactForce, Footstep, Motion, Plan
+from planner.scenario import Scenario
+from robots.model import RobotModel
+
+GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2]
+
+
+def crawl_order(legs: tuple[str, ...]) -> list[str]:
+    """Leg order of a crawl/wave gait: hind to fore on the left, then on the right."""
+    left = [leg for leg in legs if leg.startswith("L")]
+    right = [leg for leg in legs if leg.startswith("R")]
+    return list(reversed(left)) + list(reversed(right))
+
+
+def crawl_plan(
+    scenario: Scenario,
+    robot: RobotModel,
+    *,
+    step: float = 0.04,
+    cycles: int = 2,
+    swing_duration: float = 0.4,
+    transfer_duration: float = 0.3,
+    dt: float = 0.1,
+) -> Plan:
+    """A crawl of ``cycles`` x n_legs steps of ``step`` metres (see the module docstring)."""
+    regions = scenario.region_objects()
+    yaw = scenario.start.yaw
+    heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    stance = robot.nominal_stance_W(scenario.start.xy, yaw)
+
+    def on_terrain(p: np.ndarray) -> tuple[np.ndarray, int]:
+        best, best_z = -1, -np.inf
+        for i, r in enumerate(regions):
+            if r.contains_xy(p[:2]):
+                z = float(r.height_at(p[:2]))
+                if z > best_z:
+                    best, best_z = i, z
+        if best < 0:
+            raise ValueError(f"crawl foothold {p[:2]} is over a gap")
+        return np.array([p[0], p[1], best_z]), best
+
+    legs = robot.leg_names
+    footsteps: list[Footstep] = []
+    current = {}
+    for l, leg in enumerate(legs):
+        p, reg = on_terrain(stance[l])
+        current[leg] = p
+        footsteps.append(Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=0))
+    phase = 0
+    for _ in range(cycles):
+        for leg in crawl_order(legs):
+            phase += 1
+            p, reg = on_terrain(current[leg] + step * heading)
+            current[leg] = p
+            footsteps.append(
+                Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=phase)
+            )
+
+    params = MotionParams(dt=dt, swing_duration=swing_duration,
+                          transfer_duration=transfer_duration, rest_duration=swing_duration,
+                          com_height=float(robot.nominal_height + robot.com_B[2]))  # fmt: skip
+    sched = build_schedule(footsteps, legs, regions, params)
+    K = sched.n_knots
+    t = sched.t
+    key = np.full((K, 2), np.nan)
+    for k in range(K):
+        if sched.kind_of_knot[k] == "swing":
+            key[k] = sched.positions(k)[:, :2].mean(axis=0)
+    key[0] = sched.positions(0)[:, :2].mean(axis=0)
+    key[-1] = sched.positions(K - 1)[:, :2].mean(axis=0)
+    ok = ~np.isnan(key[:, 0])
+    com = np.zeros((K, 3))
+    for a in range(2):
+        com[:, a] = np.interp(t, t[ok], key[ok, a])
+    com[:, 2] = sched.support_height + params.com_height
+    vel = np.gradient(com, t, axis=0)
+    vel[0] = vel[-1] = 0.0
+    acc = np.gradient(vel, t, axis=0)
+    contacts = []
+    for k in range(K):
+        cs = sched.contacts[k]
+        P = sched.positions(k)
+        n = len(cs)
+        A = np.zeros((6, 3 * n))
+        for j in range(n):
+            r = P[j] - com[k]
+            A[:3, 3 * j : 3 * j + 3] = np.eye(3)
+            A[3:, 3 * j : 3 * j + 3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
+        b = np.r_[robot.mass * (acc[k] - GRAVITY), np.zeros(3)]
+        f = np.linalg.lstsq(A, b, rcond=None)[0].reshape(-1, 3)
+        contacts.append([
+            ContactForce(leg=c.leg, position=list(c.position), normal=list(c.normal), mu=c.mu,
+                         force=f[j].tolist())
+            for j, c in enumerate(cs)
+        ])  # fmt: skip
+    motion = Motion(
+        mass=robot.mass, t=t.tolist(), com=com.tolist(), com_velocity=vel.tolist(),
+        com_acceleration=acc.tolist(), angular_momentum=np.zeros((K, 3)).tolist(),
+        cwc_margin=[0.0] * K, contacts=contacts, phase_of_knot=sched.phase_of_knot.tolist(),
+        margin_definition="hand-built crawl (not computed)",
+    )  # fmt: skip
+    final = np.array([current[leg] for leg in legs]).mean(axis=0)
+    goal_xy = (final[:2] - (robot.nominal_stance_W((0.0, 0.0), yaw)[:, :2].mean(axis=0))).tolist()
+    sc = scenario.model_copy(
+        update={"goal": scenario.goal.model_copy(update={"xy": goal_xy, "yaw": yaw})}
+    )
+    return Plan(
+        status="feasible", message="hand-built crawl", robot=robot.id, legs=list(legs),
+        scenario=sc, footsteps=footsteps, motion=motion,
+    )  # fmt: skip

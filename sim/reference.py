@@ -1,0 +1,277 @@
+"""What the robot should do at every instant, read from a plan: the tracking reference.
+
+From the stage-2 motion (or the ZMP baseline over the same footsteps and knots):
+
+* **contact schedule** -- a leg is in stance at a knot when it is listed in that knot's
+  ``contacts``. A stance run of knots ``i..j`` holds the foot on that run's contact point
+  from ``t_i``; following stage 2's convention (planner/motion/schedule.py) the foot lifts at
+  the first knot without it (``t_{j+1}``, where its force has ramped to zero) and lands at the
+  first knot of its next run, so a swing over ``n`` knots without contact lasts ``n * dt``;
+* **swing-foot trajectory** -- between the two footholds (foot-sphere centres, contact point +
+  ``foot_radius`` along the surface normal): horizontal motion by a smooth step over the middle
+  70 % of the swing (the foot rises before moving and descends vertically onto the next
+  foothold), height a parabola whose apex clears the higher foothold by
+  ``RobotModel.swing_height``;
+* **CoM** -- cubic Hermite through the knots' CoM and CoM velocity (stage-2 integrates with
+  the same piecewise-polynomial model), **base** -- CoM minus the rotated nominal CoM offset,
+  trunk level, yaw interpolated in time through the footsteps' cycle yaws at their touchdowns;
+* **contact forces** -- the knots' planned forces, linearly interpolated, zero during swing.
+
+Units: m, s, N, rad; world frame, z up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.plan import Plan
+from robots.model import RobotModel
+
+
+@dataclass(frozen=True)
+class Stance:
+    """One stance of one leg.
+
+    Attributes:
+        t0, t1: stance start (touchdown) and end (lift-off) [s].
+        point: contact point on the surface [m], (3,).
+        normal: surface normal (unit), (3,).
+        centre: foot-sphere centre while standing there [m], (3,).
+        footstep: index into ``plan.footsteps`` of this foothold (-1 if none matches).
+    """
+
+    t0: float
+    t1: float
+    point: np.ndarray
+    normal: np.ndarray
+    centre: np.ndarray
+    footstep: int
+
+
+class MotionReference:
+    """The reference of a plan's motion (see the module docstring).
+
+    Args:
+        plan: a plan with footsteps and a motion.
+        robot: the robot the plan is for.
+        motion: ``"cwc"`` (stage 2) or ``"zmp"`` (the baseline's CoM over the same knots; its
+            contact forces are recovered by :func:`zmp_forces`).
+    """
+
+    def __init__(self, plan: Plan, robot: RobotModel, motion: str = "cwc") -> None:
+        if plan.motion is None:
+            raise ValueError("the plan has no motion (stage 2 did not run or failed)")
+        m = plan.motion
+        self.robot = robot
+        self.legs = list(plan.legs)
+        self.t = np.asarray(m.t, dtype=float)
+        if len(self.t) < 2 or np.any(np.diff(self.t) <= 0):
+            raise ValueError("motion.t must hold at least two increasing knot times")
+        K, L = len(self.t), len(self.legs)
+        self.in_contact = np.zeros((K, L), dtype=bool)
+        self.points = np.full((K, L, 3), np.nan)
+        self.normals = np.zeros((K, L, 3))
+        self.forces = np.zeros((K, L, 3))
+        for k, cs in enumerate(m.contacts):
+            for c in cs:
+                l = self.legs.index(c.leg)
+                self.in_contact[k, l] = True
+                self.points[k, l] = c.position
+                self.normals[k, l] = c.normal
+                self.forces[k, l] = c.force
+        if motion == "cwc":
+            self.com = np.asarray(m.com, float)
+            self.com_vel = np.asarray(m.com_velocity, float)
+            self.com_acc = np.asarray(m.com_acceleration, float)
+        elif motion == "zmp":
+            if plan.zmp is None:
+                raise ValueError("the plan has no ZMP baseline")
+            z = plan.zmp
+            if len(z.t) != K or not np.allclose(z.t, self.t):
+                raise ValueError("the ZMP baseline does not use the motion's knots")
+            self.com = np.asarray(z.com, float)
+            self.com_acc = np.asarray(z.com_acceleration, float)
+            self.com_vel = _velocity_from(
+                self.t, self.com, self.com_acc, np.asarray(m.com_velocity[0])
+            )
+            self.forces = zmp_forces(self)
+        else:
+            raise ValueError(f"motion must be 'cwc' or 'zmp', got {motion!r}")
+        self.mass = float(m.mass)
+        self.stances = [self._stances(l, plan) for l in range(L)]
+        self.t_start, self.t_end = float(self.t[0]), float(self.t[-1])
+        self._yaw_t, self._yaw = self._yaw_samples(plan)
+
+    # --- schedule ---------------------------------------------------------------------
+    def _stances(self, l: int, plan: Plan) -> list[Stance]:
+        t, c = self.t, self.in_contact[:, l]
+        runs, k = [], 0
+        while k < len(t):
+            if not c[k]:
+                k += 1
+                continue
+            j = k
+            while j + 1 < len(t) and c[j + 1]:
+                j += 1
+            runs.append((k, j))
+            k = j + 1
+        out = []
+        leg = self.legs[l]
+        steps = [(i, f) for i, f in enumerate(plan.footsteps) if f.leg == leg]
+        for k0, k1 in runs:
+            t0 = t[k0]  # touch-down knot: the landed foot carries force
+            t1 = t[-1] if k1 == len(t) - 1 else t[k1 + 1]  # lift-off knot: no force
+            p = self.points[k0, l].copy()
+            n = self.normals[k0, l] / max(np.linalg.norm(self.normals[k0, l]), 1e-12)
+            best = -1
+            if steps:
+                d = [np.linalg.norm(np.asarray(f.position) - p) for _, f in steps]
+                if min(d) < 1e-3:
+                    best = steps[int(np.argmin(d))][0]
+            out.append(Stance(float(t0), float(t1), p, n, p + self.robot.foot_radius * n, best))
+        return out
+
+    def _yaw_samples(self, plan: Plan) -> tuple[np.ndarray, np.ndarray]:
+        ts, ys = [self.t_start], [plan.scenario.start.yaw]
+        for st in (s for leg in self.stances for s in leg):
+            if st.footstep >= 0 and plan.footsteps[st.footstep].phase > 0:
+                ts.append(st.t0)
+                ys.append(plan.footsteps[st.footstep].yaw)
+        order = np.argsort(ts, kind="stable")
+        t_arr, y_arr = np.asarray(ts)[order], np.unwrap(np.asarray(ys)[order])
+        return t_arr, y_arr
+
+    # --- queries ----------------------------------------------------------------------
+    def com_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Planned CoM position and velocity at ``t`` (cubic Hermite) [m], [m/s]."""
+        tc = min(max(t, self.t_start), self.t_end)
+        k = int(np.clip(np.searchsorted(self.t, tc, side="right") - 1, 0, len(self.t) - 2))
+        h = self.t[k + 1] - self.t[k]
+        s = (tc - self.t[k]) / h
+        p0, p1 = self.com[k], self.com[k + 1]
+        v0, v1 = self.com_vel[k] * h, self.com_vel[k + 1] * h
+        h00, h10, h01, h11 = (
+            2 * s**3 - 3 * s**2 + 1,
+            s**3 - 2 * s**2 + s,
+            -2 * s**3 + 3 * s**2,
+            s**3 - s**2,
+        )
+        d00, d10, d01, d11 = (
+            6 * s**2 - 6 * s,
+            3 * s**2 - 4 * s + 1,
+            -6 * s**2 + 6 * s,
+            3 * s**2 - 2 * s,
+        )
+        pos = h00 * p0 + h10 * v0 + h01 * p1 + h11 * v1
+        vel = (d00 * p0 + d10 * v0 + d01 * p1 + d11 * v1) / h
+        if t != tc:
+            vel = np.zeros(3)
+        return pos, vel
+
+    def yaw_at(self, t: float) -> float:
+        """Trunk yaw reference at ``t`` [rad]."""
+        return float(np.interp(t, self._yaw_t, self._yaw))
+
+    def base_at(self, t: float) -> tuple[np.ndarray, float]:
+        """Base (trunk origin) position [m] and yaw [rad] at ``t``: CoM minus the CoM offset."""
+        com, _ = self.com_at(t)
+        yaw = self.yaw_at(t)
+        c, s = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return com - R @ self.robot.com_B, yaw
+
+    def stance_of(self, l: int, t: float) -> Stance | None:
+        """The stance leg ``l`` is in at ``t``, or None while it swings."""
+        for st in self.stances[l]:
+            if st.t0 <= t <= st.t1:
+                return st
+        return None
+
+    def swing_of(self, l: int, t: float) -> tuple[Stance, Stance, float] | None:
+        """(previous stance, next stance, progress in [0, 1]) if leg ``l`` swings at ``t``."""
+        sts = self.stances[l]
+        for a, b in zip(sts[:-1], sts[1:]):
+            if a.t1 < t < b.t0:
+                return a, b, (t - a.t1) / (b.t0 - a.t1)
+        return None
+
+    def foot_at(self, l: int, t: float) -> np.ndarray:
+        """Reference foot-sphere centre of leg ``l`` at ``t`` [m], (3,)."""
+        sw = self.swing_of(l, t)
+        if sw is None:
+            st = self.stance_of(l, t)
+            if st is None:  # before the first or after the last stance
+                sts = self.stances[l]
+                st = sts[0] if t < sts[0].t0 else sts[-1]
+            return st.centre.copy()
+        a, b, tau = sw
+        return swing_point(a.centre, b.centre, tau, self.robot.swing_height)
+
+    def force_at(self, l: int, t: float) -> np.ndarray:
+        """Planned ground force on foot ``l`` at ``t`` [N] (zero while swinging)."""
+        if self.stance_of(l, t) is None:
+            return np.zeros(3)
+        tc = min(max(t, self.t_start), self.t_end)
+        k = int(np.clip(np.searchsorted(self.t, tc, side="right") - 1, 0, len(self.t) - 2))
+        s = (tc - self.t[k]) / (self.t[k + 1] - self.t[k])
+        return (1 - s) * self.forces[k, l] + s * self.forces[k + 1, l]
+
+    def ground_height_at(self, t: float) -> float:
+        """Mean height of the stance contact points at ``t`` (the local terrain) [m]."""
+        zs = [st.point[2] for l in range(len(self.legs)) if (st := self.stance_of(l, t))]
+        if not zs:
+            zs = [self.foot_at(l, t)[2] - self.robot.foot_radius for l in range(len(self.legs))]
+        return float(np.mean(zs))
+
+
+def swing_point(p0: np.ndarray, p1: np.ndarray, tau: float, clearance: float) -> np.ndarray:
+    """Foot-centre point of a swing from ``p0`` to ``p1`` at progress ``tau`` in [0, 1] [m].
+
+    Horizontal: a smooth (quintic) step over tau in [0.15, 0.85]; vertical: the straight line
+    between the end heights plus a parabola ``4 h tau (1 - tau)`` whose apex (tau = 0.5) lies
+    ``clearance`` above the higher end point.
+    """
+    tau = float(np.clip(tau, 0.0, 1.0))
+    u = float(np.clip((tau - 0.15) / 0.7, 0.0, 1.0))
+    s = u**3 * (10 - 15 * u + 6 * u * u)
+    p = p0 + s * (p1 - p0)
+    z_line = p0[2] + tau * (p1[2] - p0[2])
+    h = max(p0[2], p1[2]) + clearance - 0.5 * (p0[2] + p1[2])
+    p[2] = z_line + 4.0 * h * tau * (1.0 - tau)
+    return p
+
+
+def _velocity_from(t: np.ndarray, com: np.ndarray, acc: np.ndarray, v0: np.ndarray) -> np.ndarray:
+    """CoM velocity at the knots consistent with positions (central differences) [m/s]."""
+    v = np.gradient(com, t, axis=0)
+    v[0] = v0
+    return v
+
+
+def zmp_forces(ref: MotionReference) -> np.ndarray:
+    """Contact forces that realise the ZMP baseline's CoM motion, per knot [N], (K, L, 3).
+
+    The minimum-norm forces on the knot's stance contacts whose resultant is the
+    gravito-inertial force ``m (c̈ - g)`` and whose moment about the CoM is zero (the ZMP
+    planner assumes no angular momentum change). Friction is NOT imposed: the baseline does
+    not know it, and whether the feet then slip is what the physics check measures.
+    """
+    g = np.array([0.0, 0.0, -9.81])
+    out = np.zeros_like(ref.forces)
+    for k in range(len(ref.t)):
+        ls = np.flatnonzero(ref.in_contact[k])
+        if len(ls) == 0:
+            continue
+        A = np.zeros((6, 3 * len(ls)))
+        for j, l in enumerate(ls):
+            r = ref.points[k, l] - ref.com[k]
+            A[:3, 3 * j : 3 * j + 3] = np.eye(3)
+            A[3:, 3 * j : 3 * j + 3] = np.array(
+                [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
+            )
+        b = np.r_[ref.mass * (ref.com_acc[k] - g), np.zeros(3)]
+        f = np.linalg.lstsq(A, b, rcond=None)[0]
+        out[k, ls] = f.reshape(-1, 3)
+    return out

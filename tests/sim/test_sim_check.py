@@ -1,0 +1,125 @@
+"""The MuJoCo check on hand-built crawl plans: passes when it should, fails when it should."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import robots
+from planner.plan import Plan
+from planner.scenario import Scenario
+from sim.check import check_plan
+from sim.document import CheckResult
+from sim.handmade import crawl_plan
+from sim.reference import MotionReference, swing_point
+from terrains import scenarios
+
+
+def _scenario(name: str) -> Scenario:
+    return Scenario.model_validate(scenarios.load(name))
+
+
+@pytest.fixture(scope="module")
+def littledog_crawl() -> Plan:
+    return crawl_plan(_scenario("flat-littledog"), robots.load("littledog"), step=0.04)
+
+
+@pytest.fixture(scope="module")
+def littledog_result(littledog_crawl) -> CheckResult:
+    return check_plan(littledog_crawl)
+
+
+def test_swing_point_ends_apex_and_vertical_lift():
+    p0, p1 = np.array([0.0, 0.0, 0.01]), np.array([0.1, 0.0, 0.05])
+    np.testing.assert_allclose(swing_point(p0, p1, 0.0, 0.03), p0)
+    np.testing.assert_allclose(swing_point(p0, p1, 1.0, 0.03), p1)
+    assert swing_point(p0, p1, 0.5, 0.03)[2] == pytest.approx(0.05 + 0.03)
+    early = swing_point(p0, p1, 0.1, 0.03)
+    assert early[0] == 0.0 and early[2] > p0[2]  # rises before it moves
+
+
+def test_reference_follows_stage2_contact_convention(littledog_crawl):
+    ref = MotionReference(littledog_crawl, robots.load("littledog"))
+    m = littledog_crawl.motion
+    for l, leg in enumerate(ref.legs):
+        for st in ref.stances[l]:
+            k0 = int(np.argmin(np.abs(np.asarray(m.t) - st.t0)))
+            assert leg in {c.leg for c in m.contacts[k0]}, "touch-down knot carries the foot"
+            if st.t1 < m.t[-1]:
+                k1 = int(np.argmin(np.abs(np.asarray(m.t) - st.t1)))
+                assert leg not in {c.leg for c in m.contacts[k1]}, "lift-off knot has no force"
+            assert st.footstep >= 0
+    # every planned step is one stance after the initial one
+    n_steps = sum(1 for f in littledog_crawl.footsteps if f.phase > 0)
+    assert sum(len(s) - 1 for s in ref.stances) == n_steps
+
+
+def test_handmade_crawl_passes_for_littledog(littledog_result, littledog_crawl):
+    r = littledog_result
+    assert r.ok, r.reason
+    assert not r.fell and r.reached_goal and r.reason == ""
+    n_steps = sum(1 for f in littledog_crawl.footsteps if f.phase > 0)
+    assert len(r.touchdowns) == n_steps
+    assert all(td.t_actual is not None for td in r.touchdowns)
+    assert r.max_foothold_error_m < r.settings.foothold_tolerance_m
+    assert r.max_slip_m < r.settings.slip_tolerance_m
+    assert r.max_ik_error_m < 1e-4
+    assert r.sim_time_s >= littledog_crawl.motion.t[-1]
+
+
+def test_recording_is_consistent(littledog_result, littledog_crawl):
+    rec = littledog_result.recording
+    assert rec is not None
+    n = len(rec.t)
+    assert rec.rate_hz == pytest.approx(30.0, rel=0.05)
+    assert n == pytest.approx(littledog_result.sim_time_s * rec.rate_hz, abs=2)
+    keys = ("base_position", "base_quaternion", "joint_positions", "feet", "contacts",
+            "planned_base_position", "planned_base_yaw", "planned_com", "planned_feet")  # fmt: skip
+    for key in keys:
+        assert len(getattr(rec, key)) == n, key
+    q = np.array(rec.base_quaternion)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-3)
+    assert len(rec.joint_positions[0]) == len(rec.joint_names) == 12
+    assert rec.legs == littledog_crawl.legs
+    # the simulated trunk follows the ghost within a couple of centimetres
+    err = np.linalg.norm(np.array(rec.base_position) - np.array(rec.planned_base_position), axis=1)
+    assert err.max() < 0.03
+    # contacts: every leg is off the ground at some recorded instant, and on it at most
+    c = np.array(rec.contacts)
+    assert (~c).any(axis=0).all() and c.mean() > 0.8
+
+
+def test_check_reports_goal_not_reached(littledog_crawl):
+    far = littledog_crawl.scenario.model_copy(
+        update={"goal": littledog_crawl.scenario.goal.model_copy(update={"xy": [1.0, 0.0]})}
+    )
+    r = check_plan(littledog_crawl.model_copy(update={"scenario": far}))
+    assert not r.ok and not r.reached_goal and not r.fell
+    assert "goal not reached" in r.reason and r.goal_error_m > 0.8
+
+
+def test_steps_into_a_gap_fail(littledog_crawl):
+    """Take the terrain away under the stepping feet: the check must see it."""
+    sc = littledog_crawl.scenario
+    start_only = [{"vertices": [[-0.2, -0.2, 0.0], [0.11, -0.2, 0.0], [0.11, 0.2, 0.0],
+                                [-0.2, 0.2, 0.0]]}]  # fmt: skip
+    gap = Scenario.model_validate({**sc.model_dump(), "regions": start_only})
+    r = check_plan(littledog_crawl.model_copy(update={"scenario": gap}))
+    assert not r.ok
+    assert r.fell or r.max_foothold_error_m > r.settings.foothold_tolerance_m
+    assert r.reason
+
+
+def test_a_plan_without_motion_is_not_simulated(littledog_crawl):
+    r = check_plan(littledog_crawl.model_copy(update={"motion": None}))
+    assert not r.ok and r.sim_time_s == 0.0 and "no motion" in r.reason
+    r = check_plan(littledog_crawl.model_copy(update={"status": "infeasible", "message": "x"}))
+    assert not r.ok and "infeasible" in r.reason
+
+
+@pytest.mark.slow
+def test_handmade_crawl_passes_for_hexapod():
+    plan = crawl_plan(_scenario("flat-hexapod"), robots.load("hexapod"), step=0.02)
+    r = check_plan(plan)
+    assert r.ok, r.reason
+    assert len(r.touchdowns) == 12 and all(td.t_actual is not None for td in r.touchdowns)
