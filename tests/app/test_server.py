@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import httpx
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
@@ -354,8 +355,8 @@ def test_http_plan_equals_cli_plan(runner, tmp_path):
     for a, b in zip(rest["footsteps"], cli["footsteps"], strict=True):
         assert all(math.isclose(x, y, abs_tol=1e-6) for x, y in zip(a["position"], b["position"]))
     if cli["motion"] is not None:
-        assert rest["motion"]["t"] == pytest.approx(cli["motion"]["t"])
-        assert rest["motion"]["com"] == pytest.approx(cli["motion"]["com"], abs=1e-5)
+        assert np.allclose(rest["motion"]["t"], cli["motion"]["t"])
+        assert np.allclose(rest["motion"]["com"], cli["motion"]["com"], atol=1e-5)
 
 
 # ------------------------------------------------------------------ schemathesis
