@@ -1,0 +1,79 @@
+"""Assemble the footstep MIQP from its constraint families (no formulation lives here).
+
+:func:`compiled` returns the cvxpy problem of a :class:`~.structure.Structure`, built once per
+structure key and kept in a small cache: replanning the same structure only sets the
+Parameters (start stance, start/goal yaw, goal stance), so cvxpy does not recompile.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import cvxpy as cp
+
+from planner.footsteps.gait import gait_constraints
+from planner.footsteps.objective import TERMS, Squares
+from planner.footsteps.reach import reach_constraints, side_constraints
+from planner.footsteps.regions import region_constraints
+from planner.footsteps.structure import Structure
+from planner.footsteps.terrain import roughness_constraints
+from planner.footsteps.trim import trim_constraints
+from planner.footsteps.variables import Variables, make_variables
+from planner.footsteps.yaw import yaw_constraints
+from planner.scenario import Costs
+
+
+@dataclass
+class Compiled:
+    problem: cp.Problem
+    v: Variables
+    structure: Structure
+    build_time_s: float
+    integer_variables: int
+    solves: int = 0
+
+
+_CACHE: OrderedDict[tuple, Compiled] = OrderedDict()
+CACHE_SIZE = 16
+
+
+def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
+    v = make_variables(st)
+    cons = (
+        region_constraints(v, st)
+        + yaw_constraints(v, st)
+        + reach_constraints(v, st)
+        + side_constraints(v, st)
+        + trim_constraints(v, st)
+        + gait_constraints(v, st)
+        + roughness_constraints(v, st, costs.roughness_threshold)
+    )
+    sq = Squares()
+    objective = cp.sum([term(v, st, costs, sq) for term in TERMS])
+    return cp.Problem(cp.Minimize(objective), cons + sq.constraints), v
+
+
+def compiled(st: Structure, costs: Costs) -> Compiled:
+    key = (st.key(), costs.model_dump_json())
+    hit = _CACHE.get(key)
+    if hit is not None:
+        _CACHE.move_to_end(key)
+        hit.structure = st
+        return hit
+    t0 = time.perf_counter()
+    problem, v = assemble(st, costs)
+    nint = sum(int(x.size) for x in problem.variables() if x.attributes.get("boolean"))
+    c = Compiled(problem, v, st, time.perf_counter() - t0, nint)
+    _CACHE[key] = c
+    while len(_CACHE) > CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return c
+
+
+def set_parameters(c: Compiled, st: Structure) -> None:
+    c.v.f0.value = st.start
+    c.v.goal.value = st.goal
+    c.v.theta0.value = st.start_yaw
+    c.v.goal_yaw.value = st.goal_yaw

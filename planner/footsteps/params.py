@@ -1,0 +1,41 @@
+"""Stage-1 parameters: one dataclass holding every knob of the footstep and gait MIQP.
+
+Tuning guide (units on every field):
+
+* ``yaw_segment`` sets the piecewise-linear sin/cos resolution (thesis §3.2.3). Smaller
+  segments mean more binaries but a smaller chord error (the reach limits are shrunk by it).
+* ``yaw_rate_max`` bounds the trunk-yaw change between consecutive cycles; it also prunes the
+  yaw segments each cycle can use (fewer binaries on long straight walks).
+* ``region_formulation``: ``"hull"`` (convex-hull / disaggregated, tight relaxation, more
+  continuous variables) or ``"bigm"`` (thesis eq. 3.8, big-M derived from the step's bounds).
+* ``yaw_formulation``: ``"shared"`` (one segment selector per cycle for sin AND cos,
+  convex-combination form) or ``"separate"`` (thesis eq. 3.9–3.12: own S and C binaries).
+* ``reach_model``: ``"box"`` (the robot's ``reach_box_B`` in the trunk frame, gated by the yaw
+  segment), ``"disc"`` (regular polygon inscribed in ``reach_radius``, world frame, as the
+  thesis) or ``"auto"`` (the larger of the two per robot).
+* ``min_stance`` / neighbour rule: the support constraint of the gait (see :mod:`.gait`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+
+@dataclass(frozen=True)
+class FootstepParams:
+    """Knobs of the stage-1 MIQP (see module docstring for a tuning guide)."""
+
+    yaw_segment: float = math.pi / 8  # [rad] width of one piecewise-linear sin/cos segment
+    yaw_rate_max: float = math.pi / 8  # [rad] max trunk-yaw change per cycle of n_l steps
+    yaw_margin: float = math.pi / 8  # [rad] yaw range beyond [start, goal] the plan may use
+    region_formulation: Literal["hull", "bigm"] = "hull"
+    yaw_formulation: Literal["shared", "separate"] = "shared"
+    reach_model: Literal["auto", "box", "disc"] = "auto"
+    disc_sides: int = 8  # polygon inscribed in the reach disc (thesis: a square, 4)
+    side_margin_frac: float = 0.3  # left-right pair lateral gap >= this x nominal gap [-]
+    min_stance: int | None = None  # legs on the ground in every phase; None: 2 (n=4) / 3 (n=6)
+    phases_per_cycle: int | None = None  # gait block length; None: n_l (a full crawl fits)
+    prune_regions: bool = True  # drop regions a step cannot reach from the start
+    goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -1,0 +1,137 @@
+"""The solver behind one small function (qpsolvers' one-adapter-per-backend idea).
+
+``scenario.solver.name``: ``"scip"`` (default, open source), ``"gurobi"``, ``"mosek"``
+(used only if importable and licensed: optional extras), ``"auto"`` (Gurobi, then MOSEK, then
+SCIP, by availability). ``"highs"`` cannot solve a mixed-integer *quadratic* program and is
+refused with a clear error. Time limit and relative gap come from
+:class:`planner.scenario.SolverSettings`; on a time-out the incumbent is returned with status
+``"feasible"`` and its gap.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import cvxpy as cp
+
+from planner.errors import SolverUnavailableError
+from planner.scenario import SolverSettings
+
+
+@dataclass
+class SolveOutcome:
+    status: str  # optimal | feasible | infeasible | error
+    message: str
+    solver: str
+    gap: float | None
+    solve_time_s: float
+    objective: float | None
+
+
+def available_solvers() -> list[str]:
+    installed = set(cp.installed_solvers())
+    out = []
+    for name, cv in (("gurobi", "GUROBI"), ("mosek", "MOSEK"), ("scip", "SCIP")):
+        if cv in installed:
+            out.append(name)
+    return out
+
+
+def choose_solver(name: str) -> str:
+    avail = available_solvers()
+    if name == "auto":
+        if not avail:
+            raise SolverUnavailableError("no mixed-integer QP solver installed (need SCIP)")
+        return avail[0]
+    if name == "highs":
+        raise SolverUnavailableError(
+            "HiGHS cannot solve mixed-integer quadratic programs; use scip, gurobi or mosek"
+        )
+    if name not in avail:
+        raise SolverUnavailableError(
+            f"solver {name!r} is not installed or not licensed; available: {', '.join(avail)}"
+        )
+    return name
+
+
+def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float | None = None,
+          scip_params: dict | None = None) -> SolveOutcome:  # fmt: skip
+    """Solve ``problem`` with the scenario's solver; never raises on solver failure."""
+    name = choose_solver(settings.name)
+    limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
+    t0 = time.perf_counter()
+    try:
+        if name == "scip":
+            params = {"limits/time": limit, "limits/gap": settings.mip_gap}
+            params.update(scip_params or {})
+            problem.solve(solver=cp.SCIP, scip_params=params)
+        elif name == "gurobi":
+            problem.solve(
+                solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap,
+                Threads=settings.threads,
+            )  # fmt: skip
+        else:
+            problem.solve(
+                solver=cp.MOSEK,
+                mosek_params={
+                    "MSK_DPAR_MIO_MAX_TIME": limit,
+                    "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,
+                    "MSK_IPAR_NUM_THREADS": settings.threads,
+                },
+            )
+    except cp.error.SolverError as e:
+        return SolveOutcome("error", f"{name} failed: {e}", name, None,
+                            time.perf_counter() - t0, None)  # fmt: skip
+    elapsed = time.perf_counter() - t0
+    gap, native = _gap(problem, name)
+    st = problem.status
+    if st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        return SolveOutcome("infeasible", f"{name}: the MIQP is infeasible", name, None, elapsed,
+                            None)  # fmt: skip
+    if st in (cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
+        return SolveOutcome("error", f"{name}: unbounded (a formulation bug)", name, None,
+                            elapsed, None)  # fmt: skip
+    if st == cp.OPTIMAL and (gap is None or gap <= settings.mip_gap * 1.0001):
+        return SolveOutcome("optimal", "", name, gap, elapsed, float(problem.value))
+    if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.USER_LIMIT) and _has_values(problem):
+        msg = f"{name} stopped ({native or st}) with an incumbent"
+        if gap is not None and math.isfinite(gap):
+            msg += f", gap {gap:.3g}"
+        return SolveOutcome("feasible", msg, name, gap, elapsed, _value(problem))
+    reason = native or st
+    if native == "timelimit":
+        return SolveOutcome("error", f"{name}: time limit {limit:g} s reached with no "
+                            "incumbent", name, None, elapsed, None)  # fmt: skip
+    return SolveOutcome("error", f"{name}: no solution ({reason})", name, None, elapsed, None)
+
+
+def _has_values(problem: cp.Problem) -> bool:
+    return all(v.value is not None for v in problem.variables())
+
+
+def _value(problem: cp.Problem) -> float | None:
+    try:
+        val = float(problem.objective.value)
+    except (TypeError, ValueError):
+        return None
+    return val if math.isfinite(val) else None
+
+
+def _gap(problem: cp.Problem, name: str) -> tuple[float | None, str | None]:
+    stats = problem.solver_stats
+    extra = getattr(stats, "extra_stats", None) if stats is not None else None
+    if name == "scip" and isinstance(extra, dict) and "model" in extra:
+        model = extra["model"]
+        try:
+            gap = float(model.getGap())
+        except Exception:
+            gap = None
+        return (gap if gap is not None and math.isfinite(gap) else None), extra.get("scip_status")
+    if name == "gurobi" and extra is not None:
+        try:
+            return float(extra.MIPGap), None
+        except Exception:
+            return None, None
+    return None, None

@@ -1,0 +1,387 @@
+"""The fixed structure of one footstep MIQP, computed before any variable exists (pure numpy).
+
+From the scenario, the robot and the regions it derives: the start and goal stances projected
+on the terrain, the horizon's step/leg/cycle indexing, the regions each step may use (pruned
+by reachability from the start), the yaw segments each cycle may use, the reach geometry and
+the big-M bounds. Two problems with equal :meth:`Structure.key` share one compiled cvxpy
+problem (only start/goal values change, as Parameters).
+
+Indexing (plan order): step ``i`` (0-based) moves leg ``i % n_l`` in cycle ``i // n_l``;
+``F[j]`` for ``j = i + n_l`` is step ``i``'s foothold and ``F[0:n_l]`` the initial stance;
+the stance *before* step ``i`` is ``F[i : i + n_l]`` and its contact centre is ``c_i``
+(thesis eq. 3.2); ``c_N`` is the final stance's centre.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.errors import InfeasibleError, ScenarioError
+from planner.footsteps.params import FootstepParams
+from robots.model import RobotModel
+from terrains.region import ConvexRegion
+
+
+def rot(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def region_under(regions: list[ConvexRegion], xy, tol: float = 1e-7) -> int | None:
+    """Index of the region under ``xy`` (the highest one if several overlap), or None."""
+    best, best_z = None, -math.inf
+    for r, reg in enumerate(regions):
+        if reg.contains_xy(xy, tol):
+            z = float(reg.height_at(np.asarray(xy, float)))
+            if z > best_z:
+                best, best_z = r, z
+    return best
+
+
+def project_stance(
+    robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float, field_name: str
+) -> tuple[np.ndarray, list[int]]:
+    """Nominal stance of the base pose, each foot put on the region under it.
+
+    Raises :class:`ScenarioError` naming ``field_name`` if a foot is off every region.
+    """
+    feet = robot.nominal_stance_W(xy, yaw)
+    idx = []
+    for k, leg in enumerate(robot.legs):
+        r = region_under(regions, feet[k, :2])
+        if r is None:
+            raise ScenarioError(
+                field_name,
+                f"the {leg.name} foot of the nominal stance at {field_name} "
+                f"(x={feet[k, 0]:.3f}, y={feet[k, 1]:.3f}) is off every region",
+            )
+        feet[k, 2] = float(regions[r].height_at(feet[k, :2]))
+        idx.append(r)
+    return feet, idx
+
+
+def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Horizontal distance between two convex polygons given as (n, 2) CCW vertices [m]."""
+
+    def inside(p, poly):
+        e = np.roll(poly, -1, axis=0) - poly
+        d = p - poly
+        return bool(np.all(e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0] >= -1e-12))
+
+    def seg_dist(p, q0, q1):
+        d = q1 - q0
+        t = np.clip(np.dot(p - q0, d) / max(np.dot(d, d), 1e-18), 0.0, 1.0)
+        return float(np.linalg.norm(p - (q0 + t * d)))
+
+    def seg_intersect(p0, p1, q0, q1):
+        def orient(a, b, c):
+            return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+        return (orient(p0, p1, q0) * orient(p0, p1, q1) <= 0) and (
+            orient(q0, q1, p0) * orient(q0, q1, p1) <= 0
+        )
+
+    if inside(a[0], b) or inside(b[0], a):
+        return 0.0
+    best = math.inf
+    for P, Q in ((a, b), (b, a)):
+        for i in range(len(Q)):
+            q0, q1 = Q[i], Q[(i + 1) % len(Q)]
+            for j in range(len(P)):
+                if P is a and seg_intersect(P[j], P[(j + 1) % len(P)], q0, q1):
+                    return 0.0
+                best = min(best, seg_dist(P[j], q0, q1))
+    return best
+
+
+def point_region_distance(p: np.ndarray, reg: ConvexRegion) -> float:
+    if reg.contains_xy(p):
+        return 0.0
+    V = reg.vertices[:, :2]
+    out = math.inf
+    for i in range(len(V)):
+        q0, q1 = V[i], V[(i + 1) % len(V)]
+        d = q1 - q0
+        t = np.clip(np.dot(p - q0, d) / np.dot(d, d), 0.0, 1.0)
+        out = min(out, float(np.linalg.norm(p - (q0 + t * d))))
+    return out
+
+
+def neighbour_pairs(robot: RobotModel) -> list[tuple[int, int]]:
+    """Pairs of legs adjacent around the trunk (angular order of the nominal feet).
+
+    The gait rule "no two neighbouring legs swing in the same phase" uses these: for a
+    quadruped LF-LH, LH-RH, RH-RF, RF-LF (so only diagonal pairs may swing together, a trot);
+    for a hexapod the six adjacent pairs around the body (so at most a tripod swings).
+    """
+    ang = [math.atan2(leg.nominal_foot_B[1], leg.nominal_foot_B[0]) for leg in robot.legs]
+    order = sorted(range(robot.n_legs), key=lambda k: ang[k])
+    pairs = set()
+    for a, b in zip(order, order[1:] + order[:1]):
+        pairs.add((min(a, b), max(a, b)))
+    return sorted(pairs)
+
+
+def lateral_pairs(robot: RobotModel) -> list[tuple[int, int]]:
+    """(left, right) leg pairs that mirror each other (the left foot must stay left)."""
+    out = []
+    for k, leg in enumerate(robot.legs):
+        if leg.side < 0:
+            continue
+        mirror = leg.nominal_foot_B[:2] * np.array([1.0, -1.0])
+        rights = [j for j, o in enumerate(robot.legs) if o.side < 0]
+        j = min(rights, key=lambda j: np.linalg.norm(robot.legs[j].nominal_foot_B[:2] - mirror))
+        out.append((k, j))
+    return out
+
+
+@dataclass(frozen=True)
+class YawSegment:
+    lo: float  # [rad]
+    hi: float  # [rad]
+
+    @property
+    def sin_line(self) -> tuple[float, float]:
+        """(slope, intercept) of the chord of sin over the segment."""
+        m = (math.sin(self.hi) - math.sin(self.lo)) / (self.hi - self.lo)
+        return m, math.sin(self.lo) - m * self.lo
+
+    @property
+    def cos_line(self) -> tuple[float, float]:
+        m = (math.cos(self.hi) - math.cos(self.lo)) / (self.hi - self.lo)
+        return m, math.cos(self.lo) - m * self.lo
+
+
+@dataclass
+class Structure:
+    """Everything fixed about one MIQP instance (see module docstring)."""
+
+    n: int  # legs
+    N: int  # planned steps
+    M: int  # cycles (the last may be partial)
+    params: FootstepParams
+    regions: list[ConvexRegion]
+    start: np.ndarray  # (n, 3) initial stance [m]
+    start_regions: list[int]
+    start_yaw: float
+    goal: np.ndarray  # (n, 3) goal stance [m]
+    goal_regions: list[int]
+    goal_yaw: float
+    candidates: list[list[int]]  # per step: the regions it may use
+    yaw_segments: list[list[YawSegment]]  # per cycle
+    nominal_xy: np.ndarray  # (n, 2) nominal foot offsets in the base frame [m]
+    reach_model: str  # "box" or "disc"
+    box_lo: np.ndarray  # (n, 2) trunk-frame reach box around the nominal foot [m]
+    box_hi: np.ndarray
+    disc_radius: np.ndarray  # (n,) [m]
+    reach_shrink: float  # [m] margin for the sin/cos chord error
+    step_bound: np.ndarray  # (n,) largest |f_i - f_{i-n}| any feasible plan has [m]
+    dz_max: float  # [m]
+    neighbours: list[tuple[int, int]]
+    pairs: list[tuple[int, int]]
+    pair_gap: np.ndarray  # per pair, min lateral gap [m]
+    min_stance: int
+    phases: int  # phases per cycle block
+    bbox: np.ndarray  # per step (4,) [xmin, xmax, ymin, ymax] of its candidate regions
+    zrange: np.ndarray  # per step (2,) [zmin, zmax]
+    extras: dict = field(default_factory=dict)
+
+    def leg(self, i: int) -> int:
+        return i % self.n
+
+    def cycle(self, i: int) -> int:
+        return min(i // self.n, self.M - 1)
+
+    def stance_cycle(self, e: int) -> int:
+        """Cycle whose yaw the stance before step ``e`` (``c_e``) is held with."""
+        return min(e // self.n, self.M - 1)
+
+    def final_index(self, k: int) -> int:
+        """Row of ``F`` holding leg ``k``'s final foothold."""
+        last = [i for i in range(self.N) if i % self.n == k]
+        return (last[-1] + self.n) if last else k
+
+    def integer_count(self) -> int:
+        h = sum(len(c) for c in self.candidates if len(c) > 1)
+        mult = 2 if self.params.yaw_formulation == "separate" else 1
+        y = mult * sum(len(s) for s in self.yaw_segments if len(s) > 1)
+        return h + y + self.N * (1 + self.phases + 2)
+
+    def key(self) -> tuple:
+        """Hashable identity of the compiled problem (start/goal values are Parameters)."""
+        return (
+            self.n,
+            self.N,
+            self.params,
+            tuple(id(r) for r in self.regions),
+            tuple(tuple(c) for c in self.candidates),
+            tuple((s.lo, s.hi) for segs in self.yaw_segments for s in segs),
+            tuple(self.start_regions),
+            self.reach_model,
+            tuple(self.nominal_xy.ravel().round(9)),
+        )
+
+
+def _yaw_grid(lo: float, hi: float, width: float) -> list[YawSegment]:
+    a = math.floor(lo / width + 1e-9)
+    b = math.ceil(hi / width - 1e-9)
+    b = max(b, a + 1)
+    return [YawSegment(j * width, (j + 1) * width) for j in range(a, b)]
+
+
+def build_structure(
+    robot: RobotModel,
+    regions: list[ConvexRegion],
+    start: np.ndarray,
+    start_regions: list[int],
+    start_yaw: float,
+    goal: np.ndarray,
+    goal_regions: list[int],
+    goal_yaw: float,
+    N: int,
+    params: FootstepParams,
+) -> Structure:
+    """Derive the structure of an ``N``-step problem from a start stance (see module doc)."""
+    n = robot.n_legs
+    M = max(1, math.ceil(N / n))
+    nominal = np.array([leg.nominal_foot_B[:2] for leg in robot.legs])
+    box_lo = np.array([leg.reach_box_B[0] for leg in robot.legs], dtype=float)
+    box_hi = np.array([leg.reach_box_B[1] for leg in robot.legs], dtype=float)
+    radius = np.array([leg.reach_radius for leg in robot.legs], dtype=float)
+    sides = params.disc_sides
+    model = params.reach_model
+    if model == "auto":
+        box_area = float(np.mean(np.prod(box_hi - box_lo, axis=1)))
+        disc_area = float(np.mean(0.5 * sides * radius**2 * math.sin(2 * math.pi / sides)))
+        model = "box" if box_area >= disc_area else "disc"
+    # chord error of the piecewise-linear sin/cos and of rotating by a segment end instead of
+    # the true yaw: |v| (1 - cos(w/2)) for the vectors involved (see reach.py)
+    half = params.yaw_segment / 2
+    nom_norm = float(np.max(np.linalg.norm(nominal, axis=1)))
+    corner = (
+        float(np.max(np.linalg.norm(np.maximum(abs(box_lo), abs(box_hi)), axis=1)))
+        if model == "box"
+        else float(radius.max())
+    )
+    shrink = (nom_norm + corner) * (1 - math.cos(half)) + 1e-4
+    w_max = corner if model == "box" else float(radius.max())
+    step_bound = np.full(
+        n,
+        (2 * w_max + 2 * math.sin(params.yaw_rate_max / 2) * nom_norm + 2 * shrink) / (1 - 1 / n),
+    )
+
+    # yaw segments per cycle: within [min(start, goal) - margin, max + margin] and within
+    # (m + 1) * yaw_rate_max of the start yaw
+    ylo = min(start_yaw, goal_yaw) - params.yaw_margin
+    yhi = max(start_yaw, goal_yaw) + params.yaw_margin
+    yaw_segments = []
+    for m in range(M):
+        lo = max(ylo, start_yaw - (m + 1) * params.yaw_rate_max)
+        hi = min(yhi, start_yaw + (m + 1) * params.yaw_rate_max)
+        yaw_segments.append(_yaw_grid(lo, hi, params.yaw_segment))
+
+    # region pruning (forward reachability: a leg's j-th own step is within j step bounds of
+    # its start foothold, hop by hop over the region graph)
+    R = len(regions)
+    dist = np.zeros((R, R))
+    for a in range(R):
+        for b in range(a + 1, R):
+            dist[a, b] = dist[b, a] = polygon_distance(
+                regions[a].vertices[:, :2], regions[b].vertices[:, :2]
+            )
+    zlo = np.array([r.vertices[:, 2].min() for r in regions])
+    zhi = np.array([r.vertices[:, 2].max() for r in regions])
+    dz = robot.dz_max
+    candidates: list[list[int]] = []
+    reach_sets: list[set[int]] = [{start_regions[k]} for k in range(n)]
+    hop_by_leg: list[list[set[int]]] = [[{start_regions[k]}] for k in range(n)]
+    for k in range(n):
+        cur = {start_regions[k]}
+        for j in range(1, M + 1):
+            nxt = set(cur)
+            for a in cur:
+                for b in range(R):
+                    if (
+                        dist[a, b] <= step_bound[k]
+                        and zlo[b] <= zhi[a] + dz
+                        and zhi[b] >= zlo[a] - dz
+                    ):
+                        nxt.add(b)
+            d_start = step_bound[k] * j
+            nxt = {
+                b for b in nxt if point_region_distance(start[k, :2], regions[b]) <= d_start + 1e-9
+            }
+            hop_by_leg[k].append(nxt)
+            cur = nxt
+        reach_sets[k] = cur
+    for i in range(N):
+        k, j = i % n, i // n + 1
+        cand = sorted(hop_by_leg[k][j]) if params.prune_regions else list(range(R))
+        candidates.append(cand)
+    bbox = np.zeros((N, 4))
+    zrange = np.zeros((N, 2))
+    for i, cand in enumerate(candidates):
+        V = np.vstack([regions[r].vertices for r in cand])
+        bbox[i] = [V[:, 0].min(), V[:, 0].max(), V[:, 1].min(), V[:, 1].max()]
+        zrange[i] = [V[:, 2].min(), V[:, 2].max()]
+    pairs = lateral_pairs(robot)
+    pair_gap = np.array(
+        [params.side_margin_frac * abs(nominal[a, 1] - nominal[b, 1]) for a, b in pairs]
+    )
+    min_stance = params.min_stance if params.min_stance is not None else (2 if n <= 4 else 3)
+    phases = params.phases_per_cycle or n
+    return Structure(
+        n=n, N=N, M=M, params=params, regions=regions, start=start,
+        start_regions=list(start_regions), start_yaw=start_yaw, goal=goal,
+        goal_regions=list(goal_regions), goal_yaw=goal_yaw, candidates=candidates,
+        yaw_segments=yaw_segments, nominal_xy=nominal, reach_model=model, box_lo=box_lo,
+        box_hi=box_hi, disc_radius=radius, reach_shrink=shrink, step_bound=step_bound,
+        dz_max=dz, neighbours=neighbour_pairs(robot), pairs=pairs, pair_gap=pair_gap,
+        min_stance=min_stance, phases=phases, bbox=bbox, zrange=zrange,
+        extras={"region_distance": dist, "reach_sets": reach_sets},
+    )  # fmt: skip
+
+
+def steps_lower_bound(struct: Structure) -> tuple[int, str]:
+    """A lower bound on the steps any plan needs to put every foot on its goal foothold.
+
+    Each own step of leg k moves its foot at most ``step_bound[k]`` (implied by the reach
+    constraints, see :func:`build_structure`); leg ``k``'s ``j``-th step is plan step
+    ``k + (j-1) n``. Also hop counts over the region graph. Returns (steps, explanation).
+    """
+    n = struct.n
+    need = 0
+    worst = ""
+    dist = struct.extras["region_distance"]
+    for k in range(n):
+        d = float(np.linalg.norm(struct.goal[k, :2] - struct.start[k, :2]))
+        own = math.ceil(max(d - struct.params.goal_tolerance, 0.0) / struct.step_bound[k] - 1e-9)
+        # hops over the region graph
+        a, b = struct.start_regions[k], struct.goal_regions[k]
+        hops, frontier, seen = 0, {a}, {a}
+        while b not in seen and frontier:
+            hops += 1
+            frontier = {
+                r for r in range(len(struct.regions)) if r not in seen
+                and any(dist[q, r] <= struct.step_bound[k] for q in frontier)
+            }  # fmt: skip
+            seen |= frontier
+        if b not in seen:
+            raise InfeasibleError(
+                "footsteps",
+                f"the goal region {b} of leg {k} cannot be reached from its start region {a}: "
+                f"no chain of regions with gaps below the step bound "
+                f"{struct.step_bound[k]:.3f} m",
+            )
+        own = max(own, hops)
+        steps = 0 if own == 0 else k + (own - 1) * n + 1
+        if steps > need:
+            need = steps
+            worst = (
+                f"leg {k} must move {d:.3f} m and one step moves a foot at most "
+                f"{struct.step_bound[k]:.3f} m (reach), so it needs >= {own} own steps"
+            )
+    return need, worst
