@@ -144,7 +144,7 @@ def check_plan(
 
     robot = robots.load(plan.robot)
     gains = gains_for(robot.id)
-    scene = build_scene(plan.scenario, robot, gains)
+    scene = build_scene(plan.scenario, robot)
     ref = MotionReference(plan, robot, motion)
     m = scene.model
     dt = m.opt.timestep

@@ -21,7 +21,6 @@ import numpy as np
 
 from planner.scenario import Scenario
 from robots.model import RobotModel
-from sim.gains import Gains
 from sim.model import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, RobotNames, robot_spec
 from terrains.region import ConvexRegion
 
@@ -117,9 +116,9 @@ def add_terrain(
     return names, "floor", floor_z
 
 
-def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = None) -> Scene:
+def build_scene(scenario: Scenario, robot: RobotModel) -> Scene:
     """Compile the scenario's terrain and ``robot`` standing at the start pose."""
-    spec, names = robot_spec(robot, gains)
+    spec, names = robot_spec(robot)
     spec.option.timestep = TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
@@ -143,14 +142,11 @@ def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = Non
         foot_sites=[
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in names.foot_sites
         ],
-        foot_geoms=[gid(f"{leg.name}_foot_geom") for leg in robot.legs],
+        foot_geoms=[gid(g) for g in names.foot_geoms],
         joint_qpos=np.array([model.jnt_qposadr[j] for j in jids]),
         joint_dof=np.array([model.jnt_dofadr[j] for j in jids]),
         actuators=np.array(
-            [
-                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{j}_act")
-                for j in names.joints
-            ]
+            [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.actuators]
         ),
         start_qpos=np.zeros(model.nq),
     )
