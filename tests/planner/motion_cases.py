@@ -13,6 +13,8 @@ from terrains.region import ConvexRegion
 
 CRAWL = {4: [["LH"], ["LF"], ["RH"], ["RF"]], 6: [["L3"], ["L2"], ["L1"], ["R3"], ["R2"], ["R1"]]}
 TROT = {4: [["LF", "RH"], ["RF", "LH"]], 6: [["L1", "R2", "L3"], ["R1", "L2", "R3"]]}
+#: a transition gait (thesis fig. 5.8): two crawl phases, then a trot/tripod phase
+MIXED = {n: CRAWL[n][:2] + TROT[n][1:] for n in (4, 6)}
 
 
 def flat_regions(mu: float = 1.0) -> list[dict]:
@@ -23,15 +25,16 @@ def flat_regions(mu: float = 1.0) -> list[dict]:
     )
 
 
-def rough_regions(mu: float = 0.5) -> list[dict]:
-    """Adjacent blocks along x: flat start, blocks at different heights and tilts, flat end."""
+def rough_regions(mu: float = 0.5, tilt: float = 0.3, dz: float = 0.05) -> list[dict]:
+    """Adjacent blocks along x (no gaps): flat start, four blocks at different heights with
+    pitch and roll up to ``tilt`` rad, flat end; all with friction ``mu``."""
     R = builders.rectangle
     blocks = [R(-0.5, 0.25, -0.4, 0.4, 0.0, mu=mu)]
     spec = [
-        (0.25, 0.45, 0.05, 0.25, 0.0),
-        (0.45, 0.65, 0.02, -0.2, 0.15),
-        (0.65, 0.85, 0.07, 0.2, -0.1),
-        (0.85, 1.05, 0.03, -0.25, 0.0),
+        (0.25, 0.45, dz, tilt, 0.5 * tilt),
+        (0.45, 0.65, 0.4 * dz, -tilt, -0.6 * tilt),
+        (0.65, 0.85, 1.4 * dz, 0.8 * tilt, -0.4 * tilt),
+        (0.85, 1.05, 0.6 * dz, -tilt, 0.0),
     ]
     for x0, x1, z, pitch, roll in spec:
         blocks.append(R(x0, x1, -0.4, 0.4, z, pitch=pitch, roll=roll, mu=mu))
@@ -87,10 +90,11 @@ def scenario(robot_id: str, regions: list[dict], friction: float = 1.0, **motion
 
 
 def case(robot, kind: str, cycles: int = 2, step: float = 0.08, **motion):
-    """(scenario, regions, footsteps) for kind in {"crawl", "trot", "rough"}."""
-    if kind == "rough":
+    """(scenario, regions, footsteps) for kind in {"crawl", "trot", "rough", "rough_crawl"}:
+    flat μ = 1 crawl or trot; rough μ = 0.5 blocks with the mixed transition gait or a crawl."""
+    if kind.startswith("rough"):
         sc = scenario(robot.id, rough_regions(0.5), friction=0.5, **motion)
-        order = CRAWL[robot.n_legs]
+        order = CRAWL[robot.n_legs] if kind == "rough_crawl" else MIXED[robot.n_legs]
     else:
         sc = scenario(robot.id, flat_regions(1.0), **motion)
         order = CRAWL[robot.n_legs] if kind == "crawl" else TROT[robot.n_legs]
