@@ -275,7 +275,7 @@ class Studio:
         lo, hi = V.min(axis=0), V.max(axis=0)
         c = (lo + hi) / 2
         span = float(max(hi[0] - lo[0], hi[1] - lo[1], 0.5))
-        return np.array([c[0] - 0.55 * span, c[1] - 0.75 * span, c[2] + 0.7 * span]), c
+        return np.array([c[0] - 0.3 * span, c[1] - 0.55 * span, c[2] + 0.42 * span]), c
 
     def _frame_camera(self, client=None) -> None:
         pos, look = self._camera_view()
@@ -711,11 +711,13 @@ class Studio:
                 self._region_nodes.append(h)
             scene.add_grid(
                 "/terrain/grid",
-                width=10,
-                height=10,
-                position=(0, 0, -0.031),
+                width=6.0,
+                height=6.0,
+                position=(0.0, 0.0, -0.031),
                 cell_size=0.1,
+                cell_color=(228, 228, 228),
                 section_size=1.0,
+                section_color=(175, 175, 175),
                 plane="xy",
             )
             if self.selected is not None:

@@ -1,0 +1,187 @@
+"""The studio in headless Chromium (Playwright, Debian chromium; no browser download).
+
+The studio runs in-process on a free port with a fake job runner that answers a hand-built
+plan (tests/app/studio_fixtures.py), so these tests check the page, not the planner. Waits are
+on conditions (scene-tree nodes, DOM text), never fixed sleeps. Screenshots of each state go to
+docs/screenshots/.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.app.studio_fixtures import FakeRunner
+
+CHROMIUM = "/usr/bin/chromium"
+SHOTS = Path(__file__).resolve().parents[2] / "docs" / "screenshots"
+ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
+WAIT_MS = 90_000  # slow 2-core CI with software WebGL
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} not installed"),
+]
+
+NODES = "() => Object.keys(window.__viserSceneTree ? window.__viserSceneTree.getState() : {})"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def studio():
+    from app.studio import run_studio
+
+    server, st, runner = run_studio(
+        port=free_port(), api_port=None, block=False, runner=FakeRunner()
+    )
+    st.url = f"http://127.0.0.1:{server.get_port()}"
+    yield st
+    st.close()
+    server.stop()
+
+
+def open_page(browser, studio):
+    page = browser.new_page(viewport={"width": 1400, "height": 850})
+    page.goto(studio.url)
+    n = len(studio.scenario["regions"])
+    page.wait_for_function(
+        f"() => ({NODES})().filter(k => k.startsWith('/terrain/region_')).length === {n}"
+        " && ({NODES})().includes('/robot')".replace("({NODES})", f"({NODES})"),
+        timeout=WAIT_MS,
+    )
+    return page
+
+
+def wait_nodes(page, *names: str) -> None:
+    cond = " && ".join(f"({NODES})().includes('{n}')" for n in names)
+    page.wait_for_function(f"() => {cond}", timeout=WAIT_MS)
+
+
+def shot(page, name: str) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    time.sleep(0.5)  # let software WebGL finish a frame; the state was awaited already
+    page.screenshot(path=str(SHOTS / name))
+
+
+def click_button(page, label: str) -> None:
+    page.get_by_role("button", name=label, exact=True).click()
+
+
+def robot_x(page) -> float:
+    return page.evaluate(
+        "() => { const e = window.__viserMutable.nodePoseData['/robot']; "
+        "return e ? e.position[0] : NaN; }"
+    )
+
+
+def test_page_plans_and_the_timeline_moves_the_robot(browser, studio):
+    page = open_page(browser, studio)
+    shot(page, "01_loaded.png")
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF", "/plan/footholds/RH", "/plan/com", "/plan/order/step_1")
+    shot(page, "02_planned.png")
+    x0 = robot_x(page)
+    click_button(page, "Play")
+    page.wait_for_function(
+        "(x0) => { const e = window.__viserMutable.nodePoseData['/robot'];"
+        " return e && e.position[0] > x0 + 0.03; }",
+        arg=x0,
+        timeout=WAIT_MS,
+    )
+    click_button(page, "Pause")
+    shot(page, "03_walking.png")
+    page.close()
+
+
+def _click_canvas(page, studio, points) -> None:
+    """Click the ground at screen fractions; each click is awaited as a vertex on the server."""
+    box = page.locator("canvas").first.bounding_box()
+    for i, (fx, fy) in enumerate(points):
+        time.sleep(0.6)  # keep clicks apart: two quick clicks are one double-click
+        page.mouse.click(box["x"] + fx * box["width"], box["y"] + fy * box["height"])
+        end = time.monotonic() + WAIT_MS / 1000
+        while len(studio.drawing or []) < i + 1 and time.monotonic() < end:
+            time.sleep(0.05)
+        assert len(studio.drawing or []) == i + 1, f"click {i} did not reach the studio"
+
+
+def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
+    page = open_page(browser, studio)
+    n = len(studio.scenario["regions"])
+    page.wait_for_function("() => window.__viserPointer.hasSceneClickFilter()", timeout=WAIT_MS)
+    click_button(page, "Draw region")
+    _click_canvas(page, studio, [(0.30, 0.62), (0.40, 0.62), (0.42, 0.72), (0.28, 0.72)])
+    page.wait_for_function(
+        "() => window.__viserSceneTree.getState()['/drawing/edges'] !== undefined",
+        timeout=WAIT_MS,
+    )
+    click_button(page, "Finish region")
+    wait_nodes(page, f"/terrain/region_{n}")
+    page.get_by_text("Region added").first.wait_for(timeout=WAIT_MS)
+    shot(page, "04_region_drawn.png")
+    assert len(studio.scenario["regions"]) == n + 1
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF")
+    assert len(studio.runner.payloads[-1]["regions"]) == n + 1
+    # an invalid (degenerate) region: three clicks on one screen line map to one ground line
+    click_button(page, "Draw region")
+    _click_canvas(page, studio, [(0.30, 0.60), (0.35, 0.65), (0.40, 0.70)])
+    page.wait_for_function(
+        "() => window.__viserSceneTree.getState()['/drawing/edges'] !== undefined",
+        timeout=WAIT_MS,
+    )
+    click_button(page, "Finish region")
+    page.get_by_text("Region refused").first.wait_for(timeout=WAIT_MS)
+    shot(page, "05_region_refused.png")
+    assert len(studio.scenario["regions"]) == n + 1
+    page.close()
+
+
+def test_two_clients_agree_and_a_second_plan_is_refused(browser, studio):
+    studio.runner.gate = threading.Event()
+    a = open_page(browser, studio)
+    b = open_page(browser, studio)
+    click_button(a, "Plan")
+    a.get_by_text("Planning").first.wait_for(timeout=WAIT_MS)
+    click_button(b, "Plan")  # while the first runs
+    b.get_by_text("A plan is already running").first.wait_for(timeout=WAIT_MS)
+    shot(b, "06_second_plan_refused.png")
+    assert len(studio.runner.jobs) == 1
+    studio.runner.gate.set()
+    for page in (a, b):
+        wait_nodes(page, "/plan/footholds/LF", "/plan/com")
+    na = sorted(n for n in a.evaluate(NODES) if n.startswith("/plan/"))
+    nb = sorted(n for n in b.evaluate(NODES) if n.startswith("/plan/"))
+    assert na == nb and na
+    a.close()
+    b.close()
