@@ -4,12 +4,16 @@ The CoM follows the cart-table / linear inverted pendulum model at a constant he
 (``motion.com_height`` or the robot's): the ZMP is ``z = r_xy − (h / g) r̈_xy`` (the "ZMP
 equation" after eq. 2.5). The reference ZMP is the centre (vertex mean) of the support
 polygon of each swing, moved linearly between consecutive centres during the all-feet-down
-transfers and rests. The CoM is the preview-control optimum over the whole horizon (Kajita
-2003 with an infinite preview, i.e. Wieber's linear MPC solved once): piecewise-constant jerk
-on a grid ``dt / SUB``, minimising ``Σ |z − z_ref|² + R |jerk|²`` with the CoM at rest over the
-first and the last stance. The CoM height follows the stance height (the same nominal as the
-CWC planner) with the same jerk smoothing; the planner ignores its acceleration, as ZMP
-planners do. The angular momentum is zero (LIPM).
+transfers and rests. The CoM is the ZMP preview optimum over the whole horizon in Wieber's
+(2006) QP form: piecewise-constant jerk on a grid ``dt / SUB``, ``min Σ |z − z_ref|² +
+R |jerk|²``, the ZMP kept inside the support polygon (projected on the ground, shrunk by
+``ZMP_INSET``; on the segment between the feet in a two-foot phase) at every grid point —
+the ZMP stability criterion of §2.2.2 — and the CoM at rest over the first and the last
+stance. (An unconstrained Kajita preview tracker lets the ZMP leave a trot's diagonal while it
+anticipates the next phase, which tips the robot even on flat ground; the constrained form is
+the fair baseline.) The CoM height follows the stance height (the same nominal as the CWC
+planner) with the same jerk smoothing; the ZMP model ignores that acceleration, as ZMP planners
+do. The angular momentum is zero (LIPM).
 
 It is then scored with the same CWC margin (planner/metrics.py) on the same knots as the CWC
 plan: on flat ground with μ = 1 both are positive; on rough ground with μ = 0.5 the ZMP plan
@@ -32,6 +36,129 @@ from planner.results import ZmpResult
 
 SUB = 5  # fine steps per knot interval
 R_JERK = 1e-6  # weight on jerk² against ZMP error² [s^6]
+ZMP_INSET = 0.005  # the ZMP stays this far inside support polygons [m]
+
+
+class ZmpInfeasible(RuntimeError):
+    """No CoM motion keeps the ZMP in the support polygons (e.g. a phase change too fast)."""
+
+
+def _lipm_matrices(dt: float):
+    A = np.array([[1.0, dt, dt * dt / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    B = np.array([dt**3 / 6, dt * dt / 2, dt])
+    return A, B
+
+
+def support_halfspaces(points_xy: np.ndarray, inset: float):
+    """The support polygon (convex hull of the feet, xy) as ``G z ≤ g`` and ``Ge z = ge``.
+
+    Two feet, or feet on one line, give a segment: one equality (the ZMP on the line) and two
+    inequalities (between the end feet). Polygons are shrunk by ``inset`` [m].
+    """
+    P = np.asarray(points_xy, dtype=float)
+    c = P.mean(axis=0)
+    _, s, vt = np.linalg.svd(P - c)
+    if len(P) < 3 or s[1] < 1e-6 * max(1.0, s[0]):
+        t = vt[0]
+        n = np.array([-t[1], t[0]])
+        proj = (P - c) @ t
+        G = np.array([t, -t])
+        g = np.array([proj.max() + t @ c, -(proj.min() + t @ c)])
+        return G, g, n[None, :], np.array([n @ c])
+    from scipy.spatial import ConvexHull
+
+    eq = ConvexHull(P).equations  # n·z + off <= 0
+    return eq[:, :2], -eq[:, 2] - inset, np.zeros((0, 2)), np.zeros(0)
+
+
+def _zmp_qp(ref, support, dt, start, end, gain):
+    """Wieber's ZMP QP over the whole horizon, both axes: piecewise-constant jerk, LIPM
+    states, ``min Σ |z − z_ref|² + R |jerk|²`` s.t. z in the support polygon at every grid
+    point, rest at both ends. Returns (c, ċ, c̈) each (N + 1, 2)."""
+    import clarabel
+    import scipy.sparse as sp
+
+    N = len(ref) - 1
+    A, B = _lipm_matrices(dt)
+    nx = 3 * (N + 1)
+    per = nx + N  # per axis: states then jerks
+    n = 2 * per
+
+    def X(ax, j):  # state column indices
+        return ax * per + 3 * j + np.arange(3)
+
+    def U(ax, j):
+        return ax * per + nx + j
+
+    Cz = np.array([1.0, 0.0, -gain])
+    rows, cols, vals, beq = [], [], [], []
+    r = 0
+    for ax in range(2):
+        for j in range(N):  # X_{j+1} - A X_j - B u_j = 0
+            for i in range(3):
+                rows += [r] * 5
+                cols += [X(ax, j + 1)[i], *X(ax, j), U(ax, j)]
+                vals += [1.0, *(-A[i]), -B[i]]
+                beq.append(0.0)
+                r += 1
+        for j, x0 in ((0, start[ax]), (N, end[ax])):
+            for i, val in enumerate((x0, 0.0, 0.0)):
+                rows.append(r)
+                cols.append(X(ax, j)[i])
+                vals.append(1.0)
+                beq.append(val)
+                r += 1
+    irows, icols, ivals, bin_ = [], [], [], []
+    ri = 0
+    for j in range(N + 1):
+        G, g, Ge, ge = support[j]
+        for Gm, gm, is_eq in ((Ge, ge, True), (G, g, False)):
+            for row, rhs in zip(Gm, gm):
+                cc = np.concatenate([X(0, j), X(1, j)])
+                vv = np.concatenate([row[0] * Cz, row[1] * Cz])
+                if is_eq:
+                    rows += [r] * 6
+                    cols += cc.tolist()
+                    vals += vv.tolist()
+                    beq.append(rhs)
+                    r += 1
+                else:
+                    irows += [ri] * 6
+                    icols += cc.tolist()
+                    ivals += vv.tolist()
+                    bin_.append(rhs)
+                    ri += 1
+    Aeq = sp.csc_matrix((vals, (rows, cols)), shape=(r, n))
+    Ain = sp.csc_matrix((ivals, (irows, icols)), shape=(ri, n))
+    # objective
+    d = np.zeros(n)
+    Pr, Pc, Pv = [], [], []
+    q = np.zeros(n)
+    CC = np.outer(Cz, Cz)
+    for ax in range(2):
+        for j in range(N + 1):
+            idx = X(ax, j)
+            for a_ in range(3):
+                for b_ in range(a_, 3):
+                    if CC[a_, b_] != 0.0:
+                        Pr.append(idx[a_])
+                        Pc.append(idx[b_])
+                        Pv.append(2 * CC[a_, b_])
+            q[idx] += -2 * ref[j, ax] * Cz
+        for j in range(N):
+            d[U(ax, j)] = 2 * R_JERK
+    P = sp.csc_matrix((Pv, (Pr, Pc)), shape=(n, n)) + sp.diags(d)
+    P = sp.triu(P, format="csc")
+    Amat = sp.vstack([Aeq, Ain], format="csc")
+    b = np.concatenate([beq, bin_])
+    cones = [clarabel.ZeroConeT(r), clarabel.NonnegativeConeT(ri)]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    sol = clarabel.DefaultSolver(P, q, Amat, b, cones, settings).solve()
+    status = str(sol.status)
+    x = np.asarray(sol.x)
+    out = np.stack([x[ax * per : ax * per + nx].reshape(N + 1, 3) for ax in range(2)], axis=2)
+    return status, out[:, 0], out[:, 1], out[:, 2]
 
 
 def _jerk_tracking(ref: np.ndarray, dt: float, x0: float, xN: float, out_gain: float):
@@ -41,8 +168,7 @@ def _jerk_tracking(ref: np.ndarray, dt: float, x0: float, xN: float, out_gain: f
     Returns (c, ċ, c̈) at the grid points (N + 1,) each.
     """
     N = len(ref) - 1
-    A = np.array([[1.0, dt, dt * dt / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
-    B = np.array([dt**3 / 6, dt * dt / 2, dt])
+    A, B = _lipm_matrices(dt)
     # states X_j = A^j x0 + Σ_{i<j} A^{j-1-i} B u_i
     Apow = [np.eye(3)]
     for _ in range(N):
@@ -105,8 +231,14 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams):
     g0 = -float(GRAVITY[2])
     start, end = schedule.nominal_com[0], schedule.nominal_com[-1]
     out = np.zeros((3, len(t_fine), 3))
-    for i in range(2):
-        out[:, :, i] = _jerk_tracking(ref[:, i], dtf, start[i], end[i], h / g0)
+    support = []
+    for j in range(len(t_fine)):
+        k = min(j // SUB, K - 1)
+        support.append(support_halfspaces(schedule.positions(k)[:, :2], ZMP_INSET))
+    status, c_xy, v_xy, a_xy = _zmp_qp(ref, support, dtf, start[:2], end[:2], h / g0)
+    if status not in ("Solved", "AlmostSolved"):
+        raise ZmpInfeasible(status)
+    out[0, :, :2], out[1, :, :2], out[2, :, :2] = c_xy, v_xy, a_xy
     z_ref = np.interp(t_fine, schedule.t, schedule.nominal_com[:, 2])
     out[:, :, 2] = _jerk_tracking(z_ref, dtf, start[2], end[2], 0.0)
     c, v, a = (out[j, ::SUB] for j in range(3))
@@ -127,7 +259,15 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
         len(motion.t) != schedule.n_knots or not np.allclose(motion.t, schedule.t)
     ):
         return ZmpResult("error", "the motion's knots differ from the footsteps' schedule", None)
-    c, _v, a, zmp = zmp_trajectory(schedule, params)
+    try:
+        c, _v, a, zmp = zmp_trajectory(schedule, params)
+    except ZmpInfeasible as e:
+        return ZmpResult(
+            "infeasible",
+            f"no ZMP trajectory stays in the support polygons ({e})",
+            None,
+            solve_time_s=time.perf_counter() - t0,
+        )
     contacts = [[(p.position, p.normal, p.mu) for p in cs] for cs in schedule.contacts]
     margins = metrics.cwc_margins(
         robot.mass, c, a, np.zeros_like(c), contacts, params.friction_edges
