@@ -106,15 +106,10 @@ class JobInfo:
         return self.state in FINAL_STATES
 
     def to_dict(self, *, result: bool = True) -> dict[str, Any]:
-        d = (
-            dataclasses.asdict(self)
-            if result
-            else {
-                f.name: getattr(self, f.name)
-                for f in dataclasses.fields(self)
-                if f.name != "result"
-            }
-        )
+        """The fields as a dict (shallow: ``result`` is shared, not copied)."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if not result:
+            d["result"] = None
         return d
 
 
@@ -122,12 +117,18 @@ class JobInfo:
 
 
 def check_available() -> bool:
-    """Whether ``sim.check.check_plan`` can be imported (the MuJoCo check exists)."""
+    """Whether the MuJoCo check (``sim.check``) is part of this build.
+
+    Looks the module up without importing it (importing MuJoCo takes seconds and would stall a
+    server's event loop); a module that exists but fails to import makes the check *job* fail
+    with the import error.
+    """
+    import importlib.util
+
     try:
-        from sim.check import check_plan  # noqa: F401
-    except ImportError:
+        return importlib.util.find_spec("sim.check") is not None
+    except (ImportError, ValueError):
         return False
-    return True
 
 
 def run_plan(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
@@ -504,6 +505,9 @@ class JobRunner:
                 del self._jobs[job_id]
 
     def _start(self, job: _Job) -> None:
+        """Start a job's worker process (supervisor thread, lock NOT held: the first start
+        waits for the fork server to finish its preload, seconds, and must not block the
+        callers of get/list/stats)."""
         parent_conn, child_conn = self._ctx.Pipe(duplex=False)
         proc = self._ctx.Process(
             target=_worker_main,
@@ -516,28 +520,53 @@ class JobRunner:
         except Exception as e:
             parent_conn.close()
             child_conn.close()
-            self._finish(job, "failed", f"could not start a worker process: {e}")
+            with self._lock:
+                if not job.info.final:
+                    self._finish(job, "failed", f"could not start a worker process: {e}")
             return
         child_conn.close()
-        job.process, job.conn = proc, parent_conn
-        job.deadline = time.monotonic() + job.info.time_limit_s
-        job.info.state = "running"
-        job.info.pid = proc.pid
-        job.info.started = time.time()
-        job.info.message = "started"
-        self._running[job.info.id] = job
-        self._notify(job)
+        with self._lock:
+            job.process, job.conn = proc, parent_conn
+            job.deadline = time.monotonic() + job.info.time_limit_s
+            job.info.pid = proc.pid
+            self._running[job.info.id] = job
+            if job.info.final:  # cancelled while it was being started: stop it at once
+                job.kill_at = time.monotonic()
+                with contextlib.suppress(Exception):
+                    proc.kill()
+                return
+            job.info.state = "running"
+            job.info.started = time.time()
+            job.info.message = "started"
+            self._notify(job)
+
+    def _warm(self) -> None:
+        """Start the fork server now, so its preload overlaps with whatever comes first."""
+        if self._ctx.get_start_method() == "forkserver":
+            with contextlib.suppress(Exception):
+                from multiprocessing import forkserver
+
+                forkserver.ensure_running()
 
     def _supervise(self) -> None:
+        self._warm()
         while True:
             with self._lock:
                 if self._closed and not self._running:
                     self._changed.notify_all()
                     return
-                while self._queue and len(self._running) < self.max_workers and not self._closed:
+                to_start = []
+                while (
+                    self._queue
+                    and len(self._running) + len(to_start) < self.max_workers
+                    and not self._closed
+                ):
                     job = self._jobs.get(self._queue.popleft())
                     if job is not None and job.info.state == "queued":
-                        self._start(job)
+                        to_start.append(job)
+            for job in to_start:
+                self._start(job)
+            with self._lock:
                 running = list(self._running.values())
             now = time.monotonic()
             timeout = 0.5

@@ -450,7 +450,7 @@ def create_app(
         responses={**ERRORS, 501: {"model": Problem, "description": "no MuJoCo check here"}},
         summary="Submit a plan or check job",
     )
-    async def post_job(request: Annotated[JobRequest, Body()]) -> JSONResponse:
+    def post_job(request: Annotated[JobRequest, Body()]) -> JSONResponse:
         """``{"kind": "plan", "document": SCENARIO}`` or ``{"kind": "check", "document": PLAN}``
         → 202 and the job (poll ``GET /jobs/{id}``)."""
         if request.kind == "check" and not check_available():
@@ -468,7 +468,7 @@ def create_app(
         )
 
     @app.get("/jobs", response_model=list[JobView], summary="Every kept job (no results)")
-    async def list_jobs() -> list[JobView]:
+    def list_jobs() -> list[JobView]:
         return [_view(i, result=False) for i in jobs.list()]
 
     @app.get(
@@ -477,7 +477,7 @@ def create_app(
         responses={404: {"model": Problem}},
         summary="A job's state, progress and result",
     )
-    async def get_job(job_id: str) -> JobView:
+    def get_job(job_id: str) -> JobView:
         try:
             return _view(jobs.get(job_id), result=True)
         except KeyError:
