@@ -34,13 +34,16 @@ import pinocchio as pin
 from robots.derive import load_pinocchio
 from robots.model import RobotModel
 from sim.gains import Gains
-from sim.reference import MotionReference
+from sim.reference import MotionReference, swing_blend
 from sim.scene import Scene
 
 IK_RATE = 100.0  # [Hz] reference IK samples over the plan (interpolated to the ticks)
 IK_ITERATIONS = 4  # damped least-squares steps per sample (warm-started)
 IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
 IK_TOL = 1e-5  # [m] foot error at which the iteration stops
+GRAVITY = 9.81  # [m/s^2]
+IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
+IK_RESEED_ITERATIONS = 30
 
 
 class LegIK:
@@ -75,27 +78,19 @@ class LegIK:
         for n, v in robot.q_nominal.items():
             if n in name_to_q:
                 self.q[name_to_q[n]] = v
+        self.q_nominal = self.q.copy()
 
-    def solve(
-        self, feet_B: np.ndarray, iterations: int = IK_ITERATIONS
-    ) -> tuple[np.ndarray, float]:
-        """Joint positions putting each foot-frame origin at ``feet_B`` (trunk frame) [rad].
-
-        Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
-        3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
-        to 0.5 rad and joints to their limits. Returns the joints (``joint_names`` order) and
-        the largest remaining foot position error [m].
-        """
-        m, d, q = self.model, self.data, self.q
+    def _iterate(self, q: np.ndarray, feet_B: np.ndarray, iterations: int) -> np.ndarray:
+        """Damped least-squares steps on ``q`` in place; returns each leg's foot error [m]."""
+        m, d = self.model, self.data
         damp = IK_DAMPING**2 * np.eye(3)
-        err = np.inf
         for it in range(iterations + 1):
             pin.computeJointJacobians(m, d, q)
             pin.updateFramePlacements(m, d)
             E = feet_B - np.array([d.oMf[f].translation for f in self.frames])
-            err = float(np.sqrt((E * E).sum(axis=1).max()))
-            if err < IK_TOL or it == iterations:
-                break
+            err = np.sqrt((E * E).sum(axis=1))
+            if err.max() < IK_TOL or it == iterations:
+                return err
             J = np.array([
                 pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)[:3, v]
                 for f, v in zip(self.frames, self.v_idx)
@@ -104,7 +99,29 @@ class LegIK:
             y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
             dq = np.clip((Jt @ y)[:, :, 0], -0.5, 0.5)
             q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
-        return q[self.out_idx].copy(), err
+        raise AssertionError("unreachable")
+
+    def solve(
+        self, feet_B: np.ndarray, iterations: int = IK_ITERATIONS
+    ) -> tuple[np.ndarray, float]:
+        """Joint positions putting each foot-frame origin at ``feet_B`` (trunk frame) [rad].
+
+        Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
+        3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
+        to 0.5 rad and joints to their limits. A leg left more than :data:`IK_RESEED` m off
+        (a target out of reach pulls the warm start onto a joint limit or the wrong knee
+        branch) is solved again from the nominal stance and keeps the better answer.
+        Returns the joints (``joint_names`` order) and the largest remaining foot error [m].
+        """
+        q = self.q
+        err = self._iterate(q, feet_B, iterations)
+        if err.max() > IK_RESEED:
+            q2 = self.q_nominal.copy()
+            err2 = self._iterate(q2, feet_B, IK_RESEED_ITERATIONS)
+            for l in np.flatnonzero(err2 < err):
+                q[self.q_idx[l]] = q2[self.q_idx[l]]
+                err[l] = err2[l]
+        return q[self.out_idx].copy(), float(err.max())
 
 
 @dataclass
@@ -120,6 +137,8 @@ class ControlTable:
         base, yaw: planned trunk origin [m] (N, 3) and yaw [rad] (N,).
         feet: reference foot-sphere centres [m], (N, L, 3).
         ground: local terrain height, mean of the planned stance contact points [m], (N,).
+        blend: horizontal swing progress per leg (:func:`sim.reference.swing_blend`; 1 in
+            stance), (N, L).
         ik_error: largest foot error of the IK at the IK samples [m].
     """
 
@@ -134,6 +153,7 @@ class ControlTable:
     yaw: np.ndarray
     feet: np.ndarray
     ground: np.ndarray
+    blend: np.ndarray
     ik_error: float
 
     def index(self, t: float) -> int:
@@ -156,6 +176,7 @@ def control_table(
     t_ik = ref.t_start + np.arange(n_ik) / ik_rate
     Q, errs = [], []
     stance = np.zeros((n_ik, L), dtype=bool)
+    blend = np.ones((n_ik, L))
     force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
     com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
@@ -166,6 +187,9 @@ def control_table(
         ground[i] = ref.ground_height_at(t)
         for l in range(L):
             stance[i, l] = ref.stance_of(l, t) is not None
+            sw = ref.swing_of(l, t)
+            if sw is not None:
+                blend[i, l] = swing_blend(sw[2])
             force[i, l] = ref.force_at(l, t)
             feet[i, l] = ref.foot_at(l, t)
         q, e = ik.solve((feet[i] - base[i]) @ base_rotation(yaw[i]))
@@ -192,7 +216,8 @@ def control_table(
     st = stance[np.clip(np.round(pos).astype(int), 0, n_ik - 1)]
     fo = lerp(force) * st[:, :, None]
     return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
-                        lerp(yaw), lerp(feet), lerp(ground), float(max(errs)))  # fmt: skip
+                        lerp(yaw), lerp(feet), lerp(ground), np.where(st, 1.0, lerp(blend)),
+                        float(max(errs)))  # fmt: skip
 
 
 class TrackingController:
@@ -206,18 +231,44 @@ class TrackingController:
         self.leg_cols = [np.arange(starts[i], starts[i + 1]) for i in range(len(per_leg))]
         self.leg_dofs = [scene.joint_dof[c] for c in self.leg_cols]
         self.tau_ff = np.zeros(len(scene.joint_dof))
+        L = len(robot.legs)
+        self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
+        self._lift = np.zeros((L, 2))
+        self._was_stance = np.ones(L, dtype=bool)
 
     def control(self, data: mujoco.MjData, k: int) -> None:
         """Set ``data.ctrl`` for control tick ``k`` of the table."""
         sc, g, tb = self.scene, self.gains, self.table
-        stance = np.flatnonzero(tb.stance[k])
+        stance_now = tb.stance[k]
+        stance = np.flatnonzero(stance_now)
         tau = np.zeros_like(self.tau_ff)
+        dq = np.zeros_like(self.tau_ff)
+        c = data.subtree_com[sc.trunk_body]
+        v = data.qvel[0:3]  # trunk origin velocity (world) stands for the CoM's
+        # capture-point foot placement: land where the CoM's divergent component points
+        h = max(float(tb.com[k, 2] - tb.ground[k]), 0.02)
+        omega = np.sqrt(GRAVITY / h)
+        dcm_err = (c[:2] - tb.com[k, :2]) + (v[:2] - tb.com_vel[k, :2]) / omega
+        target = g.step_gain * dcm_err
+        norm = float(np.hypot(*target))
+        if norm > g.step_max:
+            target *= g.step_max / norm
         if len(stance):
-            c = data.subtree_com[sc.trunk_body]
-            v = data.qvel[0:3]  # trunk origin velocity (world) stands for the CoM's
             f_corr = (g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v)) / len(stance)
-            for l in stance:
-                mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
-                tau[self.leg_cols[l]] = -(tb.force[k, l] + f_corr) @ self._jac[:, self.leg_dofs[l]]
+        for l in range(len(stance_now)):
+            if not stance_now[l]:
+                if self._was_stance[l]:
+                    self._lift[l] = self.offset[l]  # the swing starts where the foot stood
+                self.offset[l] = self._lift[l] + tb.blend[k, l] * (target - self._lift[l])
+            self._was_stance[l] = stance_now[l]
+            mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
+            J = self._jac[:, self.leg_dofs[l]]
+            cols = self.leg_cols[l]
+            if stance_now[l]:
+                tau[cols] = -(tb.force[k, l] + f_corr) @ J
+            o = self.offset[l]
+            if o[0] != 0.0 or o[1] != 0.0:
+                e = np.array([o[0], o[1], 0.0])
+                dq[cols] = J.T @ np.linalg.solve(J @ J.T + IK_DAMPING**2 * np.eye(3), e)
         self.tau_ff = tau
-        data.ctrl[sc.actuators] = tb.q[k] + (g.kd * tb.qd[k] + tau) / g.kp
+        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp

@@ -30,12 +30,18 @@ class Gains:
         kd: their damping [N m s/rad].
         base_kp: stiffness of the CoM-error correction force [N/m].
         base_kd: its damping [N s/m].
+        step_gain: foot-placement gain on the capture-point (DCM) error [-]: a swinging foot
+            lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
+            foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself.
+        step_max: largest such correction [m].
     """
 
     kp: float
     kd: float
     base_kp: float
     base_kd: float
+    step_gain: float = 1.0
+    step_max: float = 0.05
 
 
 #: (base_kp [N/m], base_kd [N s/m]) per robot

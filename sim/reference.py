@@ -226,6 +226,13 @@ class MotionReference:
         return float(np.mean(zs))
 
 
+def swing_blend(tau: float) -> float:
+    """Horizontal progress of a swing at time progress ``tau``: a quintic smooth step over
+    tau in [0.15, 0.85] (0 before, 1 after)."""
+    u = float(np.clip((tau - 0.15) / 0.7, 0.0, 1.0))
+    return u**3 * (10 - 15 * u + 6 * u * u)
+
+
 def swing_point(p0: np.ndarray, p1: np.ndarray, tau: float, clearance: float) -> np.ndarray:
     """Foot-centre point of a swing from ``p0`` to ``p1`` at progress ``tau`` in [0, 1] [m].
 
@@ -234,8 +241,7 @@ def swing_point(p0: np.ndarray, p1: np.ndarray, tau: float, clearance: float) ->
     ``clearance`` above the higher end point.
     """
     tau = float(np.clip(tau, 0.0, 1.0))
-    u = float(np.clip((tau - 0.15) / 0.7, 0.0, 1.0))
-    s = u**3 * (10 - 15 * u + 6 * u * u)
+    s = swing_blend(tau)
     p = p0 + s * (p1 - p0)
     z_line = p0[2] + tau * (p1[2] - p0[2])
     h = max(p0[2], p1[2]) + clearance - 0.5 * (p0[2] + p1[2])
