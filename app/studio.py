@@ -584,16 +584,16 @@ class Studio:
                 return  # the scene-level click adds the vertex
             self._select(index)
 
-    def _edit_region(
-        self, index: int, vertices, client, *, mu="keep", reselect: bool = True
-    ) -> bool:
+    def _edit_region(self, index: int, vertices, client, *, mu="keep") -> bool:
+        """Replace region ``index``'s vertices (and μ); a refused edit puts the gizmos back."""
         s = copy.deepcopy(self.scenario)
         s["regions"][index]["vertices"] = vertices
         if mu != "keep":
             s["regions"][index]["mu"] = mu
-        ok = self._set_scenario(s, client, what="region edit")
-        if reselect:
-            self._select(index if index < len(self.scenario["regions"]) else None)
+        self.selected = index
+        ok = self._set_scenario(s, client, what="region edit")  # redraws and reselects
+        if not ok:
+            self._select(index)
         return ok
 
     def _on_move_region(self, ev, index: int, c0: np.ndarray) -> None:

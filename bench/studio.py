@@ -1,0 +1,111 @@
+"""Studio replan latency: edit → plan → scene updated, on the default scenario (median of 5).
+
+A :class:`app.studio.Studio` runs on a free port with the real :class:`app.jobs.JobRunner`
+(worker processes, the real pipeline). Each repetition moves the goal by 1 cm (an edit, as a
+user dragging the goal gizmo would), presses Plan and waits until the plan layers of the scene
+have been redrawn. The latency is split into the job (queue + worker + solve, as the runner
+reports it) and the studio's own part (edit, submit, result hand-over, drawing the plan,
+IK-posing the robot). A second table times the display alone on the same plan document.
+"""
+
+from __future__ import annotations
+
+import socket
+import statistics
+import time
+
+SCENARIO = "stepping_stones-littledog"
+REPEATS = 5
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def run() -> str:
+    import copy
+
+    import viser
+
+    from app.jobs import JobRunner
+    from app.studio import Studio
+
+    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    runner = JobRunner(max_workers=1)
+    studio = Studio(server, runner, SCENARIO)
+    rows, last_plan = [], None
+    try:
+        for i in range(REPEATS + 1):  # the first run warms the worker (imports), not counted
+            version = studio.scene_version
+            t0 = time.perf_counter()
+            s = copy.deepcopy(studio.scenario)
+            s["goal"]["xy"][0] += 0.01 if i % 2 else -0.01
+            studio._set_scenario(s, what="bench edit")
+            job = studio.request_plan()
+            assert job is not None
+            info = runner.wait(job, timeout=900)
+            end = time.monotonic() + 60
+            while time.monotonic() < end:
+                if studio.scene_version > version or studio.job_id is None and studio.plan is None:
+                    break
+                time.sleep(0.002)
+            total = time.perf_counter() - t0
+            job_s = (info.finished or 0) - (info.started or info.created or 0)
+            plan = info.result or {}
+            last_plan = plan or last_plan
+            status = plan.get("status", info.state)
+            if i > 0:
+                rows.append((total, job_s, status, studio.scene_version > version, plan))
+    finally:
+        studio.close()
+        runner.shutdown()
+
+    disp = []
+    if last_plan and last_plan.get("footsteps"):
+        for _ in range(REPEATS):
+            t0 = time.perf_counter()
+            studio.show_plan(last_plan)
+            disp.append(time.perf_counter() - t0)
+    server.stop()
+
+    med = statistics.median(r[0] for r in rows)
+    med_job = statistics.median(r[1] for r in rows)
+    p = rows[-1][4]
+    n_steps = sum(1 for f in p.get("footsteps", []) if f["phase"] > 0)
+    st = p.get("stats", {})
+    lines = [
+        "## Studio: replan latency",
+        "",
+        f"Default scenario `{SCENARIO}`: edit (goal moved 1 cm) → Plan → scene updated, real job "
+        f"runner and pipeline, median of {REPEATS} (after one warm-up). Target ≤ 1 s.",
+        "",
+        "| edit → scene updated [s] | of which the job [s] | studio's own part [s] | plan status |"
+        " steps | footstep solve [s] | motion solve [s] | scene redrawn |",
+        "|---:|---:|---:|---|---:|---:|---:|---|",
+        f"| {med:.2f} | {med_job:.2f} | {med - med_job:.3f} | {rows[-1][2]} | {n_steps} | "
+        f"{st.get('footstep_solve_s', 0):.2f} | {st.get('motion_solve_s', 0):.2f} | "
+        f"{all(r[3] for r in rows)} |",
+        "",
+        "Every run [s]: " + ", ".join(f"{r[0]:.2f} ({r[2]})" for r in rows),
+    ]
+    if disp:
+        lines += [
+            "",
+            "| display of that plan alone (draw layers, plots, IK pose at t = 0) [s], median |",
+            "|---:|",
+            f"| {statistics.median(disp):.3f} |",
+        ]
+    target = "meets" if med <= 1.0 else "misses"
+    lines += [
+        "",
+        f"The studio {target} the 1 s target on this scenario; the latency is "
+        f"{100 * med_job / med:.0f} % the planning job (stage 1 MIQP and stage 2), the rest is "
+        "the studio.",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(run())
