@@ -56,6 +56,8 @@ __all__ = ["CheckResult", "CheckSettings", "check_plan"]
 TOUCHDOWN_WINDOW_START = 0.3  # fraction of the swing after which a contact counts as touch-down
 TOUCHDOWN_WINDOW_AFTER = 0.25  # [s] after the planned touch-down
 SLIP_SETTLE = 0.02  # [s] after touch-down before slip is measured
+IK_NOTE = 0.005  # [m] reference IK error worth a note in the reason
+RATE_NOTE = 3.0  # [rad/s] trunk rate implied by the planned k_G worth a note
 
 
 def _r(x, nd: int = 4):
@@ -254,6 +256,9 @@ def check_plan(
         reasons.append(
             f"stance foot slipped {max_slip:.3f} m > {settings.slip_tolerance_m} m ({leg})"
         )
+    notes = plan_notes(plan, robot, table.ik_error)
+    if reasons and notes:
+        reasons.append("the plan itself: " + "; ".join(notes))
     margins = (
         plan.motion.cwc_margin if motion == "cwc" else (plan.zmp.cwc_margin if plan.zmp else [])
     )
@@ -287,8 +292,38 @@ def check_plan(
         touchdowns=mon.touchdowns,
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
+        plan_notes=notes,
+        tracked_plan=(
+            completed
+            and not mon.fell
+            and float(np.linalg.norm(base_xy - end_base[:2])) <= settings.goal_tolerance_m
+            and max_fh <= settings.foothold_tolerance_m
+            and max_slip <= settings.slip_tolerance_m
+        ),
         settings=settings,
     )
+
+
+def plan_notes(plan: Plan, robot, ik_error: float) -> list[str]:
+    """What in the plan itself makes it hard to walk: unreachable feet, large centroidal
+    angular momentum (read as a trunk rate ``|k_G| / I``), loss of normal force."""
+    notes = []
+    if ik_error > IK_NOTE:
+        notes.append(f"asks for foot positions {ik_error:.3f} m out of the legs' reach")
+    m = plan.motion
+    if m is not None and m.angular_momentum:
+        k = np.abs(np.asarray(m.angular_momentum)).max(axis=0)
+        inertia = np.diag(np.asarray(robot.inertia_B))
+        rate = float((k / np.maximum(inertia, 1e-9)).max())
+        if rate > RATE_NOTE:
+            notes.append(
+                f"centroidal angular momentum up to {np.round(k, 3).tolist()} N m s, i.e. a "
+                f"trunk rate of ~{rate:.0f} rad/s for this robot's inertia (level trunk tracked)"
+            )
+        fz = [sum(c.force[2] for c in cs) for cs in m.contacts if cs]
+        if fz and min(fz) < 0.05 * m.mass * 9.81:
+            notes.append(f"total normal force drops to {min(fz):.2f} N (near flight)")
+    return notes
 
 
 def _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt) -> None:

@@ -15,6 +15,12 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 * ``f_corr`` -- a CoM-error correction ``base_kp (c_ref - c) + base_kd (v_ref - v)`` shared
   equally by the stance feet (gains in :mod:`sim.gains`); the joint PD holds the trunk
   orientation.
+* foot placement -- while at most two feet support the robot (a trot: the CoM is an
+  inverted pendulum about the support diagonal, time constant ``sqrt(h/g)`` ~ 0.12 s for
+  LittleDog, so an error grows ~27x over a 0.4 s swing), each swinging foot is moved towards
+  its planned foothold plus the capture-point error ``(c - c_ref) + (v - v_ref) / omega``
+  (capped, :class:`sim.gains.Gains`), blended in with the swing's horizontal progress; a foot
+  keeps the correction it landed with through its stance. Joint offsets ``J^+ dx``.
 * ``J_foot`` -- MuJoCo's translational Jacobian of the foot site, the leg's joint columns, at
   the measured state.
 
@@ -249,7 +255,9 @@ class TrackingController:
         h = max(float(tb.com[k, 2] - tb.ground[k]), 0.02)
         omega = np.sqrt(GRAVITY / h)
         dcm_err = (c[:2] - tb.com[k, :2]) + (v[:2] - tb.com_vel[k, :2]) / omega
-        target = g.step_gain * dcm_err
+        # only while the support is a line or a point (<= 2 feet): with 3 or more feet the
+        # support polygon is full-dimensional and the stance forces hold the CoM
+        target = g.step_gain * dcm_err if len(stance) <= 2 else np.zeros(2)
         norm = float(np.hypot(*target))
         if norm > g.step_max:
             target *= g.step_max / norm

@@ -107,4 +107,6 @@ class CheckResult(BaseModel):
     touchdowns: list[Touchdown] = []
     slip_per_leg_m: dict[str, float] = {}
     min_cwc_margin_planned: float | None = None
+    tracked_plan: bool = False  # completed, no fall, trunk ends at the plan's end, feet in bounds
+    plan_notes: list[str] = []  # what in the plan makes it hard to walk (reach, k_G, flight)
     settings: CheckSettings = CheckSettings()
