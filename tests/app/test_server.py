@@ -245,6 +245,21 @@ def test_check_without_sim_is_501(client):
     assert r.status_code == 501
 
 
+@pytest.mark.slow
+@needs_planner
+@pytest.mark.skipif(not check_available(), reason="sim.check not built")
+def test_plan_then_check_over_http(client):
+    r = client.post("/plan", json=flat())
+    assert r.status_code == 200, r.text
+    plan = r.json()
+    assert plan["motion"] is not None, plan["message"]
+    r = client.post("/check", json=plan)
+    assert r.status_code == 200, r.text
+    check = r.json()
+    assert check["format"] == "legstudio.check/1"
+    assert isinstance(check["ok"], bool) and isinstance(check["fell"], bool)
+
+
 def test_unknown_jobs_are_404(client):
     assert client.get("/jobs/nope").status_code == 404
     assert client.delete("/jobs/nope").status_code == 404
