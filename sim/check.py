@@ -146,7 +146,7 @@ def check_plan(
 
     robot = robots.load(plan.robot)
     gains = gains_for(robot.id)
-    scene = build_scene(plan.scenario, robot)
+    scene = build_scene(plan.scenario, robot, gains)
     ref = MotionReference(plan, robot, motion)
     m = scene.model
     dt = m.opt.timestep

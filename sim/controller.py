@@ -261,8 +261,7 @@ class TrackingController:
         norm = float(np.hypot(*target))
         if norm > g.step_max:
             target *= g.step_max / norm
-        if len(stance):
-            f_corr = (g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v)) / len(stance)
+        f_corr = self._corrections(data, k, stance, c, v)
         for l in range(len(stance_now)):
             if not stance_now[l]:
                 if self._was_stance[l]:
@@ -273,10 +272,50 @@ class TrackingController:
             J = self._jac[:, self.leg_dofs[l]]
             cols = self.leg_cols[l]
             if stance_now[l]:
-                tau[cols] = -(tb.force[k, l] + f_corr) @ J
+                tau[cols] = -(tb.force[k, l] + f_corr[l]) @ J
             o = self.offset[l]
             if o[0] != 0.0 or o[1] != 0.0:
                 e = np.array([o[0], o[1], 0.0])
                 dq[cols] = J.T @ np.linalg.solve(J @ J.T + IK_DAMPING**2 * np.eye(3), e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
+
+    def _corrections(self, data, k, stance, c, v) -> np.ndarray:
+        """Stance-force corrections realising a CoM and trunk-orientation PD wrench [N], (L, 3).
+
+        ``W = [base_kp (c_ref - c) + base_kd (v_ref - v);  rot_kp e_R - rot_kd w]`` (about the
+        CoM, world axes; ``e_R`` the rotation vector from the trunk to its level reference at
+        the planned yaw) distributed over the stance feet by damped least squares on the
+        contact map ``G = [I ...; [p_i - c]x ...]``. A component the stance cannot produce
+        (the moment about the line of a two-foot support) is dropped by the damping.
+        """
+        sc, g, tb = self.scene, self.gains, self.table
+        out = np.zeros((len(tb.stance[k]), 3))
+        if len(stance) == 0:
+            return out
+        R = data.xmat[sc.trunk_body].reshape(3, 3)
+        R_err = base_rotation(float(tb.yaw[k])) @ R.T
+        e_R = 0.5 * np.array(
+            [R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]]
+        )
+        w = R @ data.qvel[3:6]  # free-joint angular velocity is in the trunk frame
+        W = np.r_[
+            g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
+            g.rot_kp * e_R - g.rot_kd * w,
+        ]
+        n = len(stance)
+        G = np.zeros((6, 3 * n))
+        for j, l in enumerate(stance):
+            r = data.site_xpos[sc.foot_sites[l]] - c
+            G[:3, 3 * j : 3 * j + 3] = np.eye(3)
+            G[3:, 3 * j : 3 * j + 3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
+        scale = np.r_[np.ones(3), np.full(3, 1.0 / max(h_scale(G), 1e-3))]
+        Gs = G * scale[:, None]
+        f = Gs.T @ np.linalg.solve(Gs @ Gs.T + 1e-6 * np.eye(6), W * scale)
+        out[stance] = f.reshape(-1, 3)
+        return out
+
+
+def h_scale(G: np.ndarray) -> float:
+    """A lever arm [m] to make moment rows commensurate with force rows (their RMS size)."""
+    return float(np.sqrt(np.mean(G[3:] ** 2)) * np.sqrt(3))

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from robots.mjcf import actuator_gains
 
 
@@ -30,6 +32,8 @@ class Gains:
         kd: their damping [N m s/rad].
         base_kp: stiffness of the CoM-error correction force [N/m].
         base_kd: its damping [N s/m].
+        rot_kp: stiffness of the trunk-orientation correction moment [N m/rad].
+        rot_kd: its damping [N m s/rad].
         step_gain: foot-placement gain on the capture-point (DCM) error [-]: a swinging foot
             lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
             foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself.
@@ -40,22 +44,40 @@ class Gains:
     kd: float
     base_kp: float
     base_kd: float
+    rot_kp: float = 0.0
+    rot_kd: float = 0.0
     step_gain: float = 1.0
     step_max: float = 0.05
 
 
-#: (base_kp [N/m], base_kd [N s/m]) per robot
-BASE_GAINS = {
-    "littledog": (300.0, 20.0),  # 2.7 kg
-    "hexapod": (200.0, 15.0),  # 1.9 kg
-    "go2": (1500.0, 100.0),  # 15 kg
-}
+#: closed-loop natural frequencies [rad/s] and damping ratio of the CoM and trunk corrections;
+#: the gains follow from each robot's mass and composite inertia (same dynamics for all)
+CORRECTION_HZ = {"com": 10.0, "rot": 15.0}
+DAMPING_RATIO = 0.8
+
+#: joint PD (kp [N m/rad], kd [N m s/rad]) where the check uses its own instead of the robot
+#: description's actuator gains
+JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.3)}
+
+#: foot-placement cap per robot [m] (about 3/4 of the reach box half-width)
+STEP_MAX = {"littledog": 0.05, "hexapod": 0.03, "go2": 0.09}
 
 
 def gains_for(robot_id: str) -> Gains:
     """The one set of gains of a built-in robot."""
-    if robot_id not in BASE_GAINS:
-        raise KeyError(f"no controller gains for robot {robot_id!r}")
+    import robots
+
+    robot = robots.load(robot_id)
     a = actuator_gains(robot_id)
-    base_kp, base_kd = BASE_GAINS[robot_id]
-    return Gains(kp=a.kp, kd=a.kv, base_kp=base_kp, base_kd=base_kd)
+    kp, kd = JOINT_GAINS.get(robot_id, (a.kp, a.kv))
+    wc, wr, z = CORRECTION_HZ["com"], CORRECTION_HZ["rot"], DAMPING_RATIO
+    inertia = float(np.max(np.diag(np.asarray(robot.inertia_B))))
+    return Gains(
+        kp=kp,
+        kd=kd,
+        base_kp=robot.mass * wc**2,
+        base_kd=2 * z * robot.mass * wc,
+        rot_kp=inertia * wr**2,
+        rot_kd=2 * z * inertia * wr,
+        step_max=STEP_MAX.get(robot_id, 0.05),
+    )

@@ -44,11 +44,19 @@ class RobotNames:
     foot_sites: tuple[str, ...]
 
 
-def robot_spec(robot: RobotModel) -> tuple[mujoco.MjSpec, RobotNames]:
-    """A MuJoCo spec of ``robot`` (no floor, trunk at the origin) and the names of its parts."""
+def robot_spec(
+    robot: RobotModel, kp: float | None = None, kd: float | None = None
+) -> tuple[mujoco.MjSpec, RobotNames]:
+    """A MuJoCo spec of ``robot`` (no floor, trunk at the origin) and the names of its parts.
+
+    ``kp`` [N m/rad] / ``kd`` [N m s/rad] replace the position actuators' gains when given.
+    """
     spec = build_spec(robot.id, actuator="position")
     for a in spec.actuators:
         a.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        if kp is not None and kd is not None:
+            a.gainprm[0] = kp
+            a.biasprm[1], a.biasprm[2] = -kp, -kd
     n = names(robot.id)
     return spec, RobotNames(
         trunk=n.trunk, joints=n.joints, actuators=n.actuators, feet=n.feet,

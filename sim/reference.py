@@ -10,8 +10,8 @@ From the stage-2 motion (or the ZMP baseline over the same footsteps and knots):
 * **swing-foot trajectory** -- between the two footholds (foot-sphere centres, contact point +
   ``foot_radius`` along the surface normal): horizontal motion by a smooth step over the middle
   70 % of the swing (the foot rises before moving and descends vertically onto the next
-  foothold), height a parabola whose apex clears the higher foothold by
-  ``RobotModel.swing_height``;
+  foothold), height a smooth bump (zero vertical speed at both ends) whose apex clears the
+  higher foothold by ``RobotModel.swing_height``;
 * **CoM** -- cubic Hermite through the knots' CoM and CoM velocity (stage-2 integrates with
   the same piecewise-polynomial model), **base** -- CoM minus the rotated nominal CoM offset,
   trunk level, yaw interpolated in time through the footsteps' cycle yaws at their touchdowns;
@@ -236,16 +236,17 @@ def swing_blend(tau: float) -> float:
 def swing_point(p0: np.ndarray, p1: np.ndarray, tau: float, clearance: float) -> np.ndarray:
     """Foot-centre point of a swing from ``p0`` to ``p1`` at progress ``tau`` in [0, 1] [m].
 
-    Horizontal: a smooth (quintic) step over tau in [0.15, 0.85]; vertical: the straight line
-    between the end heights plus a parabola ``4 h tau (1 - tau)`` whose apex (tau = 0.5) lies
-    ``clearance`` above the higher end point.
+    Horizontal: a smooth (quintic) step ``s`` over tau in [0.15, 0.85]; vertical: the end
+    heights blended by ``s`` plus a bump ``16 h tau^2 (1 - tau)^2`` (zero velocity at lift-off
+    and touch-down, so the foot lands softly) whose apex (tau = 0.5) lies ``clearance`` above
+    the higher end point.
     """
     tau = float(np.clip(tau, 0.0, 1.0))
     s = swing_blend(tau)
     p = p0 + s * (p1 - p0)
-    z_line = p0[2] + tau * (p1[2] - p0[2])
+    z_line = p0[2] + s * (p1[2] - p0[2])
     h = max(p0[2], p1[2]) + clearance - 0.5 * (p0[2] + p1[2])
-    p[2] = z_line + 4.0 * h * tau * (1.0 - tau)
+    p[2] = z_line + 16.0 * h * (tau * (1.0 - tau)) ** 2
     return p
 
 

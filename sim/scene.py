@@ -21,6 +21,7 @@ import numpy as np
 
 from planner.scenario import Scenario
 from robots.model import RobotModel
+from sim.gains import Gains, gains_for
 from sim.model import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, RobotNames, robot_spec
 from terrains.region import ConvexRegion
 
@@ -116,9 +117,13 @@ def add_terrain(
     return names, "floor", floor_z
 
 
-def build_scene(scenario: Scenario, robot: RobotModel) -> Scene:
-    """Compile the scenario's terrain and ``robot`` standing at the start pose."""
-    spec, names = robot_spec(robot)
+def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = None) -> Scene:
+    """Compile the scenario's terrain and ``robot`` standing at the start pose.
+
+    ``gains`` (joint PD of the position actuators) default to :func:`sim.gains.gains_for`.
+    """
+    gains = gains or gains_for(robot.id)
+    spec, names = robot_spec(robot, gains.kp, gains.kd)
     spec.option.timestep = TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
