@@ -96,6 +96,7 @@ class Studio:
         self.revision = 0  # bumped on every scenario edit
         self.plan_revision = -1  # the scenario revision the shown plan was made for
         self.scene_version = 0  # bumped every time the plan layers are redrawn
+        self.jobs_handled = 0  # plan jobs whose outcome has been shown
 
         server.scene.set_up_direction("+z")
         pos, look = self._camera_view()
@@ -1149,6 +1150,13 @@ class Studio:
         with self._lock:
             if info.id != self.job_id:
                 return
+            try:
+                self._handle_result(info, revision)
+            finally:
+                self.jobs_handled += 1  # last: the panel and scene show the outcome
+
+    def _handle_result(self, info, revision: int) -> None:
+        with self._lock:
             self.job_id = None
             self.gui_cancel.disabled = True
             self.gui_progress.animated = False

@@ -38,7 +38,7 @@ def run() -> str:
     rows, last_plan = [], None
     try:
         for i in range(REPEATS + 1):  # the first run warms the worker (imports), not counted
-            version = studio.scene_version
+            version, handled = studio.scene_version, studio.jobs_handled
             t0 = time.perf_counter()
             s = copy.deepcopy(studio.scenario)
             s["goal"]["xy"][0] += 0.01 if i % 2 else -0.01
@@ -48,14 +48,14 @@ def run() -> str:
             info = runner.wait(job, timeout=900)
             end = time.monotonic() + 60
             while time.monotonic() < end:
-                if studio.scene_version > version or studio.job_id is None and studio.plan is None:
+                if studio.jobs_handled > handled:
                     break
                 time.sleep(0.002)
             total = time.perf_counter() - t0
             job_s = (info.finished or 0) - (info.started or info.created or 0)
             plan = info.result or {}
             last_plan = plan or last_plan
-            status = plan.get("status", info.state)
+            status = plan.get("status", f"job {info.state}: {info.error}")
             if i > 0:
                 rows.append((total, job_s, status, studio.scene_version > version, plan))
     finally:
