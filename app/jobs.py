@@ -36,6 +36,7 @@ import multiprocessing
 import multiprocessing.connection as mpc
 import os
 import secrets
+import signal
 import threading
 import time
 import traceback
@@ -160,7 +161,8 @@ def run_check(payload: dict, progress: Callable[[float, str], None] | None = Non
 def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
     """Diagnostic job (not exposed over REST): sleep ``seconds`` reporting progress, then echo.
 
-    ``{"fail": "why"}`` makes it fail, ``{"exit": code}`` makes the process exit abruptly.
+    ``{"fail": "why"}`` makes it fail, ``{"exit": code}`` makes the process exit abruptly,
+    ``{"abort": true}`` makes it die of SIGABRT (as a native crash would).
     Used by the tests of the runner itself, independent of the solvers.
     """
     seconds = float(payload.get("seconds", 0.0))
@@ -171,6 +173,8 @@ def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = 
         time.sleep(min(0.02, left))
     if "exit" in payload:
         os._exit(int(payload["exit"]))
+    if payload.get("abort"):
+        os.abort()
     if "fail" in payload:
         raise LegstudioError(str(payload["fail"]))
     return {"echo": payload, "pid": os.getpid()}
@@ -618,11 +622,7 @@ class JobRunner:
                     if job.outcome is not None:
                         self._finish(job, job.outcome[0], job.outcome[1])  # type: ignore[arg-type]
                     else:
-                        self._finish(
-                            job,
-                            "failed",
-                            f"the worker process exited (code {proc.exitcode}) without a result",
-                        )
+                        self._finish(job, "failed", _exit_reason(proc.exitcode))
             with contextlib.suppress(Exception):
                 conn.close()
             with contextlib.suppress(Exception):
@@ -652,6 +652,20 @@ class JobRunner:
                     self._finish(job, "done", None, msg[1])
                 elif msg[0] == "failed":
                     self._finish(job, "failed", msg[1])
+
+
+def _exit_reason(code: int | None) -> str:
+    """Why a worker ended without a result, in words (negative codes are signals)."""
+    if code is not None and code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return (
+            f"the worker process was killed by {name} without a result "
+            "(a native crash in a solver or library, or out of memory)"
+        )
+    return f"the worker process exited (code {code}) without a result"
 
 
 def default_workers() -> int:

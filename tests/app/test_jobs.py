@@ -126,6 +126,8 @@ def test_failures_are_reported_not_lost(runner):
     c = runner.wait(crashing, timeout=30)
     assert f.state == "failed" and "the widget is broken" in f.error
     assert c.state == "failed" and "code 7" in c.error
+    aborted = runner.wait(runner.submit("selftest", {"abort": True}), timeout=30)
+    assert aborted.state == "failed" and "SIGABRT" in aborted.error
 
 
 def test_invalid_scenario_is_refused_at_submit_naming_the_field(runner):
