@@ -256,7 +256,7 @@ def check_plan(
         reasons.append(
             f"stance foot slipped {max_slip:.3f} m > {settings.slip_tolerance_m} m ({leg})"
         )
-    notes = plan_notes(plan, robot, table.ik_error)
+    notes = plan_notes(plan, robot, table.ik_error, motion)
     if reasons and notes:
         reasons.append("the plan itself: " + "; ".join(notes))
     margins = (
@@ -304,14 +304,14 @@ def check_plan(
     )
 
 
-def plan_notes(plan: Plan, robot, ik_error: float) -> list[str]:
+def plan_notes(plan: Plan, robot, ik_error: float, motion: str = "cwc") -> list[str]:
     """What in the plan itself makes it hard to walk: unreachable feet, large centroidal
     angular momentum (read as a trunk rate ``|k_G| / I``), loss of normal force."""
     notes = []
     if ik_error > IK_NOTE:
         notes.append(f"asks for foot positions {ik_error:.3f} m out of the legs' reach")
     m = plan.motion
-    if m is not None and m.angular_momentum:
+    if m is not None and m.angular_momentum and motion == "cwc":
         k = np.abs(np.asarray(m.angular_momentum)).max(axis=0)
         inertia = np.diag(np.asarray(robot.inertia_B))
         rate = float((k / np.maximum(inertia, 1e-9)).max())
@@ -320,6 +320,7 @@ def plan_notes(plan: Plan, robot, ik_error: float) -> list[str]:
                 f"centroidal angular momentum up to {np.round(k, 3).tolist()} N m s, i.e. a "
                 f"trunk rate of ~{rate:.0f} rad/s for this robot's inertia (level trunk tracked)"
             )
+    if m is not None and motion == "cwc":
         fz = [sum(c.force[2] for c in cs) for cs in m.contacts if cs]
         if fz and min(fz) < 0.05 * m.mass * 9.81:
             notes.append(f"total normal force drops to {min(fz):.2f} N (near flight)")

@@ -48,6 +48,8 @@ IK_ITERATIONS = 4  # damped least-squares steps per sample (warm-started)
 IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
 IK_TOL = 1e-5  # [m] foot error at which the iteration stops
 GRAVITY = 9.81  # [m/s^2]
+_EYE6_DAMP = 1e-6 * np.eye(6)  # damping of the wrench distribution (drops unreachable moments)
+_EYE3_DAMP = 1e-6 * np.eye(3)
 IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
 IK_RESEED_ITERATIONS = 30
 
@@ -276,7 +278,7 @@ class TrackingController:
             o = self.offset[l]
             if o[0] != 0.0 or o[1] != 0.0:
                 e = np.array([o[0], o[1], 0.0])
-                dq[cols] = J.T @ np.linalg.solve(J @ J.T + IK_DAMPING**2 * np.eye(3), e)
+                dq[cols] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
 
@@ -299,23 +301,19 @@ class TrackingController:
             [R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]]
         )
         w = R @ data.qvel[3:6]  # free-joint angular velocity is in the trunk frame
-        W = np.r_[
-            g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
-            g.rot_kp * e_R - g.rot_kd * w,
-        ]
+        W = np.concatenate(
+            [g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
+             g.rot_kp * e_R - g.rot_kd * w]
+        )  # fmt: skip
         n = len(stance)
         G = np.zeros((6, 3 * n))
         for j, l in enumerate(stance):
             r = data.site_xpos[sc.foot_sites[l]] - c
             G[:3, 3 * j : 3 * j + 3] = np.eye(3)
             G[3:, 3 * j : 3 * j + 3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
-        scale = np.r_[np.ones(3), np.full(3, 1.0 / max(h_scale(G), 1e-3))]
+        lever = max(float(np.sqrt(np.mean(G[3:] ** 2) * 3.0)), 1e-3)  # moment rows -> forces
+        scale = np.array([1.0, 1.0, 1.0, 1 / lever, 1 / lever, 1 / lever])
         Gs = G * scale[:, None]
-        f = Gs.T @ np.linalg.solve(Gs @ Gs.T + 1e-6 * np.eye(6), W * scale)
+        f = Gs.T @ np.linalg.solve(Gs @ Gs.T + _EYE6_DAMP, W * scale)
         out[stance] = f.reshape(-1, 3)
         return out
-
-
-def h_scale(G: np.ndarray) -> float:
-    """A lever arm [m] to make moment rows commensurate with force rows (their RMS size)."""
-    return float(np.sqrt(np.mean(G[3:] ** 2)) * np.sqrt(3))

@@ -45,7 +45,7 @@ class CheckSettings(BaseModel):
     slip_tolerance_m: Annotated[float, Field(gt=0)] = 0.02
     settle_s: Annotated[float, Field(ge=0, le=10)] = 0.3
     hold_s: Annotated[float, Field(ge=0, le=10)] = 0.5
-    control_hz: Annotated[float, Field(ge=50, le=2000)] = 500.0
+    control_hz: Annotated[float, Field(ge=50, le=2000)] = 250.0
     record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
 
 

@@ -70,6 +70,7 @@ class MotionReference:
         if len(self.t) < 2 or np.any(np.diff(self.t) <= 0):
             raise ValueError("motion.t must hold at least two increasing knot times")
         K, L = len(self.t), len(self.legs)
+        self.mass = float(m.mass)
         self.in_contact = np.zeros((K, L), dtype=bool)
         self.points = np.full((K, L, 3), np.nan)
         self.normals = np.zeros((K, L, 3))
@@ -99,7 +100,6 @@ class MotionReference:
             self.forces = zmp_forces(self)
         else:
             raise ValueError(f"motion must be 'cwc' or 'zmp', got {motion!r}")
-        self.mass = float(m.mass)
         self.stances = [self._stances(l, plan) for l in range(L)]
         self.t_start, self.t_end = float(self.t[0]), float(self.t[-1])
         self._yaw_t, self._yaw = self._yaw_samples(plan)
