@@ -37,6 +37,7 @@ import multiprocessing.connection as mpc
 import os
 import secrets
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -520,7 +521,8 @@ class JobRunner:
             daemon=True,
         )
         try:
-            proc.start()
+            with _main_module_importable():
+                proc.start()
         except Exception as e:
             parent_conn.close()
             child_conn.close()
@@ -652,6 +654,23 @@ class JobRunner:
                     self._finish(job, "done", None, msg[1])
                 elif msg[0] == "failed":
                     self._finish(job, "failed", msg[1])
+
+
+@contextlib.contextmanager
+def _main_module_importable():
+    """Hide a ``__main__.__file__`` that is not a file (``python - < script``, some REPLs)
+    while a worker starts: multiprocessing would make the child re-run it and die. The job
+    function lives in this module, so the child never needs the caller's main module."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or path is None or os.path.isfile(path):
+        yield
+        return
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
 
 
 def _exit_reason(code: int | None) -> str:
