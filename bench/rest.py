@@ -98,6 +98,8 @@ def _client(url: str, index: int, names: list[str], stop: threading.Event, out: 
                         out["mixed"].append(job_id)
                     out["done_s"].append(latency)
                     out["plan_status"][plan["status"]] += 1
+                    if plan["status"] == "error":
+                        out["plan_errors"][plan["message"][:70]] += 1
                     out["by_scenario"][name].append(latency)
                 elif info.get("state") == "failed":
                     out["errors"][str(info.get("error", ""))[:70]] += 1
@@ -173,7 +175,50 @@ def measure(
     return out
 
 
+def measure_api(duration_s: float = 5.0, clients: int = CLIENTS) -> dict[str, dict]:
+    """Requests/s and latency of cheap endpoints (no solving) from ``clients`` threads:
+    ``GET /health``, ``GET /scenarios/{name}``, and ``POST /plan`` with an invalid scenario
+    (validated, refused with 422, never reaches a worker)."""
+    runner = JobRunner(max_workers=1)
+    handle = start_server_thread(create_app(runner), "127.0.0.1", 0)
+    bad = {**scenarios.load("stepping_stones-littledog"), "friction": True}
+    calls = {
+        "`GET /health`": lambda h: h.get("/health"),
+        "`GET /scenarios/{name}`": lambda h: h.get("/scenarios/stepping_stones-littledog"),
+        "`POST /plan` invalid → 422": lambda h: h.post("/plan", json=bad),
+    }
+    results: dict[str, dict] = {}
+    try:
+        for label, call in calls.items():
+            lat: list[float] = []
+            codes: collections.Counter = collections.Counter()
+            lock = threading.Lock()
+            end = time.monotonic() + duration_s
+
+            def worker(call=call, lat=lat, codes=codes, lock=lock, end=end) -> None:
+                with httpx.Client(base_url=handle.url, timeout=30) as http:
+                    while time.monotonic() < end:
+                        t0 = time.monotonic()
+                        code = call(http).status_code
+                        with lock:
+                            lat.append(time.monotonic() - t0)
+                            codes[code] += 1
+
+            threads = [threading.Thread(target=worker) for _ in range(clients)]
+            t0 = time.monotonic()
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            results[label] = {"lat": lat, "codes": dict(codes), "wall": time.monotonic() - t0}
+    finally:
+        handle.stop()
+        runner.shutdown()
+    return results
+
+
 def run() -> str:
+    api = measure_api()
     m = measure()
     n_sub = len(m["submitted"])
     n_done = len(m["done_s"])
@@ -214,9 +259,31 @@ def run() -> str:
             + ", ".join(f"{k} {v}" for k, v in sorted(m["plan_status"].items()))
             + "."
         )
+    if m["plan_errors"]:
+        lines += [
+            "",
+            '| plan status "error": message (first 70 characters) | plans |',
+            "|---|---:|",
+        ]
+        lines += [f"| {k.replace('|', '/')} | {v} |" for k, v in m["plan_errors"].most_common()]
     if m["errors"]:
         lines += ["", "| failure (first 70 characters) | jobs |", "|---|---:|"]
         lines += [f"| {k.replace('|', '/')} | {v} |" for k, v in m["errors"].most_common()]
+    lines += [
+        "",
+        f"Without solving ({CLIENTS} clients, 5 s each, one uvicorn worker process):",
+        "",
+        "| request | requests/s | p50 [ms] | p90 [ms] | p99 [ms] | status codes |",
+        "|---|---:|---:|---:|---:|---|",
+    ]
+    for label, r in api.items():
+        lat = r["lat"]
+        lines.append(
+            f"| {label} | {len(lat) / r['wall']:.0f} | {_pct(lat, 50) * 1e3:.1f} | "
+            f"{_pct(lat, 90) * 1e3:.1f} | {_pct(lat, 99) * 1e3:.1f} | "
+            + ", ".join(f"{k}: {v}" for k, v in sorted(r["codes"].items()))
+            + " |"
+        )
     if m["by_scenario"]:
         lines += ["", "| scenario | done | median posted → done [s] |", "|---|---:|---:|"]
         lines += [
