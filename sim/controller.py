@@ -21,6 +21,9 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   its planned foothold plus the capture-point error ``(c - c_ref) + (v - v_ref) / omega``
   (capped, :class:`sim.gains.Gains`), blended in with the swing's horizontal progress; a foot
   keeps the correction it landed with through its stance. Joint offsets ``J^+ dx``.
+* the commanded force of each stance foot is projected into 80 % of its friction cone with
+  a small positive normal part (``Gains.f_min``), so a correction never asks the ground to
+  pull or to hold more tangential force than it can;
 * ``J_foot`` -- MuJoCo's translational Jacobian of the foot site, the leg's joint columns, at
   the measured state.
 
@@ -50,6 +53,7 @@ IK_TOL = 1e-5  # [m] foot error at which the iteration stops
 GRAVITY = 9.81  # [m/s^2]
 _EYE6_DAMP = 1e-6 * np.eye(6)  # damping of the wrench distribution (drops unreachable moments)
 _EYE3_DAMP = 1e-6 * np.eye(3)
+CONE_SAFETY = 0.8  # commanded stance forces stay inside 80 % of the friction cone
 IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
 IK_RESEED_ITERATIONS = 30
 
@@ -145,6 +149,8 @@ class ControlTable:
         base, yaw: planned trunk origin [m] (N, 3) and yaw [rad] (N,).
         feet: reference foot-sphere centres [m], (N, L, 3).
         ground: local terrain height, mean of the planned stance contact points [m], (N,).
+        normal, mu: contact normal (N, L, 3) and friction coefficient (N, L) of each foot's
+            current (or last) stance.
         blend: horizontal swing progress per leg (:func:`sim.reference.swing_blend`; 1 in
             stance), (N, L).
         ik_error: largest foot error of the IK at the IK samples [m].
@@ -161,6 +167,8 @@ class ControlTable:
     yaw: np.ndarray
     feet: np.ndarray
     ground: np.ndarray
+    normal: np.ndarray
+    mu: np.ndarray
     blend: np.ndarray
     ik_error: float
 
@@ -185,6 +193,7 @@ def control_table(
     Q, errs = [], []
     stance = np.zeros((n_ik, L), dtype=bool)
     blend = np.ones((n_ik, L))
+    normal, mu = np.zeros((n_ik, L, 3)), np.ones((n_ik, L))
     force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
     com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
@@ -198,6 +207,8 @@ def control_table(
             sw = ref.swing_of(l, t)
             if sw is not None:
                 blend[i, l] = swing_blend(sw[2])
+            st_l = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
+            normal[i, l], mu[i, l] = st_l.normal, st_l.mu
             force[i, l] = ref.force_at(l, t)
             feet[i, l] = ref.foot_at(l, t)
         q, e = ik.solve((feet[i] - base[i]) @ base_rotation(yaw[i]))
@@ -224,8 +235,22 @@ def control_table(
     st = stance[np.clip(np.round(pos).astype(int), 0, n_ik - 1)]
     fo = lerp(force) * st[:, :, None]
     return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
-                        lerp(yaw), lerp(feet), lerp(ground), np.where(st, 1.0, lerp(blend)),
+                        lerp(yaw), lerp(feet), lerp(ground), normal[i0], mu[i0],
+                        np.where(st, 1.0, lerp(blend)),
                         float(max(errs)))  # fmt: skip
+
+
+def _in_cone(f: np.ndarray, n: np.ndarray, mu: float, f_min: float) -> np.ndarray:
+    """``f`` projected into the friction cone (``CONE_SAFETY * mu``) with normal part
+    ``>= f_min`` [N]: a commanded force the ground cannot give would lift or slide the foot."""
+    fn = float(f @ n)
+    ft = f - fn * n
+    fn = max(fn, f_min)
+    cap = CONE_SAFETY * mu * fn
+    nt = float(np.sqrt(ft @ ft))
+    if nt > cap:
+        ft = ft * (cap / nt)
+    return fn * n + ft
 
 
 class TrackingController:
@@ -274,7 +299,8 @@ class TrackingController:
             J = self._jac[:, self.leg_dofs[l]]
             cols = self.leg_cols[l]
             if stance_now[l]:
-                tau[cols] = -(tb.force[k, l] + f_corr[l]) @ J
+                f = _in_cone(tb.force[k, l] + f_corr[l], tb.normal[k, l], tb.mu[k, l], g.f_min)
+                tau[cols] = -f @ J
             o = self.offset[l]
             if o[0] != 0.0 or o[1] != 0.0:
                 e = np.array([o[0], o[1], 0.0])

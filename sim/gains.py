@@ -38,6 +38,7 @@ class Gains:
             lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
             foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself.
         step_max: largest such correction [m].
+        f_min: smallest normal force commanded on a stance foot [N].
     """
 
     kp: float
@@ -48,6 +49,7 @@ class Gains:
     rot_kd: float = 0.0
     step_gain: float = 1.0
     step_max: float = 0.05
+    f_min: float = 0.0
 
 
 #: closed-loop natural frequencies [rad/s] and damping ratio of the CoM and trunk corrections;
@@ -80,4 +82,5 @@ def gains_for(robot_id: str) -> Gains:
         rot_kp=inertia * wr**2,
         rot_kd=2 * z * inertia * wr,
         step_max=STEP_MAX.get(robot_id, 0.05),
+        f_min=0.02 * robot.mass * 9.81,
     )

@@ -40,6 +40,7 @@ class Stance:
         normal: surface normal (unit), (3,).
         centre: foot-sphere centre while standing there [m], (3,).
         footstep: index into ``plan.footsteps`` of this foothold (-1 if none matches).
+        mu: friction coefficient of the contact [-].
     """
 
     t0: float
@@ -48,6 +49,7 @@ class Stance:
     normal: np.ndarray
     centre: np.ndarray
     footstep: int
+    mu: float = 1.0
 
 
 class MotionReference:
@@ -74,6 +76,7 @@ class MotionReference:
         self.in_contact = np.zeros((K, L), dtype=bool)
         self.points = np.full((K, L, 3), np.nan)
         self.normals = np.zeros((K, L, 3))
+        self.mus = np.ones((K, L))
         self.forces = np.zeros((K, L, 3))
         for k, cs in enumerate(m.contacts):
             for c in cs:
@@ -81,6 +84,7 @@ class MotionReference:
                 self.in_contact[k, l] = True
                 self.points[k, l] = c.position
                 self.normals[k, l] = c.normal
+                self.mus[k, l] = c.mu
                 self.forces[k, l] = c.force
         if motion == "cwc":
             self.com = np.asarray(m.com, float)
@@ -130,7 +134,9 @@ class MotionReference:
                 d = [np.linalg.norm(np.asarray(f.position) - p) for _, f in steps]
                 if min(d) < 1e-3:
                     best = steps[int(np.argmin(d))][0]
-            out.append(Stance(float(t0), float(t1), p, n, p + self.robot.foot_radius * n, best))
+            centre = p + self.robot.foot_radius * n
+            mu = float(self.mus[k0, l])
+            out.append(Stance(float(t0), float(t1), p, n, centre, best, mu))
         return out
 
     def _yaw_samples(self, plan: Plan) -> tuple[np.ndarray, np.ndarray]:
