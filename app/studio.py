@@ -92,6 +92,7 @@ class Studio:
         self._region_nodes: list[Any] = []
         self._vertex_gizmos: list[Any] = []
         self._last_plot = 0.0
+        self._plots_dirty = False
         self._closed = False
         self.revision = 0  # bumped on every scenario edit
         self.plan_revision = -1  # the scenario revision the shown plan was made for
@@ -202,7 +203,7 @@ class Studio:
         with gui.add_folder("Layers", expand_by_default=False):
             self.gui_layers = {name: gui.add_checkbox(name, True) for name in LAYERS}
         with gui.add_folder("Plots"):
-            self.gui_plot_gait = self._empty_plot("Gait phases (stance = bar)")
+            self.gui_plot_gait = self._empty_plot("Gait: contact (high) / swing (low)")
             self.gui_plot_margin = self._empty_plot("CWC margin")
             self.gui_plot_k = self._empty_plot("|k_G|_1 [N m s]")
 
@@ -242,10 +243,11 @@ class Studio:
 
     def _empty_plot(self, title: str):
         return self.server.gui.add_uplot(
-            (np.zeros(2), np.full(2, np.nan)),
+            (np.zeros(2), np.zeros(2)),
             ({"label": "t [s]"}, {"label": "-"}),
             title=title,
             aspect=2.0,
+            scales={"x": {"time": False}, "cursor": {"range": (0.0, 1.0)}},
             visible=False,
         )
 
@@ -928,8 +930,7 @@ class Studio:
             {
                 "label": leg,
                 "stroke": "rgb({},{},{})".format(*geo.leg_color(i)),
-                "width": 8,
-                "spanGaps": False,
+                "width": 3,
             }
             for i, leg in enumerate(tl.legs)
         ]
@@ -962,8 +963,10 @@ class Studio:
     def _update_plots(self, force: bool = False) -> None:
         now = time.monotonic()
         if not force and now - self._last_plot < 1.0 / PLOT_HZ:
+            self._plots_dirty = True  # the playback thread sends it a moment later
             return
         self._last_plot = now
+        self._plots_dirty = False
         handles = {"gait": self.gui_plot_gait, "margin": self.gui_plot_margin, "k": self.gui_plot_k}
         data = getattr(self, "_plot_data", {})
         for key, h in handles.items():
@@ -972,7 +975,9 @@ class Studio:
                 continue
             t, rows, series = data[key]
             x, ys = _with_cursor(t, rows, self.t)
-            h.series = tuple(series) + ({"label": "now", "stroke": "rgb(0,0,0)", "width": 1},)
+            h.series = tuple(series) + (
+                {"label": "now", "stroke": "rgb(0,0,0)", "width": 1.5, "scale": "cursor"},
+            )
             h.data = (x, *ys)
             h.visible = True
 
@@ -1065,6 +1070,9 @@ class Studio:
             time.sleep(1.0 / FPS)
             now = time.monotonic()
             dt, last = now - last, now
+            if self._plots_dirty and self.timeline is not None:
+                with self._lock:
+                    self._update_plots()
             if not self.playing or self.timeline is None:
                 continue
             try:
@@ -1249,29 +1257,22 @@ class Studio:
 def _with_cursor(
     t: np.ndarray, rows: list[np.ndarray], t_now: float
 ) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Insert two samples at ``t_now`` so a vertical 'now' line can be drawn in uPlot.
+    """Insert three samples at ``t_now`` so uPlot draws a vertical 'now' line.
 
-    The data series get interpolated values there (nothing is invented at the knots); the
-    cursor series is NaN everywhere except those two samples, at the data's min and max.
+    uPlot gets float arrays (no nulls), so the cursor is a series on its own 0..1 scale: 0
+    everywhere (the bottom edge) and 0, 1, 0 at the inserted samples (a vertical stroke). The
+    data series get their interpolated values there; their knots are untouched.
     """
     t = np.asarray(t, float)
     k = int(np.searchsorted(t, t_now))
-    x = np.concatenate([t[:k], [t_now, t_now], t[k:]])
-    finite = [r[np.isfinite(r)] for r in rows]
-    lo = min((float(f.min()) for f in finite if len(f)), default=0.0)
-    hi = max((float(f.max()) for f in finite if len(f)), default=1.0)
-    if hi - lo < 1e-9:
-        lo, hi = lo - 0.5, hi + 0.5
+    x = np.concatenate([t[:k], [t_now] * 3, t[k:]])
     ys = []
     for r in rows:
         r = np.asarray(r, float)
-        ok = np.isfinite(r)
-        v = np.interp(t_now, t[ok], r[ok]) if ok.sum() >= 1 else np.nan
-        near = r[min(k, len(r) - 1)] if len(r) else np.nan
-        v = v if np.isfinite(near) else np.nan  # keep gaps (swing) as gaps
-        ys.append(np.concatenate([r[:k], [v, v], r[k:]]))
-    cursor = np.full(len(x), np.nan)
-    cursor[k], cursor[k + 1] = lo, hi
+        v = float(np.interp(t_now, t, r))
+        ys.append(np.concatenate([r[:k], [v] * 3, r[k:]]))
+    cursor = np.zeros(len(x))
+    cursor[k + 1] = 1.0
     ys.append(cursor)
     return x, ys
 

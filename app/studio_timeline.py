@@ -224,6 +224,7 @@ class Timeline:
 
     # ----------------------------------------------------------------- plots
     def gait_rows(self) -> list[np.ndarray]:
-        """Per leg, a row for the phase diagram: ``n_legs - i`` while in stance, NaN in swing."""
+        """Per leg, a contact signal for the phase diagram: ``n_legs - i + 0.3`` in stance,
+        ``n_legs - i - 0.3`` in swing (a square wave per leg, first leg on top)."""
         L = len(self.legs)
-        return [np.where(self._in_contact[:, i], float(L - i), np.nan) for i in range(L)]
+        return [np.where(self._in_contact[:, i], L - i + 0.3, L - i - 0.3) for i in range(L)]

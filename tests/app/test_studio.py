@@ -154,8 +154,8 @@ def test_replay_file_is_standalone_html_with_the_scene(studio):
 
 def test_plot_cursor_is_a_vertical_line_at_the_current_time():
     t = np.array([0.0, 0.1, 0.2, 0.3])
-    y = np.array([1.0, 2.0, np.nan, 4.0])
+    y = np.array([1.0, 2.0, 3.0, 4.0])
     x, (yy, cur) = _with_cursor(t, [y], 0.15)
-    assert list(x) == [0.0, 0.1, 0.15, 0.15, 0.2, 0.3]
-    assert np.isnan(yy[2]) and yy[1] == 2.0 and yy[5] == 4.0  # gap kept, knots untouched
-    assert cur[2] == 1.0 and cur[3] == 4.0 and np.isnan(cur[[0, 1, 4, 5]]).all()
+    assert list(x) == [0.0, 0.1, 0.15, 0.15, 0.15, 0.2, 0.3]
+    assert list(yy) == pytest.approx([1.0, 2.0, 2.5, 2.5, 2.5, 3.0, 4.0])
+    assert list(cur) == [0, 0, 0, 1, 0, 0, 0]

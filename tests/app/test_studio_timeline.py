@@ -51,13 +51,14 @@ def test_trunk_puts_the_model_com_on_the_planned_com(plan, robot):
         assert yaw == pytest.approx(0.0)  # the planned yaw of every cycle
 
 
-def test_gait_rows_are_gaps_exactly_in_swing(plan, robot):
+def test_gait_rows_are_low_exactly_in_swing(plan, robot):
     tl = Timeline(plan, robot)
     rows = tl.gait_rows()
+    L = len(tl.legs)
     for k, knot in enumerate(plan["motion"]["contacts"]):
         legs_in = {c["leg"] for c in knot}
         for i, leg in enumerate(tl.legs):
-            assert np.isnan(rows[i][k]) == (leg not in legs_in)
+            assert rows[i][k] == pytest.approx(L - i + (0.3 if leg in legs_in else -0.3))
 
 
 def test_footsteps_only_plan_is_timed_by_phases(plan, robot):
