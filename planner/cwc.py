@@ -108,11 +108,17 @@ def contact_wrench_generators(positions, normals, mus, n_edges: int) -> np.ndarr
     """
     P = np.asarray(positions, dtype=float).reshape(-1, 3)
     N = np.asarray(normals, dtype=float).reshape(-1, 3)
-    cols = []
-    for p, n, mu in zip(P, N, mus):
-        e = friction_cone_edges(n, float(mu), n_edges)
-        cols.append(np.vstack([e.T, np.cross(p[None, :], e).T]))
-    return np.hstack(cols)
+    E = np.concatenate([cached_edges(tuple(n), float(mu), n_edges) for n, mu in zip(N, mus)])
+    Pr = np.repeat(P, n_edges, axis=0)
+    return np.vstack([E.T, np.cross(Pr, E).T])
+
+
+@lru_cache(maxsize=4096)
+def cached_edges(normal: tuple, mu: float, n_edges: int) -> np.ndarray:
+    """:func:`friction_cone_edges`, memoised per (normal, μ, n_e); do not modify the result."""
+    e = friction_cone_edges(normal, mu, n_edges)
+    e.flags.writeable = False
+    return e
 
 
 def wrench_transform(p) -> np.ndarray:

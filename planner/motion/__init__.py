@@ -76,7 +76,14 @@ def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower):
     semi = np.asarray(params.com_ellipsoid, dtype=float)
     fam.angular_momentum_bound(c, L, mass, r_star, semi)
     fam.com_ellipsoid(c, L, r_star, np.broadcast_to(radius, 3))
-    P, q = fam.objective(L, params.weight_angular, params.weight_acceleration, params.weight_margin)
+    fam.worst_margin(c, L)
+    P, q = fam.objective(
+        L,
+        params.weight_angular,
+        params.weight_acceleration,
+        params.weight_margin,
+        params.weight_worst_margin * schedule.n_knots,
+    )
     A, b = c.matrices()
     cones = [clarabel.ZeroConeT(c.eq.n), clarabel.NonnegativeConeT(c.ineq.n)]
     cones += [clarabel.SecondOrderConeT(d) for d in c.soc_dims]

@@ -14,7 +14,7 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
-from planner.cwc import RANK_TOL, contact_wrench_generators, friction_cone_edges
+from planner.cwc import RANK_TOL, cached_edges, contact_wrench_generators
 
 REG = 1e-6  # ρ, makes the QP strictly convex [-]
 
@@ -38,7 +38,7 @@ def recover_forces(
         Ur = U[:, :r]
         A_eq.append(sp.csc_matrix(Ur.T @ W))
         b_eq.append(Ur.T @ w)
-        E = [friction_cone_edges(n, m, n_edges) for n, m in zip(N, mu)]
+        E = [cached_edges(tuple(n), float(m), n_edges) for n, m in zip(N, mu)]
         edges_all.append(E)
         H = sp.block_diag([2 * e @ e.T for e in E]) + 2 * REG * sp.eye(W.shape[1])
         P_blocks.append(H)

@@ -36,6 +36,9 @@ class MotionParams:
         height_band: the CoM stays within ± this of the nominal height over the stance [m].
         com_height: CoM height above the mean foot height [m].
         weight_angular, weight_acceleration, weight_margin: c_k, c_a, c_ε of eq. 4.10.
+        weight_worst_margin: weight of the worst knot's margin ε_min per knot (the objective
+            gets ``− weight · K · ε_min``), a max-min term beside eq. 4.10's sum; 0 is the
+            thesis' objective. Without it the sum may leave one knot at ε_L (measured).
     """
 
     dt: float = 0.1
@@ -51,6 +54,7 @@ class MotionParams:
     weight_angular: float = 1.0
     weight_acceleration: float = 0.01
     weight_margin: float = 1.0
+    weight_worst_margin: float = 0.25
 
     @classmethod
     def from_settings(cls, settings: MotionSettings, robot) -> MotionParams:
@@ -70,6 +74,7 @@ class MotionParams:
             weight_angular=settings.weight_angular,
             weight_acceleration=settings.weight_acceleration,
             weight_margin=settings.weight_margin,
+            weight_worst_margin=0.25 * settings.weight_margin,
         )
 
     def knots(self, duration: float) -> int:

@@ -44,6 +44,11 @@ class Layout:
 
     @property
     def n(self) -> int:
+        return self.K * self.per_knot + 1  # + the common lower bound ε_min of the margins
+
+    @property
+    def eps_min(self) -> int:
+        """Column of ε_min, the worst margin over the knots (see :func:`worst_margin`)."""
         return self.K * self.per_knot
 
     def idx(self, name: str) -> np.ndarray:
@@ -189,6 +194,18 @@ def cwc_margin(
     c.ineq.add(np.arange(K), eps[:, 0], -np.ones(K), np.full(K, -eps_lower), K)
 
 
+def worst_margin(c: Conic, L: Layout) -> None:
+    """``ε_min ≤ ε_k`` for every knot: with its weight in :func:`objective` this adds a
+    max-min term to eq. 4.10, whose plain sum of margins may sacrifice one knot to ε_L to gain
+    on the others (measured: margin exactly 0 at one knot of a hexapod tripod on blocks)."""
+    eps = L.idx("eps")[:, 0]
+    K = L.K
+    rows = np.concatenate([np.arange(K), np.arange(K)])
+    cols = np.concatenate([eps, np.full(K, L.eps_min)])
+    vals = np.concatenate([-np.ones(K), np.ones(K)])
+    c.ineq.add(rows, cols, vals, np.zeros(K), K)
+
+
 def angular_momentum_bound(
     c: Conic, L: Layout, mass: float, r_star: np.ndarray, semi_axes: np.ndarray
 ) -> None:
@@ -196,42 +213,60 @@ def angular_momentum_bound(
     ``ω_j·k_O + m (r* × ω_j)·ṙ + m |L (ω_j × ṙ)| ≤ s`` — the worst ``ω_j · k_G`` over
     ``r ∈ B_r = {r* + L u, |u| ≤ 1}`` with ``k_G = k_O + m ṙ × r`` (an SOC per ω_j)."""
     v, kO, s = L.idx("v"), L.idx("kO"), L.idx("s")
-    Ls = np.diag(semi_axes)
-    for k in range(L.K):
-        for w in OMEGAS:
-            # z0 = s - w.kO - m (r* x w).v ;  z1:4 = m L [w]x v
-            lin = mass * np.cross(r_star[k], w)
-            rows0 = np.zeros(7, dtype=np.int64)
-            cols0 = np.concatenate([[s[k, 0]], kO[k], v[k]])
-            vals0 = np.concatenate([[-1.0], w, lin])
-            Wx = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-            M = -mass * Ls @ Wx
-            rows1 = 1 + np.repeat(np.arange(3), 3)
-            cols1 = np.tile(v[k], 3)
-            c.soc.add(
-                np.concatenate([rows0, rows1]),
-                np.concatenate([cols0, cols1]),
-                np.concatenate([vals0, M.ravel()]),
-                np.zeros(4),
-                4,
-            )
-            c.soc_dims.append(4)
+    K, J = L.K, len(OMEGAS)
+    # z0 = s - w.kO - m (r* x w).v ;  z1:4 = m L [w]x v   (one SOC of size 4 per (k, w))
+    lin = mass * np.cross(r_star[:, None, :], OMEGAS[None, :, :])  # (K, J, 3)
+    Wx = np.zeros((J, 3, 3))
+    Wx[:, 0, 1], Wx[:, 0, 2] = -OMEGAS[:, 2], OMEGAS[:, 1]
+    Wx[:, 1, 0], Wx[:, 1, 2] = OMEGAS[:, 2], -OMEGAS[:, 0]
+    Wx[:, 2, 0], Wx[:, 2, 1] = -OMEGAS[:, 1], OMEGAS[:, 0]
+    M = -mass * np.asarray(semi_axes, dtype=float)[None, :, None] * Wx  # (J, 3, 3)
+    base = 4 * np.arange(K * J).reshape(K, J)
+    rows0 = np.repeat(base[..., None], 7, axis=2)
+    cols0 = np.concatenate(
+        [
+            np.broadcast_to(s[:, None, :], (K, J, 1)),
+            np.broadcast_to(kO[:, None, :], (K, J, 3)),
+            np.broadcast_to(v[:, None, :], (K, J, 3)),
+        ],
+        axis=2,
+    )
+    vals0 = np.concatenate(
+        [-np.ones((K, J, 1)), np.broadcast_to(OMEGAS[None], (K, J, 3)), lin], axis=2
+    )
+    rows1 = base[..., None] + 1 + np.repeat(np.arange(3), 3)[None, None, :]
+    cols1 = np.broadcast_to(np.tile(v, 3)[:, None, :], (K, J, 9))
+    vals1 = np.broadcast_to(M.reshape(J, 9)[None], (K, J, 9))
+    c.soc.add(
+        np.concatenate([rows0.ravel(), rows1.ravel()]),
+        np.concatenate([cols0.ravel(), cols1.ravel()]),
+        np.concatenate([vals0.ravel(), vals1.ravel()]),
+        np.zeros(4 * K * J),
+        4 * K * J,
+    )
+    c.soc_dims.extend([4] * (K * J))
 
 
 def com_ellipsoid(c: Conic, L: Layout, r_star: np.ndarray, semi_axes: np.ndarray) -> None:
     """The CoM stays in B_r (eq. 4.9's robust set): ``|L⁻¹ (r_k − r*_k)| ≤ 1``."""
     r = L.idx("r")
+    K = L.K
     inv = 1.0 / np.asarray(semi_axes, dtype=float)
-    for k in range(L.K):
-        c.soc.add(1 + np.arange(3), r[k], -inv, np.concatenate([[1.0], -inv * r_star[k]]), 4)
-        c.soc_dims.append(4)
+    rows = 4 * np.arange(K)[:, None] + 1 + np.arange(3)[None, :]
+    b = np.zeros((K, 4))
+    b[:, 0] = 1.0
+    b[:, 1:] = -inv[None, :] * r_star
+    c.soc.add(rows, r, -np.broadcast_to(inv, (K, 3)), b, 4 * K)
+    c.soc_dims.extend([4] * K)
 
 
-def objective(L: Layout, c_k: float, c_a: float, c_eps: float):
-    """Eq. 4.10: ``Σ_k c_k s_k² + c_a |r̈_k|² − c_ε ε_k`` as ``½ xᵀPx + qᵀx``."""
+def objective(L: Layout, c_k: float, c_a: float, c_eps: float, c_min: float = 0.0):
+    """Eq. 4.10: ``Σ_k c_k s_k² + c_a |r̈_k|² − c_ε ε_k`` as ``½ xᵀPx + qᵀx``, plus
+    ``− c_min ε_min`` (the max-min term of :func:`worst_margin`; 0 gives the thesis' sum)."""
     d = np.zeros(L.n)
     d[L.idx("s").ravel()] = 2 * c_k
     d[L.idx("a").ravel()] = 2 * c_a
     q = np.zeros(L.n)
     q[L.idx("eps").ravel()] = -c_eps
+    q[L.eps_min] = -c_min
     return sp.diags(d, format="csc"), q

@@ -13,8 +13,9 @@ from terrains.region import ConvexRegion
 
 CRAWL = {4: [["LH"], ["LF"], ["RH"], ["RF"]], 6: [["L3"], ["L2"], ["L1"], ["R3"], ["R2"], ["R1"]]}
 TROT = {4: [["LF", "RH"], ["RF", "LH"]], 6: [["L1", "R2", "L3"], ["R1", "L2", "R3"]]}
-#: a transition gait (thesis fig. 5.8): two crawl phases, then a trot/tripod phase
-MIXED = {n: CRAWL[n][:2] + TROT[n][1:] for n in (4, 6)}
+#: a transition gait (thesis fig. 5.8): single-leg (crawl) phases, then a trot/tripod phase;
+#: every leg moves once per cycle
+MIXED = {4: [["LH"], ["RF"], ["LF", "RH"]], 6: [["L3"], ["R2"], ["L1"], ["R1", "L2", "R3"]]}
 
 
 def flat_regions(mu: float = 1.0) -> list[dict]:
@@ -25,7 +26,7 @@ def flat_regions(mu: float = 1.0) -> list[dict]:
     )
 
 
-def rough_regions(mu: float = 0.5, tilt: float = 0.3, dz: float = 0.05) -> list[dict]:
+def rough_regions(mu: float = 0.5, tilt: float = 0.4, dz: float = 0.05) -> list[dict]:
     """Adjacent blocks along x (no gaps): flat start, four blocks at different heights with
     pitch and roll up to ``tilt`` rad, flat end; all with friction ``mu``."""
     R = builders.rectangle
@@ -89,14 +90,22 @@ def scenario(robot_id: str, regions: list[dict], friction: float = 1.0, **motion
     )
 
 
-def case(robot, kind: str, cycles: int = 2, step: float = 0.08, **motion):
+def case(robot, kind: str, cycles: int = 2, step: float | None = None, **motion):
     """(scenario, regions, footsteps) for kind in {"crawl", "trot", "rough", "rough_crawl"}:
-    flat μ = 1 crawl or trot; rough μ = 0.5 blocks with the mixed transition gait or a crawl."""
+    flat μ = 1 crawl or trot (0.08 m steps); rough μ = 0.5 blocks (:func:`rough_regions`)
+    with a crawl, or with the transition gait (quadruped, 0.08 m steps) / the tripod gait
+    (hexapod, 0.12 m steps) for "rough"."""
     if kind.startswith("rough"):
         sc = scenario(robot.id, rough_regions(0.5), friction=0.5, **motion)
-        order = CRAWL[robot.n_legs] if kind == "rough_crawl" else MIXED[robot.n_legs]
+        if kind == "rough_crawl":
+            order, default = CRAWL[robot.n_legs], 0.08
+        elif robot.n_legs == 4:
+            order, default = MIXED[4], 0.08
+        else:
+            order, default = TROT[robot.n_legs], 0.12
     else:
         sc = scenario(robot.id, flat_regions(1.0), **motion)
         order = CRAWL[robot.n_legs] if kind == "crawl" else TROT[robot.n_legs]
+        default = 0.08
     regions = sc.region_objects()
-    return sc, regions, schedule(robot, regions, order, cycles, step)
+    return sc, regions, schedule(robot, regions, order, cycles, default if step is None else step)

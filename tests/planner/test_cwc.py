@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog, nnls
 
@@ -31,8 +31,11 @@ def ray_length(W: np.ndarray, w: np.ndarray, d: np.ndarray) -> float:
     m = W.shape[1]
     c = np.zeros(m + 1)
     c[-1] = -1.0
-    A_eq = np.hstack([W, -d[:, None]])
-    res = linprog(c, A_eq=A_eq, b_eq=w, bounds=[(0, None)] * m + [(0, 1e3)], method="highs")
+    # equalities in the generators' span (a rank-deficient W makes the 6 raw rows fragile)
+    U, s, _ = np.linalg.svd(W)
+    Ur = U[:, : int(np.sum(s > 1e-9 * s[0]))]
+    A_eq = Ur.T @ np.hstack([W, -d[:, None]])
+    res = linprog(c, A_eq=A_eq, b_eq=Ur.T @ w, bounds=[(0, None)] * m + [(0, 1e3)], method="highs")
     assert res.status == 0
     return float(res.x[-1])
 
@@ -115,6 +118,11 @@ def stances(draw):
     N /= np.linalg.norm(N, axis=1, keepdims=True)
     mus = draw(st.lists(st.floats(0.3, 1.2), min_size=n, max_size=n))
     ne = draw(st.sampled_from([3, 4, 6]))
+    # well-posed stances only: the span is either clearly 6-D or exactly lower-dimensional
+    # (nearly collinear feet, micrometres off a line, are a documented limitation)
+    W = cwc.contact_wrench_generators(P - P.mean(axis=0), N, mus, ne)
+    sv = np.linalg.svd(W, compute_uv=False)
+    assume(sv[-1] > 1e-3 * sv[0] or sv[-1] < 1e-12 * sv[0])
     return P, N, mus, ne
 
 

@@ -210,3 +210,46 @@ def test_region_index_out_of_range_is_an_error():
     fs = fs[:-1] + [Footstep(**{**fs[-1].model_dump(), "region": 9})]
     res = plan_motion(sc, robot, regions, fs)
     assert res.status == "error" and "region 9" in res.message
+
+
+def test_assembled_socp_equals_the_cvxpy_statement():
+    """The hand-assembled conic matrices and the natural cvxpy statement of eq. 4.8–4.10
+    (planner/motion/cvx.py) have the same optimum on a small trot."""
+    from planner.motion import MotionParams, _assemble, _solve, _stance_cwcs, build_schedule
+    from planner.motion.cvx import CvxMotion
+
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=1)
+    p = MotionParams.from_settings(sc.motion, robot)
+    s = build_schedule(fs, robot.leg_names, regions, p)
+    cw = _stance_cwcs(s, p.friction_edges)
+    r_star = s.nominal_com + np.array([0.003, -0.002, 0.001])  # r* off the rest positions
+    _, P, q, A, b, cones = _assemble(s, cw, robot.mass, p, r_star, 0.05, 0.0)
+    ours = _solve(P, q, A, b, cones)
+    m = CvxMotion(
+        s.n_knots,
+        [c.n_facets for c in cw],
+        [c.E.shape[0] for c in cw],
+        robot.mass,
+        p.dt,
+        (
+            p.weight_angular,
+            p.weight_acceleration,
+            p.weight_margin,
+            p.weight_worst_margin * s.n_knots,
+        ),
+        p.com_ellipsoid,
+        p.height_band,
+    )
+    m.set(
+        r_star,
+        0.05,
+        s.nominal_com[:, 2],
+        s.nominal_com[0],
+        s.nominal_com[-1],
+        0.0,
+        [c.normalised_facets(r_star[k]) for k, c in enumerate(cw)],
+        [c.E for c in cw],
+    )
+    theirs = m.solve(ignore_dpp=True)
+    assert ours.objective == pytest.approx(theirs, rel=1e-5)

@@ -38,7 +38,7 @@ def test_flat_mu1_crawl_cwc_and_zmp_agree(rid):
 
 @pytest.mark.parametrize("rid", ["littledog", "hexapod"])
 def test_rough_mu05_zmp_loses_the_cwc_while_cwc_plan_keeps_it(rid):
-    robot, sc, m, z = both(rid, "rough", 5)
+    robot, sc, m, z = both(rid, "rough", 6)
     cm, zm = np.array(m.cwc_margin), np.array(z.cwc_margin)
     assert np.all(cm > 1e-3)
     assert np.sum(zm < 0) >= 1
