@@ -142,6 +142,7 @@ def measure(
         "cancelled": 0,
         "errors": collections.Counter(),
         "plan_status": collections.Counter(),
+        "plan_errors": collections.Counter(),
         "by_scenario": collections.defaultdict(list),
         "drain_s": drain_s,
     }
