@@ -12,8 +12,10 @@ or the ZMP baseline's CoM over the same footsteps and knots (``"zmp"``); MuJoCo 
   foothold and the foot's contact point (sphere centre minus radius along the planned normal)
   at its first terrain contact in the window from 30 % of the swing to 0.25 s after the
   planned touch-down (no contact in the window: measured at the window's end, "missed");
-* **slip** -- per stance (the initial one included), the largest horizontal drift of the foot
-  from where it was 20 ms after touch-down, until the planned lift-off;
+* **slip** -- per stance (the initial one included), from 20 ms after touch-down to the planned
+  lift-off, the largest horizontal displacement of the foot by sliding: the integral of the
+  horizontal velocity of the sphere's material point at the contact (so a foot that rolls
+  on its sphere as the leg turns does not count as slipping);
 * **reached_goal** -- the run completed the plan (a fall stops it 0.3 s later) and the final
   trunk x-y lies within ``goal_tolerance_m`` of the scenario goal, its yaw within
   ``goal_yaw_tolerance``.
@@ -82,14 +84,15 @@ class _Monitor:
     fall_time: float | None = None
     next_stance: list[int] = field(default_factory=list)
     touchdowns: list[Touchdown] = field(default_factory=list)
-    slip_anchor: list[np.ndarray | None] = field(default_factory=list)
+    slip_anchor: list[np.ndarray] = field(default_factory=list)
     slip_stance: list[int] = field(default_factory=list)
     slip: np.ndarray = field(default_factory=lambda: np.zeros(0))
     max_com_error: float = 0.0
+    model: mujoco.MjModel | None = None
 
     def __post_init__(self) -> None:
         self.next_stance = [1] * self.L
-        self.slip_anchor = [None] * self.L
+        self.slip_anchor = [np.zeros(2) for _ in range(self.L)]
         self.slip_stance = [-1] * self.L
         self.slip = np.zeros(self.L)
 
@@ -174,6 +177,8 @@ def check_plan(
     foot_of = np.full(m.ngeom, -1)
     foot_of[scene.foot_geoms] = np.arange(L)
     mon = _Monitor(L)
+    mon.model = m
+    foot_bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in scene.names.feet]
     rec: dict[str, list] = {k: [] for k in (
         "t", "base_position", "base_quaternion", "joint_positions", "feet", "contacts",
         "planned_base_position", "planned_base_yaw", "planned_com", "planned_feet")}  # fmt: skip
@@ -198,7 +203,7 @@ def check_plan(
                 err = float(np.linalg.norm(data.subtree_com[scene.trunk_body] - table.com[k]))
                 mon.max_com_error = max(mon.max_com_error, err)
             _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot)
-            _slip_checks(mon, ref, t, foot_xyz)
+            _slip_checks(mon, ref, t, ctrl_every * dt, data, foot_bodies, r_foot)
         if step % rec_every == 0:
             _record(rec, scene, data, table, table.index(t), t, feet_c)
         if step >= stop_at:
@@ -370,7 +375,10 @@ def _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot) -> None:
             mon.next_stance[l] += 1
 
 
-def _slip_checks(mon, ref, t, foot_xyz) -> None:
+def _slip_checks(mon, ref, t, dt, data, foot_bodies, r_foot) -> None:
+    """Integrate the sliding of each stance foot: the horizontal velocity of the sphere's
+    material point at the contact (``v + w x (-r n)``, zero when it rolls without slipping)."""
+    vel = np.zeros(6)
     for l in range(len(ref.legs)):
         idx = -1
         for i, s in enumerate(ref.stances[l]):
@@ -383,10 +391,16 @@ def _slip_checks(mon, ref, t, foot_xyz) -> None:
             continue
         if mon.slip_stance[l] != idx:
             mon.slip_stance[l] = idx
-            mon.slip_anchor[l] = foot_xyz[l, :2].copy()
+            mon.slip_anchor[l] = np.zeros(2)
             continue
-        d = float(np.linalg.norm(foot_xyz[l, :2] - mon.slip_anchor[l]))
-        mon.slip[l] = max(mon.slip[l], d)
+        mujoco.mj_objectVelocity(
+            mon.model, data,
+            mujoco.mjtObj.mjOBJ_XBODY, foot_bodies[l], vel, 0,
+        )  # fmt: skip
+        n = ref.stances[l][idx].normal
+        v_contact = vel[3:] + np.cross(vel[:3], -r_foot * n)
+        mon.slip_anchor[l] = mon.slip_anchor[l] + v_contact[:2] * dt
+        mon.slip[l] = max(mon.slip[l], float(np.hypot(*mon.slip_anchor[l])))
 
 
 def _record(rec, scene, data, table, k, t, feet_c) -> None:

@@ -3,11 +3,14 @@
 Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoCo)::
 
     tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff
-    tau_ff = - J_foot^T (f_plan + f_corr)          (stance legs only)
+    tau_ff = h_leg(q, qd) - J_foot^T (f_plan + f_corr)     (the force term in stance only)
+
+* ``h_leg`` -- the leg rows of MuJoCo's bias force (gravity and Coriolis of the whole tree,
+  ``qfrc_bias``): the torque that holds the leg itself, swinging or standing.
 
 * ``q_ref`` -- inverse kinematics (pinocchio, damped least squares on each leg's foot frame,
-  warm-started from the previous sample) of the reference: trunk at the planned base pose
-  (planned CoM minus the CoM offset, level, cycle yaw) and each foot on its reference point
+  warm-started from the previous sample) of the reference: trunk level at the cycle yaw,
+  placed so that the whole robot's CoM (legs at the IK joints) is the planned CoM and each foot on its reference point
   (stance foothold or swing trajectory, :mod:`sim.reference`). Being a function of the plan
   alone, it is computed once for the whole plan at :data:`IK_RATE` and interpolated.
 * ``qd_ref`` -- its time derivative (finite differences of the IK samples).
@@ -113,6 +116,10 @@ class LegIK:
             q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
         raise AssertionError("unreachable")
 
+    def com_B(self) -> np.ndarray:
+        """Whole-robot CoM in the trunk frame at the current (last solved) joints [m]."""
+        return np.array(pin.centerOfMass(self.model, self.data, self.q))
+
     def solve(
         self, feet_B: np.ndarray, iterations: int = IK_ITERATIONS
     ) -> tuple[np.ndarray, float]:
@@ -199,8 +206,10 @@ def control_table(
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
     for i, t in enumerate(t_ik):
         t = float(t)
-        base[i], yaw[i] = ref.base_at(t)
         com[i], com_vel[i] = ref.com_at(t)
+        yaw[i] = ref.yaw_at(t)
+        # the trunk where the whole robot's CoM (legs at the last IK joints) is the planned one
+        base[i] = com[i] - base_rotation(yaw[i]) @ ik.com_B()
         ground[i] = ref.ground_height_at(t)
         for l in range(L):
             stance[i, l] = ref.stance_of(l, t) is not None
@@ -298,9 +307,10 @@ class TrackingController:
             mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
             J = self._jac[:, self.leg_dofs[l]]
             cols = self.leg_cols[l]
+            tau[cols] = data.qfrc_bias[self.leg_dofs[l]]  # the leg's own gravity + Coriolis
             if stance_now[l]:
                 f = _in_cone(tb.force[k, l] + f_corr[l], tb.normal[k, l], tb.mu[k, l], g.f_min)
-                tau[cols] = -f @ J
+                tau[cols] -= f @ J
             o = self.offset[l]
             if o[0] != 0.0 or o[1] != 0.0:
                 e = np.array([o[0], o[1], 0.0])

@@ -59,7 +59,7 @@ DAMPING_RATIO = 0.8
 
 #: joint PD (kp [N m/rad], kd [N m s/rad]) where the check uses its own instead of the robot
 #: description's actuator gains
-JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.3)}
+JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.3), "go2": (60.0, 4.0)}
 
 #: foot-placement cap per robot [m] (about 3/4 of the reach box half-width)
 STEP_MAX = {"littledog": 0.05, "hexapod": 0.03, "go2": 0.09}

@@ -4,7 +4,7 @@ A one-leg-at-a-time crawl straight ahead on a scenario's terrain: every leg step
 metres along the start heading once per cycle (hind before fore, left side first). The knot
 timeline is stage 2's (:func:`planner.motion.schedule.build_schedule`); the CoM stands over the
 centroid of the support polygon of every swing (the support triangle of a quadruped) and moves
-linearly in time between those centroids while all feet are down, at the robot's nominal CoM
+between those centroids by smooth steps (at rest at each) while all feet are down, at the robot's nominal CoM
 height over the mean foot height. Contact forces are the minimum-norm forces whose resultant
 is the gravito-inertial force ``m (c̈ - g)`` with zero moment about the CoM. The goal of the
 returned plan's scenario is its final stance centre, so a perfect tracker reaches it.
@@ -89,10 +89,14 @@ def crawl_plan(
             key[k] = sched.positions(k)[:, :2].mean(axis=0)
     key[0] = sched.positions(0)[:, :2].mean(axis=0)
     key[-1] = sched.positions(K - 1)[:, :2].mean(axis=0)
-    ok = ~np.isnan(key[:, 0])
+    ok = np.flatnonzero(~np.isnan(key[:, 0]))
     com = np.zeros((K, 3))
-    for a in range(2):
-        com[:, a] = np.interp(t, t[ok], key[ok, a])
+    for k in range(K):  # smooth steps between the key knots: at rest at every key knot
+        j = int(np.clip(np.searchsorted(ok, k, side="right") - 1, 0, len(ok) - 2))
+        a, b = ok[j], ok[j + 1]
+        u = (t[k] - t[a]) / (t[b] - t[a]) if b > a else 1.0
+        w = 3 * u**2 - 2 * u**3
+        com[k, :2] = (1 - w) * key[a] + w * key[b]
     com[:, 2] = sched.support_height + params.com_height
     vel = np.gradient(com, t, axis=0)
     vel[0] = vel[-1] = 0.0
