@@ -37,6 +37,8 @@ FPS = 30.0
 PLOT_HZ = 5.0
 #: force arrows: metres per newton of contact force (scaled by robot weight at draw time)
 FORCE_LENGTH_PER_WEIGHT = 0.25  # an arrow carrying the full weight is 0.25 m long
+#: drawn height of the friction cones [m]
+CONE_HEIGHT = 0.035
 
 LAYERS = (
     "terrain",
@@ -774,18 +776,16 @@ class Studio:
 
     def _ensure_robot(self, robot) -> None:
         """(Re)create the robot's scene model (ViserUrdf) and its IK if the robot changed."""
-        if self._urdf_robot == robot.id and self._urdf is not None:
+        if self._urdf_robot == robot.id:
             return
-        if self._urdf is not None:
-            self._urdf.remove()
-            self._urdf = None
-        self.server.scene.remove_by_name("/robot")
-        self.server.scene.add_frame("/robot", show_axes=False)
+        self._urdf = None
+        self.server.scene.remove_by_name("/robot")  # the whole subtree, URDF links included
+        self.server.scene.add_frame("/robot", show_axes=False, visible=self.layers["robot"])
         self._urdf_robot = robot.id
         self._ik = None
-        if robot.urdf_path is None:
-            return
         try:
+            if robot.urdf_path is None:
+                raise FileNotFoundError("the robot has no URDF")
             from viser.extras import ViserUrdf
 
             self._urdf = ViserUrdf(self.server, self._load_urdf(robot), root_node_name="/robot")
@@ -794,8 +794,13 @@ class Studio:
             self._ik = LegIK(robot)
         except Exception as e:  # a broken model must not take the studio down
             log.warning("robot model %s not shown: %s", robot.id, e)
-            self._notify(None, "Robot model not shown", f"{robot.id}: {e}", "yellow")
+            self._notify(
+                None, "Robot model not shown", f"{robot.id}: {e}; a box stands in", "yellow"
+            )
             self._urdf = None
+            hips = np.array([leg.hip_B for leg in robot.legs])
+            size = np.ptp(hips, axis=0) + [0.04, 0.04, 0.04]
+            self.server.scene.add_box("/robot/trunk", (60, 60, 60), tuple(size))
 
     @staticmethod
     def _load_urdf(robot):
@@ -818,13 +823,6 @@ class Studio:
         )
 
     def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None:
-        self.server.scene.add_frame(
-            "/robot",
-            show_axes=False,
-            position=tuple(base),
-            wxyz=geo.yaw_wxyz(yaw),
-            visible=self.layers["robot"],
-        ) if self._urdf is None else None
         node = self.server.scene.get_handle_by_name("/robot")
         if node is not None:
             node.position = tuple(float(v) for v in base)
@@ -1006,7 +1004,7 @@ class Studio:
                         visible=lv["CoM path"],
                     )
                 if contacts:
-                    v, f = geo.cones_mesh(contacts, height=0.05)
+                    v, f = geo.cones_mesh(contacts, height=CONE_HEIGHT)
                     scene.add_mesh_simple(
                         "/plan/now/cones",
                         v,

@@ -36,7 +36,7 @@ def mu_color(mu: float) -> tuple[int, int, int]:
     s = (float(mu) - MU_LOW) / (MU_HIGH - MU_LOW)
     s = min(1.0, max(0.0, s))
     hue = (0.03 + 0.47 * s) % 1.0  # 0.03 (red-orange) .. 0.5 (cyan-green)
-    r, g, b = colorsys.hls_to_rgb(hue, 0.62, 0.45)
+    r, g, b = colorsys.hls_to_rgb(hue, 0.52, 0.5)
     return (round(r * 255), round(g * 255), round(b * 255))
 
 

@@ -159,3 +159,89 @@ def test_plot_cursor_is_a_vertical_line_at_the_current_time():
     assert list(x) == [0.0, 0.1, 0.15, 0.15, 0.15, 0.2, 0.3]
     assert list(yy) == pytest.approx([1.0, 2.0, 2.5, 2.5, 2.5, 3.0, 4.0])
     assert list(cur) == [0, 0, 0, 1, 0, 0, 0]
+
+
+class FakeClient:
+    """Stands in for a viser ClientHandle: records downloads and notifications."""
+
+    def __init__(self):
+        self.files: dict[str, bytes] = {}
+        self.notes: list[str] = []
+
+    def send_file_download(self, name, content, *a, **k):
+        self.files[name] = content
+
+    def add_notification(self, title, body, **k):
+        self.notes.append(f"{title}: {body}")
+
+
+class Ev:
+    def __init__(self, client=None, target=None, phase="end"):
+        self.client, self.target, self.phase = client, target, phase
+
+
+class Gizmo:
+    def __init__(self, position, wxyz=(1.0, 0.0, 0.0, 0.0)):
+        self.position, self.wxyz = position, wxyz
+
+
+def test_upload_and_downloads_round_trip(studio):
+    import json
+
+    from viser._gui_handles import UploadedFile
+
+    client = FakeClient()
+    doc = hand_plan("flat-hexapod")["scenario"]
+    studio.gui_upload._impl.value = UploadedFile(name="mine.json", content=json.dumps(doc).encode())
+    studio._on_upload(Ev(client))
+    assert studio.scenario["robot"] == "hexapod"
+    studio.gui_upload._impl.value = UploadedFile(name="bad.json", content=b"{not json")
+    studio._on_upload(Ev(client))
+    assert "not JSON" in client.notes[-1] and studio.scenario["robot"] == "hexapod"
+    studio._on_download_scenario(Ev(client))
+    assert json.loads(client.files["flat-hexapod.json"])["robot"] == "hexapod"
+    studio._on_download_plan(Ev(client))
+    assert "No plan" in client.notes[-1]
+    studio.show_plan(hand_plan("flat-hexapod"))
+    studio._on_download_plan(Ev(client))
+    plan = json.loads(client.files["flat-hexapod.plan.json"])
+    assert plan["format"] == "legstudio.plan/1" and len(plan["legs"]) == 6
+    assert len(nodes(studio, "/plan/footholds/")) == 6
+
+
+def test_vertex_drag_keeps_convexity_or_is_refused(studio):
+    studio._select(0)
+    v = studio.scenario["regions"][0]["vertices"]
+    c = np.mean(v, axis=0)
+    out = np.asarray(v[0][:2]) + 0.1 * (np.asarray(v[0][:2]) - c[:2])  # push a corner outwards
+    studio._on_move_vertex(Ev(target=Gizmo((out[0], out[1], 0.0))), 0, 0)
+    assert studio.scenario["regions"][0]["vertices"][0][:2] == pytest.approx(list(out), abs=1e-6)
+    before = studio.scenario["regions"][0]["vertices"]
+    studio._on_move_vertex(Ev(target=Gizmo((c[0], c[1], 0.0))), 0, 0)  # corner to the centre
+    assert studio.notices[-1][0] == "Vertex move refused"
+    assert studio.scenario["regions"][0]["vertices"] == before
+
+
+def test_region_drag_and_goal_gizmo_edit_the_scenario(studio):
+    from app.studio_scene import yaw_wxyz
+
+    studio._select(0)
+    v = np.asarray(studio.scenario["regions"][0]["vertices"])
+    c = v.mean(axis=0)
+    studio._on_move_region(Ev(target=Gizmo(tuple(c + [0.1, 0.0, 0.01 + 0.02]))), 0, c)
+    np.testing.assert_allclose(
+        np.asarray(studio.scenario["regions"][0]["vertices"]), v + [0.1, 0.0, 0.02], atol=1e-6
+    )
+    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0), yaw_wxyz(0.5))), "goal")
+    assert studio.scenario["goal"] == {"xy": [0.4, 0.1], "yaw": 0.5}
+    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0)), phase="update"), "goal")  # mid-drag
+    assert studio.revision == 2  # only the two released edits
+
+
+def test_layer_toggle_hides_its_nodes(studio):
+    studio.show_plan(hand_plan("flat-littledog"))
+    studio.gui_layers["footholds"]._impl.value = False
+    studio._on_layer(None, "footholds")
+    for n in nodes(studio, "/plan/footholds/"):
+        assert not studio.server.scene.get_handle_by_name(n).visible
+    assert studio.server.scene.get_handle_by_name("/plan/com").visible
