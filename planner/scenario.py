@@ -65,8 +65,12 @@ class Costs(StrictModel):
     the gait crawl (more legs in support) earlier on rough ground.
     """
 
-    goal: Annotated[float, Field(ge=0, le=1e6)] = 100.0  # Q_goal on final footholds [1/m^2]
-    goal_yaw: Annotated[float, Field(ge=0, le=1e6)] = 10.0  # weight on final yaw error [1/rad^2]
+    # Q_goal on final footholds [1/m^2]; 5000 makes a 2 cm miss (2 per foot) outweigh saving
+    # a step (trim 1 + duration), so plans reach the goal instead of stopping ~10 cm short
+    goal: Annotated[float, Field(ge=0, le=1e6)] = 5000.0
+    # weight on the final yaw error [1/rad^2]; ~ goal x 4 feet x (0.12 m lever)^2, so a yaw
+    # miss costs what the same miss of the feet would
+    goal_yaw: Annotated[float, Field(ge=0, le=1e6)] = 300.0
     trim: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # reward per trimmed footstep (q_t = -trim)
     displacement: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # Q_r on contact-centre steps
     duration: Annotated[float, Field(ge=0, le=1e6)] = 0.05  # c_t per phase index

@@ -13,6 +13,11 @@ Tuning guide (units on every field):
 * ``reach_model``: ``"box"`` (the robot's ``reach_box_B`` in the trunk frame, gated by the yaw
   segment), ``"disc"`` (regular polygon inscribed in ``reach_radius``, world frame, as the
   thesis) or ``"auto"`` (the larger of the two per robot).
+* ``trim_reach_factor`` (a heuristic): a step may be trimmed (eq. 3.13) only from the cycle
+  at which the goal could be reached walking straight at this factor times the largest
+  stride the reach allows (``Structure.max_stride``); before it, trimming would only stop a
+  leg short of the goal, and fractional trims make the LP relaxation very weak (measured: an
+  8-step chunk 13 s → 1.5 s). ``None`` allows trimming everywhere (the thesis).
 * ``min_stance`` / neighbour rule: the support constraint of the gait (see :mod:`.gait`).
 """
 
@@ -38,4 +43,5 @@ class FootstepParams:
     min_stance: int | None = None  # legs on the ground in every phase; None: 2 (n=4) / 3 (n=6)
     phases_per_cycle: int | None = None  # gait block length; None: n_l (a full crawl fits)
     prune_regions: bool = True  # drop regions a step cannot reach from the start
+    trim_reach_factor: float | None = 1.5  # [-] see the tuning guide
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -87,7 +87,9 @@ def plan_footsteps(
             f"max_footsteps = {N_total} is too small to reach the goal: at least {need} steps "
             f"are needed ({why})",
         )
+    n = robot.n_legs
     chunk = scenario.solver.chunk_footsteps or N_total
+    chunk = max(n, int(math.ceil(chunk / n)) * n)  # whole cycles, so plan order concatenates
     budget = float(time_limit_s if time_limit_s is not None else scenario.solver.time_limit_s)
     deadline = time.perf_counter() + budget
 
@@ -101,10 +103,9 @@ def plan_footsteps(
     statuses, gaps, build_t, solve_t, objective, nint, solver_name = [], [], 0.0, 0.0, 0.0, 0, ""
     messages: list[str] = []
     chunks = 0
+    chunk_log: list[dict] = []
     while used < N_total:
         Nc = min(chunk, N_total - used)
-        # legs continue in contract order: a chunk always starts with leg 0 if chunk % n == 0;
-        # otherwise rotate nothing — chunks must be whole cycles except the last.
         st = build_structure(
             robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, Nc,
             params,
@@ -122,6 +123,11 @@ def plan_footsteps(
         solver_name = out.solver
         nint = max(nint, c.integer_variables)
         chunks += 1
+        chunk_log.append(
+            {"steps": Nc, "status": out.status, "solve_s": round(wall, 4),
+             "build_s": round(c.build_time_s, 4), "gap": out.gap,
+             "integer_variables": c.integer_variables}
+        )  # fmt: skip
         if out.status == "infeasible":
             raise InfeasibleError(
                 "footsteps",
@@ -170,6 +176,7 @@ def plan_footsteps(
         gap=max(gaps) if gaps else None,
         extras={
             "chunks": chunks,
+            "chunk_log": chunk_log,
             "goal_distance_m": dist,
             "steps_lower_bound": need,
             "reach_model": full.reach_model,

@@ -93,7 +93,8 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
     if st in (cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
         return SolveOutcome("error", f"{name}: unbounded (a formulation bug)", name, None,
                             elapsed, None)  # fmt: skip
-    if st == cp.OPTIMAL and (gap is None or gap <= settings.mip_gap * 1.0001):
+    proven = st == cp.OPTIMAL or native == "gaplimit"
+    if proven and (gap is None or gap <= settings.mip_gap * 1.0001):
         return SolveOutcome("optimal", "", name, gap, elapsed, float(problem.value))
     if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.USER_LIMIT) and _has_values(problem):
         msg = f"{name} stopped ({native or st}) with an incumbent"

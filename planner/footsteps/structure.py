@@ -187,6 +187,8 @@ class Structure:
     phases: int  # phases per cycle block
     bbox: np.ndarray  # per step (4,) [xmin, xmax, ymin, ymax] of its candidate regions
     zrange: np.ndarray  # per step (2,) [zmin, zmax]
+    max_stride: float = 0.0  # [m] per cycle, straight walk along the trunk x axis
+    trim_from: int = 0  # steps before this index are never trimmed (params.trim_reach_factor)
     extras: dict = field(default_factory=dict)
 
     def leg(self, i: int) -> int:
@@ -221,6 +223,7 @@ class Structure:
             tuple((s.lo, s.hi) for segs in self.yaw_segments for s in segs),
             tuple(self.start_regions),
             self.reach_model,
+            self.trim_from,
             tuple(self.nominal_xy.ravel().round(9)),
         )
 
@@ -331,6 +334,19 @@ def build_structure(
     pair_gap = np.array(
         [params.side_margin_frac * abs(nominal[a, 1] - nominal[b, 1]) for a, b in pairs]
     )
+    # the steady-state straight stride: the k-th leg of a cycle spans [-s k/n, s (1-(k+1)/n)]
+    # of its reach along x (reach.py), so s <= min(hi_x, -lo_x) n / (n - 1)
+    if model == "box":
+        half_x = float(np.min(np.minimum(box_hi[:, 0], -box_lo[:, 0])))
+    else:
+        half_x = float(radius.min() * math.cos(math.pi / sides))
+    max_stride = max(half_x - shrink, 1e-4) * n / (n - 1)
+    centre_gap = float(np.linalg.norm(goal[:, :2].mean(axis=0) - start[:, :2].mean(axis=0)))
+    if params.trim_reach_factor is None:
+        trim_from = 0
+    else:
+        cycles = (centre_gap - params.goal_tolerance) / (params.trim_reach_factor * max_stride)
+        trim_from = min(N, max(0, math.floor(cycles)) * n)
     min_stance = params.min_stance if params.min_stance is not None else (2 if n <= 4 else 3)
     phases = params.phases_per_cycle or n
     return Structure(
@@ -341,6 +357,7 @@ def build_structure(
         box_hi=box_hi, disc_radius=radius, reach_shrink=shrink, step_bound=step_bound,
         dz_max=dz, neighbours=neighbour_pairs(robot), pairs=pairs, pair_gap=pair_gap,
         min_stance=min_stance, phases=phases, bbox=bbox, zrange=zrange,
+        max_stride=max_stride, trim_from=trim_from,
         extras={"region_distance": dist, "reach_sets": reach_sets},
     )  # fmt: skip
 

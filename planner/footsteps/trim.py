@@ -6,6 +6,10 @@ constraints for x, y and ``Δz_max`` for z). With the symmetry breaking ``t_i �
 leg that stops stays stopped) every trimmed step equals that leg's final foothold, which is
 the thesis' ``t_i ⇒ f_i = g_leg(i)``, and the many equivalent placements of trimmed steps
 inside the horizon are cut away.
+
+A cycle whose steps are all trimmed keeps the trunk yaw of the cycle before it
+(``|θ_m - θ_m-1| ≤ Δθ_max Σ_{i ∈ m} (1 - t_i)``), so the plan's last executed yaw is the
+one the goal cost and the final reach constraints see.
 """
 
 from __future__ import annotations
@@ -23,6 +27,12 @@ def trim_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     slack = cp.reshape(1 - v.t, (N, 1), order="C") @ Mx  # (N, 3)
     d = v.f - v.F[:N]
     cons = [d <= slack, -d <= slack]
+    if st.trim_from > 0:  # the goal is not reachable before (params.trim_reach_factor)
+        cons.append(v.t[: st.trim_from] == 0)
     if N > n:
         cons.append(v.t[:-n] <= v.t[n:])  # symmetry breaking
+    rate = st.params.yaw_rate_max
+    for m in range(1, st.M):
+        moving = cp.sum(1 - v.t[m * n : min((m + 1) * n, N)])
+        cons.append(cp.abs(v.theta[m] - v.theta[m - 1]) <= rate * moving)
     return cons

@@ -1,0 +1,158 @@
+"""Stage 1 (footstep and gait MIQP): known answers, gait behaviour, bad input, and every plan
+checked independently of the planner by :mod:`tests.planner.plan_checks`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import robots
+from planner.errors import InfeasibleError, ScenarioError
+from planner.footsteps import FootstepParams, plan_footsteps
+from planner.pipeline import plan
+from tests.planner.footstep_cases import builtin, flat_scenario
+from tests.planner.plan_checks import check_plan, plan_order, swing_counts
+
+
+def run(sc, **kw):
+    robot = robots.load(sc.robot)
+    regions = sc.region_objects()
+    res = plan_footsteps(sc, robot, regions, **kw)
+    return res, robot, regions
+
+
+@pytest.mark.parametrize("robot_id", ["littledog", "hexapod"])
+def test_goal_at_start_trims_every_step(robot_id):
+    sc = flat_scenario(robot_id, goal=(0.0, 0.0), steps=8)
+    res, robot, regions = run(sc)
+    assert res.status == "optimal"
+    assert len(res.footsteps) == robot.n_legs  # the initial stance only
+    assert all(f.phase == 0 for f in res.footsteps)
+    assert check_plan(res.footsteps, sc, robot, regions, at_goal=0.005) == []
+
+
+def test_goal_one_stride_ahead_each_leg_steps_once():
+    sc = flat_scenario("littledog", goal=(0.05, 0.0), steps=8)
+    res, robot, regions = run(sc)
+    assert res.status == "optimal"
+    legs = [f.leg for f in res.footsteps[robot.n_legs :]]
+    assert sorted(legs) == sorted(robot.leg_names)  # every leg once, no more
+    assert check_plan(res.footsteps, sc, robot, regions, at_goal=0.02) == []
+    # a diagonal pair swings together: two phases of two legs
+    assert sorted(swing_counts(res.footsteps, robot).values()) == [2, 2]
+
+
+def test_flat_quadruped_trots():
+    sc = flat_scenario("littledog", goal=(0.3, 0.0), steps=16)
+    res, robot, regions = run(sc, params=FootstepParams())
+    assert res.status in ("optimal", "feasible")
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    diag = [{"LF", "RH"}, {"RF", "LH"}]
+    phases = {}
+    for f in res.footsteps[4:]:
+        phases.setdefault(f.phase, set()).add(f.leg)
+    # periodic: every phase but the last cycle's (which may finish leg by leg) is a pair
+    body = [phases[p] for p in sorted(phases)[:-2]]
+    assert len(body) >= 4 and all(legs in diag for legs in body), phases
+
+
+def test_flat_hexapod_tripod():
+    sc = flat_scenario("hexapod", goal=(0.15, 0.0), steps=18)
+    res, robot, regions = run(sc)
+    assert res.status in ("optimal", "feasible")
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    tripods = [{"L1", "R2", "L3"}, {"R1", "L2", "R3"}]
+    phases = {}
+    for f in res.footsteps[6:]:
+        phases.setdefault(f.phase, set()).add(f.leg)
+    body = [phases[p] for p in sorted(phases)[:-2]]
+    assert len(body) >= 2 and all(legs in tripods for legs in body), phases
+
+
+def test_turning_keeps_feet_uncrossed_and_reaches_yaw():
+    sc = flat_scenario("littledog", goal=(0.0, 0.0), yaw=0.6, steps=24)
+    res, robot, regions = run(sc)
+    assert check_plan(res.footsteps, sc, robot, regions, at_goal=0.03) == []
+    assert abs(res.footsteps[-1].yaw - 0.6) < 0.05
+
+
+def test_formulations_agree_on_a_small_stones_problem():
+    """Hull vs big-M regions and shared vs separate yaw binaries: same optimum."""
+    sc = builtin("stepping_stones-littledog", steps=8)
+    values = []
+    for p in (
+        FootstepParams(),
+        FootstepParams(region_formulation="bigm"),
+        FootstepParams(yaw_formulation="separate"),
+    ):
+        res, robot, regions = run(sc, params=p, allow_partial=True)
+        assert res.status == "optimal"
+        assert check_plan(res.footsteps, sc, robot, regions) == []
+        values.append(res.objective)
+    assert np.allclose(values, values[0], rtol=2e-3), values
+
+
+def test_rough_terrain_keeps_more_legs_in_support_where_height_changes():
+    """§5.3.2: swing legs per phase are fewer in phases with a height change (> γ_z)."""
+    sc = builtin("rough-littledog", steps=48, chunk=16)
+    sc.start.xy = [0.25, 0.0]
+    res, robot, regions = run(sc, allow_partial=True)
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    rough, flat = _swings_by_roughness(res.footsteps, robot, sc.costs.roughness_threshold)
+    assert rough and flat
+    assert np.mean(rough) < np.mean(flat), (rough, flat)
+
+
+def _swings_by_roughness(footsteps, robot, gamma):
+    """Per phase, the number of swinging legs, split by whether a swing changes height."""
+    F, N, _, _ = plan_order(footsteps, robot)
+    n = robot.n_legs
+    prev = {}
+    last = {f.leg: f.position[2] for f in footsteps[:n]}
+    for f in footsteps[n:]:
+        prev[id(f)] = last[f.leg]
+        last[f.leg] = f.position[2]
+    phases: dict[int, list] = {}
+    for f in footsteps[n:]:
+        phases.setdefault(f.phase, []).append(abs(f.position[2] - prev[id(f)]) > gamma)
+    rough = [len(v) for v in phases.values() if any(v)]
+    flat = [len(v) for v in phases.values() if not any(v)]
+    return rough, flat
+
+
+# --- bad input ---------------------------------------------------------------------------
+def test_start_off_every_region_names_start():
+    sc = flat_scenario("littledog", steps=4)
+    sc.start.xy = [10.0, 0.0]
+    with pytest.raises(ScenarioError) as e:
+        run(sc)
+    assert e.value.field == "start"
+
+
+def test_goal_off_every_region_names_goal():
+    sc = flat_scenario("littledog", goal=(20.0, 0.0), steps=4)
+    with pytest.raises(ScenarioError) as e:
+        run(sc)
+    assert e.value.field == "goal"
+
+
+def test_horizon_too_short_is_infeasible_with_reason():
+    sc = flat_scenario("littledog", goal=(2.0, 0.0), steps=8)
+    with pytest.raises(InfeasibleError) as e:
+        run(sc)
+    assert "max_footsteps = 8 is too small" in e.value.reason
+    doc = plan(sc, motion=False)
+    assert doc.status == "infeasible" and "max_footsteps" in doc.message
+
+
+def test_unreachable_goal_region_is_infeasible():
+    sc = flat_scenario(
+        "littledog", goal=(2.0, 0.0), steps=200,
+        regions=[
+            {"vertices": [[-0.5, -0.5, 0], [0.5, -0.5, 0], [0.5, 0.5, 0], [-0.5, 0.5, 0]]},
+            {"vertices": [[1.5, -0.5, 0], [2.5, -0.5, 0], [2.5, 0.5, 0], [1.5, 0.5, 0]]},
+        ],
+    )  # fmt: skip
+    with pytest.raises(InfeasibleError) as e:
+        run(sc)
+    assert "cannot be reached" in e.value.reason
