@@ -10,9 +10,10 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 
 * ``q_ref`` -- inverse kinematics (pinocchio, damped least squares on each leg's foot frame,
   warm-started from the previous sample) of the reference: trunk level at the cycle yaw,
-  placed so that the whole robot's CoM (legs at the IK joints) is the planned CoM and each foot on its reference point
-  (stance foothold or swing trajectory, :mod:`sim.reference`). Being a function of the plan
-  alone, it is computed once for the whole plan at :data:`IK_RATE` and interpolated.
+  placed so that the whole robot's CoM (legs at the IK joints) is the planned CoM, and each
+  foot on its reference point (stance foothold or swing trajectory, :mod:`sim.reference`).
+  Being a function of the plan alone, it is computed once for the whole plan at
+  :data:`IK_RATE` and interpolated.
 * ``qd_ref`` -- its time derivative (finite differences of the IK samples).
 * ``f_plan`` -- the plan's contact force on each stance foot (ground on foot, world axes).
 * ``f_corr`` -- a CoM-error correction ``base_kp (c_ref - c) + base_kd (v_ref - v)`` shared

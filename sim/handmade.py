@@ -4,10 +4,11 @@ A one-leg-at-a-time crawl straight ahead on a scenario's terrain: every leg step
 metres along the start heading once per cycle (hind before fore, left side first). The knot
 timeline is stage 2's (:func:`planner.motion.schedule.build_schedule`); the CoM stands over the
 centroid of the support polygon of every swing (the support triangle of a quadruped) and moves
-between those centroids by smooth steps (at rest at each) while all feet are down, at the robot's nominal CoM
-height over the mean foot height. Contact forces are the minimum-norm forces whose resultant
-is the gravito-inertial force ``m (c̈ - g)`` with zero moment about the CoM. The goal of the
-returned plan's scenario is its final stance centre, so a perfect tracker reaches it.
+between those centroids by smooth steps (at rest at each) while all feet are down, at the
+robot's nominal CoM height over the mean foot height. Contact forces are the minimum-norm
+forces whose resultant is the gravito-inertial force ``m (c̈ - g)`` with zero moment about
+the CoM. The goal of the returned plan's scenario is its final stance centre, so a perfect
+tracker reaches it.
 
 These plans are statically stable by construction (CoM over the support polygon, slow), which
 is what makes them a fair test of the controller before the planners exist.
