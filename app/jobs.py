@@ -153,7 +153,7 @@ def run_check(payload: dict, progress: Callable[[float, str], None] | None = Non
 
     plan_doc = Plan.model_validate(payload)
     if progress is not None and "progress" in inspect.signature(check_plan).parameters:
-        result = check_plan(plan_doc, progress=progress)
+        result = check_plan(plan_doc, progress=progress)  # pyright: ignore[reportCallIssue]
     else:
         result = check_plan(plan_doc)
     return result.model_dump(mode="json") if hasattr(result, "model_dump") else dict(result)
@@ -225,7 +225,7 @@ def _worker_main(kind: str, payload: dict, conn: mpc.Connection) -> None:
 # ------------------------------------------------------------------ parent side
 
 
-def _context() -> multiprocessing.context.BaseContext:
+def _context() -> Any:  # a multiprocessing context (forkserver or spawn)
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
