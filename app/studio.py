@@ -145,6 +145,7 @@ class Studio:
             self.gui_speed = gui.add_dropdown(
                 "Speed", ("0.25x", "0.5x", "1x", "2x", "4x"), initial_value="1x"
             )
+            self.gui_pose_note = gui.add_markdown("")
         with gui.add_folder("Terrain"):
             self.gui_draw = gui.add_button("Draw region", icon=viser.Icon.POLYGON)
             self.gui_finish = gui.add_button("Finish region", icon=viser.Icon.CHECK, disabled=True)
@@ -828,7 +829,15 @@ class Studio:
             node.position = tuple(float(v) for v in base)
             node.wxyz = geo.yaw_wxyz(yaw)
         if self._urdf is not None and self._ik is not None:
-            q, _ = self._ik.solve(base, yaw, feet)
+            q, worst = self._ik.solve(base, yaw, feet)
+            note = (
+                f"Model pose: a foot is {worst * 1000:.0f} mm from its planned position "
+                "(out of the model's reach)."
+                if worst > 0.005
+                else ""
+            )
+            if self.gui_pose_note.content != note:
+                self.gui_pose_note.content = note
             self._urdf.update_cfg(
                 self._ik.joint_positions(q, self._urdf.get_actuated_joint_names())
             )

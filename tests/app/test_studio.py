@@ -245,3 +245,26 @@ def test_layer_toggle_hides_its_nodes(studio):
     for n in nodes(studio, "/plan/footholds/"):
         assert not studio.server.scene.get_handle_by_name(n).visible
     assert studio.server.scene.get_handle_by_name("/plan/com").visible
+
+
+@pytest.mark.parametrize("robot_id", ["littledog", "hexapod", "go2"])
+def test_each_robot_model_is_shown_standing_at_the_start(robot_id):
+    import viser
+
+    import robots
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        st = Studio(server, FakeRunner(), f"flat-{robot_id}")
+        assert not [n for n in st.notices if n[0] == "Robot model not shown"]
+        assert len(nodes(st, "/robot/")) > 2 * len(robots.load(robot_id).legs)
+        r = robots.load(robot_id)
+        start = st.scenario["start"]
+        feet = r.nominal_stance_W(start["xy"], start["yaw"])
+        base = np.array([*start["xy"], r.nominal_height])
+        _, worst = st._ik.solve(base, start["yaw"], feet)
+        assert worst < 2e-3
+        assert st.gui_pose_note.content == ""
+        st.close()
+    finally:
+        server.stop()
