@@ -47,12 +47,13 @@ def _time_motion(robot, kind, cycles):
     return sched, res, med
 
 
-def _facet_methods(sched):
+def _facet_methods(schedules):
     stances = {}
-    for k in range(sched.n_knots):
-        P = sched.positions(k)
-        key = tuple(map(tuple, P))
-        stances.setdefault(key, (P, sched.normals(k), sched.mus(k)))
+    for sched in schedules:
+        for k in range(sched.n_knots):
+            P = sched.positions(k)
+            key = tuple(map(tuple, P))
+            stances.setdefault(key, (P, sched.normals(k), sched.mus(k)))
     tq, tc, bad = [], [], 0
     for P, N, mu in stances.values():
         W = cwc.contact_wrench_generators(P - P.mean(axis=0), N, mu, 4)
@@ -157,10 +158,16 @@ def run() -> str:
             f"{med['cold'][0]:.3f} | {med['cold'][1]:.3f} | {med['cold'][2]:.3f} | "
             f"{med['cached'][2]:.3f} | {THESIS[thesis] if 'hexapod' not in label else '–'} |"
         )
-    n, tq, tc, bad = _facet_methods(rough_sched)
+    hx = robots.load("hexapod")
+    stance_sets = [rough_sched] + [
+        build_schedule(f, hx.leg_names, r, MotionParams.from_settings(sc.motion, hx))
+        for sc, r, f in (case(hx, "crawl", cycles=2), case(hx, "rough", cycles=6))
+    ]
+    n, tq, tc, bad = _facet_methods(stance_sets)
     lines += [
         "",
-        f"Facet enumeration on the {n} distinct full-rank stances of the rough plan: Qhull "
+        f"Facet enumeration on the {n} distinct full-rank stances of the rough quadruped plan "
+        "and of the hexapod crawl and tripod plans: Qhull "
         f"median {tq * 1e3:.2f} ms, cdd (pycddlib-standalone, float) median {tc * 1e3:.2f} ms; "
         f"cdd's facet count differs from Qhull's (or it fails) on {bad} of them, which is why "
         "Qhull (verified) is the default (planner/cwc.py).",

@@ -273,7 +273,7 @@ def _local_cone(key: tuple) -> tuple[np.ndarray, np.ndarray, int]:
     E = U[:, r:].T.copy()
     if r == 6:
         return _span_facets(W), E, r
-    _, _, piv = qr(W.T, pivoting=True)
+    piv = np.asarray(qr(W.T, pivoting=True)[-1])
     sel = np.sort(piv[:r])
     C = _span_facets(W[sel])
     A = np.zeros((len(C), 6))

@@ -254,7 +254,7 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
     try:
         schedule = build_schedule(footsteps, robot.leg_names, regions, params)
     except ScheduleError as e:
-        return ZmpResult(e.kind, str(e), None)
+        return ZmpResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
     if motion is not None and (
         len(motion.t) != schedule.n_knots or not np.allclose(motion.t, schedule.t)
     ):

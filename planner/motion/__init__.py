@@ -245,7 +245,7 @@ def plan_motion(scenario, robot, regions, footsteps: list[Footstep]) -> MotionRe
     try:
         schedule = build_schedule(footsteps, robot.leg_names, regions, params)
     except ScheduleError as e:
-        return MotionResult(e.kind, str(e), None)
+        return MotionResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
     return solve_schedule(schedule, robot.mass, params)
 
 

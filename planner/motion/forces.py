@@ -28,24 +28,35 @@ def recover_forces(
 ) -> tuple[list[np.ndarray], bool]:
     """Forces (n_c, 3) per knot reproducing ``wrenches[k]`` (origin, (K, 6)); and whether the
     solver reported success."""
-    P_blocks, A_eq, b_eq = [], [], []
-    sizes = []
-    edges_all = []
+    Pr, Pc, Pv = [], [], []  # upper-triangular Hessian entries
+    Ar, Ac, Av, b_eq = [], [], [], []
+    edges_all, sizes = [], []
+    off = row = 0
     for P, N, mu, w in zip(positions, normals, mus, wrenches):
         W = contact_wrench_generators(P, N, mu, n_edges)
+        m = W.shape[1]
         U, s, _ = np.linalg.svd(W)
-        r = int(np.sum(s > RANK_TOL * s[0]))
-        Ur = U[:, :r]
-        A_eq.append(sp.csc_matrix(Ur.T @ W))
+        Ur = U[:, : int(np.sum(s > RANK_TOL * s[0]))]
+        Aw = Ur.T @ W  # (r, m) equality rows in the span
+        ii, jj = np.nonzero(np.ones_like(Aw, dtype=bool))
+        Ar.append(row + ii)
+        Ac.append(off + jj)
+        Av.append(Aw[ii, jj])
         b_eq.append(Ur.T @ w)
-        E = [cached_edges(tuple(n), float(m), n_edges) for n, m in zip(N, mu)]
+        E = [cached_edges(tuple(n), float(x), n_edges) for n, x in zip(N, mu)]
         edges_all.append(E)
-        H = sp.block_diag([2 * e @ e.T for e in E]) + 2 * REG * sp.eye(W.shape[1])
-        P_blocks.append(H)
-        sizes.append(W.shape[1])
-    n = sum(sizes)
-    Pm = sp.triu(sp.block_diag(P_blocks, format="csc"), format="csc")
-    Aeq = sp.block_diag(A_eq, format="csc")
+        for i, e in enumerate(E):  # 2 e eᵀ per contact block, upper triangle
+            H = 2 * e @ e.T + 2 * REG * np.eye(n_edges)
+            iu, ju = np.triu_indices(n_edges)
+            Pr.append(off + i * n_edges + iu)
+            Pc.append(off + i * n_edges + ju)
+            Pv.append(H[iu, ju])
+        sizes.append(m)
+        off += m
+        row += Aw.shape[0]
+    n = off
+    Pm = sp.csc_matrix((np.concatenate(Pv), (np.concatenate(Pr), np.concatenate(Pc))), (n, n))
+    Aeq = sp.csc_matrix((np.concatenate(Av), (np.concatenate(Ar), np.concatenate(Ac))), (row, n))
     A = sp.vstack([Aeq, -sp.eye(n)], format="csc")
     b = np.concatenate([np.concatenate(b_eq), np.zeros(n)])
     cones = [clarabel.ZeroConeT(Aeq.shape[0]), clarabel.NonnegativeConeT(n)]
