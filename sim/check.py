@@ -192,8 +192,8 @@ def check_plan(
         t = t_begin + step * dt
         if step % ctrl_every == 0:
             k = step // ctrl_every
-            ctl.control(data, k)
             feet_c, other = _foot_contacts(data, terrain, foot_of, L)
+            ctl.control(data, k, feet_c)
             foot_xyz = data.site_xpos[scene.foot_sites]
             if not mon.fell:
                 _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt)

@@ -279,11 +279,17 @@ class TrackingController:
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
 
-    def control(self, data: mujoco.MjData, k: int) -> None:
-        """Set ``data.ctrl`` for control tick ``k`` of the table."""
+    def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
+        """Set ``data.ctrl`` for control tick ``k`` of the table.
+
+        ``touching`` (per leg: the foot touches the terrain now) makes the stance forces
+        contact-aware: a planned stance foot that is not (yet) on the ground gets no force
+        and no share of the correction wrench, so a late touch-down does not slam the foot.
+        """
         sc, g, tb = self.scene, self.gains, self.table
         stance_now = tb.stance[k]
-        stance = np.flatnonzero(stance_now)
+        loaded = stance_now if touching is None else stance_now & touching
+        stance = np.flatnonzero(loaded)
         tau = np.zeros_like(self.tau_ff)
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
@@ -309,7 +315,7 @@ class TrackingController:
             J = self._jac[:, self.leg_dofs[l]]
             cols = self.leg_cols[l]
             tau[cols] = data.qfrc_bias[self.leg_dofs[l]]  # the leg's own gravity + Coriolis
-            if stance_now[l]:
+            if loaded[l]:
                 f = _in_cone(tb.force[k, l] + f_corr[l], tb.normal[k, l], tb.mu[k, l], g.f_min)
                 tau[cols] -= f @ J
             o = self.offset[l]
