@@ -184,6 +184,9 @@ def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> Mot
     solve_s = s1.solve_s + s2.solve_s + (time.perf_counter() - t_f)
     msg = "" if s2.x is not None else f"second pass failed ({s2.status}); first pass kept"
     extras["forces_ok"] = motion[1]
+    if not motion[1]:
+        status = "feasible"
+        msg = "; ".join(x for x in (msg, "the contact-force QP did not converge") if x)
     return MotionResult(
         status,
         msg,
