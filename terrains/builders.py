@@ -103,19 +103,23 @@ def gaps(*, gap: float = 0.08, pads: int = 5, pad: float = 0.3, scale: float = 1
     return regions
 
 
-def rough(*, scale: float = 1.0, mu: float = 0.5, seed: int = 7) -> list[Region]:
+def rough(
+    *, scale: float = 1.0, mu: float = 0.5, seed: int = 7, height: float = 1.0
+) -> list[Region]:
     """Thesis §5.3.2: rough terrain with μ = 0.5 — flat stretches and clusters of blocks at
-    different heights and tilts, so the gait must change where the height changes."""
+    different heights and tilts, so the gait must change where the height changes.
+
+    ``height`` scales the block heights (a robot with a small Δz_max needs lower blocks)."""
     s = scale
     rng = np.random.default_rng(seed)
     regions = [rectangle(-0.5 * s, 0.4 * s, -0.35 * s, 0.35 * s, 0.0, mu=mu)]
     x = 0.42
     for k in range(6):
-        z = float(rng.choice([0.03, 0.06, 0.02, 0.05, 0.035, 0.0])) if k % 2 == 0 else 0.0
+        z = float(rng.choice([0.03, 0.06, 0.02, 0.05, 0.035, 0.0])) * height if k % 2 == 0 else 0.0
         tilt = float(rng.uniform(-0.12, 0.12)) if k % 2 == 0 else 0.0
         length = 0.28 if k % 2 == 0 else 0.35
         for y0, y1 in ((-0.35, -0.01), (0.01, 0.35)) if k % 2 == 0 else ((-0.35, 0.35),):
-            dz = float(rng.uniform(-0.01, 0.01)) if k % 2 == 0 else 0.0
+            dz = float(rng.uniform(-0.01, 0.01)) * height if k % 2 == 0 else 0.0
             regions.append(
                 rectangle(x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt, mu=mu)
             )

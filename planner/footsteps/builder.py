@@ -50,7 +50,7 @@ def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
         + gait_constraints(v, st)
         + roughness_constraints(v, st, costs.roughness_threshold)
     )
-    sq = Squares()
+    sq = Squares(st.params.tangent_cuts)
     objective = cp.sum([term(v, st, costs, sq) for term in TERMS])
     return cp.Problem(cp.Minimize(objective), cons + sq.constraints), v
 

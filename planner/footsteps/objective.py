@@ -62,11 +62,14 @@ class Squares:
     optimum is the true quadratic one.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, tangents: bool = True) -> None:
         self.constraints: list[cp.Constraint] = []
+        self.tangents = tangents
 
     def __call__(self, x: cp.Expression) -> cp.Expression:
         x = cp.vec(x, order="C")
+        if not self.tangents:
+            return cp.sum(cp.square(x))
         e = cp.Variable(x.size, nonneg=True)
         a = TANGENTS
         tang = 2 * cp.reshape(x, (x.size, 1), order="C") @ a[None, :] - (a**2)[None, :]
@@ -77,4 +80,3 @@ class Squares:
         return cp.sum(e)
 
 
-_sumsq = Squares()

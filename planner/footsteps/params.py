@@ -38,6 +38,8 @@ class FootstepParams:
     region_formulation: Literal["hull", "bigm"] = "hull"
     yaw_formulation: Literal["shared", "separate"] = "shared"
     reach_model: Literal["auto", "box", "disc"] = "auto"
+    reach_gating: Literal["hull", "bigm"] = "hull"  # box reach over yaw segments (reach.py)
+    tangent_cuts: bool = True  # a-priori tangents on the squared cost terms (objective.py)
     disc_sides: int = 8  # polygon inscribed in the reach disc (thesis: a square, 4)
     side_margin_frac: float = 0.3  # left-right pair lateral gap >= this x nominal gap [-]
     min_stance: int | None = None  # legs on the ground in every phase; None: 2 (n=4) / 3 (n=6)

@@ -113,7 +113,11 @@ def plan_footsteps(
         report(0.05 + 0.6 * used / N_total, f"footsteps: chunk {chunks + 1}, {Nc} steps")
         c = compiled(st, scenario.costs)
         set_parameters(c, st)
-        left = max(deadline - time.perf_counter(), 1.0)
+        # share the remaining budget among the remaining chunks (twice a fair share each, so
+        # a hard chunk may take longer; a chunk that times out keeps its incumbent)
+        chunks_left = math.ceil((N_total - used) / chunk)
+        remaining = deadline - time.perf_counter()
+        left = max(min(remaining, 2 * remaining / chunks_left), 2.0)
         t0 = time.perf_counter()
         out = solve(c.problem, scenario.solver, time_limit_s=left, scip_params=_scip_params(params))
         wall = time.perf_counter() - t0

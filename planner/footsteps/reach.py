@@ -74,12 +74,17 @@ def _reach_rows(v: Variables, st: Structure, row: int, k: int, e: int) -> list[c
     h = np.concatenate(h)
     if len(segs) == 1:
         return [G @ w <= h]
+    S = v.seg[m]
+    if st.params.reach_gating == "bigm":
+        E = np.zeros((len(sel), len(segs)))
+        E[np.arange(len(sel)), sel] = 1.0
+        corner = float(np.linalg.norm(np.maximum(abs(st.box_lo[k]), abs(st.box_hi[k]))))
+        return [G @ w <= h + (2 * corner + shrink) * (1 - E @ S)]
     # convex-hull (disaggregated) form over the segments: w = Σ_k w_k, G_k w_k ≤ h_k σ_k
     # (tight; a big-M version, G_k w ≤ h_k + M (1 - σ_k), relaxes the box by M/2 whenever the
     # LP splits σ between two segments, e.g. at θ = 0 on a straight walk)
     K = len(segs)
     Wk = cp.Variable((K, 2))
-    S = v.seg[m]
     cons = [cp.sum(Wk, axis=0) == w]
     per = len(sel) // K
     for j in range(K):

@@ -373,6 +373,9 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
     need = 0
     worst = ""
     dist = struct.extras["region_distance"]
+    zlo = np.array([r.vertices[:, 2].min() for r in struct.regions])
+    zhi = np.array([r.vertices[:, 2].max() for r in struct.regions])
+    dz = struct.dz_max
     for k in range(n):
         d = float(np.linalg.norm(struct.goal[k, :2] - struct.start[k, :2]))
         own = math.ceil(max(d - struct.params.goal_tolerance, 0.0) / struct.step_bound[k] - 1e-9)
@@ -383,7 +386,8 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
             hops += 1
             frontier = {
                 r for r in range(len(struct.regions)) if r not in seen
-                and any(dist[q, r] <= struct.step_bound[k] for q in frontier)
+                and any(dist[q, r] <= struct.step_bound[k] and zlo[r] <= zhi[q] + dz
+                        and zhi[r] >= zlo[q] - dz for q in frontier)
             }  # fmt: skip
             seen |= frontier
         if b not in seen:
@@ -391,7 +395,7 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
                 "footsteps",
                 f"the goal region {b} of leg {k} cannot be reached from its start region {a}: "
                 f"no chain of regions with gaps below the step bound "
-                f"{struct.step_bound[k]:.3f} m",
+                f"{struct.step_bound[k]:.3f} m and height changes below Δz_max = {dz:.3f} m",
             )
         own = max(own, hops)
         steps = 0 if own == 0 else k + (own - 1) * n + 1

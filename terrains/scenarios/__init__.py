@@ -11,6 +11,7 @@ Names are ``<scene>-<robot>``. Scenes (thesis §5.2–5.3):
 * ``turn_90`` — goal in front, rotated 90° (§5.2.1, fig. 5.2);
 * ``tilted_blocks`` — two tilted blocks, 4 regions, goal 2 m ahead (fig. 5.3, 5.5);
 * ``rough`` — rough terrain with μ = 0.5 for the gait transitions (§5.3.2, fig. 5.8–5.10);
+  the blocks are half as high for LittleDog (its Δz_max is 3.7 cm);
 * ``stairs``, ``gaps`` — extra scenes.
 """
 
@@ -34,7 +35,7 @@ SCENES: dict[str, dict] = {
         goal=(0.6, 0.0),
         yaw=0.0,
         friction=1.0,
-        footsteps={"littledog": 16, "hexapod": 24, "go2": 16},
+        footsteps={"littledog": 32, "hexapod": 48, "go2": 32},
         description="Straight walk on flat ground with mu = 1 (thesis 5.3.1, fig. 5.6-5.7).",
     ),
     "stepping_stones": dict(
@@ -42,7 +43,7 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=math.pi / 4,
         friction=1.0,
-        footsteps={"littledog": 36, "hexapod": 72, "go2": 36},
+        footsteps={"littledog": 72, "hexapod": 132, "go2": 72},
         description="13 stepping stones; goal 2 m ahead rotated 45 deg "
         "(thesis 5.2.1, fig. 5.1, 5.4).",
     ),
@@ -59,7 +60,7 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=0.0,
         friction=1.0,
-        footsteps={"littledog": 36, "hexapod": 72, "go2": 36},
+        footsteps={"littledog": 72, "hexapod": 132, "go2": 72},
         description="Two tilted blocks, 4 regions, goal 2 m ahead (thesis 5.2.1, fig. 5.3, 5.5).",
     ),
     "rough": dict(
@@ -67,7 +68,8 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.5,
-        footsteps={"littledog": 64, "hexapod": 96, "go2": 64},
+        footsteps={"littledog": 80, "hexapod": 144, "go2": 80},
+        builder_kwargs={"littledog": {"height": 0.5}},
         description="Rough terrain with mu = 0.5: gait transitions where the height changes "
         "(thesis 5.3.2, fig. 5.8-5.10).",
     ),
@@ -76,7 +78,7 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.8,
-        footsteps={"littledog": 48, "hexapod": 72, "go2": 48},
+        footsteps={"littledog": 80, "hexapod": 144, "go2": 80},
         description="Four stairs of 4 cm (scaled) up to a landing.",
     ),
     "gaps": dict(
@@ -84,19 +86,29 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=0.0,
         friction=0.8,
-        footsteps={"littledog": 48, "hexapod": 72, "go2": 48},
+        footsteps={"littledog": 72, "hexapod": 132, "go2": 72},
         description="Flat pads separated by 8 cm gaps (scaled).",
     ),
 }
 
 ROBOTS_PER_SCENE = ("littledog", "hexapod", "go2")
 
+#: stage-1 solver settings per robot: receding-horizon chunks of two gait cycles (measured in
+#: BENCHMARKS.md: chunks of 2 cycles solve in seconds where one long MIQP takes minutes) and
+#: an overall time budget for the whole walk [s]
+SOLVER = {
+    "littledog": {"chunk_footsteps": 8, "time_limit_s": 120.0},
+    "hexapod": {"chunk_footsteps": 12, "time_limit_s": 120.0},
+    "go2": {"chunk_footsteps": 8, "time_limit_s": 120.0},
+}
+
 
 def build(scene: str, robot: str) -> dict:
     """The scenario document (a plain dict) of ``scene`` for ``robot``."""
     spec = SCENES[scene]
     s = ROBOT_SCALE[robot]
-    regions = builders.BUILDERS[spec["builder"]](scale=s)
+    kwargs = spec.get("builder_kwargs", {}).get(robot, {})
+    regions = builders.BUILDERS[spec["builder"]](scale=s, **kwargs)
     gx, gy = spec["goal"]
     return {
         "format": "legstudio.scenario/1",
@@ -108,6 +120,7 @@ def build(scene: str, robot: str) -> dict:
         "start": {"xy": [0.0, 0.0], "yaw": 0.0},
         "goal": {"xy": [gx * s, gy * s], "yaw": spec["yaw"]},
         "max_footsteps": spec["footsteps"][robot],
+        "solver": dict(SOLVER[robot]),
     }
 
 
