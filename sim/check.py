@@ -177,6 +177,7 @@ def check_plan(
     foot_of = np.full(m.ngeom, -1)
     foot_of[scene.foot_geoms] = np.arange(L)
     mon = _Monitor(L)
+    slip_idx = slip_stance_index(ref, t_ticks)
     mon.model = m
     foot_bodies = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in scene.names.feet]
     rec: dict[str, list] = {k: [] for k in (
@@ -203,7 +204,7 @@ def check_plan(
                 err = float(np.linalg.norm(data.subtree_com[scene.trunk_body] - table.com[k]))
                 mon.max_com_error = max(mon.max_com_error, err)
             _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot)
-            _slip_checks(mon, ref, t, ctrl_every * dt, data, foot_bodies, r_foot)
+            _slip_checks(mon, ref, slip_idx[k], ctrl_every * dt, data, foot_bodies, r_foot)
         if step % rec_every == 0:
             _record(rec, scene, data, table, table.index(t), t, feet_c)
         if step >= stop_at:
@@ -375,17 +376,26 @@ def _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot) -> None:
             mon.next_stance[l] += 1
 
 
-def _slip_checks(mon, ref, t, dt, data, foot_bodies, r_foot) -> None:
+def slip_stance_index(ref, t_ticks: np.ndarray) -> np.ndarray:
+    """Per tick and leg, the stance whose slip is being measured (-1: none), (N, L).
+
+    Stance ``i`` from ``SLIP_SETTLE`` after its touch-down to its lift-off; the initial one
+    from the start of the run."""
+    out = np.full((len(t_ticks), len(ref.legs)), -1, dtype=int)
+    for l in range(len(ref.legs)):
+        for i, s in enumerate(ref.stances[l]):
+            lo = -np.inf if i == 0 else s.t0 + SLIP_SETTLE
+            sel = (t_ticks >= lo) & (t_ticks <= s.t1) & (out[:, l] < 0)
+            out[sel, l] = i
+    return out
+
+
+def _slip_checks(mon, ref, idx_row, dt, data, foot_bodies, r_foot) -> None:
     """Integrate the sliding of each stance foot: the horizontal velocity of the sphere's
     material point at the contact (``v + w x (-r n)``, zero when it rolls without slipping)."""
     vel = np.zeros(6)
     for l in range(len(ref.legs)):
-        idx = -1
-        for i, s in enumerate(ref.stances[l]):
-            lo = -np.inf if i == 0 else s.t0 + SLIP_SETTLE  # the initial stance from the start
-            if lo <= t <= s.t1:
-                idx = i
-                break
+        idx = int(idx_row[l])
         if idx < 0:
             mon.slip_stance[l] = -1
             continue
@@ -393,14 +403,17 @@ def _slip_checks(mon, ref, t, dt, data, foot_bodies, r_foot) -> None:
             mon.slip_stance[l] = idx
             mon.slip_anchor[l] = np.zeros(2)
             continue
-        mujoco.mj_objectVelocity(
-            mon.model, data,
-            mujoco.mjtObj.mjOBJ_XBODY, foot_bodies[l], vel, 0,
-        )  # fmt: skip
-        n = ref.stances[l][idx].normal
-        v_contact = vel[3:] + np.cross(vel[:3], -r_foot * n)
-        mon.slip_anchor[l] = mon.slip_anchor[l] + v_contact[:2] * dt
-        mon.slip[l] = max(mon.slip[l], float(np.hypot(*mon.slip_anchor[l])))
+        mujoco.mj_objectVelocity(mon.model, data, mujoco.mjtObj.mjOBJ_XBODY, foot_bodies[l], vel, 0)
+        w, n = vel[:3], ref.stances[l][idx].normal
+        # v_contact = v + w x (-r n), horizontal part
+        vx = vel[3] - r_foot * (w[1] * n[2] - w[2] * n[1])
+        vy = vel[4] - r_foot * (w[2] * n[0] - w[0] * n[2])
+        a = mon.slip_anchor[l]
+        a[0] += vx * dt
+        a[1] += vy * dt
+        d = float(np.hypot(a[0], a[1]))
+        if d > mon.slip[l]:
+            mon.slip[l] = d
 
 
 def _record(rec, scene, data, table, k, t, feet_c) -> None:

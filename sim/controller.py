@@ -348,15 +348,17 @@ class TrackingController:
             [g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
              g.rot_kp * e_R - g.rot_kd * w]
         )  # fmt: skip
+        r = data.site_xpos[np.asarray(sc.foot_sites)[stance]] - c  # (n, 3) feet from the CoM
         n = len(stance)
         G = np.zeros((6, 3 * n))
-        for j, l in enumerate(stance):
-            r = data.site_xpos[sc.foot_sites[l]] - c
-            G[:3, 3 * j : 3 * j + 3] = np.eye(3)
-            G[3:, 3 * j : 3 * j + 3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
+        G[0, 0::3] = G[1, 1::3] = G[2, 2::3] = 1.0
+        # moment rows: [r]x for each foot
+        G[3, 1::3], G[3, 2::3] = -r[:, 2], r[:, 1]
+        G[4, 0::3], G[4, 2::3] = r[:, 2], -r[:, 0]
+        G[5, 0::3], G[5, 1::3] = -r[:, 1], r[:, 0]
         lever = max(float(np.sqrt(np.mean(G[3:] ** 2) * 3.0)), 1e-3)  # moment rows -> forces
-        scale = np.array([1.0, 1.0, 1.0, 1 / lever, 1 / lever, 1 / lever])
-        Gs = G * scale[:, None]
-        f = Gs.T @ np.linalg.solve(Gs @ Gs.T + _EYE6_DAMP, W * scale)
+        G[3:] /= lever
+        W[3:] /= lever
+        f = G.T @ np.linalg.solve(G @ G.T + _EYE6_DAMP, W)
         out[stance] = f.reshape(-1, 3)
         return out
