@@ -4,11 +4,12 @@
 CWC margin per knot of both plans, |k_G|_1 of the CWC plan with its robust bound, the CoM
 paths seen from above with the footholds, and the CoM heights.
 
-Cases: ``flat_littledog`` is the built-in ``flat-littledog`` scenario through the whole
-pipeline (stage-1 MIQP footsteps and gait, ~30-40 s of SCIP) unless ``--no-stage1``, then the
-hand-made flat trot; ``rough_littledog`` and ``rough_hexapod`` are the hand-made μ = 0.5 blocks
-with the crawl/trot transition gait (tests/planner/motion_cases.py); ``flat_hexapod`` a
-hand-made flat crawl.
+Cases: ``flat_littledog`` and ``rough_littledog`` are the built-in ``flat-littledog`` and
+``rough-littledog`` scenarios through the whole pipeline (stage-1 MIQP footsteps and gait,
+~5-40 s of SCIP each) unless ``--no-stage1`` (then hand-made schedules);
+``rough_littledog_handmade`` and ``rough_hexapod`` are the hand-made μ = 0.5 blocks with the
+transition gait / tripod gait (tests/planner/motion_cases.py); ``flat_hexapod`` a hand-made
+flat crawl.
 """
 
 from __future__ import annotations
@@ -32,16 +33,16 @@ from planner.zmp import plan_zmp  # noqa: E402
 from tests.planner.motion_cases import case  # noqa: E402
 
 
-def _stage1_flat():
+def _stage1(name: str):
     import terrains.scenarios as S
     from planner.pipeline import plan
     from planner.scenario import Scenario
 
-    sc = Scenario.model_validate(S.load("flat-littledog"))
+    sc = Scenario.model_validate(S.load(name))
     p = plan(sc)
     if p.motion is None or p.zmp is None:
         raise RuntimeError(f"pipeline gave no motion: {p.status} {p.message}")
-    return f"flat-littledog (stage-1 plan: {p.status})", p.footsteps, p.motion, p.zmp
+    return f"{name} (stage-1 plan: {p.status}), μ = {sc.friction:g}", p.footsteps, p.motion, p.zmp
 
 
 def _handmade(rid: str, kind: str, cycles: int):
@@ -100,14 +101,18 @@ def plot(title: str, footsteps, motion, zmp, out: Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--no-stage1", action="store_true", help="hand-made flat trot instead")
+    ap.add_argument("--no-stage1", action="store_true", help="hand-made schedules instead")
     args = ap.parse_args()
     docs = ROOT / "docs"
+    hand = args.no_stage1
     cases = {
         "flat_littledog": (lambda: _handmade("littledog", "trot", 4))
-        if args.no_stage1
-        else _stage1_flat,
-        "rough_littledog": lambda: _handmade("littledog", "rough", 6),
+        if hand
+        else (lambda: _stage1("flat-littledog")),
+        "rough_littledog": (lambda: _handmade("littledog", "rough", 6))
+        if hand
+        else (lambda: _stage1("rough-littledog")),
+        "rough_littledog_handmade": lambda: _handmade("littledog", "rough", 6),
         "flat_hexapod": lambda: _handmade("hexapod", "crawl", 2),
         "rough_hexapod": lambda: _handmade("hexapod", "rough", 6),
     }

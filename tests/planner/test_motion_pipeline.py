@@ -1,5 +1,6 @@
-"""Stage 2 on real stage-1 output: the built-in flat-littledog scenario through
-planner.pipeline.plan (SCIP footsteps, ~30-40 s here), checked like the hand-made cases."""
+"""Stage 2 on real stage-1 output: the built-in flat-littledog and rough-littledog scenarios
+through planner.pipeline.plan (SCIP footsteps, 5-40 s each here), checked like the hand-made
+cases, and the thesis' comparison (§5.3) on them."""
 
 from __future__ import annotations
 
@@ -47,3 +48,20 @@ def test_flat_stage1_plan_newton_euler_and_contacts(flat_plan):
             assert (c.leg, tuple(c.position)) in steps  # forces only at planned footholds
             f, n = np.array(c.force), np.array(c.normal)
             assert np.linalg.norm(f - (f @ n) * n) <= c.mu * (f @ n) + 1e-6
+
+
+@pytest.fixture(scope="module")
+def rough_plan():
+    sc = Scenario.model_validate(S.load("rough-littledog"))
+    p = plan(sc)
+    if p.motion is None or p.zmp is None or len(p.footsteps) <= 8:
+        pytest.fail(f"stage 1 gave no usable rough plan: {p.status} {p.message}")
+    return p
+
+
+@pytest.mark.slow
+def test_rough_stage1_plan_zmp_loses_the_cwc_while_cwc_plan_keeps_it(rough_plan):
+    """Thesis fig. 5.10 on the stage-1 rough μ = 0.5 plan (transition gaits included)."""
+    m, z = rough_plan.motion, rough_plan.zmp
+    assert min(m.cwc_margin) > 0
+    assert sum(e < 0 for e in z.cwc_margin) >= 1
