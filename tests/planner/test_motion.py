@@ -169,7 +169,7 @@ def test_com_height_stays_near_nominal(planned):
     h = robot.nominal_height + robot.com_B[2]
     for k, cs in enumerate(m.contacts):
         zf = np.mean([c.position[2] for c in cs])
-        assert abs(m.com[k][2] - zf - h) < 0.1
+        assert abs(m.com[k][2] - zf - h) < 0.04  # band 2 cm + swing-foot nominal shift
 
 
 def test_single_foot_support_is_infeasible_with_the_phase():
