@@ -43,23 +43,36 @@ def crawl_plan(
     swing_duration: float = 0.4,
     transfer_duration: float = 0.3,
     dt: float = 0.1,
+    edge_margin: float = 0.015,
 ) -> Plan:
-    """A crawl of ``cycles`` x n_legs steps of ``step`` metres (see the module docstring)."""
+    """A crawl of ``cycles`` x n_legs steps of ``step`` metres (see the module docstring).
+
+    A foothold that would fall in a gap (or within ``edge_margin`` m of a region's edge) is
+    moved along the heading to the nearest point on a region, by at most one step.
+    """
     regions = scenario.region_objects()
     yaw = scenario.start.yaw
     heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
     stance = robot.nominal_stance_W(scenario.start.xy, yaw)
 
-    def on_terrain(p: np.ndarray) -> tuple[np.ndarray, int]:
+    def region_at(p: np.ndarray) -> tuple[int, float]:
         best, best_z = -1, -np.inf
         for i, r in enumerate(regions):
-            if r.contains_xy(p[:2]):
+            if np.all(r.A_xy @ p[:2] <= r.b_xy - edge_margin):
                 z = float(r.height_at(p[:2]))
                 if z > best_z:
                     best, best_z = i, z
-        if best < 0:
-            raise ValueError(f"crawl foothold {p[:2]} is over a gap")
-        return np.array([p[0], p[1], best_z]), best
+        return best, best_z
+
+    def on_terrain(p: np.ndarray) -> tuple[np.ndarray, int]:
+        # the nearest point along the heading that is on a region, at least edge_margin
+        # inside it (the nearer of forwards and backwards, up to one step)
+        for d in sorted(np.arange(-step, step + 1e-9, 0.005), key=abs):
+            q = p + d * heading
+            best, z = region_at(q)
+            if best >= 0:
+                return np.array([q[0], q[1], z]), best
+        raise ValueError(f"crawl foothold {p[:2]} is over a gap")
 
     legs = robot.leg_names
     footsteps: list[Footstep] = []

@@ -37,7 +37,8 @@ def _scenario(name: str, **update) -> Scenario:
 def rough_plan():
     sc = _scenario("rough-littledog")
     robot = robots.load("littledog")
-    hand = crawl_plan(sc, robot, step=0.04, cycles=2)
+    # nine cycles of 5 cm steps: the front feet cross the gap onto the first tilted pair
+    hand = crawl_plan(sc, robot, step=0.05, cycles=9, edge_margin=0.03)
     regions = hand.scenario.region_objects()
     motion = plan_motion(hand.scenario, robot, regions, hand.footsteps)
     assert motion.motion is not None, motion.message
@@ -48,6 +49,8 @@ def rough_plan():
 
 def test_rough_cwc_motion_walks_and_zmp_is_measured(rough_plan, record_property):
     assert all(r.mu == 0.5 for r in rough_plan.scenario.region_objects())
+    tilted = {i for i, r in enumerate(rough_plan.scenario.region_objects()) if r.normal[2] < 0.999}
+    assert {f.region for f in rough_plan.footsteps} & tilted, "the crawl never reaches rough ground"
     cwc = check_plan(rough_plan, motion="cwc")
     zmp = check_plan(rough_plan, motion="zmp")
     assert cwc.ok, cwc.reason

@@ -1,0 +1,120 @@
+"""Plots of a check's recording: the simulated robot against the planned ghost.
+
+``python -m sim.plots`` writes ``docs/check_*.png``: the hand-built LittleDog crawl, the
+rough mu = 0.5 terrain with the CWC and the ZMP motions over the same footsteps, and a
+stage-1/2 trot on flat ground (if the planner is available).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sim.document import CheckResult
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+
+
+def _roll_pitch(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    w, x, y, z = q.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
+    return roll, pitch
+
+
+def plot_check(result: CheckResult, path: str | Path, title: str = "") -> Path:
+    """Trunk height and attitude, trunk x-y error, two feet's height and every foot's
+    horizontal error against the plan, over the plan's time; contacts shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rec = result.recording
+    if rec is None:
+        raise ValueError("the check has no recording")
+    t = np.asarray(rec.t)
+    base, ghost = np.asarray(rec.base_position), np.asarray(rec.planned_base_position)
+    feet, pfeet = np.asarray(rec.feet), np.asarray(rec.planned_feet)
+    contact = np.asarray(rec.contacts)
+    roll, pitch = _roll_pitch(np.asarray(rec.base_quaternion))
+    fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    verdict = "ok" if result.ok else "FAILED"
+    ax[0].set_title(
+        (title + "\n" if title else "")
+        + f"{result.robot} ({result.motion}): {verdict}"
+        + (f" -- {result.reason[:90]}" if result.reason else ""),
+        fontsize=9,
+    )
+    ax[0].plot(t, base[:, 2], label="trunk z (sim)")
+    ax[0].plot(t, ghost[:, 2], "--", label="trunk z (plan)")
+    ax[0].set_ylabel("height [m]")
+    a2 = ax[0].twinx()
+    a2.plot(t, np.degrees(roll), ":", color="tab:red", label="roll")
+    a2.plot(t, np.degrees(pitch), ":", color="tab:green", label="pitch")
+    a2.set_ylabel("attitude [deg]")
+    ax[0].legend(loc="upper left", fontsize=7)
+    a2.legend(loc="upper right", fontsize=7)
+    ax[1].plot(t, base[:, 0] - ghost[:, 0], label="trunk x - plan")
+    ax[1].plot(t, base[:, 1] - ghost[:, 1], label="trunk y - plan")
+    ax[1].set_ylabel("[m]")
+    ax[1].legend(fontsize=7)
+    for l in range(min(2, feet.shape[1])):
+        (line,) = ax[2].plot(t, feet[:, l, 2], label=f"{rec.legs[l]} foot z (sim)")
+        ax[2].plot(t, pfeet[:, l, 2], "--", color=line.get_color(), label=f"{rec.legs[l]} plan")
+    ax[2].set_ylabel("foot centre z [m]")
+    ax[2].legend(fontsize=7, ncol=2)
+    for l in range(feet.shape[1]):
+        err = np.linalg.norm(feet[:, l, :2] - pfeet[:, l, :2], axis=1)
+        ax[3].plot(t, err, label=rec.legs[l])
+    ax[3].axhline(result.settings.foothold_tolerance_m, color="k", lw=0.5, ls="--")
+    ax[3].set_ylabel("foot x-y error [m]")
+    ax[3].set_xlabel("plan time [s]")
+    ax[3].legend(fontsize=7, ncol=3)
+    lost = ~contact.all(axis=1)
+    for a in ax:
+        a.fill_between(t, 0, 1, where=lost, transform=a.get_xaxis_transform(), color="0.9")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def main() -> None:
+    import robots
+    from planner.scenario import Scenario
+    from sim.check import check_plan
+    from sim.handmade import crawl_plan
+    from terrains import scenarios
+
+    DOCS.mkdir(exist_ok=True)
+    ld = robots.load("littledog")
+    crawl = crawl_plan(Scenario.model_validate(scenarios.load("flat-littledog")), ld)
+    print(plot_check(check_plan(crawl), DOCS / "check_crawl_littledog.png",
+                     "hand-built crawl, flat ground"))  # fmt: skip
+    try:
+        from planner.motion import plan_motion
+        from planner.zmp import plan_zmp
+    except ImportError:
+        return
+    sc = Scenario.model_validate(scenarios.load("rough-littledog"))
+    hand = crawl_plan(sc, ld, step=0.05, cycles=9, edge_margin=0.03)
+    regions = hand.scenario.region_objects()
+    m = plan_motion(hand.scenario, ld, regions, hand.footsteps).motion
+    z = plan_zmp(hand.scenario, ld, regions, hand.footsteps, m).zmp
+    rough = hand.model_copy(update={"motion": m, "zmp": z})
+    for mot in ("cwc", "zmp"):
+        print(plot_check(check_plan(rough, motion=mot), DOCS / f"check_rough_{mot}_littledog.png",
+                         f"rough mu=0.5, crawl footsteps, {mot.upper()} motion"))  # fmt: skip
+    from planner.pipeline import plan
+
+    trot = plan(Scenario.model_validate(scenarios.load("flat-littledog")))
+    if trot.motion is not None:
+        print(plot_check(check_plan(trot), DOCS / "check_planned_flat_littledog.png",
+                         "stage 1 + stage 2 plan, flat ground"))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
