@@ -40,6 +40,7 @@ Numbers are rounded to 0.1 mm / 1e-4 rad to keep the document compact.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -123,7 +124,10 @@ def _failed(
 
 
 def check_plan(
-    plan: Plan, settings: CheckSettings | None = None, motion: str = "cwc"
+    plan: Plan,
+    settings: CheckSettings | None = None,
+    motion: str = "cwc",
+    progress: Callable[[float, str], None] | None = None,
 ) -> CheckResult:
     """Run ``plan`` through MuJoCo physics and measure the verdict (see the module docstring).
 
@@ -131,6 +135,8 @@ def check_plan(
         plan: a plan document with footsteps and a stage-2 motion.
         settings: thresholds and rates (defaults documented in :class:`CheckSettings`).
         motion: ``"cwc"`` to track the stage-2 motion, ``"zmp"`` the ZMP baseline's.
+        progress: optional callback ``(fraction done, message)``, called about every half
+            simulated second.
 
     Returns:
         The check document. A plan without a motion (infeasible, or stage 2 not run) gives
@@ -205,6 +211,8 @@ def check_plan(
                 mon.max_com_error = max(mon.max_com_error, err)
             _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot)
             _slip_checks(mon, ref, slip_idx[k], ctrl_every * dt, data, foot_bodies, r_foot)
+        if progress is not None and step % 500 == 0:
+            progress(step / max(n_steps, 1), f"simulating t={t:.1f} s of {ref.t_end:.1f} s")
         if step % rec_every == 0:
             _record(rec, scene, data, table, table.index(t), t, feet_c)
         if step >= stop_at:
