@@ -18,7 +18,7 @@ from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.reach import reach_constraints, side_constraints
 from planner.footsteps.regions import region_constraints
 from planner.footsteps.structure import Structure
-from planner.footsteps.terrain import roughness_constraints
+from planner.footsteps.terrain import flat_steps, roughness_constraints
 from planner.footsteps.trim import trim_constraints
 from planner.footsteps.variables import Variables, make_variables
 from planner.footsteps.yaw import yaw_constraints
@@ -65,6 +65,9 @@ def compiled(st: Structure, costs: Costs) -> Compiled:
     t0 = time.perf_counter()
     problem, v = assemble(st, costs)
     nint = sum(int(x.size) for x in problem.variables() if x.attributes.get("boolean"))
+    nint -= 2 * len(flat_steps(st, costs.roughness_threshold))  # δ_z fixed to 0
+    if st.trim_from:
+        nint -= st.trim_from  # t fixed to 0 before the trim window
     c = Compiled(problem, v, st, time.perf_counter() - t0, nint)
     _CACHE[key] = c
     while len(_CACHE) > CACHE_SIZE:

@@ -40,8 +40,9 @@ def duration_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.
 
 
 def terrain_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.Expression:
-    """Eq. 4.7: ``Σ_j u_jᵀ Q_u u_j`` with ``u`` the rough swings per phase."""
-    return costs.terrain * sq(phase_roughness(v, st))
+    """Eq. 4.7: ``Σ_j u_jᵀ Q_u u_j`` with ``u`` the rough swings per phase, plus the crowding
+    of rough phases (:mod:`.terrain`) with the same weight."""
+    return costs.terrain * (sq(phase_roughness(v, st)) + cp.sum(v.crowd))
 
 
 TERMS = (goal_cost, trim_reward, displacement_cost, duration_cost, terrain_cost)
@@ -78,5 +79,3 @@ class Squares:
             cp.reshape(e, (x.size, 1), order="C") @ np.ones((1, a.size)) >= tang,
         ]
         return cp.sum(e)
-
-

@@ -119,7 +119,20 @@ def plan_footsteps(
         remaining = deadline - time.perf_counter()
         left = max(min(remaining, 2 * remaining / chunks_left), 2.0)
         t0 = time.perf_counter()
-        out = solve(c.problem, scenario.solver, time_limit_s=left, scip_params=_scip_params(params))
+        out = solve(c.problem, scenario.solver, time_limit_s=left)
+        if out.status == "error" and "no incumbent" not in out.message:
+            # a numerical failure of the solver: retry once with the big-M region form
+            alt = FootstepParams(**{**params.__dict__, "region_formulation": "bigm"})
+            st = build_structure(
+                robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw,
+                Nc, alt,
+            )  # fmt: skip
+            c = compiled(st, scenario.costs)
+            set_parameters(c, st)
+            out = solve(c.problem, scenario.solver, time_limit_s=left)
+            if out.status != "error":
+                messages.append(f"chunk {chunks + 1}: solver failed on the hull form, "
+                                "solved with big-M regions")  # fmt: skip
         wall = time.perf_counter() - t0
         build_t += c.build_time_s if c.solves == 0 else 0.0
         c.solves += 1
@@ -146,6 +159,7 @@ def plan_footsteps(
             if chunks == 1:
                 raise PlanningError("footsteps", out.message, c.problem)
             messages.append(f"chunk {chunks}: {out.message}; plan stops there")
+            statuses.append("feasible")
             break
         statuses.append(out.status)
         if out.gap is not None:
@@ -154,13 +168,32 @@ def plan_footsteps(
             objective += out.objective
         if out.message:
             messages.append(out.message)
+        t_val = np.round(np.asarray(c.v.t.value)).astype(int)
+        last_cycle_trimmed = bool(t_val[(st.M - 1) * n :].all())
+        if t_val.any() and not last_cycle_trimmed and used + Nc < N_total:
+            # some legs stopped but the walk goes on in another chunk: chunks must be whole
+            # cycles for the plan order to concatenate, so re-solve this one without trimming
+            alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
+            st2 = build_structure(
+                robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw,
+                Nc, alt,
+            )  # fmt: skip
+            c2 = compiled(st2, scenario.costs)
+            set_parameters(c2, st2)
+            out2 = solve(c2.problem, scenario.solver, time_limit_s=left)
+            solve_t += out2.solve_time_s
+            if out2.status in ("optimal", "feasible"):
+                c, st, out = c2, st2, out2
+                t_val = np.zeros(Nc, dtype=int)
         steps, new_stance, new_reg, new_yaw, executed, phases = _read_out(c, st, robot, phase_base)
         footsteps += steps
         phase_base += phases
         used += Nc
         stance, stance_reg, yaw = new_stance, new_reg, new_yaw
         at_goal = float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
-        if executed < Nc or at_goal <= params.goal_tolerance:
+        # stop at the goal, or when the optimiser gave up a whole cycle (it prefers stopping
+        # to walking on: another chunk would face the same trade-off)
+        if at_goal <= params.goal_tolerance or last_cycle_trimmed or executed == 0:
             break
     dist = float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
     status = "optimal" if all(s == "optimal" for s in statuses) else "feasible"
@@ -187,10 +220,6 @@ def plan_footsteps(
             "final_yaw": yaw,
         },
     )
-
-
-def _scip_params(params: FootstepParams) -> dict:
-    return {}
 
 
 def _fmt(p) -> str:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -63,24 +64,12 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
     limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
     t0 = time.perf_counter()
     try:
-        if name == "scip":
-            params = {"limits/time": limit, "limits/gap": settings.mip_gap}
-            params.update(scip_params or {})
-            problem.solve(solver=cp.SCIP, scip_params=params)
-        elif name == "gurobi":
-            problem.solve(
-                solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap,
-                Threads=settings.threads,
-            )  # fmt: skip
-        else:
-            problem.solve(
-                solver=cp.MOSEK,
-                mosek_params={
-                    "MSK_DPAR_MIO_MAX_TIME": limit,
-                    "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,
-                    "MSK_IPAR_NUM_THREADS": settings.threads,
-                },
-            )
+        with warnings.catch_warnings():
+            # cvxpy warns "solution may be inaccurate" on SCIP's gap/time limits (we report
+            # the status and gap ourselves) and on NaN bounds of unset Parameters
+            warnings.simplefilter("ignore", UserWarning)
+            warnings.simplefilter("ignore", RuntimeWarning)
+            _call(problem, name, limit, settings, scip_params)
     except cp.error.SolverError as e:
         return SolveOutcome("error", f"{name} failed: {e}", name, None,
                             time.perf_counter() - t0, None)  # fmt: skip
@@ -106,6 +95,26 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
         return SolveOutcome("error", f"{name}: time limit {limit:g} s reached with no "
                             "incumbent", name, None, elapsed, None)  # fmt: skip
     return SolveOutcome("error", f"{name}: no solution ({reason})", name, None, elapsed, None)
+
+
+def _call(problem, name, limit, settings, scip_params) -> None:
+    if name == "scip":
+        params = {"limits/time": limit, "limits/gap": settings.mip_gap}
+        params.update(scip_params or {})
+        problem.solve(solver=cp.SCIP, scip_params=params)
+    elif name == "gurobi":
+        problem.solve(
+            solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap, Threads=settings.threads
+        )
+    else:
+        problem.solve(
+            solver=cp.MOSEK,
+            mosek_params={
+                "MSK_DPAR_MIO_MAX_TIME": limit,
+                "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,
+                "MSK_IPAR_NUM_THREADS": settings.threads,
+            },
+        )
 
 
 def _has_values(problem: cp.Problem) -> bool:

@@ -10,6 +10,15 @@ a count, not metres squared.
 
 Product (the β of eq. 4.7): ``β_ij ≥ δ⁺_i + δ⁻_i - (1 - T_ij)``, ``β ≥ 0`` (the cost pushes β
 down, so the lower bounds suffice). ``u_j = Σ_i β_ij`` per phase of each cycle.
+
+Crowding (our addition, so the thesis' stated intent holds — "more supports during the
+transfer where the terrain is rough"): ``u_j²`` only penalises two *rough* swings in one
+phase; with diagonal pairs a rough swing usually travels with a flat one and ``u_j = 1``
+whatever the gait. We add ``ρ_j ≥ β_ij`` (the phase has a rough swing) and
+``κ_j ≥ s_j - 1 - (n_l - 1)(1 - ρ_j)``, ``κ ≥ 0``, with ``s_j = Σ_i T_ij`` the legs swinging
+in phase j: ``κ_j`` counts the legs that swing *with* a rough swing (the linearised product
+``ρ_j (s_j - 1)``); its cost (weight ``costs.terrain``) makes the plan lift a leg alone where
+the height changes and keep the trot/tripod elsewhere.
 """
 
 from __future__ import annotations
@@ -24,11 +33,13 @@ from planner.footsteps.variables import Variables
 def roughness_constraints(v: Variables, st: Structure, threshold: float) -> list[cp.Constraint]:
     n, N = st.n, st.N
     idx = [max(i - n, 0) for i in range(N)]
+    flat = list(flat_steps(st, threshold))
     dz = v.f[:, 2] - v.C[idx, 2]
     zs = np.concatenate([r.vertices[:, 2] for r in st.regions])
     M = float(zs.max() - zs.min()) + 2 * threshold + 1e-3
     g = threshold
-    return [
+    fixed = [v.dz_up[flat] == 0, v.dz_down[flat] == 0] if flat else []
+    return fixed + [
         dz <= g + M * v.dz_up,
         dz >= g - M * (1 - v.dz_up),
         dz >= -g - M * v.dz_down,
@@ -37,6 +48,22 @@ def roughness_constraints(v: Variables, st: Structure, threshold: float) -> list
         v.beta
         >= cp.reshape(v.dz_up + v.dz_down, (N, 1), order="C") @ np.ones((1, st.phases)) - (1 - v.T),
     ]
+
+
+def flat_steps(st: Structure, threshold: float) -> list[int]:
+    """Steps whose foothold and reference contact centre lie on regions spanning less than
+    ``γ_z`` in height: their δ_z are 0 in every plan (no binaries needed)."""
+    n, N = st.n, st.N
+    out = []
+    for i in range(N):
+        j = max(i - n, 0)  # C[j] is the mean of rows j..j+n-1 of F (steps j-n..j-1)
+        regs = set(st.candidates[i])
+        for q in range(j - n, j):
+            regs |= set(st.candidates[q]) if q >= 0 else {st.start_regions[q + n]}
+        zs = np.concatenate([st.regions[r].vertices[:, 2] for r in regs])
+        if zs.max() - zs.min() < threshold:
+            out.append(i)
+    return out
 
 
 def phase_roughness(v: Variables, st: Structure) -> cp.Expression:

@@ -10,6 +10,8 @@ Shapes (``n`` legs, ``N`` steps, ``M`` cycles, ``B`` phases per cycle block):
 * ``t`` (N,) binary trimming (eq. 3.13); ``T`` (N, B) binary gait matrix (eq. 4.1);
 * ``dz_up``, ``dz_down`` (N,) binary roughness indicators (eq. 4.3–4.4); ``beta`` (N, B) ≥ 0
   the linearised products δ_z·T (eq. 4.7);
+* ``rough_phase`` (M, B) in [0, 1], 1 if a phase has a rough swing; ``crowd`` (M, B) ≥ 0 the
+  other legs swinging with it (see :mod:`.terrain`);
 * Parameters ``goal`` (n, 3), ``theta0``, ``goal_yaw``.
 """
 
@@ -40,6 +42,8 @@ class Variables:
     dz_up: cp.Variable
     dz_down: cp.Variable
     beta: cp.Variable
+    rough_phase: cp.Variable
+    crowd: cp.Variable
     goal: cp.Parameter
     theta0: cp.Parameter
     goal_yaw: cp.Parameter
@@ -82,6 +86,8 @@ def make_variables(st: Structure) -> Variables:
         dz_up=cp.Variable(N, boolean=True, name="dz_up"),
         dz_down=cp.Variable(N, boolean=True, name="dz_down"),
         beta=cp.Variable((N, B), nonneg=True, name="beta"),
+        rough_phase=cp.Variable((M, B), nonneg=True, name="rough_phase"),
+        crowd=cp.Variable((M, B), nonneg=True, name="crowd"),
         goal=cp.Parameter((n, 3), name="goal"), theta0=cp.Parameter(name="theta0"),
         goal_yaw=cp.Parameter(name="goal_yaw"),
     )  # fmt: skip

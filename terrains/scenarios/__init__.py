@@ -70,6 +70,7 @@ SCENES: dict[str, dict] = {
         friction=0.5,
         footsteps={"littledog": 80, "hexapod": 144, "go2": 80},
         builder_kwargs={"littledog": {"height": 0.5}},
+        costs={"littledog": {"roughness_threshold": 0.01}},
         description="Rough terrain with mu = 0.5: gait transitions where the height changes "
         "(thesis 5.3.2, fig. 5.8-5.10).",
     ),
@@ -121,6 +122,7 @@ def build(scene: str, robot: str) -> dict:
         "goal": {"xy": [gx * s, gy * s], "yaw": spec["yaw"]},
         "max_footsteps": spec["footsteps"][robot],
         "solver": dict(SOLVER[robot]),
+        **({"costs": spec["costs"][robot]} if robot in spec.get("costs", {}) else {}),
     }
 
 

@@ -144,7 +144,7 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
         dz = abs(F[n + i, 2] - F[i, 2])
         if dz > robot.dz_max + tol:
             bad.append(f"step {i} ({names[k]}): Δz {dz:.3f} > {robot.dz_max:.3f}")
-    for k in range(1, min(n, N + 1)):
+    for k in range(min(n, N + 1)):
         ok, d = reach_ok(k, F[k], k)
         if not ok:
             bad.append(f"initial {names[k]}: {d:.3f} m from nominal at stance {k}")

@@ -94,7 +94,7 @@ def test_formulations_agree_on_a_small_stones_problem():
 
 def test_rough_terrain_keeps_more_legs_in_support_where_height_changes():
     """§5.3.2: swing legs per phase are fewer in phases with a height change (> γ_z)."""
-    sc = builtin("rough-littledog", steps=48, chunk=16)
+    sc = builtin("rough-littledog", steps=40)
     sc.start.xy = [0.25, 0.0]
     res, robot, regions = run(sc, allow_partial=True)
     assert check_plan(res.footsteps, sc, robot, regions) == []
@@ -104,17 +104,23 @@ def test_rough_terrain_keeps_more_legs_in_support_where_height_changes():
 
 
 def _swings_by_roughness(footsteps, robot, gamma):
-    """Per phase, the number of swinging legs, split by whether a swing changes height."""
-    F, N, _, _ = plan_order(footsteps, robot)
+    """Per phase, the number of swinging legs, split by whether a swing changes height by
+    more than γ_z relative to the contact centre of its leg's previous stance (thesis
+    §4.2.1: Δz_i = f_i,z - p_i-n,z), computed here from the footsteps alone."""
     n = robot.n_legs
-    prev = {}
-    last = {f.leg: f.position[2] for f in footsteps[:n]}
-    for f in footsteps[n:]:
-        prev[id(f)] = last[f.leg]
-        last[f.leg] = f.position[2]
+    names = list(robot.leg_names)
+    F, N, _, _ = plan_order(footsteps, robot)
+    C = np.array([F[i : i + n].mean(axis=0) for i in range(N + 1)])
+    count = {k: 0 for k in range(n)}
+    rough_of = {}
+    for f in footsteps[n:]:  # per leg, the j-th step in phase order is plan step k + j n
+        k = names.index(f.leg)
+        i = k + count[k] * n
+        count[k] += 1
+        rough_of[id(f)] = abs(F[n + i, 2] - C[max(i - n, 0), 2]) > gamma
     phases: dict[int, list] = {}
     for f in footsteps[n:]:
-        phases.setdefault(f.phase, []).append(abs(f.position[2] - prev[id(f)]) > gamma)
+        phases.setdefault(f.phase, []).append(rough_of[id(f)])
     rough = [len(v) for v in phases.values() if any(v)]
     flat = [len(v) for v in phases.values() if not any(v)]
     return rough, flat
