@@ -37,8 +37,9 @@ FPS = 30.0
 PLOT_HZ = 5.0
 #: force arrows: metres per newton of contact force (scaled by robot weight at draw time)
 FORCE_LENGTH_PER_WEIGHT = 0.25  # an arrow carrying the full weight is 0.25 m long
-#: drawn height of the friction cones [m]
+#: drawn height of the friction cones and radius of the foothold discs [m]
 CONE_HEIGHT = 0.035
+FOOTHOLD_RADIUS = 0.012
 
 LAYERS = (
     "terrain",
@@ -864,17 +865,17 @@ class Studio:
             scene.remove_by_name("/plan")
             lv = self.layers
             steps = plan["footsteps"]
+            disc_v, disc_f = geo.disc_mesh(FOOTHOLD_RADIUS, 0.004)
             for i, leg in enumerate(tl.legs):
-                pts = np.array([s["position"] for s in steps if s["leg"] == leg], float).reshape(
-                    -1, 3
-                )
+                pts = np.array([s["position"] for s in steps if s["leg"] == leg], float)
                 if len(pts):
-                    scene.add_point_cloud(
+                    scene.add_batched_meshes_simple(
                         f"/plan/footholds/{leg}",
-                        pts + [0, 0, 0.002],
-                        geo.leg_color(i),
-                        point_size=0.022,
-                        point_shape="circle",
+                        disc_v,
+                        disc_f,
+                        batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(pts), 1)),
+                        batched_positions=pts + [0, 0, 0.002],
+                        batched_colors=geo.leg_color(i),
                         visible=lv["footholds"],
                     )
             order = 0

@@ -224,6 +224,21 @@ def polyline_segments(points) -> np.ndarray:
     return np.stack([P[:-1], P[1:]], axis=1)
 
 
+def disc_mesh(radius: float, height: float, segments: int = 20) -> tuple[np.ndarray, np.ndarray]:
+    """A flat closed cylinder (a foothold marker) centred at the origin, axis +z."""
+    ang = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    ring = np.column_stack([radius * np.cos(ang), radius * np.sin(ang), np.zeros(segments)])
+    top, bot = ring + [0, 0, height / 2], ring - [0, 0, height / 2]
+    verts = np.vstack([top, bot, [[0, 0, height / 2], [0, 0, -height / 2]]])
+    ct, cb = 2 * segments, 2 * segments + 1
+    faces = []
+    for i in range(segments):
+        j = (i + 1) % segments
+        faces += [(ct, i, j), (cb, segments + j, segments + i)]
+        faces += [(i, segments + i, segments + j), (i, segments + j, j)]
+    return verts, np.asarray(faces, dtype=np.int32)
+
+
 # ------------------------------------------------------------------------------ friction cones
 
 

@@ -138,3 +138,15 @@ def test_fit_yaw_recovers_a_rigid_motion(yaw, tx, ty):
     y, t = geo.fit_yaw(W, B)
     assert geo.wrap_angle(y - yaw) == pytest.approx(0.0, abs=1e-9)
     np.testing.assert_allclose(t, [tx, ty], atol=1e-9)
+
+
+def test_disc_mesh_is_closed_and_flat():
+    v, f = geo.disc_mesh(0.01, 0.004)
+    assert np.ptp(v[:, 2]) == pytest.approx(0.004)
+    assert np.max(np.linalg.norm(v[:, :2], axis=1)) == pytest.approx(0.01)
+    edges = {}
+    for tri in f:
+        for a, b in ((tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])):
+            key = tuple(sorted((int(a), int(b))))
+            edges[key] = edges.get(key, 0) + 1
+    assert set(edges.values()) == {2}

@@ -33,6 +33,7 @@ ARGS = [
     "--disable-quic",
 ]
 WAIT_MS = 90_000  # slow 2-core CI with software WebGL
+SETTLE_S = 3.0  # before a screenshot (not a correctness wait)
 
 pytestmark = [
     pytest.mark.browser,
@@ -89,7 +90,8 @@ def wait_nodes(page, *names: str) -> None:
 
 def shot(page, name: str) -> None:
     SHOTS.mkdir(parents=True, exist_ok=True)
-    time.sleep(0.5)  # let software WebGL finish a frame; the state was awaited already
+    # the state was awaited already; this only lets software WebGL finish the camera fade-in
+    time.sleep(SETTLE_S)
     page.screenshot(path=str(SHOTS / name))
 
 
@@ -140,7 +142,7 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     n = len(studio.scenario["regions"])
     page.wait_for_function("() => window.__viserPointer.hasSceneClickFilter()", timeout=WAIT_MS)
     click_button(page, "Draw region")
-    _click_canvas(page, studio, [(0.30, 0.62), (0.40, 0.62), (0.42, 0.72), (0.28, 0.72)])
+    _click_canvas(page, studio, [(0.12, 0.80), (0.24, 0.80), (0.26, 0.90), (0.10, 0.90)])
     page.wait_for_function(
         "() => window.__viserSceneTree.getState()['/drawing/edges'] !== undefined",
         timeout=WAIT_MS,
@@ -155,7 +157,7 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     assert len(studio.runner.payloads[-1]["regions"]) == n + 1
     # an invalid (degenerate) region: three clicks on one screen line map to one ground line
     click_button(page, "Draw region")
-    _click_canvas(page, studio, [(0.30, 0.60), (0.35, 0.65), (0.40, 0.70)])
+    _click_canvas(page, studio, [(0.12, 0.80), (0.17, 0.85), (0.22, 0.90)])
     page.wait_for_function(
         "() => window.__viserSceneTree.getState()['/drawing/edges'] !== undefined",
         timeout=WAIT_MS,
