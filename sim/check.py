@@ -154,6 +154,10 @@ def check_plan(
         return _failed(plan, motion, "the plan has no ZMP baseline", settings, wall0)
 
     robot = robots.load(plan.robot)
+    settings = settings.resolved(robot.nominal_height)
+    tol_goal = float(settings.goal_tolerance_m or 0.0)
+    tol_fh = float(settings.foothold_tolerance_m or 0.0)
+    tol_slip = float(settings.slip_tolerance_m or 0.0)
     gains = gains_for(robot.id)
     scene = build_scene(plan.scenario, robot, gains)
     ref = MotionReference(plan, robot, motion)
@@ -240,11 +244,7 @@ def check_plan(
     yaw_err = abs(_wrap(yaw - goal.yaw))
     end_base = table.base[table.index(ref.t_end)]
     completed = t_begin + sim_time >= ref.t_end
-    reached = (
-        completed
-        and goal_err <= settings.goal_tolerance_m
-        and yaw_err <= settings.goal_yaw_tolerance
-    )
+    reached = completed and goal_err <= tol_goal and yaw_err <= settings.goal_yaw_tolerance
     max_fh = max((td.error_m for td in mon.touchdowns), default=0.0)
     max_slip = float(mon.slip.max()) if L else 0.0
     reasons = []
@@ -255,21 +255,19 @@ def check_plan(
     elif not reached:
         reasons.append(
             f"goal not reached: trunk {goal_err:.3f} m / {yaw_err:.2f} rad from the goal "
-            f"(tolerance {settings.goal_tolerance_m} m / {settings.goal_yaw_tolerance} rad; "
+            f"(tolerance {tol_goal:.3f} m / {settings.goal_yaw_tolerance} rad; "
             f"the plan itself ends {float(np.linalg.norm(end_base[:2] - goal.xy)):.3f} m away)"
         )
-    if max_fh > settings.foothold_tolerance_m:
+    if max_fh > tol_fh:
         worst = max(mon.touchdowns, key=lambda td: td.error_m)
         reasons.append(
-            f"foothold error {max_fh:.3f} m > {settings.foothold_tolerance_m} m "
+            f"foothold error {max_fh:.3f} m > {tol_fh:.3f} m "
             f"({worst.leg} at t={worst.t_planned:.2f} s"
             + (", missed the touch-down)" if worst.t_actual is None else ")")
         )
-    if max_slip > settings.slip_tolerance_m:
+    if max_slip > tol_slip:
         leg = ref.legs[int(np.argmax(mon.slip))]
-        reasons.append(
-            f"stance foot slipped {max_slip:.3f} m > {settings.slip_tolerance_m} m ({leg})"
-        )
+        reasons.append(f"stance foot slipped {max_slip:.3f} m > {tol_slip:.3f} m ({leg})")
     notes = plan_notes(plan, robot, table.ik_error, motion)
     if reasons and notes:
         reasons.append("the plan itself: " + "; ".join(notes))
@@ -310,9 +308,9 @@ def check_plan(
         tracked_plan=(
             completed
             and not mon.fell
-            and float(np.linalg.norm(base_xy - end_base[:2])) <= settings.goal_tolerance_m
-            and max_fh <= settings.foothold_tolerance_m
-            and max_slip <= settings.slip_tolerance_m
+            and float(np.linalg.norm(base_xy - end_base[:2])) <= tol_goal
+            and max_fh <= tol_fh
+            and max_slip <= tol_slip
         ),
         settings=settings,
     )

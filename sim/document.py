@@ -13,10 +13,20 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 CHECK_FORMAT = "legstudio.check/1"
+GOAL_FRACTION = 0.6  # default goal tolerance / nominal trunk height
+FOOTHOLD_FRACTION = 0.2  # default foothold tolerance / nominal trunk height
+SLIP_FRACTION = 0.15  # default slip tolerance / nominal trunk height
 
 
 class CheckSettings(BaseModel):
     """Verdict thresholds and run rates, with documented defaults.
+
+    The three distance thresholds default (``None``) to fractions of the robot's nominal
+    trunk height ``h`` (the built-in scenes are scaled with the robot: go2's are twice
+    LittleDog's): goal ``0.6 h``, foothold ``0.2 h``, slip ``0.15 h`` -- for LittleDog
+    (h = 0.15 m) 9 cm, 3 cm and 2.2 cm; hexapod (0.108 m) 6.5, 2.2 and 1.6 cm; go2 (0.335 m)
+    20, 6.7 and 5 cm. :meth:`resolved` fills them in; the check document echoes the numbers
+    used.
 
     Attributes:
         goal_tolerance_m: the final trunk x-y must lie within this of the scenario goal [m].
@@ -28,7 +38,7 @@ class CheckSettings(BaseModel):
         fall_tilt: largest trunk tilt (angle of its z axis from vertical) [rad].
         foothold_tolerance_m: largest accepted distance between a planned foothold and the
             foot's actual touch-down point [m].
-        slip_tolerance_m: largest accepted horizontal drift of a foot while in planned stance [m].
+        slip_tolerance_m: largest accepted sliding of a foot while in planned stance [m].
         settle_s: time standing at the plan's first reference before the plan clock starts [s].
         hold_s: time holding the final reference after the plan ends [s].
         control_hz: controller rate [Hz] (MuJoCo steps at the scene's 1 ms in between).
@@ -37,16 +47,27 @@ class CheckSettings(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    goal_tolerance_m: Annotated[float, Field(gt=0)] = 0.10
+    goal_tolerance_m: Annotated[float, Field(gt=0)] | None = None
     goal_yaw_tolerance: Annotated[float, Field(gt=0)] = 0.25
     fall_height_fraction: Annotated[float, Field(gt=0, lt=1)] = 0.5
     fall_tilt: Annotated[float, Field(gt=0, le=3.2)] = 0.8
-    foothold_tolerance_m: Annotated[float, Field(gt=0)] = 0.03
-    slip_tolerance_m: Annotated[float, Field(gt=0)] = 0.02
+    foothold_tolerance_m: Annotated[float, Field(gt=0)] | None = None
+    slip_tolerance_m: Annotated[float, Field(gt=0)] | None = None
     settle_s: Annotated[float, Field(ge=0, le=10)] = 0.3
     hold_s: Annotated[float, Field(ge=0, le=10)] = 0.5
     control_hz: Annotated[float, Field(ge=50, le=2000)] = 250.0
     record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
+
+    def resolved(self, nominal_height: float) -> CheckSettings:
+        """A copy with every ``None`` threshold set from the robot's nominal height [m]."""
+        h = float(nominal_height)
+        return self.model_copy(
+            update={
+                "goal_tolerance_m": self.goal_tolerance_m or GOAL_FRACTION * h,
+                "foothold_tolerance_m": self.foothold_tolerance_m or FOOTHOLD_FRACTION * h,
+                "slip_tolerance_m": self.slip_tolerance_m or SLIP_FRACTION * h,
+            }
+        )
 
 
 class Touchdown(BaseModel):

@@ -34,6 +34,15 @@ def crawl_order(legs: tuple[str, ...]) -> list[str]:
     return list(reversed(left)) + list(reversed(right))
 
 
+def pair_order(legs: tuple[str, ...]) -> list[list[str]]:
+    """Leg groups of a trot (quadruped: LF+RH, RF+LH) or tripod gait (L1 R2 L3, R1 L2 R3)."""
+    if len(legs) == 4:
+        return [["LF", "RH"], ["RF", "LH"]]
+    if len(legs) == 6:
+        return [["L1", "R2", "L3"], ["R1", "L2", "R3"]]
+    raise ValueError(f"no pair gait for legs {legs}")
+
+
 def crawl_plan(
     scenario: Scenario,
     robot: RobotModel,
@@ -44,8 +53,13 @@ def crawl_plan(
     transfer_duration: float = 0.3,
     dt: float = 0.1,
     edge_margin: float = 0.015,
+    gait: str = "crawl",
 ) -> Plan:
     """A crawl of ``cycles`` x n_legs steps of ``step`` metres (see the module docstring).
+
+    ``gait="trot"`` moves diagonal pairs instead (a quadruped's trot, a hexapod's tripod): the
+    CoM then stands on the support diagonal's midpoint (or over the tripod's centroid) during
+    each swing and shifts while all feet are down -- a quasi-static trot.
 
     A foothold that would fall in a gap (or within ``edge_margin`` m of a region's edge) is
     moved along the heading to the nearest point on a region, by at most one step.
@@ -82,14 +96,18 @@ def crawl_plan(
         current[leg] = p
         footsteps.append(Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=0))
     phase = 0
-    for _ in range(cycles):
-        for leg in crawl_order(legs):
+    groups = [[leg] for leg in crawl_order(legs)] if gait == "crawl" else pair_order(legs)
+    for c in range(cycles):
+        for group in groups:
             phase += 1
-            p, reg = on_terrain(current[leg] + step * heading)
-            current[leg] = p
-            footsteps.append(
-                Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=phase)
-            )
+            for leg in group:
+                # a trot's first pair takes half a step so the stance stays a parallelogram
+                d = step / 2 if gait != "crawl" and c == 0 and group is groups[0] else step
+                p, reg = on_terrain(current[leg] + d * heading)
+                current[leg] = p
+                footsteps.append(
+                    Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=phase)
+                )
 
     params = MotionParams(dt=dt, swing_duration=swing_duration,
                           transfer_duration=transfer_duration, rest_duration=swing_duration,
