@@ -36,7 +36,8 @@ class Gains:
         rot_kd: its damping [N m s/rad].
         step_gain: foot-placement gain on the capture-point (DCM) error [-]: a swinging foot
             lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
-            foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself.
+            foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself; 0.5 measured
+            best on hand-built trots of LittleDog and go2 (1.0 over-corrects, 1.5 falls).
         step_max: largest such correction [m].
         f_min: smallest normal force commanded on a stance foot [N].
     """
@@ -47,7 +48,7 @@ class Gains:
     base_kd: float
     rot_kp: float = 0.0
     rot_kd: float = 0.0
-    step_gain: float = 1.0
+    step_gain: float = 0.5
     step_max: float = 0.05
     f_min: float = 0.0
 
