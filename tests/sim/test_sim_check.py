@@ -123,3 +123,19 @@ def test_handmade_crawl_passes_for_hexapod():
     r = check_plan(plan)
     assert r.ok, r.reason
     assert len(r.touchdowns) == 12 and all(td.t_actual is not None for td in r.touchdowns)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("robot_id", "step", "gait"),
+    [("littledog", 0.04, "trot"), ("go2", 0.08, "trot"), ("go2", 0.06, "crawl"),
+     ("hexapod", 0.03, "trot")],
+)  # fmt: skip
+def test_handmade_gaits_pass(robot_id, step, gait):
+    """Quasi-static trots (two feet in support: the capture-point stepping is what keeps them
+    up), the go2 crawl and the hexapod tripod, with the one set of gains per robot."""
+    sc = _scenario(f"flat-{robot_id}")
+    plan = crawl_plan(sc, robots.load(robot_id), step=step, cycles=3, gait=gait)
+    r = check_plan(plan)
+    assert r.ok, r.reason
+    assert r.tracked_plan and r.plan_end_base_error_m < r.settings.goal_tolerance_m
