@@ -50,6 +50,7 @@ LAYERS = (
     "CoM path",
     "ZMP baseline",
     "cones & forces",
+    "MuJoCo check",
 )
 
 
@@ -82,6 +83,10 @@ class Studio:
         self.playing = False
         self.speed = 1.0
         self.job_id: str | None = None
+        self.job_kind = "plan"
+        self.check: dict | None = None  # the MuJoCo check of the shown plan
+        self._sim_urdf = None
+        self._sim_t = np.zeros(0)
         self.job_started = 0.0
         self.selected: int | None = None
         self.drawing: list[list[float]] | None = None
@@ -136,6 +141,7 @@ class Studio:
             self.gui_cancel = gui.add_button(
                 "Cancel", icon=viser.Icon.X, color="red", disabled=True
             )
+            self.gui_check = gui.add_button("Check in MuJoCo", icon=viser.Icon.PHYSOTHERAPIST)
             self.gui_progress = gui.add_progress_bar(0.0, animated=False)
             self.gui_status = gui.add_markdown("No plan yet: press **Plan**.")
         with gui.add_folder("Playback"):
@@ -218,6 +224,7 @@ class Studio:
         self.gui_dl_replay.on_click(self._on_download_replay)
         self.gui_plan.on_click(self._on_plan)
         self.gui_cancel.on_click(self._on_cancel)
+        self.gui_check.on_click(lambda ev: self.request_check(ev.client))
         self.gui_play.on_click(self._on_play)
         self.gui_time.on_update(self._on_time)
         self.gui_speed.on_update(self._on_speed)
@@ -767,6 +774,8 @@ class Studio:
         self.t = 0.0
         self.playing = False
         self.server.scene.remove_by_name("/plan")
+        self.server.scene.remove_by_name("/sim")
+        self.check, self._sim_urdf = None, None
         for p in (self.gui_plot_gait, self.gui_plot_margin, self.gui_plot_k):
             p.visible = False
 
@@ -1002,6 +1011,7 @@ class Studio:
             scene = self.server.scene
             with self.server.atomic():
                 self._pose_robot(base, yaw, feet)
+                self._pose_sim(self.t)
                 contacts = tl.contacts_at(self.t)
                 lv = self.layers
                 com = tl.com_at(self.t)
@@ -1104,6 +1114,7 @@ class Studio:
                 "CoM path": ["/plan/com", "/plan/now/com"],
                 "ZMP baseline": ["/plan/zmp/"],
                 "cones & forces": ["/plan/now/cones", "/plan/now/forces"],
+                "MuJoCo check": ["/sim"],
             }[name]
             for node_name in self.server.scene._handle_from_node_name:  # noqa: SLF001 (pinned viser)
                 if any(node_name.startswith(p) for p in prefixes):
@@ -1116,75 +1127,147 @@ class Studio:
         self.request_plan(ev.client)
 
     def request_plan(self, client=None) -> str | None:
-        """Submit the current scenario as a plan job; refuse while one runs. Returns the job id."""
+        """Submit the current scenario as a plan job; refuse while a job runs. Returns its id."""
         with self._lock:
-            if self.job_id is not None:
-                info = self.runner.get(self.job_id)
-                if not info.final:
-                    self._notify(
-                        client,
-                        "A plan is already running",
-                        f"job {info.id} is {info.state} ({info.progress * 100:.0f} %). "
-                        "Wait for it or press Cancel.",
-                        "yellow",
-                        6,
-                    )
-                    return None
-            payload = copy.deepcopy(self.scenario)
-            revision = self.revision
-            try:
-                job = self.runner.submit(
-                    "plan",
-                    payload,
-                    on_update=lambda info: self._on_job_update(info, payload, revision),
-                )
-            except LegstudioError as e:
-                self._notify(client, "Plan refused", str(e))
-                return None
-            self.job_id = job
-            self.job_started = time.monotonic()
-            self.gui_plan.disabled = False
-            self.gui_cancel.disabled = False
-            self.gui_progress.value = 0.0
-            self.gui_progress.animated = True
-            self.gui_status.content = f"Planning **{payload['name']}** … (job {job})"
-            return job
+            return self._submit("plan", copy.deepcopy(self.scenario), client)
 
-    def _on_job_update(self, info, payload: dict, revision: int) -> None:
+    def request_check(self, client=None) -> str | None:
+        """Submit the shown plan to the MuJoCo check (sim.check); refuse while a job runs."""
+        with self._lock:
+            if self.plan is None:
+                self._notify(
+                    client, "No plan", "Press Plan first; the check runs a plan.", "yellow"
+                )
+                return None
+            return self._submit("check", copy.deepcopy(self.plan), client)
+
+    def _submit(self, kind: str, payload: dict, client) -> str | None:
+        """One studio job at a time (plan or check): a second request is refused, clearly."""
+        if self.job_id is not None:
+            info = self.runner.get(self.job_id)
+            if not info.final:
+                what = "plan" if self.job_kind == "plan" else "MuJoCo check"
+                self._notify(
+                    client,
+                    f"A {what} is already running",
+                    f"job {info.id} is {info.state} ({info.progress * 100:.0f} %). "
+                    "Wait for it or press Cancel.",
+                    "yellow",
+                    6,
+                )
+                return None
+        revision = self.revision
+        try:
+            job = self.runner.submit(
+                kind,
+                payload,
+                on_update=lambda info: self._on_job_update(info, kind, revision),
+            )
+        except LegstudioError as e:
+            self._notify(client, f"{kind.capitalize()} refused", str(e))
+            return None
+        self.job_id, self.job_kind = job, kind
+        self.job_started = time.monotonic()
+        self.gui_cancel.disabled = False
+        self.gui_progress.value = 0.0
+        self.gui_progress.animated = True
+        verb = "Planning" if kind == "plan" else "Checking in MuJoCo"
+        self.gui_status.content = (
+            f"{verb} **{payload.get('name', self.scenario['name'])}** … (job {job})"
+        )
+        return job
+
+    def _on_job_update(self, info, kind: str, revision: int) -> None:
         """Runs on the job runner's thread: keep it quick; hand final results to a thread."""
         if info.final:  # _finish_job checks (under the lock) that it is still our job
             threading.Thread(
-                target=self._finish_job, args=(info, payload, revision), daemon=True
+                target=self._finish_job, args=(info, kind, revision), daemon=True
             ).start()
             return
         if info.id != self.job_id:
             return
         self.gui_progress.value = 100.0 * float(info.progress)
-        self.gui_status.content = f"Planning … {info.progress * 100:.0f} %: {info.message}"
+        verb = "Planning" if kind == "plan" else "MuJoCo check"
+        self.gui_status.content = f"{verb} … {info.progress * 100:.0f} %: {info.message}"
 
-    def _finish_job(self, info, payload: dict, revision: int) -> None:
+    def _finish_job(self, info, kind: str, revision: int) -> None:
         with self._lock:
             if info.id != self.job_id:
                 return
             try:
-                self._handle_result(info, revision)
+                self._handle_result(info, kind, revision)
             finally:
                 self.jobs_handled += 1  # last: the panel and scene show the outcome
 
-    def _handle_result(self, info, revision: int) -> None:
+    def _handle_result(self, info, kind: str, revision: int) -> None:
         with self._lock:
             self.job_id = None
             self.gui_cancel.disabled = True
             self.gui_progress.animated = False
+            what = "Planning" if kind == "plan" else "MuJoCo check"
             if info.state == "cancelled":
-                self.gui_status.content = "Planning cancelled."
-                self._notify(None, "Planning cancelled", info.error or "cancelled", "yellow", 4)
+                self.gui_status.content = f"{what} cancelled."
+                self._notify(None, f"{what} cancelled", info.error or "cancelled", "yellow", 4)
+                if kind == "check":
+                    self._update_status()
                 return
             if info.state == "failed" or info.result is None:
-                self.gui_status.content = f"Planning failed: {info.error}"
-                self._notify(None, "Planning failed", f"{info.error}", "red", None)
+                self.gui_status.content = f"{what} failed: {info.error}"
+                self._notify(None, f"{what} failed", f"{info.error}", "red", None)
                 return
-            self.show_plan(info.result, revision)
+            if kind == "plan":
+                self.show_plan(info.result, revision)
+            else:
+                self.show_check(info.result)
+
+    def show_check(self, check: dict) -> None:
+        """Show a MuJoCo check: the verdict, and the simulated robot (orange) beside the plan."""
+        with self._lock:
+            if self.timeline is None:
+                return
+            self.check = check
+            rec = check.get("recording") or {}
+            self.server.scene.remove_by_name("/sim")
+            self._sim_urdf = None
+            robot = self._robot_model()
+            if rec.get("t") and robot.urdf_path is not None:
+                from viser.extras import ViserUrdf
+
+                self.server.scene.add_frame(
+                    "/sim", show_axes=False, visible=self.layers["MuJoCo check"]
+                )
+                self._sim_urdf = ViserUrdf(
+                    self.server,
+                    self._load_urdf(robot),
+                    root_node_name="/sim",
+                    mesh_color_override=(255, 140, 0, 0.6),
+                )
+                self._sim_t = np.asarray(rec["t"], float)
+            verdict = "passed" if check.get("ok") else "failed"
+            why = check.get("reason") or ""
+            body = (
+                f"goal reached: {check.get('reached_goal')}, fell: {check.get('fell')}, "
+                f"foothold error {1000 * check.get('max_foothold_error_m', 0):.0f} mm, "
+                f"slip {1000 * check.get('max_slip_m', 0):.0f} mm" + (f" — {why}" if why else "")
+            )
+            self._notify(
+                None, f"MuJoCo check {verdict}", body, "green" if check.get("ok") else "red", None
+            )
+            self._update_status()
+            self.set_time(self.t)
+
+    def _pose_sim(self, t: float) -> None:
+        if self._sim_urdf is None or self.check is None:
+            return
+        rec = self.check["recording"]
+        k = int(np.clip(np.searchsorted(self._sim_t, t), 0, len(self._sim_t) - 1))
+        node = self.server.scene.get_handle_by_name("/sim")
+        if node is not None:
+            node.position = tuple(rec["base_position"][k])
+            node.wxyz = tuple(rec["base_quaternion"][k])
+        q = dict(zip(rec["joint_names"], rec["joint_positions"][k], strict=False))
+        names = self._sim_urdf.get_actuated_joint_names()
+        self._sim_urdf.update_cfg(np.array([q.get(n, 0.0) for n in names]))
 
     def show_plan(self, plan: dict, revision: int | None = None) -> None:
         """Display a plan document (dict) and move the playback to its start."""
@@ -1196,6 +1279,8 @@ class Studio:
                 return
             self.plan = plan
             self.plan_revision = self.revision if revision is None else revision
+            self.server.scene.remove_by_name("/sim")  # a check belongs to the plan it ran
+            self.check, self._sim_urdf = None, None
             self.timeline = Timeline(plan, self._robot_model())
             self.playing = False
             self.gui_play.label = "Play"
@@ -1234,6 +1319,14 @@ class Studio:
             f"{st.get('solver', '')}: footsteps {st['footstep_solve_s']:.2f} s{gap}, "
             f"motion {st['motion_solve_s']:.2f} s{stale}"
         )
+        c = self.check
+        if c is not None:
+            verdict = "**passed**" if c.get("ok") else "**failed**"
+            self.gui_status.content += (
+                f"  \nMuJoCo check {verdict} (orange robot): goal {c.get('reached_goal')}, "
+                f"fell {c.get('fell')}, foothold error "
+                f"{1000 * c.get('max_foothold_error_m', 0):.0f} mm"
+            )
 
     def _on_cancel(self, ev) -> None:
         with self._lock:

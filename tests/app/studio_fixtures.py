@@ -111,6 +111,49 @@ def hand_plan(scenario: str | dict = "flat-littledog", step: float = 0.06, cycle
     return Plan.model_validate(plan).model_dump(mode="json")
 
 
+def hand_check(plan: dict) -> dict:
+    """A check document whose recording replays the plan's own trunk (nominal joints)."""
+    from app.studio_scene import yaw_wxyz
+    from app.studio_timeline import Timeline
+
+    robot = robots.load(plan["robot"])
+    tl = Timeline(plan, robot)
+    names = list(robot.q_nominal)
+    base, quat, feet = [], [], []
+    for t in tl.t:
+        b, yaw = tl.base_at(float(t))
+        base.append(b.tolist())
+        quat.append(list(yaw_wxyz(yaw)))
+        feet.append(tl.feet_at(float(t)).tolist())
+    n = len(tl.t)
+    rec = {
+        "rate_hz": 10.0,
+        "joint_names": names,
+        "legs": tl.legs,
+        "t": tl.t.tolist(),
+        "base_position": base,
+        "base_quaternion": quat,
+        "joint_positions": [[robot.q_nominal[j] for j in names]] * n,
+        "feet": feet,
+        "contacts": [[True] * len(tl.legs)] * n,
+        "planned_base_position": base,
+        "planned_base_yaw": [0.0] * n,
+        "planned_com": base,
+        "planned_feet": feet,
+    }
+    return {
+        "format": "legstudio.check/1",
+        "ok": True,
+        "reached_goal": True,
+        "fell": False,
+        "max_foothold_error_m": 0.004,
+        "max_slip_m": 0.001,
+        "sim_time_s": tl.duration,
+        "wall_time_s": 1.0,
+        "recording": rec,
+    }
+
+
 @dataclass
 class FakeInfo:
     id: str
@@ -155,7 +198,7 @@ class FakeRunner:
             time.sleep(self.delay_s)
             if info.state == "cancelled":
                 return
-            info.result = hand_plan(payload)
+            info.result = hand_check(payload) if kind == "check" else hand_plan(payload)
             info.state, info.progress, info.message = "done", 1.0, "done"
             if on_update:
                 on_update(info)

@@ -72,6 +72,7 @@ def test_second_plan_while_one_runs_is_refused_and_the_first_lands(studio):
     assert first is not None
     assert studio.request_plan() is None
     assert "already running" in studio.notices[-1][0]
+    assert studio.request_check() is None  # no plan yet, and a job runs
     assert len(studio.runner.jobs) == 1
     studio.runner.gate.set()
     assert wait_for(lambda: studio.scene_version > 0)
@@ -268,3 +269,21 @@ def test_each_robot_model_is_shown_standing_at_the_start(robot_id):
         st.close()
     finally:
         server.stop()
+
+
+def test_mujoco_check_shows_the_verdict_and_the_simulated_robot(studio):
+    assert studio.request_check() is None and studio.notices[-1][0] == "No plan"
+    studio.show_plan(hand_plan("flat-littledog"))
+    handled = studio.jobs_handled
+    assert studio.request_check() is not None
+    assert wait_for(lambda: studio.jobs_handled > handled)
+    assert studio.notices[-1][0] == "MuJoCo check passed"
+    assert "MuJoCo check **passed**" in studio.gui_status.content
+    assert len(nodes(studio, "/sim/")) > 4
+    sim = studio.server.scene.get_handle_by_name("/sim")
+    studio.set_time(studio.timeline.duration)
+    x_end = sim.position[0]
+    studio.set_time(0.0)
+    assert x_end - sim.position[0] > 0.05  # the recorded trunk walks with the playback
+    studio.show_plan(hand_plan("flat-littledog", step=0.05))  # a new plan drops the old check
+    assert studio.check is None and not nodes(studio, "/sim")
