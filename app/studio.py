@@ -37,6 +37,8 @@ FPS = 30.0
 PLOT_HZ = 5.0
 #: force arrows: metres per newton of contact force (scaled by robot weight at draw time)
 FORCE_LENGTH_PER_WEIGHT = 0.25  # an arrow carrying the full weight is 0.25 m long
+#: notifications longer than this are cut (at a word)
+NOTE_CHARS = 320
 #: drawn height of the friction cones and radius of the foothold discs [m]
 CONE_HEIGHT = 0.035
 FOOTHOLD_RADIUS = 0.012
@@ -271,6 +273,8 @@ class Studio:
         self, client, title: str, body: str, color: str = "red", seconds: float | None = 12.0
     ) -> None:
         targets = [client] if client is not None else list(self.server.get_clients().values())
+        if len(body) > NOTE_CHARS:  # the panel's status keeps the whole text where it matters
+            body = body[: NOTE_CHARS - 1].rsplit(" ", 1)[0] + " …"
         for c in targets:
             try:
                 c.add_notification(title, body, color=color, auto_close_seconds=seconds)
@@ -1326,6 +1330,7 @@ class Studio:
                 f"  \nMuJoCo check {verdict} (orange robot): goal {c.get('reached_goal')}, "
                 f"fell {c.get('fell')}, foothold error "
                 f"{1000 * c.get('max_foothold_error_m', 0):.0f} mm"
+                + (f"  \n*{c['reason']}*" if c.get("reason") else "")
             )
 
     def _on_cancel(self, ev) -> None:
