@@ -187,3 +187,16 @@ def test_two_clients_agree_and_a_second_plan_is_refused(browser, studio):
     assert na == nb and na
     a.close()
     b.close()
+
+
+def test_replay_file_opens_without_the_server(browser, studio, tmp_path):
+    from tests.app.studio_fixtures import hand_plan
+
+    studio.show_plan(hand_plan(studio.scenario))
+    path = tmp_path / "replay.html"
+    path.write_text(studio.replay_html(fps=10.0))
+    page = browser.new_page(viewport={"width": 1200, "height": 800})
+    page.goto(path.as_uri())
+    wait_nodes(page, "/plan/com", "/plan/footholds/LF", "/robot")
+    shot(page, "10_replay_offline.png")
+    page.close()
