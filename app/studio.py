@@ -926,7 +926,7 @@ class Studio:
                     thickness=0.007,
                     visible=lv["CoM path"],
                 )
-            if tl.zmp_com is not None:
+            if tl.zmp_com is not None and tl.zmp_path is not None:
                 scene.add_line_segments(
                     "/plan/zmp/com",
                     geo.polyline_segments(tl.zmp_com),
