@@ -85,3 +85,22 @@ def test_planned_flat_walk_passes(name):
     assert p.status in ("optimal", "feasible"), p.message
     r = check_plan(p)
     assert r.ok, r.reason
+
+
+@pytest.mark.parametrize(("robot_id", "step"), [("littledog", 0.04), ("go2", 0.08)])
+def test_stage2_trot_over_reachable_footsteps_walks(robot_id, step):
+    """Stage 2's own CWC motion (and the ZMP baseline) over hand-built trot footsteps that the
+    legs can reach: a dynamic trot with stage 2's timing (0.4 s swings, 0.1 s transfers) that
+    physics must accept. Separates what the controller can do from stage 1's footholds."""
+    sc = _scenario(f"flat-{robot_id}")
+    robot = robots.load(robot_id)
+    hand = crawl_plan(sc, robot, step=step, cycles=3, gait="trot")
+    regions = hand.scenario.region_objects()
+    motion = plan_motion(hand.scenario, robot, regions, hand.footsteps)
+    assert motion.motion is not None, motion.message
+    zmp = plan_zmp(hand.scenario, robot, regions, hand.footsteps, motion.motion)
+    plan = hand.model_copy(update={"motion": motion.motion, "zmp": zmp.zmp})
+    for mot in ("cwc", "zmp"):
+        r = check_plan(plan, motion=mot)
+        assert r.ok, f"{mot}: {r.reason}"
+        assert r.max_ik_error_m < 1e-3
