@@ -86,6 +86,7 @@ class Studio:
         self.speed = 1.0
         self.job_id: str | None = None
         self.job_kind = "plan"
+        self._early_update = None  # a progress report that came before submit() returned
         self.check: dict | None = None  # the MuJoCo check of the shown plan
         self._sim_urdf = None
         self._sim_t = np.zeros(0)
@@ -1179,6 +1180,9 @@ class Studio:
         self.gui_status.content = (
             f"{verb} **{payload.get('name', self.scenario['name'])}** … (job {job})"
         )
+        early, self._early_update = self._early_update, None
+        if early is not None and early.id == job and not early.final:
+            self._show_progress(early, kind)
         return job
 
     def _on_job_update(self, info, kind: str, revision: int) -> None:
@@ -1188,8 +1192,14 @@ class Studio:
                 target=self._finish_job, args=(info, kind, revision), daemon=True
             ).start()
             return
+        if self.job_id is None:  # submit() has not returned the id yet: keep it for _submit
+            self._early_update = info
+            return
         if info.id != self.job_id:
             return
+        self._show_progress(info, kind)
+
+    def _show_progress(self, info, kind: str) -> None:
         self.gui_progress.value = 100.0 * float(info.progress)
         verb = "Planning" if kind == "plan" else "MuJoCo check"
         self.gui_status.content = f"{verb} … {info.progress * 100:.0f} %: {info.message}"

@@ -70,6 +70,7 @@ def test_second_plan_while_one_runs_is_refused_and_the_first_lands(studio):
     studio.runner.gate = threading.Event()
     first = studio.request_plan()
     assert first is not None
+    assert wait_for(lambda: studio.gui_progress.value == pytest.approx(30.0))  # runner's report
     assert studio.request_plan() is None
     assert "already running" in studio.notices[-1][0]
     assert studio.request_check() is None  # no plan yet, and a job runs
