@@ -3,9 +3,9 @@
 ``.venv/bin/python docs/gait_plots.py`` plans the built-in ``flat-<robot>`` and
 ``rough-<robot>`` scenarios (the rough one from x = 0.25 m, 64/96 steps, so the plot shows
 the blocks) with the stage-1 MIQP and writes ``docs/gait_<flat|rough>_<robot>.png``: one row
-per leg, a bar where the leg swings; red bars are swings whose foothold height changes by
-more than γ_z (the roughness binaries δ_z), and the top panel is the number of swing legs per
-phase with the height of the contact centre below it.
+per leg, a bar where the leg swings; red bars are swings whose foothold is more than γ_z
+above or below the contact centre of the leg's previous stance (what the roughness binaries
+δ_z mark); the top panel is the number of swing legs per phase.
 """
 
 from __future__ import annotations
@@ -51,11 +51,26 @@ def draw(sc, robot, res, path: Path) -> None:
     n = robot.n_legs
     names = list(robot.leg_names)
     gamma = sc.costs.roughness_threshold
-    last = {f.leg: f.position[2] for f in res.footsteps[:n]}
-    swings = []  # (phase, leg index, rough?)
+    # plan order: leg k's j-th step is step k + j n; Δz against the contact centre of the
+    # stance before the leg's previous step (thesis §4.2.1, what δ_z measures)
+    per_leg: list[list] = [[] for _ in range(n)]
     for f in res.footsteps[n:]:
-        swings.append((f.phase, names.index(f.leg), abs(f.position[2] - last[f.leg]) > gamma))
-        last[f.leg] = f.position[2]
+        per_leg[names.index(f.leg)].append(f)
+    J = max((len(p) for p in per_leg), default=0)
+    F = np.zeros((n + n * J, 3))
+    for k in range(n):
+        last = res.footsteps[k].position
+        F[k] = last
+        for j in range(J):
+            if j < len(per_leg[k]):
+                last = per_leg[k][j].position
+            F[n + k + j * n] = last
+    C = np.array([F[i : i + n].mean(axis=0) for i in range(n * J + 1)])
+    swings = []  # (phase, leg index, rough?)
+    for k in range(n):
+        for j, f in enumerate(per_leg[k]):
+            i = k + j * n
+            swings.append((f.phase, k, abs(F[n + i, 2] - C[max(i - n, 0), 2]) > gamma))
     K = max((p for p, _, _ in swings), default=0)
     fig, (ax0, ax1) = plt.subplots(
         2, 1, figsize=(max(6.0, 0.28 * K + 2), 4.2), sharex=True,
@@ -64,7 +79,7 @@ def draw(sc, robot, res, path: Path) -> None:
     count = np.zeros(K + 1)
     for p, k, rough in swings:
         count[p] += 1
-        ax1.barh(k, 1.0, left=p - 0.5, height=0.7, color="tab:red" if rough else "tab:green")
+        ax1.barh(k, 0.8, left=p - 0.4, height=0.7, color="tab:red" if rough else "tab:green")
     ax0.step(np.arange(1, K + 1), count[1:], where="mid", color="k")
     ax0.set_ylabel("swing legs")
     ax0.set_ylim(0, n - 1)
@@ -76,7 +91,7 @@ def draw(sc, robot, res, path: Path) -> None:
     ax1.set_yticks(range(n))
     ax1.set_yticklabels(names)
     ax1.invert_yaxis()
-    ax1.set_xlabel("gait phase (green: swing, red: swing with |Δz| > γ_z)")
+    ax1.set_xlabel("gait phase (green: swing; red: swing with |Δz| > γ_z vs the stance's centre)")
     ax1.set_xlim(0.5, K + 0.5)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -133,11 +133,16 @@ def _gap(problem: cp.Problem, name: str) -> tuple[float | None, str | None]:
     stats = problem.solver_stats
     extra = getattr(stats, "extra_stats", None) if stats is not None else None
     if name == "scip" and isinstance(extra, dict) and "model" in extra:
-        model = extra["model"]
+        # read the gap, then drop the SCIP model at once: left to the cyclic garbage
+        # collector, pyscipopt's Model was seen to crash the process when freed
+        # ("free(): invalid pointer")
+        model = extra.pop("model")
         try:
             gap = float(model.getGap())
         except Exception:
             gap = None
+        model.freeProb()
+        del model
         return (gap if gap is not None and math.isfinite(gap) else None), extra.get("scip_status")
     if name == "gurobi" and extra is not None:
         try:

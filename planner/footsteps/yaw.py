@@ -57,8 +57,8 @@ def yaw_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
             cons += [s <= 1, s >= -1, c <= 1, c >= -1]
             for sel, mm, nn, big, val in ((S, ms, ns, Ms, s), (Cb, mc, nc, Mc, c)):
                 cons += [
-                    lo - th <= (lo - Lo) * (1 - sel),  # eq. 3.9/3.10: θ on the segment
-                    th - hi <= (Hi - hi) * (1 - sel),
+                    lo - th <= cp.multiply(lo - Lo, 1 - sel),  # eq. 3.9/3.10: θ on segment
+                    th - hi <= cp.multiply(Hi - hi, 1 - sel),
                     val - (mm * th + nn) <= cp.multiply(big, 1 - sel),
                     (mm * th + nn) - val <= cp.multiply(big, 1 - sel),
                 ]
