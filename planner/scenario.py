@@ -94,6 +94,11 @@ class MotionSettings(StrictModel):
     com_height: Annotated[float, Field(gt=0, le=5.0)] | None = (
         None  # [m] above feet; None = robot's
     )
+    # stance feet within this fraction of their reach polygon from the planned trunk
+    # (planner/motion/kinematics.py); None = no kinematic constraint in stage 2
+    reach_fraction: Annotated[float, Field(gt=0, le=1.0)] | None = 1.0
+    # |CoM height - nominal| bound [m]; None = 0.25 x the robot's smallest reach radius
+    height_band: Annotated[float, Field(gt=0, le=1.0)] | None = None
     enabled: bool = True
 
 

@@ -13,7 +13,9 @@ stance. (An unconstrained Kajita preview tracker lets the ZMP leave a trot's dia
 anticipates the next phase, which tips the robot even on flat ground; the constrained form is
 the fair baseline.) The CoM height follows the stance height (the same nominal as the CWC
 planner) with the same jerk smoothing; the ZMP model ignores that acceleration, as ZMP planners
-do. The angular momentum is zero (LIPM).
+do. The angular momentum is zero (LIPM). The CoM keeps every stance foot within reach of the
+trunk it implies at every grid point (the kinematic family of planner/motion/kinematics.py,
+the same the CWC planner has), so the two plans are compared under the same kinematics.
 
 It is then scored with the same CWC margin (planner/metrics.py) on the same knots as the CWC
 plan: on flat ground with μ = 1 both are positive; on rough ground with μ = 0.5 the ZMP plan
@@ -29,6 +31,7 @@ import numpy as np
 
 from planner import metrics
 from planner.cwc import GRAVITY
+from planner.motion.kinematics import reach_rows
 from planner.motion.params import MotionParams
 from planner.motion.schedule import Schedule, ScheduleError, build_schedule
 from planner.plan import Motion, Zmp
@@ -37,6 +40,7 @@ from planner.results import ZmpResult
 SUB = 5  # fine steps per knot interval
 R_JERK = 1e-6  # weight on jerk² against ZMP error² [s^6]
 ZMP_INSET = 0.005  # the ZMP stays this far inside support polygons [m]
+REACH_WEIGHT = 1.0  # L1 penalty on the reach slack per grid point [1/m] (ZMP error² is in m²)
 
 
 class ZmpInfeasible(RuntimeError):
@@ -71,7 +75,7 @@ def support_halfspaces(points_xy: np.ndarray, inset: float):
     return eq[:, :2], -eq[:, 2] - inset, np.zeros((0, 2)), np.zeros(0)
 
 
-def _zmp_qp(ref, support, dt, start, end, gain):
+def _zmp_qp(ref, support, dt, start, end, gain, reach=None):
     """Wieber's ZMP QP over the whole horizon, both axes: piecewise-constant jerk, LIPM
     states, ``min Σ |z − z_ref|² + R |jerk|²`` s.t. z in the support polygon at every grid
     point, rest at both ends. Returns (c, ċ, c̈) each (N + 1, 2)."""
@@ -82,7 +86,10 @@ def _zmp_qp(ref, support, dt, start, end, gain):
     A, B = _lipm_matrices(dt)
     nx = 3 * (N + 1)
     per = nx + N  # per axis: states then jerks
-    n = 2 * per
+    n = 2 * per + (N + 1)  # + a reach slack per grid point [m] (kinematics.py)
+
+    def S(j):
+        return 2 * per + j
 
     def X(ax, j):  # state column indices
         return ax * per + 3 * j + np.arange(3)
@@ -111,6 +118,18 @@ def _zmp_qp(ref, support, dt, start, end, gain):
     irows, icols, ivals, bin_ = [], [], [], []
     ri = 0
     for j in range(N + 1):
+        irows.append(ri)
+        icols.append(S(j))
+        ivals.append(-1.0)
+        bin_.append(0.0)
+        ri += 1
+        if reach is not None:  # the CoM keeps the stance feet within reach (kinematics.py)
+            for row, rhs in zip(*reach[j]):
+                irows += [ri, ri, ri]
+                icols += [X(0, j)[0], X(1, j)[0], S(j)]
+                ivals += [row[0], row[1], -1.0]
+                bin_.append(rhs)
+                ri += 1
         G, g, Ge, ge = support[j]
         for Gm, gm, is_eq in ((Ge, ge, True), (G, g, False)):
             for row, rhs in zip(Gm, gm):
@@ -147,6 +166,7 @@ def _zmp_qp(ref, support, dt, start, end, gain):
             q[idx] += -2 * ref[j, ax] * Cz
         for j in range(N):
             d[U(ax, j)] = 2 * R_JERK
+    q[2 * per :] = REACH_WEIGHT
     P = sp.csc_matrix((Pv, (Pr, Pc)), shape=(n, n)) + sp.diags(d)
     P = sp.triu(P, format="csc")
     Amat = sp.vstack([Aeq, Ain], format="csc")
@@ -221,8 +241,10 @@ def reference_zmp(schedule: Schedule, t_fine: np.ndarray) -> np.ndarray:
     return np.column_stack([np.interp(t_fine, at, av[:, i]) for i in range(2)])
 
 
-def zmp_trajectory(schedule: Schedule, params: MotionParams):
-    """The ZMP-baseline CoM at the knots: (com, com_vel, com_acc, zmp) each (K, 3)."""
+def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
+    """The ZMP-baseline CoM at the knots: (com, com_vel, com_acc, zmp) each (K, 3). With
+    ``robot`` (and ``params.reach_fraction``) the CoM keeps every stance foot within reach at
+    every grid point, the kinematic family the CWC planner has (planner/motion/kinematics.py)."""
     K = schedule.n_knots
     dtf = params.dt / SUB
     t_fine = np.arange((K - 1) * SUB + 1) * dtf
@@ -235,7 +257,11 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams):
     for j in range(len(t_fine)):
         k = min(j // SUB, K - 1)
         support.append(support_halfspaces(schedule.positions(k)[:, :2], ZMP_INSET))
-    status, c_xy, v_xy, a_xy = _zmp_qp(ref, support, dtf, start[:2], end[:2], h / g0)
+    reach = None
+    if robot is not None and params.reach_fraction is not None:
+        rows = reach_rows(schedule, robot, params.reach_fraction)
+        reach = [rows[min(j // SUB, K - 1)] for j in range(len(t_fine))]
+    status, c_xy, v_xy, a_xy = _zmp_qp(ref, support, dtf, start[:2], end[:2], h / g0, reach)
     if status not in ("Solved", "AlmostSolved"):
         raise ZmpInfeasible(status)
     out[0, :, :2], out[1, :, :2], out[2, :, :2] = c_xy, v_xy, a_xy
@@ -260,7 +286,7 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
     ):
         return ZmpResult("error", "the motion's knots differ from the footsteps' schedule", None)
     try:
-        c, _v, a, zmp = zmp_trajectory(schedule, params)
+        c, _v, a, zmp = zmp_trajectory(schedule, params, robot)
     except ZmpInfeasible as e:
         return ZmpResult(
             "infeasible",

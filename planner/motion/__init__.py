@@ -10,6 +10,9 @@
    iteration): pass 1 with B_r centred on the footstep-based r* (CoM within
    ``first_pass_radius`` of it), pass 2 with B_r (1 × 1 × 0.5 cm) re-centred on pass 1's CoM, so
    the robust bound on |k_G|_1 holds for the CoM actually planned.
+   :mod:`.kinematics` keeps every stance foot within reach of the trunk the CoM implies
+   (Dai & Tedrake 2016's kinematic constraints, thesis §3.2.1's reach model) and the CoM
+   height in a band.
 4. :mod:`.forces` — contact forces inside the cones realising each knot's wrench.
 5. :mod:`planner.metrics` — the reported margins are recomputed from the final trajectory.
 
@@ -27,6 +30,7 @@ import numpy as np
 
 from planner import metrics
 from planner.cwc import MARGIN_DEFINITION, Cwc, compute_cwc, contact_wrench
+from planner.motion import kinematics
 from planner.motion import problem as fam
 from planner.motion.forces import recover_forces
 from planner.motion.params import MotionParams
@@ -59,7 +63,7 @@ def _stance_cwcs(schedule: Schedule, n_edges: int) -> list[Cwc]:
     return out
 
 
-def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower):
+def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower, robot=None):
     L = fam.Layout(schedule.n_knots)
     c = fam.Conic(L.n)
     fam.integration(c, L, params.dt)
@@ -73,6 +77,9 @@ def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower):
         eps_lower,
     )
     fam.height_band(c, L, schedule.nominal_com[:, 2], params.height_band)
+    if robot is not None and params.reach_fraction is not None:
+        kinematics.reach(c, L, schedule, robot, params.reach_fraction)
+    kinematics.reach_slack(c, L)
     semi = np.asarray(params.com_ellipsoid, dtype=float)
     fam.angular_momentum_bound(c, L, mass, r_star, semi)
     fam.com_ellipsoid(c, L, r_star, np.broadcast_to(radius, 3))
@@ -83,6 +90,9 @@ def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower):
         params.weight_acceleration,
         params.weight_margin,
         params.weight_worst_margin * schedule.n_knots,
+        params.weight_reach,
+        params.weight_jerk,
+        params.dt,
     )
     A, b = c.matrices()
     cones = [clarabel.ZeroConeT(c.eq.n), clarabel.NonnegativeConeT(c.ineq.n)]
@@ -107,9 +117,9 @@ def _solve(P, q, A, b, cones) -> _Solution:
     )
 
 
-def _diagnose(schedule, cwcs, mass, params, r_star, radius) -> str:
+def _diagnose(schedule, cwcs, mass, params, r_star, radius, robot=None) -> str:
     """Why pass 1 is infeasible: re-solve with the margin free and name the worst knot."""
-    _, P, q, A, b, cones = _assemble(schedule, cwcs, mass, params, r_star, radius, -1e6)
+    _, P, q, A, b, cones = _assemble(schedule, cwcs, mass, params, r_star, radius, -1e6, robot)
     L = fam.Layout(schedule.n_knots)
     sol = _solve(P, q, A, b, cones)
     if sol.x is None:
@@ -130,8 +140,11 @@ def _diagnose(schedule, cwcs, mass, params, r_star, radius) -> str:
     )
 
 
-def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> MotionResult:
-    """Solve the motion SOCP over a built schedule (see module docstring)."""
+def solve_schedule(
+    schedule: Schedule, mass: float, params: MotionParams, robot=None
+) -> MotionResult:
+    """Solve the motion SOCP over a built schedule (see module docstring). With ``robot``
+    (and ``params.reach_fraction`` set) the kinematic family of :mod:`.kinematics` applies."""
     t_build = time.perf_counter()
     cwcs = _stance_cwcs(schedule, params.friction_edges)
     r_star = schedule.nominal_com
@@ -143,6 +156,7 @@ def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> Mot
         r_star,
         params.first_pass_radius,
         params.margin_lower_bound,
+        robot,
     )
     build_s = time.perf_counter() - t_build
     s1 = _solve(P, q, A, b, cones)
@@ -156,7 +170,7 @@ def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> Mot
     }
     if s1.x is None:
         if s1.status == "infeasible":
-            msg = _diagnose(schedule, cwcs, mass, params, r_star, params.first_pass_radius)
+            msg = _diagnose(schedule, cwcs, mass, params, r_star, params.first_pass_radius, robot)
         else:
             msg = f"the motion SOCP failed in the solver ({s1.status})"
         return MotionResult(
@@ -173,6 +187,7 @@ def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> Mot
         r1,
         np.asarray(params.com_ellipsoid, dtype=float),
         params.margin_lower_bound,
+        robot,
     )
     build_s += time.perf_counter() - t2
     s2 = _solve(P, q, A, b, cones)
@@ -184,6 +199,16 @@ def solve_schedule(schedule: Schedule, mass: float, params: MotionParams) -> Mot
     solve_s = s1.solve_s + s2.solve_s + (time.perf_counter() - t_f)
     msg = "" if s2.x is not None else f"second pass failed ({s2.status}); first pass kept"
     extras["forces_ok"] = motion[1]
+    excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
+    extras["reach_excess_m"] = float(excess.max())
+    if excess.max() > 1e-4:
+        k = int(np.argmax(excess))
+        note = (
+            f"the footholds leave no trunk position within reach at {int((excess > 1e-4).sum())}"
+            f" knots (worst {100 * excess[k]:.1f} cm at knot {k}, t={schedule.t[k]:.2f} s, "
+            f"phase {schedule.phase_of_knot[k]}); the CoM minimises the excess"
+        )
+        msg = "; ".join(x for x in (msg, note) if x)
     if not motion[1]:
         status = "feasible"
         msg = "; ".join(x for x in (msg, "the contact-force QP did not converge") if x)
@@ -249,7 +274,7 @@ def plan_motion(scenario, robot, regions, footsteps: list[Footstep]) -> MotionRe
         schedule = build_schedule(footsteps, robot.leg_names, regions, params)
     except ScheduleError as e:
         return MotionResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
-    return solve_schedule(schedule, robot.mass, params)
+    return solve_schedule(schedule, robot.mass, params, robot)
 
 
 # keep the metrics module importable from here for callers that evaluate plans

@@ -33,12 +33,20 @@ class MotionParams:
         com_ellipsoid: semi-axes of B_r (eq. 4.9) [m], (3,).
         first_pass_radius: radius of the CoM set of the first pass around the footstep-based
             nominal r* [m]; the second pass re-centres B_r on the first pass' CoM.
-        height_band: the CoM stays within ± this of the nominal height over the stance [m].
+        height_band: the CoM stays within ± this of the nominal height over the stance [m]
+            (:mod:`.kinematics`; from settings: ``MotionSettings.height_band`` or 0.25 × the
+            smallest leg ``reach_radius``).
+        reach_fraction: every stance foot stays within this fraction of its leg's reach
+            polygon from the trunk implied by the CoM (:mod:`.kinematics`); None disables
+            the reach family (the pre-kinematics formulation, for comparisons).
         com_height: CoM height above the mean foot height [m].
         weight_angular, weight_acceleration, weight_margin: c_k, c_a, c_ε of eq. 4.10.
         weight_worst_margin: weight of the worst knot's margin ε_min per knot (the objective
             gets ``− weight · K · ε_min``), a max-min term beside eq. 4.10's sum; 0 is the
             thesis' objective. Without it the sum may leave one knot at ε_L (measured).
+        weight_reach: exact L1 penalty per knot on the reach slack [1/m] (kinematics.py):
+            large enough that the slack is 0 whenever the footholds allow it.
+        weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
     """
 
     dt: float = 0.1
@@ -50,11 +58,14 @@ class MotionParams:
     com_ellipsoid: tuple[float, float, float] = (0.01, 0.01, 0.005)
     first_pass_radius: float = 0.25
     height_band: float = 0.02
+    reach_fraction: float | None = None
     com_height: float = 0.2
     weight_angular: float = 1.0
     weight_acceleration: float = 0.01
     weight_margin: float = 1.0
     weight_worst_margin: float = 0.25
+    weight_reach: float = 1e4
+    weight_jerk: float = 0.0
 
     @classmethod
     def from_settings(cls, settings: MotionSettings, robot) -> MotionParams:
@@ -62,6 +73,9 @@ class MotionParams:
         height = settings.com_height
         if height is None:
             height = float(robot.nominal_height + robot.com_B[2])
+        band = settings.height_band
+        if band is None:
+            band = 0.25 * min(float(leg.reach_radius) for leg in robot.legs)
         return cls(
             dt=settings.dt,
             swing_duration=settings.swing_duration,
@@ -71,6 +85,8 @@ class MotionParams:
             margin_lower_bound=settings.margin_lower_bound,
             com_ellipsoid=tuple(float(x) for x in settings.com_ellipsoid),
             com_height=float(height),
+            height_band=float(band),
+            reach_fraction=settings.reach_fraction,
             weight_angular=settings.weight_angular,
             weight_acceleration=settings.weight_acceleration,
             weight_margin=settings.weight_margin,

@@ -10,8 +10,9 @@ facets (cached per stance in :mod:`planner.cwc`). ``bench/motion.py`` measures b
 
 Variables per knot k (Layout order): CoM r_k [m], ṙ_k [m/s], r̈_k [m/s²], angular momentum about
 the world origin k_O,k [N m s] and its rate k̇_O,k [N m], margin ε_k [N, N m], bound s_k on
-|k_G|_1 [N m s]. Integration: piecewise-linear acceleration between knots (cubic position),
-the same for k_O — exact and consistent, so r, ṙ, r̈ of the plan satisfy it to round-off.
+|k_G|_1 [N m s], reach slack σ_k ≥ 0 [m] (planner/motion/kinematics.py). Integration:
+piecewise-linear acceleration between knots (cubic position), the same for k_O — exact and
+consistent, so r, ṙ, r̈ of the plan satisfy it to round-off.
 
 Clarabel form: ``min ½ xᵀPx + qᵀx  s.t.  A x + z = b,  z ∈ {0}ⁿ × ℝ₊ⁿ × SOC × … × SOC``.
 """
@@ -26,8 +27,8 @@ import scipy.sparse as sp
 from planner.cwc import GRAVITY
 
 G0 = -float(GRAVITY[2])  # [m/s^2]
-NAMES = ("r", "v", "a", "kO", "kd", "eps", "s")
-WIDTH = {"r": 3, "v": 3, "a": 3, "kO": 3, "kd": 3, "eps": 1, "s": 1}
+NAMES = ("r", "v", "a", "kO", "kd", "eps", "s", "sr")
+WIDTH = {"r": 3, "v": 3, "a": 3, "kO": 3, "kd": 3, "eps": 1, "s": 1, "sr": 1}
 #: the 8 sign vectors ω_j of |k_G|_1 = max_j ω_j · k_G (eq. 4.9)
 OMEGAS = np.array([[sx, sy, sz] for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)], float)
 
@@ -260,13 +261,34 @@ def com_ellipsoid(c: Conic, L: Layout, r_star: np.ndarray, semi_axes: np.ndarray
     c.soc_dims.extend([4] * K)
 
 
-def objective(L: Layout, c_k: float, c_a: float, c_eps: float, c_min: float = 0.0):
+def objective(
+    L: Layout,
+    c_k: float,
+    c_a: float,
+    c_eps: float,
+    c_min: float = 0.0,
+    c_reach: float = 0.0,
+    c_jerk: float = 0.0,
+    dt: float = 0.1,
+):
     """Eq. 4.10: ``Σ_k c_k s_k² + c_a |r̈_k|² − c_ε ε_k`` as ``½ xᵀPx + qᵀx``, plus
-    ``− c_min ε_min`` (the max-min term of :func:`worst_margin`; 0 gives the thesis' sum)."""
+    ``− c_min ε_min`` (the max-min term of :func:`worst_margin`; 0 gives the thesis' sum),
+    ``+ c_reach Σ σ_k`` (exact L1 penalty of the reach slack, kinematics.py) and
+    ``+ c_jerk Σ |(r̈_k+1 − r̈_k)/dt|²`` (CoM jerk, against bobbing; 0 gives the thesis)."""
     d = np.zeros(L.n)
     d[L.idx("s").ravel()] = 2 * c_k
     d[L.idx("a").ravel()] = 2 * c_a
     q = np.zeros(L.n)
     q[L.idx("eps").ravel()] = -c_eps
     q[L.eps_min] = -c_min
-    return sp.diags(d, format="csc"), q
+    q[L.idx("sr").ravel()] = c_reach
+    P = sp.diags(d, format="csc")
+    if c_jerk > 0 and L.K > 1:
+        a = L.idx("a")
+        m = 3 * (L.K - 1)
+        rows = np.concatenate([np.arange(m), np.arange(m)])
+        cols = np.concatenate([a[1:].ravel(), a[:-1].ravel()])
+        vals = np.concatenate([np.ones(m), -np.ones(m)]) / dt
+        D = sp.csc_matrix((vals, (rows, cols)), shape=(m, L.n))
+        P = P + 2 * c_jerk * (D.T @ D)
+    return sp.triu(P, format="csc"), q

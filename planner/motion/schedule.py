@@ -53,6 +53,9 @@ class Schedule:
             to touch-down) at ``com_height`` over their mean height [m].
         support_height: (K,) mean height of the feet in contact [m].
         legs: the robot's legs in contract order.
+        yaw: (K,) trunk yaw [rad]: the initial stance's yaw, then each phase's footstep yaw
+            (stage 1's cycle yaw) from its touch-down knot, linearly interpolated in time
+            between touch-downs (unwrapped) — the same reference ``sim/reference.py`` tracks.
     """
 
     t: np.ndarray
@@ -62,6 +65,7 @@ class Schedule:
     nominal_com: np.ndarray
     support_height: np.ndarray
     legs: tuple[str, ...]
+    yaw: np.ndarray | None = None
 
     @property
     def n_knots(self) -> int:
@@ -140,6 +144,8 @@ def build_schedule(
 
     add_full("rest", 0, n_rest)
     t_cursor = n_rest
+    yaw_k = [0]  # knot indices and yaws of the touch-downs (the start first)
+    yaw_v = [float(np.mean(np.unwrap([f.yaw for f in initial])))]
     for ph in phases:
         moving = [f for f in steps if f.phase == ph]
         swing_legs = [f.leg for f in moving]
@@ -174,6 +180,8 @@ def build_schedule(
             feet_xyz.append(np.mean(pts, axis=0))
         current.update(target)
         t_cursor += n_sw
+        yaw_k.append(t_cursor)
+        yaw_v.append(float(np.mean(np.unwrap([f.yaw for f in moving]))))
         add_full("transfer", ph, n_tr)
         t_cursor += n_tr
     add_full("rest", phases[-1] if phases else 0, n_rest + 1)  # +1: the final knot
@@ -184,6 +192,7 @@ def build_schedule(
     support_h = np.array([np.mean([c.position[2] for c in cs]) for cs in knots_contacts])
     nominal = feet.copy()
     nominal[:, 2] = feet[:, 2] + params.com_height
+    yaw = np.interp(np.arange(K), yaw_k, np.unwrap(yaw_v))
     return Schedule(
         t=t,
         phase_of_knot=np.array(phase_of, dtype=int),
@@ -192,4 +201,5 @@ def build_schedule(
         nominal_com=nominal,
         support_height=support_h,
         legs=tuple(legs),
+        yaw=yaw,
     )

@@ -1,0 +1,138 @@
+"""Kinematic feasibility of the CoM motion: every stance foot within reach of the trunk.
+
+Dai & Tedrake (2016, "Planning robust walking motion on uneven terrain via convex
+optimization") keep the kinematic constraints of the centroidal plan as convex (here linear)
+limits on the foot position relative to the body; the thesis' reach model (§3.2.1, eq. 3.3–3.6)
+is a polygon around the leg's nominal foothold in the trunk frame. Stage 1 imposes it relative
+to the *contact centres*; stage 2 moves the CoM away from them (up to ``first_pass_radius``),
+and without this family the plans asked for feet 4–9 cm beyond the legs' reach from the
+planned trunk (measured in the MuJoCo check, docs/check.md).
+
+The trunk follows the CoM: base origin ``b_k = r_k − R(ψ_k) com_B`` with the trunk level and
+its yaw ψ_k known from stage 1 (the cycle yaws, interpolated in time between touch-downs
+exactly as the tracking reference in ``sim/reference.py`` does). For each knot k and each foot
+j in contact at its foothold p_j:
+
+    reach (eq. 3.4–3.5 at every knot):   R(ψ_k)ᵀ (p_j − r_k)_xy + (com_B − nominal_foot_B,j)_xy
+                                        ∈ fraction · P_j
+
+— linear in r_k, because ψ_k is data. ``P_j`` is the leg's reach polygon, chosen like stage
+1's ``reach_model="auto"``: the robot's ``reach_box_B`` (trunk frame) or the regular octagon
+inscribed in ``reach_radius``, whichever has the larger mean area over the legs; ``fraction``
+(:attr:`MotionParams.reach_fraction`) shrinks it towards the nominal foot.
+
+    height (eq. 3.6's counterpart for the trunk):   |r_z,k − z*_k| ≤ height_band
+
+with ``z*_k`` the nominal CoM height (mean foot height, a swinging foot interpolated, plus
+``com_height``; :func:`planner.motion.problem.height_band`). The reach polygons are measured at
+the nominal height, so the band keeps the trunk near it; it also stops the CoM from bobbing to
+buy margin with vertical load (measured ±2 cm at the former 2 cm band).
+
+Stage 1 checks reach in plan order, one step at a time, not in the phase-wise stances of a
+trot (measured: flat-littledog's first trot phase moves RH 17 cm while LH stays, a stance in
+which no trunk position has all feet inside the boxes — 1.7 cm short at best). So the reach
+rows carry a slack per knot, ``A_k r_k − σ_k ≤ b_k``, σ_k ≥ 0 with an exact L1 penalty
+(``weight_reach``): σ = 0 wherever the footholds allow it, and otherwise the CoM takes the
+trunk position that minimises the worst foot's excess. The result reports the residual
+(``extras["reach_excess_m"]``, and the message names the worst knot).
+
+The same constraints are applied to the ZMP baseline (planner/zmp.py) so both motions are
+compared under the same kinematics. :func:`reach_violation` recomputes them from a plan
+document for tests and for the check.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: sides of the polygon inscribed in the reach disc (stage 1's ``disc_sides``)
+DISC_SIDES = 8
+
+
+def reach_polygons(robot) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per leg, the reach polygon as halfspaces ``G d ≤ h`` on the foot offset d [m] from the
+    nominal foot, trunk frame (x-y); box or inscribed octagon, as stage 1's ``auto``."""
+    lo = np.array([leg.reach_box_B[0] for leg in robot.legs], dtype=float)
+    hi = np.array([leg.reach_box_B[1] for leg in robot.legs], dtype=float)
+    rad = np.array([leg.reach_radius for leg in robot.legs], dtype=float)
+    box_area = float(np.mean(np.prod(hi - lo, axis=1)))
+    disc_area = float(np.mean(0.5 * DISC_SIDES * rad**2 * math.sin(2 * math.pi / DISC_SIDES)))
+    out = []
+    for j in range(robot.n_legs):
+        if box_area >= disc_area:
+            G = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+            h = np.array([hi[j, 0], -lo[j, 0], hi[j, 1], -lo[j, 1]])
+        else:
+            ang = 2 * np.pi * (np.arange(DISC_SIDES) + 0.5) / DISC_SIDES
+            G = np.column_stack([np.cos(ang), np.sin(ang)])
+            h = np.full(DISC_SIDES, rad[j] * math.cos(math.pi / DISC_SIDES))
+        out.append((G, h))
+    return out
+
+
+def _rot2(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+def reach_rows(schedule, robot, fraction: float):
+    """The reach constraints as ``A_r r_xy ≤ b`` per knot: a list over knots of (A (m, 2),
+    b (m,)) acting on the CoM's x-y [m]."""
+    polys = reach_polygons(robot)
+    legs = list(robot.leg_names)
+    com_B = np.asarray(robot.com_B, dtype=float)[:2]
+    out = []
+    for k in range(schedule.n_knots):
+        R = _rot2(float(schedule.yaw[k]))
+        As, bs = [], []
+        for c in schedule.contacts[k]:
+            j = legs.index(c.leg)
+            G, h = polys[j]
+            off = com_B - np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
+            p = np.asarray(c.position[:2], dtype=float)
+            # G (Rᵀ (p − r) + off) ≤ f h   ⇔   −G Rᵀ r ≤ f h − G (Rᵀ p + off)
+            GR = G @ R.T
+            As.append(-GR)
+            bs.append(fraction * h - G @ (R.T @ p + off))
+        out.append((np.vstack(As), np.concatenate(bs)))
+    return out
+
+
+def reach_slack(c, L) -> None:
+    """``σ_k ≥ 0`` (always added, so the slack is pinned to 0 when the reach is off)."""
+    sr = L.idx("sr")[:, 0]
+    c.ineq.add(np.arange(L.K), sr, -np.ones(L.K), np.zeros(L.K), L.K)
+
+
+def reach(c, L, schedule, robot, fraction: float) -> None:
+    """Append the reach rows of every knot: ``A_k r_k,xy − σ_k ≤ b_k`` (see module
+    docstring). σ_k is penalised exactly (L1, ``weight_reach``) so it is 0 whenever the
+    footholds allow a trunk position within reach."""
+    r, sr = L.idx("r"), L.idx("sr")
+    for k, (A, b) in enumerate(reach_rows(schedule, robot, fraction)):
+        m = A.shape[0]
+        rows = np.concatenate([np.repeat(np.arange(m), 2), np.arange(m)])
+        cols = np.concatenate([np.tile(r[k, :2], m), np.full(m, sr[k, 0])])
+        vals = np.concatenate([A.ravel(), -np.ones(m)])
+        c.ineq.add(rows, cols, vals, b, m)
+
+
+def reach_violation(com, yaw, contacts, robot, fraction: float = 1.0) -> np.ndarray:
+    """Per knot, the largest violation of the reach polygons [m] (≤ 0: all feet within
+    reach), recomputed from plain arrays: CoM (K, 3), trunk yaw (K,), and per knot a list of
+    (leg, foothold (3,)) pairs — e.g. from a plan document's ``motion.contacts``."""
+    polys = reach_polygons(robot)
+    legs = list(robot.leg_names)
+    com_B = np.asarray(robot.com_B, dtype=float)[:2]
+    out = np.full(len(com), -np.inf)
+    for k, cs in enumerate(contacts):
+        R = _rot2(float(yaw[k]))
+        for leg, p in cs:
+            j = legs.index(leg)
+            G, h = polys[j]
+            nom = np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
+            d = R.T @ (np.asarray(p[:2], float) - np.asarray(com[k][:2], float)) + com_B - nom
+            out[k] = max(out[k], float(np.max(G @ d - fraction * h)))
+    return out

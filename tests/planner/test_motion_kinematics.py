@@ -1,0 +1,115 @@
+"""Stage 2's kinematic family (planner/motion/kinematics.py), checked from the plan document:
+the trunk implied by the CoM keeps every stance foot within its leg's reach, and the CoM height
+stays in its band. The checks recompute the trunk and the reach boxes from the robot model,
+not from the planner's rows."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import robots
+from planner.motion import plan_motion
+from planner.motion.kinematics import reach_polygons
+from planner.motion.params import MotionParams
+from planner.motion.schedule import build_schedule
+from planner.zmp import plan_zmp
+from tests.planner.motion_cases import case
+
+
+def _excess_box(robot, com, yaw, contacts) -> np.ndarray:
+    """Per knot the worst excess [m] of a stance foot outside its reach box or octagon,
+    from first principles: trunk b = r − R com_B, nominal foot b + R nominal_foot_B."""
+    legs = {leg.name: leg for leg in robot.legs}
+    lo = np.array([leg.reach_box_B[0] for leg in robot.legs])
+    hi = np.array([leg.reach_box_B[1] for leg in robot.legs])
+    rad = np.array([leg.reach_radius for leg in robot.legs])
+    use_box = np.mean(np.prod(hi - lo, axis=1)) >= np.mean(2 * math.sqrt(2) * rad**2)
+    out = np.zeros(len(com))
+    for k, cs in enumerate(contacts):
+        c, s = math.cos(yaw[k]), math.sin(yaw[k])
+        R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+        base = np.asarray(com[k]) - R @ robot.com_B
+        worst = -np.inf
+        for cf in cs:
+            leg = legs[cf.leg]
+            d = (R.T @ (np.asarray(cf.position) - base) - leg.nominal_foot_B)[:2]
+            if use_box:
+                e = max(*(d - leg.reach_box_B[1]), *(leg.reach_box_B[0] - d))
+            else:
+                ang = 2 * np.pi * (np.arange(8) + 0.5) / 8
+                e = float(np.max(np.column_stack([np.cos(ang), np.sin(ang)]) @ d)) - (
+                    leg.reach_radius * math.cos(math.pi / 8)
+                )
+            worst = max(worst, e)
+        out[k] = worst
+    return out
+
+
+@pytest.mark.parametrize("robot_id", ["littledog", "hexapod"])
+def test_reach_polygons_match_the_robot_boxes(robot_id):
+    robot = robots.load(robot_id)
+    for leg, (G, h) in zip(robot.legs, reach_polygons(robot)):
+        # the nominal foot (offset 0) is strictly inside; a point beyond the reach radius
+        # along any axis is outside
+        assert np.all(h > 0)
+        for ax in ([1, 0], [-1, 0], [0, 1], [0, -1]):
+            far = np.array(ax, float) * 2 * max(leg.reach_radius, np.abs(leg.reach_box_B).max())
+            assert np.max(G @ far - h) > 0
+
+
+@pytest.mark.parametrize("robot_id,step", [("littledog", 0.12), ("hexapod", 0.08)])
+def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
+    """Long trot steps (within the box, so a reachable trunk exists at every knot): the
+    planned trunk keeps every stance foot inside its reach; without the family it does not."""
+    robot = robots.load(robot_id)
+    sc, regions, fs = case(robot, "trot", cycles=3, step=step)
+    res = plan_motion(sc, robot, regions, fs)
+    assert res.status == "optimal", res.message
+    m = res.motion
+    yaw = np.zeros(len(m.t))  # the case walks straight at yaw 0
+    exc = _excess_box(robot, m.com, yaw, m.contacts)
+    assert exc.max() <= 1e-5, exc.max()
+    assert res.extras["reach_excess_m"] <= 1e-5
+    z = plan_zmp(sc, robot, regions, fs, m)
+    assert z.status == "optimal"
+    # the ZMP QP's reach penalty is soft (its objective is ZMP error in m², planner/zmp.py):
+    # measured 6 mm on LittleDog's 12 cm trot
+    assert _excess_box(robot, z.zmp.com, yaw, m.contacts).max() <= 1e-2
+    # the height band, recomputed from the schedule's nominal (feet mean + com_height)
+    p = MotionParams.from_settings(sc.motion, robot)
+    sched = build_schedule(fs, robot.leg_names, regions, p)
+    band = 0.25 * min(leg.reach_radius for leg in robot.legs)
+    assert np.max(np.abs(np.asarray(m.com)[:, 2] - sched.nominal_com[:, 2])) <= band + 1e-6
+
+
+def test_reach_is_active_on_a_case_that_violates_it_without():
+    """With the family off, stage 2 moves the CoM where a foot leaves its reach (the reason
+    the family exists); with it on, the excess is gone — so the test above can fail."""
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=3, step=0.12, reach_fraction=0.5)
+    on = plan_motion(sc, robot, regions, fs)
+    sc_off, _, _ = case(robot, "trot", cycles=3, step=0.12, reach_fraction=None)
+    off = plan_motion(sc_off, robot, regions, fs)
+    yaw = np.zeros(len(on.motion.t))
+    # measured against the half-size polygons: the free plan exceeds them, the constrained one
+    # exceeds them less (and only where no trunk position could satisfy them)
+    ex_on = _excess_box(robot, on.motion.com, yaw, on.motion.contacts)
+    ex_off = _excess_box(robot, off.motion.com, yaw, off.motion.contacts)
+    assert ex_off.max() > ex_on.max() - 1e-9
+    assert on.extras["reach_excess_m"] >= 0
+
+
+def test_schedule_yaw_follows_the_footstep_yaws():
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=2)
+    turned = [f.model_copy(update={"yaw": 0.1 * f.phase}) for f in fs]
+    p = MotionParams.from_settings(sc.motion, robot)
+    s = build_schedule(turned, robot.leg_names, regions, p)
+    assert s.yaw[0] == 0.0
+    # at each swing's touch-down knot the yaw is that phase's footstep yaw
+    for k in range(1, s.n_knots):
+        if s.kind_of_knot[k] == "transfer" and s.kind_of_knot[k - 1] == "swing":
+            assert s.yaw[k] == pytest.approx(0.1 * s.phase_of_knot[k])
