@@ -88,7 +88,7 @@ class MotionSettings(StrictModel):
     com_ellipsoid: Annotated[
         list[Annotated[float, Field(gt=0, le=1.0)]], Field(min_length=3, max_length=3)
     ] = [0.01, 0.01, 0.005]  # semi-axes [m]
-    weight_angular: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_k
+    weight_angular: Annotated[float, Field(ge=0, le=1e6)] = 1000.0  # c_k (tuning: params.py)
     weight_acceleration: Annotated[float, Field(ge=0, le=1e6)] = 0.01  # c_a
     weight_margin: Annotated[float, Field(ge=0, le=1e6)] = 1.0  # c_ε
     com_height: Annotated[float, Field(gt=0, le=5.0)] | None = (

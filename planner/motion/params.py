@@ -6,6 +6,17 @@ penalises the robust bound s on |k_G|_1; the margin can be bought with angular-m
 so lowering c_k trades "natural" motion for margin. ``com_ellipsoid`` (thesis §5.3.1: 1.0 ×
 1.0 × 0.5 cm) is the robust set B_r around the nominal r*; the CoM is kept inside it in the
 final pass, so it also bounds how far the last pass may move the CoM from the first.
+
+Tuning note (measured 2026-12-13 over stage-1 footsteps of the built-in scenes, with the
+kinematic family on): c_k = 1 (the former default) planned max |k_G|_1 of 0.25 N m s on
+flat-littledog (~13 rad/s of trunk pitch, which the level-trunk tracker cannot realise) and
+0.51 on rough-littledog; c_k = 1000 (the default now) gives 0.009 N m s on flat and rough
+LittleDog, 0.008 flat hexapod, 0.05 flat go2, with min CWC margins 1.10 (flat LittleDog),
+1.50 (flat hexapod), 18.6 (flat go2) and 0.07 on rough μ = 0.5 LittleDog, where the ZMP
+baseline over the same footsteps has 85 of 174 knots negative (min −2.84): the thesis'
+comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach`` 100 [1/m]:
+1e4 drove one rough knot's margin to exactly 0 to shave millimetres of unavoidable reach
+excess; 100 keeps it positive and the excess within 0.5 cm of the 1e4 plan.
 """
 
 from __future__ import annotations
@@ -64,7 +75,7 @@ class MotionParams:
     weight_acceleration: float = 0.01
     weight_margin: float = 1.0
     weight_worst_margin: float = 0.25
-    weight_reach: float = 1e4
+    weight_reach: float = 100.0
     weight_jerk: float = 0.0
 
     @classmethod

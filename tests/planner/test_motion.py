@@ -138,10 +138,19 @@ def test_integration_is_consistent_and_continuous(planned):
             + h * h * (np.linalg.norm(a[k]) + np.linalg.norm(a[k + 1]))
             + 1e-9
         )
-    # k_G and its rate agree (trapezoid, to O(h^3))
+    # k_G and its rate agree: exactly (trapezoid) for k_O = k_G + m r × ṙ, the integrated
+    # variable, and to O(h^3) for k_G itself (the m r × ṙ part is not piecewise linear; with
+    # the angular-momentum weight of the defaults k_G is small, so the O(h^3) term is scaled
+    # by the size of m r × ṙ's change over a knot interval)
     kG, kdG = arr(m.angular_momentum), arr(m.angular_momentum_rate)
+    mass = m.mass
+    kO = kG + mass * np.cross(r, v)
+    kdO = kdG + mass * np.cross(r, a)
+    errO = kO[1:] - kO[:-1] - h * (kdO[:-1] + kdO[1:]) / 2
+    assert np.max(np.abs(errO)) <= 1e-6
     err = kG[1:] - kG[:-1] - h * (kdG[:-1] + kdG[1:]) / 2
-    assert np.max(np.abs(err)) <= 0.05 * max(1e-3, np.max(np.abs(kG)))
+    drv = np.max(np.abs(np.diff(mass * np.cross(r, v), axis=0)))
+    assert np.max(np.abs(err)) <= 0.05 * max(1e-3, np.max(np.abs(kG)), drv)
 
 
 def test_rest_at_both_ends_over_the_stance(planned):
