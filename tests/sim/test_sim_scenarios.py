@@ -6,9 +6,9 @@
   The CWC motion must pass. Whether the ZMP motion slips or falls is recorded, not assumed:
   the test asserts that the check's verdict agrees with what it measured.
 * Stage 1 + stage 2 plans of the flat scenes, short horizon, through the check. These are
-  the issue's acceptance criteria; they are expected to fail today (see the reasons the check
-  gives: the plans ask for feet out of the legs' reach and trot with large centroidal angular
-  momentum), so they are ``xfail`` (not strict): when the planner or the controller is
+  the issue's acceptance criteria; they are expected to fail today (the exact reason per
+  scene is in its ``xfail``: stage 1's footholds are out of reach in the trot's phase-wise
+  stances), so they are ``xfail`` (not strict): when the planner or the controller is
   fixed they start passing and say so.
 """
 
@@ -71,12 +71,41 @@ def test_rough_cwc_motion_walks_and_zmp_is_measured(rough_plan, record_property)
     record_property("cwc_max_slip_m", cwc.max_slip_m)
 
 
-@pytest.mark.xfail(
-    reason="stage-1/2 plans ask for feet out of reach and trot with large k_G (see the check's "
-    "reason); the controller falls on these trots",
-    strict=False,
+_REACH = (
+    "stage 1 checks reach in plan order, not in the phase-wise trot stances: its footholds "
+    "leave no trunk position within reach at the transfer knots (stage 2 minimises the excess, "
+    "planner/motion/kinematics.py); measured 2026-12-13: "
 )
-@pytest.mark.parametrize("name", ["flat-littledog", "flat-go2", "flat-hexapod"])
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            "flat-littledog",
+            marks=pytest.mark.xfail(
+                reason=_REACH + "excess 5.3 cm, IK error 6.4 cm, falls at t=1.9 s (trunk tilt)",
+                strict=False,
+            ),
+        ),
+        pytest.param(
+            "flat-go2",
+            marks=pytest.mark.xfail(
+                reason=_REACH + "excess 12.6 cm; walks to the goal (1.4 cm) but the foothold "
+                "error is 0.114 m > 0.067 m (RF misses a touch-down)",
+                strict=False,
+            ),
+        ),
+        pytest.param(
+            "flat-hexapod",
+            marks=pytest.mark.xfail(
+                reason=_REACH + "excess 6.2 cm; walks without falling, ends 7.0 cm from the "
+                "goal (tolerance 6.5 cm), foothold error 0.119 m > 0.022 m",
+                strict=False,
+            ),
+        ),
+    ],
+)
 def test_planned_flat_walk_passes(name):
     from planner.pipeline import plan
 
