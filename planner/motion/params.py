@@ -13,8 +13,8 @@ flat-littledog (~13 rad/s of trunk pitch, which the level-trunk tracker cannot r
 0.51 on rough-littledog; c_k = 1000 (the default now) gives 0.009 N m s on flat and rough
 LittleDog, 0.008 flat hexapod, 0.05 flat go2, with min CWC margins 1.10 (flat LittleDog),
 1.50 (flat hexapod), 18.6 (flat go2) and 0.07 on rough μ = 0.5 LittleDog, where the ZMP
-baseline over the same footsteps has 85 of 174 knots negative (min −2.84): the thesis'
-comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach`` 100 [1/m]:
+baseline over the same footsteps has 85 of 174 knots negative (min −2.84; 12 below −0.05):
+the thesis' comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach`` 100 [1/m]:
 1e4 drove one rough knot's margin to exactly 0 to shave millimetres of unavoidable reach
 excess; 100 keeps it positive and the excess within 0.5 cm of the 1e4 plan.
 """
