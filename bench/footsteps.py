@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 import robots
 from planner.footsteps import FootstepParams, plan_footsteps
@@ -43,7 +45,7 @@ def _solve(sc: Scenario, params: FootstepParams | None = None, *, fresh: bool = 
     return res, time.perf_counter() - t0
 
 
-def _runs(sc, params=None, n=3):
+def _runs_here(sc, params=None, n=3):
     times, res = [], None
     for _ in range(n):
         res, wall = _solve(sc, params)
@@ -51,6 +53,31 @@ def _runs(sc, params=None, n=3):
         if res.status != "optimal":
             break
     return res, statistics.median(times), len(times)
+
+
+class _Crashed:
+    """Stands in for a result when SCIP crashed the worker process (seen rarely here:
+    ``free(): invalid pointer`` inside the native library)."""
+
+    status = "crashed"
+    integer_variables = 0
+    gap = None
+    objective = None
+    extras = {"goal_distance_m": float("nan")}
+
+
+_POOL: list[ProcessPoolExecutor] = []
+
+
+def _runs(sc, params=None, n=3):
+    """`_runs_here` in a worker process, so a native crash costs one row, not the bench."""
+    if not _POOL:
+        _POOL.append(ProcessPoolExecutor(max_workers=1))
+    try:
+        return _POOL[0].submit(_runs_here, sc, params, n).result()
+    except BrokenProcessPool:
+        _POOL.clear()
+        return _Crashed(), float("nan"), 0
 
 
 def _gap(g) -> str:
@@ -87,12 +114,15 @@ def table_5_1() -> str:
 
 
 VARIANTS = [
-    ("all improvements (default)", FootstepParams()),
-    ("big-M regions instead of convex hull", FootstepParams(region_formulation="bigm")),
+    (
+        "defaults (big-M regions, pruning, shared yaw selectors, hull reach, trim window)",
+        FootstepParams(),
+    ),
+    ("convex-hull regions instead of big-M", FootstepParams(region_formulation="hull")),
     ("no region pruning", FootstepParams(prune_regions=False)),
     ("separate sin/cos binaries (thesis)", FootstepParams(yaw_formulation="separate")),
     ("big-M box reach over yaw segments", FootstepParams(reach_gating="bigm")),
-    ("no a-priori tangent cuts", FootstepParams(tangent_cuts=False)),
+    ("a-priori tangent cuts on the squared costs", FootstepParams(tangent_cuts=True)),
     ("trimming allowed everywhere (thesis)", FootstepParams(trim_reach_factor=None)),
 ]
 
@@ -100,7 +130,7 @@ VARIANTS = [
 def what_helped() -> str:
     cases = [("stepping_stones-littledog", 12), ("flat-littledog", 24), ("flat-hexapod", 24)]
     out = [
-        "### What helped — one formulation choice undone at a time (median of up to 3 runs, "
+        "### What helped — one formulation choice changed at a time (median of up to 3 runs, "
         f"time limit {TIME_LIMIT:g} s)",
         "",
         "| variant | " + " | ".join(f"{n} ({N} steps)" for n, N in cases) + " |",
@@ -128,7 +158,7 @@ def chunking() -> str:
                             ("flat-hexapod", 36, (None, 12))):  # fmt: skip
         for ch in chunks:
             sc = _scenario(name, N, chunk=ch, limit=60.0)
-            res, t = _solve(sc)
+            res, t, _ = _runs(sc, None, 1)
             obj = "—" if res.objective is None else f"{res.objective:.2f}"
             out.append(
                 f"| {name} | {N} | {ch or 'none'} | {t:.2f} | {res.status} | {obj} | "

@@ -56,7 +56,8 @@ TANGENTS = np.concatenate([-TANGENTS[::-1], [0.0], TANGENTS])
 class Squares:
     """Collects ``Σ x²`` terms in epigraph form with a priori tangent cuts.
 
-    Each element gets its own epigraph variable ``e ≥ x²`` (a small cone: SCIP's outer
+    Off by default (``FootstepParams.tangent_cuts``): measured slower with SCIP here. Each
+    element then gets its own epigraph variable ``e ≥ x²`` (a small cone: SCIP's outer
     approximation of one large second-order cone converges slowly, most of the root time in
     the prototype) plus the tangents ``e ≥ 2 a x - a²`` at fixed points ``a``, so the very
     first LP already approximates the quadratic cost well. The exact cone stays, so the

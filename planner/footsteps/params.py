@@ -6,8 +6,9 @@ Tuning guide (units on every field):
   segments mean more binaries but a smaller chord error (the reach limits are shrunk by it).
 * ``yaw_rate_max`` bounds the trunk-yaw change between consecutive cycles; it also prunes the
   yaw segments each cycle can use (fewer binaries on long straight walks).
-* ``region_formulation``: ``"hull"`` (convex-hull / disaggregated, tight relaxation, more
-  continuous variables) or ``"bigm"`` (thesis eq. 3.8, big-M derived from the step's bounds).
+* ``region_formulation``: ``"bigm"`` (thesis eq. 3.8, big-M derived from the step's bounds;
+  the default: measured 1.3-2x faster with SCIP here) or ``"hull"`` (convex-hull /
+  disaggregated, tighter relaxation, more continuous variables).
 * ``yaw_formulation``: ``"shared"`` (one segment selector per cycle for sin AND cos,
   convex-combination form) or ``"separate"`` (thesis eq. 3.9–3.12: own S and C binaries).
 * ``reach_model``: ``"box"`` (the robot's ``reach_box_B`` in the trunk frame, gated by the yaw
@@ -35,11 +36,11 @@ class FootstepParams:
     yaw_segment: float = math.pi / 8  # [rad] width of one piecewise-linear sin/cos segment
     yaw_rate_max: float = math.pi / 8  # [rad] max trunk-yaw change per cycle of n_l steps
     yaw_margin: float = math.pi / 8  # [rad] yaw range beyond [start, goal] the plan may use
-    region_formulation: Literal["hull", "bigm"] = "hull"
+    region_formulation: Literal["hull", "bigm"] = "bigm"  # measured faster here (BENCHMARKS)
     yaw_formulation: Literal["shared", "separate"] = "shared"
     reach_model: Literal["auto", "box", "disc"] = "auto"
     reach_gating: Literal["hull", "bigm"] = "hull"  # box reach over yaw segments (reach.py)
-    tangent_cuts: bool = True  # a-priori tangents on the squared cost terms (objective.py)
+    tangent_cuts: bool = False  # a-priori tangents on squared costs; measured slower (BENCHMARKS)
     disc_sides: int = 8  # polygon inscribed in the reach disc (thesis: a square, 4)
     side_margin_frac: float = 0.3  # left-right pair lateral gap >= this x nominal gap [-]
     min_stance: int | None = None  # legs on the ground in every phase; None: 2 (n=4) / 3 (n=6)

@@ -121,8 +121,9 @@ def plan_footsteps(
         t0 = time.perf_counter()
         out = solve(c.problem, scenario.solver, time_limit_s=left)
         if out.status == "error" and "no incumbent" not in out.message:
-            # a numerical failure of the solver: retry once with the big-M region form
-            alt = FootstepParams(**{**params.__dict__, "region_formulation": "bigm"})
+            # a numerical failure of the solver: retry once with the other region form
+            other = "hull" if params.region_formulation == "bigm" else "bigm"
+            alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st = build_structure(
                 robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw,
                 Nc, alt,
@@ -131,8 +132,8 @@ def plan_footsteps(
             set_parameters(c, st)
             out = solve(c.problem, scenario.solver, time_limit_s=left)
             if out.status != "error":
-                messages.append(f"chunk {chunks + 1}: solver failed on the hull form, "
-                                "solved with big-M regions")  # fmt: skip
+                messages.append(f"chunk {chunks + 1}: solver failed, solved with the "
+                                f"{other} region form")  # fmt: skip
         wall = time.perf_counter() - t0
         build_t += c.build_time_s if c.solves == 0 else 0.0
         c.solves += 1

@@ -7,7 +7,9 @@ region's plane (``z = a x + b y + c`` per region). Two formulations of the impli
   ``x_ir,z = a_r x_ir,x + b_r x_ir,y + c_r H_ir``; its LP relaxation is the convex hull of the
   union of the regions, the tightest possible.
 * ``"bigm"`` — thesis form, ``A_r f_i ≤ b_r + M_r (1 - H_ir)`` with ``M_r`` per row the largest
-  violation over the bounding box of the step's candidate regions (tight, not a guess).
+  violation over the bounding box of the step's candidate regions (tight, not a guess). The
+  default: with few candidate regions per step (pruning) SCIP solved it faster than the hull
+  form in every case measured (BENCHMARKS.md, "what helped").
 
 Only the step's candidate regions (pruned by reachability, :mod:`.structure`) get a binary.
 """
