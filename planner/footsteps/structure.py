@@ -80,9 +80,15 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
         def orient(a, b, c):
             return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 
-        return (orient(p0, p1, q0) * orient(p0, p1, q1) <= 0) and (
-            orient(q0, q1, p0) * orient(q0, q1, p1) <= 0
-        )
+        o1, o2 = orient(p0, p1, q0), orient(p0, p1, q1)
+        o3, o4 = orient(q0, q1, p0), orient(q0, q1, p1)
+        if max(abs(o1), abs(o2), abs(o3), abs(o4)) < 1e-15:  # collinear: do they overlap?
+            return all(
+                min(p0[c], p1[c]) <= max(q0[c], q1[c]) + 1e-12
+                and min(q0[c], q1[c]) <= max(p0[c], p1[c]) + 1e-12
+                for c in (0, 1)
+            )
+        return (o1 * o2 <= 0) and (o3 * o4 <= 0)
 
     if inside(a[0], b) or inside(b[0], a):
         return 0.0
