@@ -162,3 +162,46 @@ def test_unreachable_goal_region_is_infeasible():
     with pytest.raises(InfeasibleError) as e:
         run(sc)
     assert "cannot be reached" in e.value.reason
+
+
+# --- structure: geometry used for pruning ------------------------------------------------
+def _sq(x0, x1, y0, y1):
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "d"),
+    [
+        (_sq(-0.5, 0.5, -0.5, 0.5), _sq(1.5, 2.5, -0.5, 0.5), 1.0),  # collinear edges, apart
+        (_sq(0, 1, 0, 1), _sq(0.5, 2, 0.5, 2), 0.0),  # overlapping
+        (_sq(0, 1, 0, 1), _sq(1, 2, 0, 1), 0.0),  # touching along an edge
+        (_sq(0, 1, 0, 1), _sq(1.1, 2, 2, 3), float(np.hypot(0.1, 1.0))),  # corner to corner
+    ],
+)
+def test_polygon_distance(a, b, d):
+    from planner.footsteps.structure import polygon_distance
+
+    assert polygon_distance(a, b) == pytest.approx(d, abs=1e-9)
+    assert polygon_distance(b, a) == pytest.approx(d, abs=1e-9)
+
+
+def test_pruning_keeps_first_steps_near_the_start():
+    from planner.footsteps.structure import build_structure, project_stance
+
+    sc = builtin("stepping_stones-littledog")
+    robot = robots.load(sc.robot)
+    regions = sc.region_objects()
+    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
+    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
+    st = build_structure(robot, regions, start, sr, 0.0, goal, gr, sc.goal.yaw, 24,
+                         FootstepParams())  # fmt: skip
+    goal_pad = len(regions) - 1
+    assert all(goal_pad not in st.candidates[i] for i in range(robot.n_legs))  # 1st cycle
+    # every candidate of a step lies within its own-step count of step bounds of the start
+    for i, cand in enumerate(st.candidates):
+        j = i // robot.n_legs + 1
+        for r in cand:
+            V = regions[r].vertices[:, :2]
+            assert np.min(np.linalg.norm(V - start[i % 4, :2], axis=1)) <= (
+                j * st.step_bound[0] + np.ptp(V, axis=0).sum()
+            )
