@@ -97,9 +97,21 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
     return SolveOutcome("error", f"{name}: no solution ({reason})", name, None, elapsed, None)
 
 
+#: SCIP's NLP-based heuristics call Ipopt/MUMPS with METIS ordering, which corrupts the heap
+#: now and then on this machine ("free(): invalid pointer", "corrupted size vs. prev_size";
+#: PySCIPOpt issue #1234); our MIQP needs no NLP heuristic (its NLP is a convex QP), so they
+#: are off
+SCIP_SAFE = {
+    "heuristics/nlpdiving/freq": -1,
+    "heuristics/subnlp/freq": -1,
+    "heuristics/mpec/freq": -1,
+    "heuristics/multistart/freq": -1,
+}
+
+
 def _call(problem, name, limit, settings, scip_params) -> None:
     if name == "scip":
-        params = {"limits/time": limit, "limits/gap": settings.mip_gap}
+        params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE}
         params.update(scip_params or {})
         problem.solve(solver=cp.SCIP, scip_params=params)
     elif name == "gurobi":
@@ -141,7 +153,6 @@ def _gap(problem: cp.Problem, name: str) -> tuple[float | None, str | None]:
             gap = float(model.getGap())
         except Exception:
             gap = None
-        model.freeProb()
         del model
         return (gap if gap is not None and math.isfinite(gap) else None), extra.get("scip_status")
     if name == "gurobi" and extra is not None:
