@@ -101,8 +101,11 @@ def reach_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         ends = sorted({i + 1, min(i + n, N)})
         for e in ends:
             cons += _reach_rows(v, st, i + n, k, e)
-    for k in range(min(n, N + 1)):  # the initial feet, at the last stance they are in (c_k;
-        cons += _reach_rows(v, st, k, k, k)  # for k = 0 that is c_0 with the new cycle's yaw)
+    for k in range(n):  # the initial feet: at c_0 (held with this horizon's first yaw; at a
+        # chunk boundary c_0 is the previous chunk's final stance) and at the last stance
+        # they are in, c_k
+        for e in sorted({0, min(k, N)}):
+            cons += _reach_rows(v, st, k, k, e)
     # eq. 3.6
     cons.append(cp.abs(v.f[:, 2] - v.F[:N, 2]) <= st.dz_max)
     return cons

@@ -148,6 +148,8 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
         ok, d = reach_ok(k, F[k], k)
         if not ok:
             bad.append(f"initial {names[k]}: {d:.3f} m from nominal at stance {k}")
+    if not all(reach_ok(k, F[k], 0)[0] for k in range(n)):
+        bad.append("initial stance: outside reach with the first cycle's yaw")
     pairs = []
     for a, leg in enumerate(robot.legs):
         if leg.side > 0:
