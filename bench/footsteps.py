@@ -189,9 +189,29 @@ def build_vs_solve() -> str:
     ])  # fmt: skip
 
 
+NOTES = """### Reading these numbers
+
+* The machine's 2 cores are shared with other jobs while this runs: times vary by up to ~2×
+  between runs.
+* Short horizons (8–12 steps) solve in 0.2–2 s with SCIP against the thesis' 0.02–0.08 s with
+  Gurobi 2017 — not at the thesis' times. Flat and tilted ground and the hexapod stay under
+  ~20 s up to 36 steps; LittleDog on the 13 stepping stones at 24–36 steps does not close the
+  gap within 20 s (an incumbent is returned, status `feasible`). The prototype of the design
+  doc took 47 s for 24 steps with big-M; here 24 steps reach optimality in ~30 s (chunk table,
+  60 s limit).
+* What makes the shipped scenarios plan in reasonable time is the receding horizon: chunks of
+  two gait cycles (8 steps for LittleDog, 12 for the hexapod). Measured in this session on every
+  built-in scene, full walks to the goal (2 m for stones / tilted blocks / rough / stairs /
+  gaps): LittleDog 1–24 s (18–56 steps), hexapod 3–41 s (28–126 steps), all at the goal
+  (≤ 2 cm) and all passing the independent plan checks (tests/planner/plan_checks.py).
+* The cvxpy problem is built once per structure (start/goal are Parameters), but the build is
+  only ~0.05 s and compilation ~0.1 s here: SCIP's solve is the cost, so caching gains little.
+"""
+
+
 def run() -> str:
     parts = ["## Stage 1 — footstep and gait MIQP", "", table_5_1(), "", what_helped(), "",
-             chunking(), "", build_vs_solve()]  # fmt: skip
+             chunking(), "", build_vs_solve(), "", NOTES]  # fmt: skip
     return "\n".join(parts)
 
 
