@@ -17,6 +17,7 @@ from planner.footsteps.gait import gait_constraints
 from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.reach import reach_constraints, side_constraints
 from planner.footsteps.regions import region_constraints
+from planner.footsteps.stance import stance_constraints
 from planner.footsteps.structure import Structure
 from planner.footsteps.terrain import flat_steps, roughness_constraints
 from planner.footsteps.trim import trim_constraints
@@ -46,6 +47,7 @@ def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
         + yaw_constraints(v, st)
         + reach_constraints(v, st)
         + side_constraints(v, st)
+        + (stance_constraints(v, st) if st.params.stance_compatibility else [])
         + trim_constraints(v, st)
         + gait_constraints(v, st)
         + roughness_constraints(v, st, costs.roughness_threshold)

@@ -27,7 +27,8 @@ from planner.footsteps.variables import Variables
 
 def gait_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     n, N = st.n, st.N
-    cons: list[cp.Constraint] = [cp.sum(v.T, axis=1) == 1 - v.t]  # eq. 4.1
+    eq41: cp.Constraint = cp.sum(v.T, axis=1) == 1 - v.t  # type: ignore[assignment]  # eq. 4.1
+    cons: list[cp.Constraint] = [eq41]
     for m in range(st.M):
         i0, i1 = m * n, min((m + 1) * n, N)
         blk = v.T[i0:i1]

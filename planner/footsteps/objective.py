@@ -45,7 +45,26 @@ def terrain_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.E
     return costs.terrain * (sq(phase_roughness(v, st)) + cp.sum(v.crowd))
 
 
-TERMS = (goal_cost, trim_reward, displacement_cost, duration_cost, terrain_cost)
+def yaw_change_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.Expression:
+    """Not in the thesis: ``w Σ_m (θ_m - θ_m-1)²`` with ``θ_-1`` the start yaw and ``w =
+    FootstepParams.yaw_change_weight`` [1/rad²]. Without it the trunk yaw is free wherever
+    the reach allows it (measured: -0.33 rad on the straight flat-littledog walk), and a
+    turned trunk shrinks the stances the straight walk can use."""
+    w = st.params.yaw_change_weight
+    if w <= 0:
+        return cp.Constant(0.0)
+    prev = cp.hstack([cp.reshape(v.theta0, (1,), order="C"), v.theta[:-1]])
+    return w * sq(v.theta - prev)
+
+
+TERMS = (
+    goal_cost,
+    trim_reward,
+    displacement_cost,
+    duration_cost,
+    terrain_cost,
+    yaw_change_cost,
+)
 
 
 #: tangent points of the linear under-estimators added to every squared term

@@ -47,4 +47,6 @@ class FootstepParams:
     phases_per_cycle: int | None = None  # gait block length; None: n_l (a full crawl fits)
     prune_regions: bool = True  # drop regions a step cannot reach from the start
     trim_reach_factor: float | None = 1.5  # [-] see the tuning guide
+    yaw_change_weight: float = 10.0  # [1/rad^2] cost on the yaw change per cycle (objective)
+    stance_compatibility: bool = True  # a common trunk position for every stance (stance.py)
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -1,0 +1,134 @@
+"""Stance compatibility: a common trunk position for every set of footholds that can stand
+together (thesis §3.2.1, reach model eq. 3.3–3.5, extended to every stance a gait can produce).
+
+Why. :mod:`.reach` checks each foothold at the plan-order stances ``c_i+1`` and ``c_i+n``. A
+gait that swings several legs in one phase (a trot, a tripod) produces stances that are not
+plan-order stances: on flat-littledog the first trot phase moved RH 17 cm while LH stayed, and
+LittleDog's reach allows only 13.4 cm between its hind feet, so no trunk position reached all
+feet of that stance (stage 2 then reported a 5–12 cm reach excess on every built-in scene).
+
+Which footholds stand together. Each cycle has its own block of phases (:mod:`.gait`), so
+cycles are strictly ordered in time. Leg ``k``'s foothold of cycle ``c`` is on the ground from
+its touchdown in cycle ``c`` until its next step in cycle ``c + 1``; in that time every other
+leg ``j`` stands on its foothold of cycle ``c - 1``, ``c`` or ``c + 1`` (cycle ``-1``: the
+initial stance). A trimmed step repeats the leg's previous foothold, so the rule still holds.
+Every such pair is constrained, whatever the gait binaries choose: the constraint does not
+depend on ``T`` (for a crawl it is conservative: it bounds the stride per cycle by the sum of
+two boxes).
+
+Box model (exact, pairwise). The trunk position ``x`` reaches foot ``a`` of leg ``k`` iff
+``x ∈ F[a] - R p_k - R B_k`` (``B_k = [lo_k, hi_k]`` the trunk-frame box). With one trunk yaw
+every set is an axis-aligned box in the trunk frame, and axis-aligned boxes have a common
+point iff they intersect pairwise (Helly's theorem in 1-D, per axis). Two of them intersect iff
+
+    lo_k - hi_j ≤ R(ψ)ᵀ w_ab ≤ hi_k - lo_j,   w_ab = (F[a] - R(θ) p_k) - (F[b] - R(θ) p_j),
+
+with ``R(θ) p`` from the piecewise-linear sin/cos of the later of the two cycles (the yaw the
+stance is held with, as :mod:`.reach` does) and ``R(ψ)ᵀ`` at both ends of each of its yaw
+segments (convex-hull form over the segment selectors, as :func:`.reach._reach_rows`). The
+limits are shrunk by the chord errors: ``|w| (1 - cos(Δψ/2))`` for rotating by a segment end
+and ``|p_k - p_j| (1 - cos(Δψ/2))`` for the piecewise-linear sin/cos.
+
+Disc model (sufficient). The reach disc of radius ``ρ`` (``ρ`` the radius of the circle
+inscribed in stage 2's trunk-frame octagon, so the disc lies inside the polygon stage 2 uses at
+any yaw) puts the trunk in a disc of radius ``ρ`` around ``F[a] - R p_k``. Discs do not obey
+a pairwise Helly rule in 2-D; by Jung's theorem points with pairwise distances ``≤ √3 ρ_min``
+lie in a disc of radius ``ρ_min``, whose centre is a common trunk position. So we impose
+``|w_ab| ≤ √3 ρ_min`` (a regular polygon inscribed in that disc, world frame, any yaw).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import cvxpy as cp
+import numpy as np
+
+from planner.footsteps.reach import nominal_offset
+from planner.footsteps.structure import Structure, rot
+from planner.footsteps.variables import Variables
+
+#: sides of stage 2's reach octagon (planner/motion/kinematics.py DISC_SIDES)
+STAGE2_SIDES = 8
+
+
+def stance_rows(st: Structure) -> list[tuple[int, int, int]]:
+    """Rows of ``F`` that hold each leg's foothold of cycle ``c`` (``c = -1``: the initial
+    stance), as ``(row, leg, cycle)``."""
+    n, N = st.n, st.N
+    out = [(k, k, -1) for k in range(n)]
+    for i in range(N):
+        out.append((i + n, i % n, i // n))
+    return out
+
+
+def compatible_pairs(st: Structure) -> list[tuple[int, int, int, int, int]]:
+    """Every pair of footholds of different legs that can stand together:
+    ``(row_a, leg_k, row_b, leg_j, cycle)`` with ``cycle`` the later of the two cycles."""
+    rows = stance_rows(st)
+    out = []
+    for (a, k, ca), (b, j, cb) in itertools.combinations(rows, 2):
+        if k == j or abs(ca - cb) > 1:
+            continue
+        out.append((a, k, b, j, max(ca, cb, 0)))
+    return out
+
+
+def stance_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """The stance-compatibility family (see module docstring)."""
+    half = st.params.yaw_segment / 2
+    chord = 1 - math.cos(half)
+    cons: list[cp.Constraint] = []
+    if st.reach_model == "disc":
+        S = st.params.disc_sides
+        ang = 2 * np.pi * np.arange(S) / S
+        P = np.column_stack([np.cos(ang), np.sin(ang)])
+        rho = float(st.disc_radius.min()) * math.cos(math.pi / STAGE2_SIDES)
+        bound = math.sqrt(3.0) * rho * math.cos(math.pi / S)
+    for a, k, b, j, m in compatible_pairs(st):
+        m = min(m, st.M - 1)
+        dp = float(np.linalg.norm(st.nominal_xy[k] - st.nominal_xy[j]))
+        w = (v.F[a, :2] - nominal_offset(v, st, k, m)) - (v.F[b, :2] - nominal_offset(v, st, j, m))
+        if st.reach_model == "disc":
+            shrink = dp * chord * math.sqrt(2) + 1e-4
+            cons.append(P @ w <= bound - shrink)
+            continue
+        lo = st.box_lo[k] - st.box_hi[j]
+        hi = st.box_hi[k] - st.box_lo[j]
+        wmax = float(np.linalg.norm(np.maximum(abs(lo), abs(hi))))
+        shrink = (wmax + dp * math.sqrt(2)) * chord + 1e-4
+        cons += _box_rows(v, st, w, lo + shrink, hi - shrink, m, wmax)
+    return cons
+
+
+def _box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> list:
+    """``lo ≤ R(ψ)ᵀ w ≤ hi`` at both ends ψ of cycle ``m``'s selected yaw segment (convex-hull
+    form over the segments; a single segment needs no selector)."""
+    segs = st.yaw_segments[m]
+    G, h = [], []
+    for g in segs:
+        for psi in (g.lo, g.hi):
+            Rt = rot(psi).T
+            G += [Rt, -Rt]
+            h += [hi, -lo]
+    G = np.vstack(G)
+    h = np.concatenate(h)
+    if len(segs) == 1:
+        return [G @ w <= h]
+    S = v.seg[m]
+    assert S is not None
+    if st.params.reach_gating == "bigm":
+        per = len(h) // len(segs)
+        E = np.zeros((len(h), len(segs)))
+        for q in range(len(segs)):
+            E[q * per : (q + 1) * per, q] = 1.0
+        return [G @ w <= h + 2 * wmax * (1 - E @ S)]
+    K = len(segs)
+    Wk = cp.Variable((K, 2))
+    cons = [cp.sum(Wk, axis=0) == w]
+    per = len(h) // K
+    for q in range(K):
+        rows = slice(q * per, (q + 1) * per)
+        cons.append(G[rows] @ Wk[q] <= h[rows] * S[q])
+    return cons
