@@ -14,6 +14,12 @@ the contract footsteps). Reusable by any test that has a plan.
   ``c + R(yaw) p_k`` at the first and the last stance it belongs to, ``c`` the mean of the
   stance, and ``|Δz| ≤ Δz_max`` between a leg's consecutive footholds;
 * the mirrored left/right feet never cross (trunk-frame lateral order in every stance);
+* stance compatibility, phase by phase (the stances the gait really produces, not the
+  plan-order ones): for the stance during each phase's swing and the full stance after its
+  touchdowns, one trunk position has every stance foot inside its leg's reach polygon (trunk
+  frame, the phase's yaw): the box ``reach_box_B`` or the octagon inscribed in
+  ``reach_radius``, whichever has the larger mean area (the rule stage 2 uses) — a small LP
+  (:func:`stance_excess`);
 * optionally, the final stance is at the goal.
 """
 
@@ -22,6 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import linprog
 
 
 def _rot(theta: float) -> np.ndarray:
@@ -166,6 +173,11 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
         for a, b in pairs:
             if lat @ (S[a, :2] - S[b, :2]) <= 0:
                 bad.append(f"stance {e}: {names[a]} is not left of {names[b]} (feet cross)")
+    # --- stance compatibility, phase by phase
+    for p, label, excess in phase_stance_excess(footsteps, robot):
+        if excess > tol:
+            bad.append(f"phase {p} ({label}): no trunk position has every stance foot within "
+                       f"reach (excess {excess:.4f} m)")  # fmt: skip
     # --- goal
     if at_goal is not None:
         goal = nominal_stance(robot, regions, scenario.goal.xy, scenario.goal.yaw)
@@ -174,6 +186,59 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
         if d > at_goal:
             bad.append(f"final stance {d:.3f} m from the goal (> {at_goal})")
     return bad
+
+
+def reach_polygon(robot, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Leg ``k``'s reach polygon ``G d <= h`` on the trunk-frame foot offset ``d`` from the
+    nominal foot [m]: the box, or the regular octagon inscribed in the reach disc, whichever
+    has the larger mean area over the legs."""
+    lo = np.array([leg.reach_box_B[0] for leg in robot.legs], dtype=float)
+    hi = np.array([leg.reach_box_B[1] for leg in robot.legs], dtype=float)
+    rad = np.array([leg.reach_radius for leg in robot.legs], dtype=float)
+    box_area = float(np.mean(np.prod(hi - lo, axis=1)))
+    oct_area = float(np.mean(4 * rad**2 * math.sin(math.pi / 4)))
+    if box_area >= oct_area:
+        G = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+        return G, np.array([hi[k, 0], -lo[k, 0], hi[k, 1], -lo[k, 1]])
+    ang = 2 * np.pi * (np.arange(8) + 0.5) / 8
+    return np.column_stack([np.cos(ang), np.sin(ang)]), np.full(8, rad[k] * math.cos(math.pi / 8))
+
+
+def stance_excess(robot, feet: dict[int, np.ndarray], yaw: float) -> float:
+    """Smallest over trunk positions x of the worst reach violation [m] of the stance
+    ``feet`` (leg -> foothold), with the trunk at ``yaw`` (≤ 0: a trunk position reaches every
+    foot). LP: min t s.t. G_k (R^T (f_k - x) - p_k) - h_k <= t."""
+    R = _rot(yaw)
+    A, b = [], []
+    for k, f in feet.items():
+        G, h = reach_polygon(robot, k)
+        GR = G @ R.T
+        # G R^T f - G R^T x - G p - h <= t  ->  -GR x - t <= h + G p - GR f
+        A.append(np.column_stack([-GR, -np.ones(len(h))]))
+        b.append(h + G @ robot.legs[k].nominal_foot_B[:2] - GR @ np.asarray(f[:2], float))
+    res = linprog([0.0, 0.0, 1.0], A_ub=np.vstack(A), b_ub=np.concatenate(b),
+                  bounds=[(None, None)] * 3, method="highs")  # fmt: skip
+    assert res.status == 0, res.message
+    return float(res.x[2])
+
+
+def phase_stance_excess(footsteps, robot) -> list[tuple[int, str, float]]:
+    """Per phase (in order): the stance excess during the swing and after the touchdowns,
+    the trunk at the yaw of the phase's footsteps."""
+    n = robot.n_legs
+    names = list(robot.leg_names)
+    stance = {k: np.asarray(footsteps[k].position, float) for k in range(n)}
+    out = []
+    for p in sorted({f.phase for f in footsteps[n:]}):
+        steps = [f for f in footsteps[n:] if f.phase == p]
+        yaw = float(steps[0].yaw)
+        swing = {names.index(f.leg) for f in steps}
+        during = {k: x for k, x in stance.items() if k not in swing}
+        out.append((p, "during the swing", stance_excess(robot, during, yaw)))
+        for f in steps:
+            stance[names.index(f.leg)] = np.asarray(f.position, float)
+        out.append((p, "after touchdown", stance_excess(robot, stance, yaw)))
+    return out
 
 
 def swing_counts(footsteps, robot) -> dict[int, int]:
