@@ -29,12 +29,15 @@ segments (convex-hull form over the segment selectors, as :func:`.reach._reach_r
 limits are shrunk by the chord errors: ``|w| (1 - cos(Δψ/2))`` for rotating by a segment end
 and ``|p_k - p_j| (1 - cos(Δψ/2))`` for the piecewise-linear sin/cos.
 
-Disc model (sufficient). The reach disc of radius ``ρ`` (``ρ`` the radius of the circle
-inscribed in stage 2's trunk-frame octagon, so the disc lies inside the polygon stage 2 uses at
-any yaw) puts the trunk in a disc of radius ``ρ`` around ``F[a] - R p_k``. Discs do not obey
-a pairwise Helly rule in 2-D; by Jung's theorem points with pairwise distances ``≤ √3 ρ_min``
-lie in a disc of radius ``ρ_min``, whose centre is a common trunk position. So we impose
-``|w_ab| ≤ √3 ρ_min`` (a regular polygon inscribed in that disc, world frame, any yaw).
+Disc model (exact up to the polygon, by triples). The reach disc of leg ``k`` with radius
+``ρ_k`` (the circle inscribed in stage 2's trunk-frame octagon, so it lies inside the polygon
+stage 2 uses at any yaw) puts the trunk in a disc around ``F[a] - R p_k``, in the world frame
+whatever the yaw. Discs obey no pairwise rule in 2-D, but Helly's theorem in the plane does
+with triples: convex sets have a common point iff every three of them do. So for every triple
+of footholds of three different legs from two consecutive cycles (they can stand together
+pairwise) an auxiliary trunk position ``x_abc`` is placed inside the three sets, each disc
+replaced by the regular ``disc_sides``-gon inscribed in it (world frame). Three sets span at
+most two cycles, so this covers every stance the gait can produce.
 """
 
 from __future__ import annotations
@@ -51,6 +54,8 @@ from planner.footsteps.variables import Variables
 
 #: sides of stage 2's reach octagon (planner/motion/kinematics.py DISC_SIDES)
 STAGE2_SIDES = 8
+#: sides of the world-frame polygon inscribed in each reach disc for the stance triples
+STANCE_SIDES = 16
 
 
 def stance_rows(st: Structure) -> list[tuple[int, int, int]]:
@@ -75,25 +80,51 @@ def compatible_pairs(st: Structure) -> list[tuple[int, int, int, int, int]]:
     return out
 
 
+def compatible_triples(st: Structure) -> list[tuple[tuple[int, int], ...]]:
+    """Every triple of footholds of three different legs within two consecutive cycles, as
+    ``((row, leg), (row, leg), (row, leg))``, with the later cycle last: ``(..., cycle)``."""
+    rows = stance_rows(st)
+    out = []
+    for trip in itertools.combinations(rows, 3):
+        legs = {r[1] for r in trip}
+        cyc = [r[2] for r in trip]
+        if len(legs) < 3 or max(cyc) - min(cyc) > 1:
+            continue
+        out.append(tuple((r[0], r[1]) for r in trip) + ((max(max(cyc), 0), -1),))
+    return out
+
+
+def _disc_constraints(v: Variables, st: Structure, chord: float) -> list[cp.Constraint]:
+    S = STANCE_SIDES
+    ang = 2 * np.pi * np.arange(S) / S
+    P = np.column_stack([np.cos(ang), np.sin(ang)])
+    rho = st.disc_radius * math.cos(math.pi / STAGE2_SIDES) * math.cos(math.pi / S)
+    nom = float(np.max(np.linalg.norm(st.nominal_xy, axis=1)))
+    shrink = nom * chord * math.sqrt(2) + 1e-4  # piecewise-linear sin/cos on R p_k
+    trips = compatible_triples(st)
+    if not trips:
+        return []
+    X = cp.Variable((len(trips), 2), name="trunk_xy")
+    cons: list[cp.Constraint] = []
+    for q, (*feet, (m, _)) in enumerate(trips):
+        m = min(m, st.M - 1)
+        for a, k in feet:
+            centre = v.F[a, :2] - nominal_offset(v, st, k, m)
+            cons.append(P @ (X[q] - centre) <= float(rho[k]) - shrink)
+    return cons
+
+
 def stance_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     """The stance-compatibility family (see module docstring)."""
     half = st.params.yaw_segment / 2
     chord = 1 - math.cos(half)
-    cons: list[cp.Constraint] = []
     if st.reach_model == "disc":
-        S = st.params.disc_sides
-        ang = 2 * np.pi * np.arange(S) / S
-        P = np.column_stack([np.cos(ang), np.sin(ang)])
-        rho = float(st.disc_radius.min()) * math.cos(math.pi / STAGE2_SIDES)
-        bound = math.sqrt(3.0) * rho * math.cos(math.pi / S)
+        return _disc_constraints(v, st, chord)
+    cons: list[cp.Constraint] = []
     for a, k, b, j, m in compatible_pairs(st):
         m = min(m, st.M - 1)
         dp = float(np.linalg.norm(st.nominal_xy[k] - st.nominal_xy[j]))
         w = (v.F[a, :2] - nominal_offset(v, st, k, m)) - (v.F[b, :2] - nominal_offset(v, st, j, m))
-        if st.reach_model == "disc":
-            shrink = dp * chord * math.sqrt(2) + 1e-4
-            cons.append(P @ w <= bound - shrink)
-            continue
         lo = st.box_lo[k] - st.box_hi[j]
         hi = st.box_hi[k] - st.box_lo[j]
         wmax = float(np.linalg.norm(np.maximum(abs(lo), abs(hi))))
