@@ -18,7 +18,7 @@ from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.reach import reach_constraints, side_constraints
 from planner.footsteps.regions import region_constraints
 from planner.footsteps.stance import stance_constraints
-from planner.footsteps.structure import Structure
+from planner.footsteps.structure import Structure, yaw_reference
 from planner.footsteps.terrain import flat_steps, roughness_constraints
 from planner.footsteps.trim import trim_constraints
 from planner.footsteps.variables import Variables, make_variables
@@ -82,3 +82,4 @@ def set_parameters(c: Compiled, st: Structure) -> None:
     c.v.goal.value = st.goal
     c.v.theta0.value = st.start_yaw
     c.v.goal_yaw.value = st.goal_yaw
+    c.v.yaw_ref.value = yaw_reference(st)

@@ -45,16 +45,22 @@ def terrain_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.E
     return costs.terrain * (sq(phase_roughness(v, st)) + cp.sum(v.crowd))
 
 
-def yaw_change_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.Expression:
-    """Not in the thesis: ``w Σ_m (θ_m - θ_m-1)²`` with ``θ_-1`` the start yaw and ``w =
-    FootstepParams.yaw_change_weight`` [1/rad²]. Without it the trunk yaw is free wherever
-    the reach allows it (measured: -0.33 rad on the straight flat-littledog walk), and a
-    turned trunk shrinks the stances the straight walk can use."""
-    w = st.params.yaw_change_weight
-    if w <= 0:
-        return cp.Constant(0.0)
-    prev = cp.hstack([cp.reshape(v.theta0, (1,), order="C"), v.theta[:-1]])
-    return w * sq(v.theta - prev)
+def yaw_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.Expression:
+    """Not in the thesis: ``w_ref Σ_m (θ_m - θ_ref,m)² + w_Δ Σ_m (θ_m - θ_m-1)²`` with
+    ``θ_ref`` the reference yaw (:func:`.structure.yaw_reference`: start yaw turning toward the
+    goal yaw at the yaw-rate bound), ``θ_-1`` the start yaw and the weights
+    ``FootstepParams.yaw_reference_weight`` / ``yaw_change_weight`` [1/rad²]. Without it the
+    trunk yaw is free wherever the reach allows it, and the goal cost of a chunk buys a few mm
+    of stride with it (measured: -0.33 rad on the straight flat-littledog walk, -0.08 rad with
+    the stance family; the reference weight must be of the goal cost's order to stop that)."""
+    p = st.params
+    out = cp.Constant(0.0)
+    if p.yaw_reference_weight > 0:
+        out = out + p.yaw_reference_weight * sq(v.theta - v.yaw_ref)
+    if p.yaw_change_weight > 0:
+        prev = cp.hstack([cp.reshape(v.theta0, (1,), order="C"), v.theta[:-1]])
+        out = out + p.yaw_change_weight * sq(v.theta - prev)
+    return out
 
 
 TERMS = (
@@ -63,7 +69,7 @@ TERMS = (
     displacement_cost,
     duration_cost,
     terrain_cost,
-    yaw_change_cost,
+    yaw_cost,
 )
 
 

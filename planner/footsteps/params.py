@@ -48,5 +48,6 @@ class FootstepParams:
     prune_regions: bool = True  # drop regions a step cannot reach from the start
     trim_reach_factor: float | None = 1.5  # [-] see the tuning guide
     yaw_change_weight: float = 10.0  # [1/rad^2] cost on the yaw change per cycle (objective)
+    yaw_reference_weight: float = 1e4  # [1/rad^2] cost on the yaw off its reference (objective)
     stance_compatibility: bool = True  # a common trunk position for every stance (stance.py)
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -234,6 +234,15 @@ class Structure:
         )
 
 
+def yaw_reference(st: Structure) -> np.ndarray:
+    """Reference trunk yaw per cycle [rad]: from the start yaw toward the goal yaw at
+    the largest yaw rate per cycle, then the goal yaw (a straight walk: the start yaw)."""
+    rate = st.params.yaw_rate_max
+    d = st.goal_yaw - st.start_yaw
+    m = np.arange(1, st.M + 1, dtype=float)
+    return st.start_yaw + np.sign(d) * np.minimum(abs(d), rate * m)
+
+
 def _yaw_grid(lo: float, hi: float, width: float) -> list[YawSegment]:
     a = math.floor(lo / width + 1e-9)
     b = math.ceil(hi / width - 1e-9)

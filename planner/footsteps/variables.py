@@ -12,7 +12,8 @@ Shapes (``n`` legs, ``N`` steps, ``M`` cycles, ``B`` phases per cycle block):
   the linearised products δ_z·T (eq. 4.7);
 * ``rough_phase`` (M, B) in [0, 1], 1 if a phase has a rough swing; ``crowd`` (M, B) ≥ 0 the
   other legs swinging with it (see :mod:`.terrain`);
-* Parameters ``goal`` (n, 3), ``theta0``, ``goal_yaw``.
+* Parameters ``goal`` (n, 3), ``theta0``, ``goal_yaw``, ``yaw_ref`` (M,) the reference yaw per
+  cycle (:func:`.structure.yaw_reference`).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ class Variables:
     goal: cp.Parameter
     theta0: cp.Parameter
     goal_yaw: cp.Parameter
+    yaw_ref: cp.Parameter
 
     def segment_selector(self, m: int, k: int) -> cp.Expression | float:
         """The binary saying cycle ``m`` uses yaw segment ``k`` (1.0 if it has only one)."""
@@ -89,5 +91,5 @@ def make_variables(st: Structure) -> Variables:
         rough_phase=cp.Variable((M, B), nonneg=True, name="rough_phase"),
         crowd=cp.Variable((M, B), nonneg=True, name="crowd"),
         goal=cp.Parameter((n, 3), name="goal"), theta0=cp.Parameter(name="theta0"),
-        goal_yaw=cp.Parameter(name="goal_yaw"),
+        goal_yaw=cp.Parameter(name="goal_yaw"), yaw_ref=cp.Parameter(M, name="yaw_ref"),
     )  # fmt: skip
