@@ -50,4 +50,8 @@ class FootstepParams:
     yaw_change_weight: float = 10.0  # [1/rad^2] cost on the yaw change per cycle (objective)
     yaw_reference_weight: float = 1e4  # [1/rad^2] cost on the yaw off its reference (objective)
     stance_compatibility: bool = True  # a common trunk position for every stance (stance.py)
+    # reach at the plan-order stances c_i+1, c_i+n (reach.py); off by default: with the stance
+    # family it only cut the stride (flat-littledog 20 -> 24 steps, tilted_blocks 17.6 cm
+    # short of the goal), the stance family is the exact condition
+    plan_order_reach: bool = False
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -17,6 +17,11 @@ or the final stance). In the steady walk the foot's offset from nominal then spa
 built into the box. Intermediate stances are not constrained (they lie between the ends on a
 steady walk).
 
+Off by default (``FootstepParams.plan_order_reach``): :mod:`.stance` imposes the exact
+condition — a common trunk position for every stance the gait can produce — and the plan-order
+rows only cut the stride (measured: flat-littledog 20 → 24 steps, tilted_blocks-littledog
+17.6 cm short of the goal with both). Δz (eq. 3.6) is always imposed.
+
 Reach region: ``"disc"`` — a regular polygon inscribed in the leg's ``reach_radius`` in the
 world frame (thesis: a square), valid for any yaw; ``"box"`` — the robot's ``reach_box_B``
 in the trunk frame: for every yaw segment ``[ψ_k, ψ_k+1]`` of the cycle,
@@ -96,6 +101,8 @@ def _reach_rows(v: Variables, st: Structure, row: int, k: int, e: int) -> list[c
 def reach_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     n, N = st.n, st.N
     cons: list[cp.Constraint] = []
+    if st.params.stance_compatibility and not st.params.plan_order_reach:
+        return [cp.abs(v.f[:, 2] - v.F[:N, 2]) <= st.dz_max]  # eq. 3.6 only
     for i in range(N):
         k = st.leg(i)
         ends = sorted({i + 1, min(i + n, N)})

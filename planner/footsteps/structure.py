@@ -290,6 +290,23 @@ def build_structure(
         n,
         (2 * w_max + 2 * math.sin(params.yaw_rate_max / 2) * nom_norm + 2 * shrink) / (1 - 1 / n),
     )
+    if params.stance_compatibility and not params.plan_order_reach:
+        # only the stance family bounds a step: leg k's footholds of cycles c-1 and c both
+        # stand with leg j's foothold of cycle c-1 (stance.py), so the step is at most the
+        # pair set's width twice plus the turn of R (p_k - p_j) between the two yaws
+        turn = 2 * math.sin(params.yaw_rate_max / 2)
+        sb = np.full(n, math.inf)
+        for k in range(n):
+            for j in range(n):
+                if j == k:
+                    continue
+                dp = float(np.linalg.norm(nominal[k] - nominal[j]))
+                if model == "box":
+                    width = float(np.linalg.norm(box_hi[k] - box_lo[k] + box_hi[j] - box_lo[j]))
+                else:
+                    width = 2 * float(radius[k] + radius[j])
+                sb[k] = min(sb[k], width + turn * dp)
+        step_bound = sb
 
     # yaw segments per cycle: within [min(start, goal) - margin, max + margin] and within
     # (m + 1) * yaw_rate_max of the start yaw

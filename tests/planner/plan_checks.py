@@ -9,10 +9,10 @@ the contract footsteps). Reusable by any test that has a plan.
 * each leg's phases strictly increase and phases are numbered 1..K without gaps;
 * every phase leaves a support the robot can stand on: no two legs adjacent around the
   trunk swing together and at least 2 (quadruped) / 3 (hexapod) legs stay down;
-* reach: in plan order (leg k's j-th step is step ``k + (j-1) n``), each foothold is within
-  the leg's reach box (trunk frame) or reach disc around its nominal position
-  ``c + R(yaw) p_k`` at the first and the last stance it belongs to, ``c`` the mean of the
-  stance, and ``|Δz| ≤ Δz_max`` between a leg's consecutive footholds;
+* ``|Δz| ≤ Δz_max`` between a leg's consecutive footholds (plan order: leg k's j-th step is
+  step ``k + (j-1) n``); with ``plan_order_reach=True`` also the plan-order reach (each
+  foothold within reach of ``c + R(yaw) p_k`` at the first and last plan-order stance it
+  belongs to, ``c`` the mean of the stance — stage 1's former proxy, off by default);
 * the mirrored left/right feet never cross (trunk-frame lateral order in every stance);
 * stance compatibility, phase by phase (the stances the gait really produces, not the
   plan-order ones): for the stance during each phase's swing and the full stance after its
@@ -84,7 +84,7 @@ def plan_order(footsteps, robot):
 
 
 def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = None,
-               tol: float = 2e-4) -> list[str]:  # fmt: skip
+               tol: float = 2e-4, plan_order_reach: bool = False) -> list[str]:  # fmt: skip
     n = robot.n_legs
     names = list(robot.leg_names)
     bad: list[str] = []
@@ -143,7 +143,7 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
     for i in range(N):
         k = i % n
         f = F[n + i]
-        for e in sorted({i + 1, min(i + n, N)}):
+        for e in sorted({i + 1, min(i + n, N)}) if plan_order_reach else ():
             ok, d = reach_ok(k, f, e)
             if not ok:
                 bad.append(f"step {i} ({names[k]}): {d:.3f} m from nominal at stance {e}, "
@@ -151,11 +151,11 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
         dz = abs(F[n + i, 2] - F[i, 2])
         if dz > robot.dz_max + tol:
             bad.append(f"step {i} ({names[k]}): Δz {dz:.3f} > {robot.dz_max:.3f}")
-    for k in range(min(n, N + 1)):
+    for k in range(min(n, N + 1)) if plan_order_reach else ():
         ok, d = reach_ok(k, F[k], k)
         if not ok:
             bad.append(f"initial {names[k]}: {d:.3f} m from nominal at stance {k}")
-    if not all(reach_ok(k, F[k], 0)[0] for k in range(n)):
+    if plan_order_reach and not all(reach_ok(k, F[k], 0)[0] for k in range(n)):
         bad.append("initial stance: outside reach with the first cycle's yaw")
     pairs = []
     for a, leg in enumerate(robot.legs):

@@ -205,3 +205,17 @@ def test_pruning_keeps_first_steps_near_the_start():
             assert np.min(np.linalg.norm(V - start[i % 4, :2], axis=1)) <= (
                 j * st.step_bound[0] + np.ptp(V, axis=0).sum()
             )
+
+
+def test_trot_stances_have_a_trunk_position_only_with_the_stance_family():
+    """The defect the stance family fixes: with reach in plan order only, the trot's
+    phase-wise stances of flat-littledog leave no trunk position reaching every foot (the
+    independent LP check catches it); with the family, every phase's stance has one."""
+    sc = builtin("flat-littledog", steps=16)
+    old = FootstepParams(stance_compatibility=False, plan_order_reach=True)
+    res, robot, regions = run(sc, params=old, allow_partial=True)
+    bad = check_plan(res.footsteps, sc, robot, regions)
+    assert any("no trunk position" in b for b in bad), bad
+    res, robot, regions = run(sc, allow_partial=True)
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    assert max(abs(f.yaw) for f in res.footsteps) < 0.05  # a straight walk stays straight
