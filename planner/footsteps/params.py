@@ -54,4 +54,5 @@ class FootstepParams:
     # family it only cut the stride (flat-littledog 20 -> 24 steps, tilted_blocks 17.6 cm
     # short of the goal), the stance family is the exact condition
     plan_order_reach: bool = False
+    stance_fraction: float = 1.0  # [-] reach polygons of the stance family scaled by this
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

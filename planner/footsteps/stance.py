@@ -16,6 +16,9 @@ Every such pair is constrained, whatever the gait binaries choose: the constrain
 depend on ``T`` (for a crawl it is conservative: it bounds the stride per cycle by the sum of
 two boxes).
 
+``FootstepParams.stance_fraction`` scales every reach polygon toward the nominal foot (1: the
+robot's full reach; smaller keeps a margin for tracking errors).
+
 Box model (exact, pairwise). The trunk position ``x`` reaches foot ``a`` of leg ``k`` iff
 ``x ∈ F[a] - R p_k - R B_k`` (``B_k = [lo_k, hi_k]`` the trunk-frame box). With one trunk yaw
 every set is an axis-aligned box in the trunk frame, and axis-aligned boxes have a common
@@ -99,6 +102,7 @@ def _disc_constraints(v: Variables, st: Structure, chord: float) -> list[cp.Cons
     ang = 2 * np.pi * np.arange(S) / S
     P = np.column_stack([np.cos(ang), np.sin(ang)])
     rho = st.disc_radius * math.cos(math.pi / STAGE2_SIDES) * math.cos(math.pi / S)
+    rho = rho * st.params.stance_fraction
     nom = float(np.max(np.linalg.norm(st.nominal_xy, axis=1)))
     shrink = nom * chord * math.sqrt(2) + 1e-4  # piecewise-linear sin/cos on R p_k
     trips = compatible_triples(st)
@@ -125,8 +129,9 @@ def stance_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         m = min(m, st.M - 1)
         dp = float(np.linalg.norm(st.nominal_xy[k] - st.nominal_xy[j]))
         w = (v.F[a, :2] - nominal_offset(v, st, k, m)) - (v.F[b, :2] - nominal_offset(v, st, j, m))
-        lo = st.box_lo[k] - st.box_hi[j]
-        hi = st.box_hi[k] - st.box_lo[j]
+        f = st.params.stance_fraction
+        lo = f * (st.box_lo[k] - st.box_hi[j])
+        hi = f * (st.box_hi[k] - st.box_lo[j])
         wmax = float(np.linalg.norm(np.maximum(abs(lo), abs(hi))))
         shrink = (wmax + dp * math.sqrt(2)) * chord + 1e-4
         cons += _box_rows(v, st, w, lo + shrink, hi - shrink, m, wmax)
