@@ -54,5 +54,9 @@ class FootstepParams:
     # family it only cut the stride (flat-littledog 20 -> 24 steps, tilted_blocks 17.6 cm
     # short of the goal), the stance family is the exact condition
     plan_order_reach: bool = False
-    stance_fraction: float = 1.0  # [-] reach polygons of the stance family scaled by this
+    # [-] stance-family reach polygons scaled toward nominal. The box/disc over-estimate the
+    # legs' IK workspace (flat-hexapod in MuJoCo: IK error 3.2 cm at 1.0, check fails narrowly;
+    # 1.4 cm at 0.85, check passes), but at 0.85 turn_90-hexapod and stepping_stones-littledog
+    # no longer reach the goal within their max_footsteps, so 1.0 until the budgets are raised
+    stance_fraction: float = 1.0
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"
