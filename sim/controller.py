@@ -16,6 +16,12 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   :data:`IK_RATE` and interpolated.
 * ``qd_ref`` -- its time derivative (finite differences of the IK samples).
 * ``f_plan`` -- the plan's contact force on each stance foot (ground on foot, world axes).
+* stance feet roll: a foot sphere on the ground turns with the lower leg, so its centre moves
+  by ``r (dphi x n)`` (rolling without slip); the reference moves it too (computed along the
+  IK samples from the foot frames' rotation), instead of pinning the centre and so pushing
+  the trunk ahead by ``r dphi`` (~8 mm on a 12 cm LittleDog stride) every stance;
+* the CoM velocity is the whole robot's (MuJoCo ``subtree_linvel``), not the trunk origin's:
+  a fast swing moves the trunk against the legs;
 * ``f_corr`` -- a CoM-error correction ``base_kp (c_ref - c) + base_kd (v_ref - v)`` shared
   equally by the stance feet (gains in :mod:`sim.gains`); the joint PD holds the trunk
   orientation.
@@ -60,6 +66,7 @@ _EYE3_DAMP = 1e-6 * np.eye(3)
 CONE_SAFETY = 0.8  # commanded stance forces stay inside 80 % of the friction cone
 IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
 IK_RESEED_ITERATIONS = 30
+TILT_LEAK_S = 0.2  # [s] time constant with which the trunk-attitude reference returns level
 
 
 class LegIK:
@@ -117,6 +124,12 @@ class LegIK:
             q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
         raise AssertionError("unreachable")
 
+    def foot_rotations_B(self) -> list[np.ndarray]:
+        """Orientation of each foot frame in the trunk frame at the last solved joints."""
+        pin.forwardKinematics(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+        return [self.data.oMf[f].rotation.copy() for f in self.frames]
+
     def com_B(self) -> np.ndarray:
         """Whole-robot CoM in the trunk frame at the current (last solved) joints [m]."""
         return np.array(pin.centerOfMass(self.model, self.data, self.q))
@@ -161,6 +174,12 @@ class ControlTable:
             current (or last) stance.
         blend: horizontal swing progress per leg (:func:`sim.reference.swing_blend`; 1 in
             stance), (N, L).
+        airborne: the plan's wrench on feet still in the air (the touch-down ramp,
+            :meth:`sim.reference.MotionReference.landing_force_at`): force [N] and moment
+            about the planned CoM [N m], (N, 6); the standing feet take it over.
+        tilt, tilt_rate: trunk attitude reference on top of the level trunk at ``yaw``
+            (rotation vector, world [rad], and its rate [rad/s]), (N, 3):
+            :func:`trunk_attitude`.
         ik_error: largest foot error of the IK at the IK samples [m].
     """
 
@@ -179,6 +198,9 @@ class ControlTable:
     mu: np.ndarray
     blend: np.ndarray
     ik_error: float
+    airborne: np.ndarray | None = None
+    tilt: np.ndarray | None = None
+    tilt_rate: np.ndarray | None = None
 
     def index(self, t: float) -> int:
         """The tick at or just before ``t``."""
@@ -192,9 +214,19 @@ def base_rotation(yaw: float) -> np.ndarray:
 
 
 def control_table(
-    ref: MotionReference, ik: LegIK, t_ticks: np.ndarray, ik_rate: float = IK_RATE
+    ref: MotionReference,
+    ik: LegIK,
+    t_ticks: np.ndarray,
+    ik_rate: float = IK_RATE,
+    rolling: bool = True,
+    attitude: bool = False,
 ) -> ControlTable:
-    """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated."""
+    """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated.
+
+    ``rolling``: stance feet roll on their spheres (module docstring). ``attitude``: the
+    trunk turns against the legs' angular momentum (:func:`trunk_attitude`; measured no
+    better on LittleDog's long-stride trot, so off by default).
+    """
     L = len(ref.legs)
     n_ik = int(np.ceil((ref.t_end - ref.t_start) * ik_rate)) + 1
     t_ik = ref.t_start + np.arange(n_ik) / ik_rate
@@ -205,6 +237,10 @@ def control_table(
     force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
     com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
+    airborne = np.zeros((n_ik, 6))
+    roll, roll_lift = np.zeros((L, 3)), np.zeros((L, 3))  # rolled sphere-centre shift [m]
+    R_prev: list[np.ndarray | None] = [None] * L
+    q_full: list[np.ndarray] = []
     for i, t in enumerate(t_ik):
         t = float(t)
         com[i], com_vel[i] = ref.com_at(t)
@@ -220,10 +256,46 @@ def control_table(
             st_l = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
             normal[i, l], mu[i, l] = st_l.normal, st_l.mu
             force[i, l] = ref.force_at(l, t)
+            land = ref.landing_force_at(l, t)
+            if land is not None:
+                airborne[i, :3] += land[0]
+                airborne[i, 3:] += np.cross(land[1] - com[i], land[0])
             feet[i, l] = ref.foot_at(l, t)
+            if rolling:
+                if stance[i, l]:
+                    if i > 0 and not stance[i - 1, l]:
+                        roll[l] = 0.0  # touch-down: the sphere centre is the planned one
+                    feet[i, l] += roll[l]
+                else:
+                    if i > 0 and stance[i - 1, l]:
+                        roll_lift[l] = roll[l]
+                    feet[i, l] += (1.0 - blend[i, l]) * roll_lift[l]
         q, e = ik.solve((feet[i] - base[i]) @ base_rotation(yaw[i]))
         Q.append(q)
         errs.append(e)
+        q_full.append(ik.q.copy())
+        if rolling:
+            # a stance foot rolls on its sphere without slipping: its centre moves by
+            # r (dphi x n) as the foot body turns by dphi (world) -- the sphere centre is not a
+            # fixed point, and holding it fixed would push the trunk by r dphi every stance
+            R_feet = [base_rotation(yaw[i]) @ Rb for Rb in ik.foot_rotations_B()]
+            for l in range(L):
+                if stance[i, l] and R_prev[l] is not None:
+                    dphi = pin.log3(R_feet[l] @ R_prev[l].T)
+                    roll[l] += ref.robot.foot_radius * np.cross(dphi, normal[i, l])
+                R_prev[l] = R_feet[l]
+    phi, omega = np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
+    if attitude:
+        # the trunk turns against the legs' angular momentum (module docstring); second IK
+        # pass with the trunk at that attitude
+        phi, omega = trunk_attitude(ik, q_full, yaw, ik_rate)
+        Q, errs = [], []
+        for i in range(n_ik):
+            R = pin.exp3(phi[i]) @ base_rotation(yaw[i])
+            base[i] = com[i] - R @ ik.com_B()
+            q, e = ik.solve((feet[i] - base[i]) @ R)
+            Q.append(q)
+            errs.append(e)
     Q = np.array(Q)
     Qd = np.zeros_like(Q)
     Qd[:-1] = np.diff(Q, axis=0) * ik_rate
@@ -247,7 +319,35 @@ def control_table(
     return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
                         lerp(yaw), lerp(feet), lerp(ground), normal[i0], mu[i0],
                         np.where(st, 1.0, lerp(blend)),
-                        float(max(errs)))  # fmt: skip
+                        float(max(errs)), lerp(airborne), lerp(phi), lerp(omega))  # fmt: skip
+
+
+def trunk_attitude(
+    ik: LegIK, q_full: list[np.ndarray], yaw: np.ndarray, rate: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Trunk attitude that keeps the whole robot's centroidal angular momentum at zero [rad].
+
+    Stage 2 plans the centroidal dynamics of the whole robot with ``k_G`` ~ 0 (c_k = 1000)
+    and the CoM trajectory that goes with it. The swinging legs carry angular momentum about
+    the CoM, ``k_legs = sum m_i (r_i - c) x v_i`` (pinocchio's centroidal momentum of the
+    reference joints, trunk fixed); with the trunk held level the robot as a whole would have
+    ``k_legs``, which no stance force of a two-foot support can supply about its support
+    line -- the robot then tips about the diagonal, one way for one pair and the other way
+    for the other, growing with the stride. So the trunk turns against the legs:
+    ``omega = -I_G^-1 k_legs`` (composite inertia at the nominal stance), integrated to an
+    attitude ``phi`` that leaks back to level with :data:`TILT_LEAK_S` (all feet down, the
+    stance legs level it). Returns (phi, omega) per IK sample, world axes.
+    """
+    m, d = ik.model, ik.data
+    I_inv = np.linalg.inv(np.asarray(ik.robot.inertia_B, dtype=float))
+    n = len(q_full)
+    phi, omega = np.zeros((n, 3)), np.zeros((n, 3))
+    for i in range(n - 1):
+        v = pin.difference(m, q_full[i], q_full[i + 1]) * rate
+        k_B = np.array(pin.computeCentroidalMomentum(m, d, q_full[i], v).angular)
+        omega[i] = base_rotation(yaw[i]) @ (-I_inv @ k_B)
+        phi[i + 1] = phi[i] + (omega[i] - phi[i] / TILT_LEAK_S) / rate
+    return phi, omega
 
 
 def _in_cone(f: np.ndarray, n: np.ndarray, mu: float, f_min: float) -> np.ndarray:
@@ -278,6 +378,11 @@ class TrackingController:
         self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
+        # measured switches (2026-12-13): the whole robot's CoM velocity helps every robot;
+        # giving the touch-down ramp's wrench (ControlTable.airborne) to the standing feet
+        # made go2's flat plan miss touch-downs (9.6 cm), so it stays off
+        self.true_com_vel = True
+        self.take_airborne = False
 
     def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
         """Set ``data.ctrl`` for control tick ``k`` of the table.
@@ -293,7 +398,11 @@ class TrackingController:
         tau = np.zeros_like(self.tau_ff)
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
-        v = data.qvel[0:3]  # trunk origin velocity (world) stands for the CoM's
+        if self.true_com_vel:
+            mujoco.mj_subtreeVel(sc.model, data)
+            v = data.subtree_linvel[sc.trunk_body].copy()  # whole-robot CoM velocity (world)
+        else:
+            v = data.qvel[0:3]
         # capture-point foot placement: land where the CoM's divergent component points
         h = max(float(tb.com[k, 2] - tb.ground[k]), 0.02)
         omega = np.sqrt(GRAVITY / h)
@@ -339,15 +448,22 @@ class TrackingController:
         if len(stance) == 0:
             return out
         R = data.xmat[sc.trunk_body].reshape(3, 3)
-        R_err = base_rotation(float(tb.yaw[k])) @ R.T
+        R_ref = base_rotation(float(tb.yaw[k]))
+        w_ref = np.zeros(3)
+        if tb.tilt is not None and tb.tilt_rate is not None:
+            R_ref = pin.exp3(tb.tilt[k]) @ R_ref
+            w_ref = tb.tilt_rate[k]
+        R_err = R_ref @ R.T
         e_R = 0.5 * np.array(
             [R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]]
         )
         w = R @ data.qvel[3:6]  # free-joint angular velocity is in the trunk frame
         W = np.concatenate(
             [g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
-             g.rot_kp * e_R - g.rot_kd * w]
+             g.rot_kp * e_R + g.rot_kd * (w_ref - w)]
         )  # fmt: skip
+        if tb.airborne is not None and self.take_airborne:
+            W = W + tb.airborne[k]
         r = data.site_xpos[np.asarray(sc.foot_sites)[stance]] - c  # (n, 3) feet from the CoM
         n = len(stance)
         G = np.zeros((6, 3 * n))

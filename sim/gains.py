@@ -36,8 +36,10 @@ class Gains:
         rot_kd: its damping [N m s/rad].
         step_gain: foot-placement gain on the capture-point (DCM) error [-]: a swinging foot
             lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
-            foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself; 0.5 measured
-            best on hand-built trots of LittleDog and go2 (1.0 over-corrects, 1.5 falls).
+            foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself. 0.3
+            measured best once the stance feet roll on their spheres in the reference and the
+            CoM velocity is the whole robot's (2026-12-13: LittleDog's 12 cm trot passes at
+            0.3 with 4 mm foothold error, not at 0.5; 0.8 and 1.0 over-correct every trot).
         step_max: largest such correction [m].
         f_min: smallest normal force commanded on a stance foot [N].
     """
@@ -48,7 +50,7 @@ class Gains:
     base_kd: float
     rot_kp: float = 0.0
     rot_kd: float = 0.0
-    step_gain: float = 0.5
+    step_gain: float = 0.3
     step_max: float = 0.05
     f_min: float = 0.0
 

@@ -139,3 +139,31 @@ def test_handmade_gaits_pass(robot_id, step, gait):
     r = check_plan(plan)
     assert r.ok, r.reason
     assert r.tracked_plan and r.plan_end_base_error_m < r.settings.goal_tolerance_m
+
+
+def test_stance_foot_reference_rolls_on_its_sphere():
+    """A stance foot's sphere centre moves by r (dphi x n) as the lower leg turns (rolling
+    without slip); held fixed, it pushed the trunk ahead by r dphi every stance (~8 mm at
+    LittleDog's 12 cm strides). At touch-down the centre is the planned one again."""
+    from sim.controller import LegIK, control_table
+    from sim.gains import gains_for
+    from sim.scene import build_scene
+
+    robot = robots.load("littledog")
+    plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.08, cycles=1, gait="trot")
+    scene = build_scene(plan.scenario, robot, gains_for("littledog"))
+    ref = MotionReference(plan, robot)
+    ticks = np.arange(ref.t_start, ref.t_end, 0.01)
+    rolled = control_table(ref, LegIK(robot, scene.names.joints), ticks, rolling=True)
+    fixed = control_table(ref, LegIK(robot, scene.names.joints), ticks, rolling=False)
+    shift = rolled.feet - fixed.feet
+    stance = rolled.stance
+    assert np.abs(shift[..., 2]).max() < 1e-9  # flat ground: rolling moves the centre level
+    # the hips pass over the stance feet: the centres roll forward, by a few millimetres
+    moving = stance & (np.abs(shift[..., 0]) > 1e-4)
+    assert moving.any()
+    assert shift[..., 0][moving].min() > -1e-3 and shift[..., 0].max() > 2e-3
+    assert 1e-3 < np.abs(shift).max() < robot.foot_radius * np.pi / 2
+    # touch-downs: the first stance sample of every later stance has no shift
+    first = stance[1:] & ~stance[:-1]
+    assert first.any() and np.abs(shift[1:][first]).max() < 1e-9

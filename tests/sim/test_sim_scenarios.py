@@ -5,11 +5,9 @@
   hand, so the test does not depend on stage 1's solve time) are both run through MuJoCo.
   The CWC motion must pass. Whether the ZMP motion slips or falls is recorded, not assumed:
   the test asserts that the check's verdict agrees with what it measured.
-* Stage 1 + stage 2 plans of the flat scenes, short horizon, through the check. These are
-  the issue's acceptance criteria; they are expected to fail today (the exact reason per
-  scene is in its ``xfail``: stage 1's footholds are out of reach in the trot's phase-wise
-  stances), so they are ``xfail`` (not strict): when the planner or the controller is
-  fixed they start passing and say so.
+* Stage 1 + stage 2 plans of the flat scenes through the check, CWC and ZMP motions (the
+  issue's acceptance criteria). go2 and the hexapod pass; LittleDog's is ``xfail`` (not
+  strict) with the measured reason, so it says so when it starts passing.
 """
 
 from __future__ import annotations
@@ -71,10 +69,11 @@ def test_rough_cwc_motion_walks_and_zmp_is_measured(rough_plan, record_property)
     record_property("cwc_max_slip_m", cwc.max_slip_m)
 
 
-_REACH = (
-    "stage 1 checks reach in plan order, not in the phase-wise trot stances: its footholds "
-    "leave no trunk position within reach at the transfer knots (stage 2 minimises the excess, "
-    "planner/motion/kinematics.py); measured 2026-12-13: "
+_LONG_STRIDE = (
+    "measured 2026-12-13 with the current stage 1 (reachable stances, 12.4 cm steps, the same "
+    "diagonal pair swinging twice in a row): the trunk tips about the support diagonal, "
+    "alternately for each pair, and the capture-point stepping cannot catch it at this "
+    "stride; a hand-built alternating trot of 12 cm passes (below) -- "
 )
 
 
@@ -84,23 +83,17 @@ _REACH = (
         pytest.param(
             "flat-littledog",
             marks=pytest.mark.xfail(
-                reason=_REACH + "excess 5.3 cm, IK error 6.4 cm, falls at t=1.9 s (trunk tilt)",
+                reason=_LONG_STRIDE + "CWC falls at t=3.4 s (trunk tilt 46 deg), ZMP at 2.8 s",
                 strict=False,
             ),
         ),
-        pytest.param(
-            "flat-go2",
-            marks=pytest.mark.xfail(
-                reason=_REACH + "excess 12.6 cm; walks to the goal (1.4 cm) but the foothold "
-                "error is 0.114 m > 0.067 m (RF misses a touch-down)",
-                strict=False,
-            ),
-        ),
+        "flat-go2",
         pytest.param(
             "flat-hexapod",
             marks=pytest.mark.xfail(
-                reason=_REACH + "excess 6.2 cm; walks without falling, ends 7.0 cm from the "
-                "goal (tolerance 6.5 cm), foothold error 0.119 m > 0.022 m",
+                reason="measured 2026-12-13: passes (foothold error 2 mm) on stage-1 plans whose "
+                "feet are in reach; the stage 1 of commit after af4b77d asks for feet 3.2 cm out "
+                "of reach and the CWC foothold error is 0.023 m > 0.022 m (L1 at t=2.8 s)",
                 strict=False,
             ),
         ),
@@ -112,11 +105,15 @@ def test_planned_flat_walk_passes(name):
     sc = _scenario(name)
     p = plan(sc)
     assert p.status in ("optimal", "feasible"), p.message
-    r = check_plan(p)
-    assert r.ok, r.reason
+    for mot in ("cwc", "zmp"):
+        r = check_plan(p, motion=mot)
+        assert r.ok, f"{mot}: {r.reason}"
+        assert r.tracked_plan
 
 
-@pytest.mark.parametrize(("robot_id", "step"), [("littledog", 0.04), ("go2", 0.08)])
+@pytest.mark.parametrize(
+    ("robot_id", "step"), [("littledog", 0.04), ("littledog", 0.12), ("go2", 0.08)]
+)
 def test_stage2_trot_over_reachable_footsteps_walks(robot_id, step):
     """Stage 2's own CWC motion (and the ZMP baseline) over hand-built trot footsteps that the
     legs can reach: a dynamic trot with stage 2's timing (0.4 s swings, 0.1 s transfers) that
