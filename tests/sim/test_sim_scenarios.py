@@ -83,7 +83,9 @@ _LONG_STRIDE = (
         pytest.param(
             "flat-littledog",
             marks=pytest.mark.xfail(
-                reason=_LONG_STRIDE + "CWC falls at t=3.4 s (trunk tilt 46 deg), ZMP at 2.8 s",
+                reason=_LONG_STRIDE + "CWC walks to the goal (1.3 cm) without falling but "
+                "foothold error 0.051 m > 0.030 m, slip 0.031 m > 0.022 m; ZMP falls at 4.75 s "
+                "(an earlier 24-step stage-1 plan: CWC fell at 3.4 s)",
                 strict=False,
             ),
         ),
@@ -91,9 +93,10 @@ _LONG_STRIDE = (
         pytest.param(
             "flat-hexapod",
             marks=pytest.mark.xfail(
-                reason="measured 2026-12-13: passes (foothold error 2 mm) on stage-1 plans whose "
-                "feet are in reach; the stage 1 of commit after af4b77d asks for feet 3.2 cm out "
-                "of reach and the CWC foothold error is 0.023 m > 0.022 m (L1 at t=2.8 s)",
+                reason="measured 2026-12-13: a 48-step stage-1 plan with feet in reach passed "
+                "(CWC and ZMP foothold error 2 mm); the current 42-step plan asks for feet "
+                "3.2 cm out of reach: CWC foothold error 0.023 m > 0.022 m (L1 at t=2.8 s), "
+                "ZMP passes",
                 strict=False,
             ),
         ),
