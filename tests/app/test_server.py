@@ -27,17 +27,6 @@ from terrains import scenarios
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _planner_available() -> bool:
-    try:
-        from planner.footsteps import plan_footsteps  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_planner = pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built")
-
-
 @pytest.fixture(scope="module")
 def runner():
     r = JobRunner(max_workers=2)
@@ -230,24 +219,7 @@ def test_invalid_plan_document_for_check_names_the_field(client):
     assert "status" in fields and "robot" in fields
 
 
-@pytest.mark.skipif(check_available(), reason="sim.check exists")
-def test_check_without_sim_is_501(client):
-    plan_doc = {
-        "format": "legstudio.plan/1",
-        "status": "infeasible",
-        "robot": "littledog",
-        "legs": ["LF", "RF", "LH", "RH"],
-        "scenario": flat(),
-    }
-    r = client.post("/check", json=plan_doc)
-    assert r.status_code == 501 and "not available" in r.json()["detail"]
-    r = client.post("/jobs", json={"kind": "check", "document": plan_doc})
-    assert r.status_code == 501
-
-
 @pytest.mark.slow
-@needs_planner
-@pytest.mark.skipif(not check_available(), reason="sim.check not built")
 def test_plan_then_check_over_http(client):
     r = client.post("/plan", json=flat())
     assert r.status_code == 200, r.text
@@ -292,7 +264,6 @@ def test_job_lifecycle_over_http(client):
     assert all(j["result"] is None for j in client.get("/jobs").json())
 
 
-@needs_planner
 def test_cancel_over_http_stops_the_solve(client, runner):
     doc = copy.deepcopy(scenarios.load("stepping_stones-hexapod"))
     doc["solver"] = {"time_limit_s": 120.0}
@@ -338,7 +309,6 @@ def test_live_uvicorn_serves_and_frees_its_port(runner):
     assert _port_free(handle.port)
 
 
-@needs_planner
 @pytest.mark.slow
 def test_http_plan_equals_cli_plan(runner, tmp_path):
     """A built-in scenario planned over HTTP gives the same plan as ``legstudio plan``."""
