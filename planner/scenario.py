@@ -118,7 +118,7 @@ class Scenario(StrictModel):
     format: Literal["legstudio.scenario/1"] = SCENARIO_FORMAT
     name: Annotated[str, Field(max_length=200)] = "untitled"
     description: Annotated[str, Field(max_length=4000)] = ""
-    robot: Annotated[str, Field(json_schema_extra={"enum": list(robots.available())})]
+    robot: str
     regions: Annotated[list[RegionSpec], Field(min_length=1, max_length=MAX_REGIONS)]
     friction: Annotated[float, Field(gt=0, le=10)] = 1.0
     start: Pose2
