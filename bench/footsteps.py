@@ -191,21 +191,22 @@ def build_vs_solve() -> str:
 
 NOTES = """### Reading these numbers
 
-* The machine's 2 cores are shared with other jobs while this runs: times vary by up to ~2×
-  between runs.
-* Short horizons (8–12 steps) solve in 0.2–2 s with SCIP against the thesis' 0.02–0.08 s with
-  Gurobi 2017 — not at the thesis' times. Flat and tilted ground and the hexapod stay under
-  ~20 s up to 36 steps; LittleDog on the 13 stepping stones at 24–36 steps does not close the
-  gap within 20 s (an incumbent is returned, status `feasible`). The prototype of the design
-  doc took 47 s for 24 steps with big-M; here 24 steps reach optimality in ~30 s (chunk table,
-  60 s limit).
-* What makes the shipped scenarios plan in reasonable time is the receding horizon: chunks of
-  two gait cycles (8 steps for LittleDog, 12 for the hexapod). Measured in this session on every
-  built-in scene, full walks to the goal (2 m for stones / tilted blocks / rough / stairs /
-  gaps): LittleDog 1–24 s (18–56 steps), hexapod 3–41 s (28–126 steps), all at the goal
-  (≤ 2 cm) and all passing the independent plan checks (tests/planner/plan_checks.py).
-* The cvxpy problem is built once per structure (start/goal are Parameters), but the build is
-  only ~0.05 s and compilation ~0.1 s here: SCIP's solve is the cost, so caching gains little.
+* The machine's 2 cores are shared with other jobs while this runs (the 2026-12-14 run shared
+  them with the studio benchmark and the test suite): times vary by up to ~2× between runs.
+* Since the stance-compatibility family (a common trunk position for every stance a gait can
+  produce; planner/footsteps/stance.py) stage 1 is slower than before it: measured on 2026-12-13
+  without it, flat LittleDog took 0.26 / 0.47 / 1.5 / 2.5 s and the flat hexapod
+  0.2 / 0.4 / 0.7 / 1.5 s at 8 / 12 / 24 / 36 steps; the table above is with it (the hexapod's
+  disc model pays most: one auxiliary trunk point per triple of feet). Without it the plans
+  were not walkable (feet 5–12 cm out of reach in trot stances), so it stays on.
+* Short horizons (8–12 steps) solve in 0.7–6 s with SCIP against the thesis' 0.02–0.08 s with
+  Gurobi 2017 — not at the thesis' times. Stepping stones at 24–36 steps do not close the gap
+  within 20 s (an incumbent is returned, status `feasible`).
+* What makes the shipped scenarios plan in usable time is the receding horizon: chunks of two
+  gait cycles (8 steps for LittleDog, 12 for the hexapod); e.g. the studio's default
+  stepping_stones-littledog (71 steps, 2 m, at the goal) plans in ~16 s (studio section).
+* The cvxpy problem is built once per structure (start/goal are Parameters); SCIP's solve is
+  the cost, so caching gains little.
 """
 
 
