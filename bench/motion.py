@@ -91,21 +91,7 @@ def _cvxpy_costs():
         s = build_schedule(fs, ld.leg_names, regions, p)
         cw = _stance_cwcs(s, 4)
         t0 = time.perf_counter()
-        m = CvxMotion(
-            s.n_knots,
-            [c.n_facets for c in cw],
-            [c.E.shape[0] for c in cw],
-            ld.mass,
-            p.dt,
-            (
-                p.weight_angular,
-                p.weight_acceleration,
-                p.weight_margin,
-                p.weight_worst_margin * s.n_knots,
-            ),
-            p.com_ellipsoid,
-            p.height_band,
-        )
+        m = CvxMotion.for_schedule(s, cw, ld.mass, p)
         m.set(
             s.nominal_com,
             p.first_pass_radius,

@@ -19,6 +19,26 @@ from planner.motion.problem import OMEGAS
 class CvxMotion:
     """cvxpy problem for a given structure: K knots, facet and equality counts per knot."""
 
+    @classmethod
+    def for_schedule(cls, schedule, cwcs, mass: float, params) -> CvxMotion:
+        """The problem for a motion schedule, its per-knot stance cones and the stage-2 params."""
+        p = params
+        return cls(
+            schedule.n_knots,
+            [c.n_facets for c in cwcs],
+            [c.E.shape[0] for c in cwcs],
+            mass,
+            p.dt,
+            (
+                p.weight_angular,
+                p.weight_acceleration,
+                p.weight_margin,
+                p.weight_worst_margin * schedule.n_knots,
+            ),
+            p.com_ellipsoid,
+            p.height_band,
+        )
+
     def __init__(
         self,
         K: int,

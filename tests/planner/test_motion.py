@@ -235,21 +235,7 @@ def test_assembled_socp_equals_the_cvxpy_statement():
     r_star = s.nominal_com + np.array([0.003, -0.002, 0.001])  # r* off the rest positions
     _, P, q, A, b, cones = _assemble(s, cw, robot.mass, p, r_star, 0.05, 0.0)
     ours = _solve(P, q, A, b, cones)
-    m = CvxMotion(
-        s.n_knots,
-        [c.n_facets for c in cw],
-        [c.E.shape[0] for c in cw],
-        robot.mass,
-        p.dt,
-        (
-            p.weight_angular,
-            p.weight_acceleration,
-            p.weight_margin,
-            p.weight_worst_margin * s.n_knots,
-        ),
-        p.com_ellipsoid,
-        p.height_band,
-    )
+    m = CvxMotion.for_schedule(s, cw, robot.mass, p)
     m.set(
         r_star,
         0.05,
