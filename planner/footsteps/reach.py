@@ -66,35 +66,43 @@ def _reach_rows(v: Variables, st: Structure, row: int, k: int, e: int) -> list[c
         P = np.column_stack([np.cos(ang), np.sin(ang)])
         apothem = st.disc_radius[k] * math.cos(math.pi / S)
         return [P @ w <= apothem - shrink]
-    segs = st.yaw_segments[m]
     lo, hi = st.box_lo[k] + shrink, st.box_hi[k] - shrink
-    G, h, sel = [], [], []
-    for j, g in enumerate(segs):
+    corner = float(np.linalg.norm(np.maximum(abs(st.box_lo[k]), abs(st.box_hi[k]))))
+    return box_rows(v, st, w, lo, hi, m, corner + shrink / 2)
+
+
+def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> list:
+    """``lo ≤ R(ψ)ᵀ w ≤ hi`` at both ends ψ of cycle ``m``'s selected yaw segment (convex-hull
+    form over the segments; a single segment needs no selector)."""
+    segs = st.yaw_segments[m]
+    G, h = [], []
+    for g in segs:
         for psi in (g.lo, g.hi):
             Rt = rot(psi).T
             G += [Rt, -Rt]
             h += [hi, -lo]
-            sel += [j] * 4
     G = np.vstack(G)
     h = np.concatenate(h)
     if len(segs) == 1:
         return [G @ w <= h]
     S = v.seg[m]
+    assert S is not None
     if st.params.reach_gating == "bigm":
-        E = np.zeros((len(sel), len(segs)))
-        E[np.arange(len(sel)), sel] = 1.0
-        corner = float(np.linalg.norm(np.maximum(abs(st.box_lo[k]), abs(st.box_hi[k]))))
-        return [G @ w <= h + (2 * corner + shrink) * (1 - E @ S)]
+        per = len(h) // len(segs)
+        E = np.zeros((len(h), len(segs)))
+        for q in range(len(segs)):
+            E[q * per : (q + 1) * per, q] = 1.0
+        return [G @ w <= h + 2 * wmax * (1 - E @ S)]
     # convex-hull (disaggregated) form over the segments: w = Σ_k w_k, G_k w_k ≤ h_k σ_k
     # (tight; a big-M version, G_k w ≤ h_k + M (1 - σ_k), relaxes the box by M/2 whenever the
     # LP splits σ between two segments, e.g. at θ = 0 on a straight walk)
     K = len(segs)
     Wk = cp.Variable((K, 2))
     cons = [cp.sum(Wk, axis=0) == w]
-    per = len(sel) // K
-    for j in range(K):
-        rows = slice(j * per, (j + 1) * per)
-        cons.append(G[rows] @ Wk[j] <= h[rows] * S[j])
+    per = len(h) // K
+    for q in range(K):
+        rows = slice(q * per, (q + 1) * per)
+        cons.append(G[rows] @ Wk[q] <= h[rows] * S[q])
     return cons
 
 

@@ -51,8 +51,8 @@ import math
 import cvxpy as cp
 import numpy as np
 
-from planner.footsteps.reach import nominal_offset
-from planner.footsteps.structure import Structure, rot
+from planner.footsteps.reach import box_rows, nominal_offset
+from planner.footsteps.structure import Structure
 from planner.footsteps.variables import Variables
 
 #: sides of stage 2's reach octagon (planner/motion/kinematics.py DISC_SIDES)
@@ -134,37 +134,5 @@ def stance_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         hi = f * (st.box_hi[k] - st.box_lo[j])
         wmax = float(np.linalg.norm(np.maximum(abs(lo), abs(hi))))
         shrink = (wmax + dp * math.sqrt(2)) * chord + 1e-4
-        cons += _box_rows(v, st, w, lo + shrink, hi - shrink, m, wmax)
-    return cons
-
-
-def _box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> list:
-    """``lo ≤ R(ψ)ᵀ w ≤ hi`` at both ends ψ of cycle ``m``'s selected yaw segment (convex-hull
-    form over the segments; a single segment needs no selector)."""
-    segs = st.yaw_segments[m]
-    G, h = [], []
-    for g in segs:
-        for psi in (g.lo, g.hi):
-            Rt = rot(psi).T
-            G += [Rt, -Rt]
-            h += [hi, -lo]
-    G = np.vstack(G)
-    h = np.concatenate(h)
-    if len(segs) == 1:
-        return [G @ w <= h]
-    S = v.seg[m]
-    assert S is not None
-    if st.params.reach_gating == "bigm":
-        per = len(h) // len(segs)
-        E = np.zeros((len(h), len(segs)))
-        for q in range(len(segs)):
-            E[q * per : (q + 1) * per, q] = 1.0
-        return [G @ w <= h + 2 * wmax * (1 - E @ S)]
-    K = len(segs)
-    Wk = cp.Variable((K, 2))
-    cons = [cp.sum(Wk, axis=0) == w]
-    per = len(h) // K
-    for q in range(K):
-        rows = slice(q * per, (q + 1) * per)
-        cons.append(G[rows] @ Wk[q] <= h[rows] * S[q])
+        cons += box_rows(v, st, w, lo + shrink, hi - shrink, m, wmax)
     return cons
