@@ -82,7 +82,9 @@ class MotionSettings(StrictModel):
     """Stage-2 settings (thesis eq. 4.8–4.10, §5.3.1)."""
 
     dt: Annotated[float, Field(ge=0.02, le=0.5)] = 0.1  # knot spacing [s]
-    swing_duration: Annotated[float, Field(ge=0.1, le=3.0)] = 0.4  # one phase's swing [s]
+    # one phase's swing [s]; when not given, the robot's (RobotModel.swing_duration, filled in
+    # by Scenario's validator: LittleDog / hexapod 0.3 s, go2 0.4 s)
+    swing_duration: Annotated[float, Field(ge=0.1, le=3.0)] = 0.4
     friction_edges: Annotated[int, Field(ge=3, le=16)] = 4  # n_e edges per cone
     margin_lower_bound: Annotated[float, Field(ge=0, le=1e3)] = 0.0  # ε_L [N, N m]
     com_ellipsoid: Annotated[
@@ -136,6 +138,15 @@ class Scenario(StrictModel):
                 f"unknown robot {v!r}; built-in robots are {', '.join(robots.available())}"
             )
         return v
+
+    @model_validator(mode="after")
+    def _robot_swing_duration(self) -> Scenario:
+        if "swing_duration" not in self.motion.model_fields_set:
+            self.motion = self.motion.model_copy(
+                update={"swing_duration": robots.load(self.robot).swing_duration}
+            )
+            self.motion.model_fields_set.add("swing_duration")
+        return self
 
     def region_objects(self) -> list[ConvexRegion]:
         """The regions as geometry, each with its own μ or the scenario's friction."""

@@ -60,12 +60,14 @@ IK_RATE = 100.0  # [Hz] reference IK samples over the plan (interpolated to the 
 IK_ITERATIONS = 4  # damped least-squares steps per sample (warm-started)
 IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
 IK_TOL = 1e-5  # [m] foot error at which the iteration stops
+IK_STEP = 0.2  # [rad] largest joint change per damped least-squares step
 GRAVITY = 9.81  # [m/s^2]
 _EYE6_DAMP = 1e-6 * np.eye(6)  # damping of the wrench distribution (drops unreachable moments)
 _EYE3_DAMP = 1e-6 * np.eye(3)
 CONE_SAFETY = 0.8  # commanded stance forces stay inside 80 % of the friction cone
 IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
-IK_RESEED_ITERATIONS = 30
+IK_RESEED_ITERATIONS = 60
+KNEE_MARGIN = 0.05  # [rad] the knee keeps this far from straight, on its nominal side
 TILT_LEAK_S = 0.2  # [s] time constant with which the trunk-attitude reference returns level
 
 
@@ -102,6 +104,20 @@ class LegIK:
             if n in name_to_q:
                 self.q[name_to_q[n]] = v
         self.q_nominal = self.q.copy()
+        # each knee stays on its nominal branch: a target beyond reach straightens the leg,
+        # and a solver free to cross the singular straight knee flips to the mirrored branch
+        # (measured on rough-littledog, 2026-12-14: RF's knee crossed 0 and the reseed snapped
+        # it back by 2.6 rad in one 10 ms sample; the trunk flipped over)
+        pos = {int(q): i for i, q in enumerate(self.all_q)}
+        for leg in robot.legs:
+            qi = name_to_q[leg.joint_names[-1]]
+            nominal = self.q_nominal[qi]
+            if abs(nominal) > KNEE_MARGIN:
+                i = pos[qi]
+                if nominal < 0:
+                    self.upper[i] = min(self.upper[i], -KNEE_MARGIN)
+                else:
+                    self.lower[i] = max(self.lower[i], KNEE_MARGIN)
 
     def _iterate(self, q: np.ndarray, feet_B: np.ndarray, iterations: int) -> np.ndarray:
         """Damped least-squares steps on ``q`` in place; returns each leg's foot error [m]."""
@@ -120,7 +136,7 @@ class LegIK:
             ])  # fmt: skip
             Jt = J.transpose(0, 2, 1)
             y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
-            dq = np.clip((Jt @ y)[:, :, 0], -0.5, 0.5)
+            dq = np.clip((Jt @ y)[:, :, 0], -IK_STEP, IK_STEP)
             q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
         raise AssertionError("unreachable")
 
@@ -141,7 +157,7 @@ class LegIK:
 
         Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
         3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
-        to 0.5 rad and joints to their limits. A leg left more than :data:`IK_RESEED` m off
+        to :data:`IK_STEP` and joints to their limits. A leg left more than :data:`IK_RESEED` m off
         (a target out of reach pulls the warm start onto a joint limit or the wrong knee
         branch) is solved again from the nominal stance and keeps the better answer.
         Returns the joints (``joint_names`` order) and the largest remaining foot error [m].

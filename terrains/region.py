@@ -149,3 +149,39 @@ class ConvexRegion:
     def signed_distance_xy(self, xy) -> float:
         """Max over edges of ``A_xy xy - b_xy``: ≤ 0 inside, distance-like outside [m]."""
         return float(np.max(self.A_xy @ np.asarray(xy, dtype=float)[:2] - self.b_xy))
+
+    def inradius_xy(self) -> float:
+        """Radius of the largest disc inside the horizontal projection [m] (Chebyshev centre,
+        an LP over the unit-norm edge rows)."""
+        from scipy.optimize import linprog
+
+        A = np.column_stack([self.A_xy, np.ones(len(self.b_xy))])
+        res = linprog([0.0, 0.0, -1.0], A_ub=A, b_ub=self.b_xy, bounds=[(None, None)] * 3)
+        return float(res.x[2]) if res.status == 0 else 0.0
+
+    def inset(self, margin: float, max_fraction: float = 0.8) -> ConvexRegion:
+        """The region shrunk by ``margin`` [m] horizontally from every edge (footholds kept off
+        the edges, where a spherical foot rolls off), but by at most ``max_fraction`` of its
+        inradius, so a narrow region keeps a small area around its centre instead of
+        vanishing. Same plane, friction and row order (``A_xy`` unchanged, ``b_xy - d``);
+        vertices by clipping the polygon with the shifted edges."""
+        d = min(float(margin), max_fraction * self.inradius_xy())
+        if d <= 0.0:
+            return self
+        b = self.b_xy - d
+        poly = [p for p in self.vertices[:, :2]]
+        for a_row, b_row in zip(self.A_xy, b):
+            out = []
+            for i, p in enumerate(poly):
+                q = poly[(i + 1) % len(poly)]
+                sp, sq = float(a_row @ p - b_row), float(a_row @ q - b_row)
+                if sp <= 0:
+                    out.append(p)
+                if sp * sq < 0:
+                    out.append(p + (q - p) * (sp / (sp - sq)))
+            poly = out
+        xy = np.array(poly)
+        V = np.column_stack([xy, self.height_at(xy)])
+        return ConvexRegion(
+            vertices=V, mu=self.mu, normal=self.normal, offset=self.offset, A_xy=self.A_xy, b_xy=b
+        )

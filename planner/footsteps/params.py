@@ -59,4 +59,7 @@ class FootstepParams:
     # 1.4 cm at 0.85, check passes), but at 0.85 turn_90-hexapod and stepping_stones-littledog
     # no longer reach the goal within their max_footsteps, so 1.0 until the budgets are raised
     stance_fraction: float = 1.0
+    # [m] footholds this far inside their region's edges (horizontally; at most 80 % of a
+    # region's inradius); None: plan.edge_margin(robot), the foot radius + 10 % of its height
+    edge_margin: float | None = None
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"

@@ -38,6 +38,16 @@ def _noop(_f: float, _m: str) -> None:
     pass
 
 
+def edge_margin(robot: RobotModel) -> float:
+    """Default distance of a foothold from its region's edges [m]: the foot radius (a sphere
+    centred nearer the edge rolls off it) plus 10 % of the nominal trunk height for the
+    tracking error at touch-down (LittleDog 2.5 cm, hexapod 2.1 cm, go2 5.6 cm). Measured
+    before it (2026-12-14, MuJoCo check): LittleDog on tilted blocks and go2 on stepping
+    stones planned footholds within 3 mm of a block's edge; the foot slid off and the shin
+    hit the block."""
+    return float(robot.foot_radius + 0.1 * robot.nominal_height)
+
+
 def plan_footsteps(
     scenario: Scenario,
     robot: RobotModel,
@@ -75,6 +85,9 @@ def plan_footsteps(
         robot, regions, scenario.start.xy, scenario.start.yaw, "start"
     )
     goal, goal_reg = project_stance(robot, regions, scenario.goal.xy, scenario.goal.yaw, "goal")
+    # footholds keep off the region edges (the start stance is given, so it may lie nearer)
+    margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
+    regions = [r.inset(margin) for r in regions]
     N_total = scenario.max_footsteps
     full = build_structure(
         robot, regions, start, start_reg, scenario.start.yaw, goal, goal_reg,

@@ -16,9 +16,16 @@ j in contact at its foothold p_j:
     reach (eq. 3.4–3.5 at every knot):   R(ψ_k)ᵀ (p_j − r_k)_xy + (com_B − nominal_foot_B,j)_xy
                                         ∈ fraction · P_j
 
-— linear in r_k, because ψ_k is data. ``P_j`` is the leg's reach polygon, chosen like stage
-1's ``reach_model="auto"``: the robot's ``reach_box_B`` (trunk frame) or the regular octagon
-inscribed in ``reach_radius``, whichever has the larger mean area over the legs; ``fraction``
+— linear in r_k, because ψ_k is data. "In contact" includes the feet lifting at k: stage 2's
+schedule ends a foot's force at the first knot without it, so the tracking reference (and the
+robot) still holds that foot on its foothold at t_k and lifts it after; without these rows the
+CoM ran up to 4 cm past the lifting feet's reach at the first swing knot (measured on
+stepping_stones-littledog, 2026-12-14: the reference IK missed by 42 mm there while every
+constrained knot was within 1 cm). :func:`reach_contacts` lists them.
+
+``P_j`` is the leg's reach polygon, chosen like stage 1's ``reach_model="auto"``: the robot's
+``reach_box_B`` (trunk frame) or the regular octagon inscribed in ``reach_radius``, whichever
+has the larger mean area over the legs; ``fraction``
 (:attr:`MotionParams.reach_fraction`) shrinks it towards the nominal foot.
 
     height (eq. 3.6's counterpart for the trunk):   |r_z,k − z*_k| ≤ height_band
@@ -77,6 +84,23 @@ def _rot2(yaw: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
+def reach_contacts(contacts: list, k: int) -> list:
+    """The feet that must be within reach at knot ``k``: those in contact at ``k`` plus those
+    in contact at ``k - 1`` and not at ``k`` (lifting at ``t_k``, still on their foothold).
+
+    ``contacts`` is a per-knot list of items with a ``leg`` attribute, or ``(leg, point)``
+    pairs."""
+
+    def leg_of(c):
+        return c[0] if isinstance(c, tuple) else c.leg
+
+    now = list(contacts[k])
+    if k == 0:
+        return now
+    legs_now = {leg_of(c) for c in now}
+    return now + [c for c in contacts[k - 1] if leg_of(c) not in legs_now]
+
+
 def reach_rows(schedule, robot, fraction: float):
     """The reach constraints as ``A_r r_xy ≤ b`` per knot: a list over knots of (A (m, 2),
     b (m,)) acting on the CoM's x-y [m]."""
@@ -87,7 +111,7 @@ def reach_rows(schedule, robot, fraction: float):
     for k in range(schedule.n_knots):
         R = _rot2(float(schedule.yaw[k]))
         As, bs = [], []
-        for c in schedule.contacts[k]:
+        for c in reach_contacts(schedule.contacts, k):
             j = legs.index(c.leg)
             G, h = polys[j]
             off = com_B - np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
@@ -127,9 +151,9 @@ def reach_violation(com, yaw, contacts, robot, fraction: float = 1.0) -> np.ndar
     legs = list(robot.leg_names)
     com_B = np.asarray(robot.com_B, dtype=float)[:2]
     out = np.full(len(com), -np.inf)
-    for k, cs in enumerate(contacts):
+    for k in range(len(contacts)):
         R = _rot2(float(yaw[k]))
-        for leg, p in cs:
+        for leg, p in reach_contacts(contacts, k):
             j = legs.index(leg)
             G, h = polys[j]
             nom = np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)

@@ -30,6 +30,8 @@ import math
 import numpy as np
 from scipy.optimize import linprog
 
+from planner.footsteps.plan import edge_margin
+
 
 def _rot(theta: float) -> np.ndarray:
     c, s = math.cos(theta), math.sin(theta)
@@ -106,6 +108,15 @@ def check_plan(footsteps, scenario, robot, regions, *, at_goal: float | None = N
             bad.append(f"step {q}: region {f.region} does not exist")
         elif not regions[f.region].contains(f.position, tol):
             bad.append(f"step {q} ({f.leg}): {f.position} not in/on region {f.region}")
+        elif q >= n:
+            # planned footholds keep off the edges (planner.footsteps.plan.edge_margin, at
+            # most 80 % of the region's inradius), measured from the original polygon
+            reg = regions[f.region]
+            want = min(edge_margin(robot), 0.8 * reg.inradius_xy())
+            depth = -reg.signed_distance_xy(f.position)
+            if depth < want - tol:
+                bad.append(f"step {q} ({f.leg}): {depth:.4f} m from the edge of region "
+                           f"{f.region}, want >= {want:.4f} m")  # fmt: skip
     # --- phases
     for name in names:
         ph = [f.phase for f in footsteps if f.leg == name]

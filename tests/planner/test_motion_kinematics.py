@@ -28,7 +28,10 @@ def _excess_box(robot, com, yaw, contacts) -> np.ndarray:
     rad = np.array([leg.reach_radius for leg in robot.legs])
     use_box = np.mean(np.prod(hi - lo, axis=1)) >= np.mean(2 * math.sqrt(2) * rad**2)
     out = np.zeros(len(com))
-    for k, cs in enumerate(contacts):
+    for k in range(len(contacts)):
+        # the feet lifting at knot k still stand on their footholds at t_k
+        now = {cf.leg for cf in contacts[k]}
+        cs = list(contacts[k]) + ([cf for cf in contacts[k - 1] if cf.leg not in now] if k else [])
         c, s = math.cos(yaw[k]), math.sin(yaw[k])
         R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
         base = np.asarray(com[k]) - R @ robot.com_B
@@ -60,9 +63,10 @@ def test_reach_polygons_match_the_robot_boxes(robot_id):
             assert np.max(G @ far - h) > 0
 
 
-@pytest.mark.parametrize("robot_id,step", [("littledog", 0.12), ("hexapod", 0.08)])
+@pytest.mark.parametrize("robot_id,step", [("littledog", 0.10), ("hexapod", 0.08)])
 def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
-    """Long trot steps (within the box, so a reachable trunk exists at every knot): the
+    """Long trot steps (within the box, so a reachable trunk exists at every knot, the
+    lift-off knots included -- at 12 cm LittleDog's lifting pair is 1.4 cm short there): the
     planned trunk keeps every stance foot inside its reach; without the family it does not."""
     robot = robots.load(robot_id)
     sc, regions, fs = case(robot, "trot", cycles=3, step=step)

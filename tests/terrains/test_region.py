@@ -68,3 +68,35 @@ def test_regular_polygons_contain_their_centre_and_vertices(n, radius, cx, cy, t
         assert r.contains(v, tol=1e-6)
     # a point pushed outward beyond an edge is outside
     assert not r.contains_xy([cx + 1.01 * radius / np.cos(np.pi / n) * 1.0 + radius, cy])
+
+
+def test_inset_square_known_answer():
+    r = ConvexRegion.from_vertices(SQUARE, 0.7)
+    assert r.inradius_xy() == pytest.approx(0.5)
+    i = r.inset(0.1)
+    corners = sorted(map(tuple, np.round(i.vertices[:, :2], 9)))
+    np.testing.assert_allclose(corners, [(0.1, 0.1), (0.1, 0.9), (0.9, 0.1), (0.9, 0.9)])
+    assert i.contains([0.1, 0.5, 0.0]) and not i.contains([0.09, 0.5, 0.0])
+    assert i.mu == 0.7
+    # a margin beyond the inradius leaves the centre, 80 % of the way in
+    tiny = r.inset(2.0)
+    assert tiny.contains([0.5, 0.5, 0.0]) and not tiny.contains([0.11, 0.5, 0.0])
+    assert -r.signed_distance_xy(tiny.vertices[0]) == pytest.approx(0.4)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.floats(0.05, 1.0),
+    st.floats(0.05, 1.0),
+    st.floats(-0.3, 0.3),
+    st.floats(-0.3, 0.3),
+    st.floats(0.0, 0.3),
+)
+def test_inset_lies_inside_at_the_margin(w, h, sx, sy, d):
+    V = [[0, 0, 0], [w, 0, sx * w], [w, h, sx * w + sy * h], [0, h, sy * h]]
+    r = ConvexRegion.from_vertices(V, 1.0)
+    i = r.inset(d)
+    want = min(d, 0.8 * r.inradius_xy())
+    for v in i.vertices:
+        assert r.contains(v, 1e-9)  # on the same plane, inside
+        assert -r.signed_distance_xy(v) >= want - 1e-9  # at least the margin from every edge
