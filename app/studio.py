@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import viser
 
+import robots
 from app import studio_scene as geo
 from app.io import parse_scenario
 from app.studio_timeline import Timeline
@@ -177,8 +178,6 @@ class Studio:
                     "Delete region", icon=viser.Icon.TRASH, color="red", disabled=True
                 )
         with gui.add_folder("Robot & settings", expand_by_default=False):
-            import robots
-
             s = self.scenario
             self.gui_robot = gui.add_dropdown("Robot", robots.available(), initial_value=s["robot"])
             self.gui_friction = gui.add_number(
@@ -401,13 +400,20 @@ class Studio:
             time_limit_s=float(self.gui_time_limit.value),
             mip_gap=float(self.gui_gap.value),
         )
+        swing = float(self.gui_swing.value)
+        if s["robot"] != self.scenario["robot"] and np.isclose(
+            swing, robots.load(self.scenario["robot"]).swing_duration
+        ):
+            swing = robots.load(s["robot"]).swing_duration  # the new robot's default swing
         s["motion"].update(
             enabled=bool(self.gui_motion_on.value),
-            swing_duration=float(self.gui_swing.value),
+            swing_duration=swing,
             dt=float(self.gui_dt.value),
         )
         if not self._set_scenario(s, ev.client, what="setting"):
             self._sync_settings_gui()
+        elif swing != float(self.gui_swing.value):
+            self.gui_swing.value = swing
 
     def _sync_settings_gui(self) -> None:
         s = self.scenario
@@ -786,8 +792,6 @@ class Studio:
 
     # ----------------------------------------------------------------- robot
     def _robot_model(self):
-        import robots
-
         return robots.load(self.scenario["robot"] if self.plan is None else self.plan["robot"])
 
     def _ensure_robot(self, robot) -> None:

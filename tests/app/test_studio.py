@@ -288,3 +288,23 @@ def test_mujoco_check_shows_the_verdict_and_the_simulated_robot(studio):
     assert x_end - sim.position[0] > 0.05  # the recorded trunk walks with the playback
     studio.show_plan(hand_plan("flat-littledog", step=0.05))  # a new plan drops the old check
     assert studio.check is None and not nodes(studio, "/sim")
+
+
+def test_robot_change_takes_the_new_robots_default_swing(studio):
+    from types import SimpleNamespace
+    from unittest.mock import MagicMock
+
+    import robots
+
+    assert studio.scenario["motion"]["swing_duration"] == robots.load("littledog").swing_duration
+    studio.gui_robot.value = "go2"
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["robot"] == "go2"
+    assert studio.scenario["motion"]["swing_duration"] == robots.load("go2").swing_duration
+    assert float(studio.gui_swing.value) == robots.load("go2").swing_duration
+    # a swing the user chose is kept across a robot change
+    studio.gui_swing.value = 0.55
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    studio.gui_robot.value = "hexapod"
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["motion"]["swing_duration"] == 0.55
