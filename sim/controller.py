@@ -235,13 +235,16 @@ def control_table(
     t_ticks: np.ndarray,
     ik_rate: float = IK_RATE,
     rolling: bool = True,
-    attitude: bool = False,
+    attitude: bool = True,
 ) -> ControlTable:
     """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated.
 
     ``rolling``: stance feet roll on their spheres (module docstring). ``attitude``: the
-    trunk turns against the legs' angular momentum (:func:`trunk_attitude`; measured no
-    better on LittleDog's long-stride trot, so off by default).
+    trunk turns against the legs' angular momentum (:func:`trunk_attitude`). Measured
+    2026-12-14 with 0.3 s swings, on by default: every flat CWC check still passes with smaller
+    errors (LittleDog foothold 1.3 -> 0.8 cm, rough-littledog 2.1 -> 1.4 cm, go2 0.9 -> 0.7
+    cm), the LittleDog trots over stepping stones / tilted blocks fall later (7.0 / 6.8 s
+    instead of 4.6 / 6.6 s); on 2026-12-13's 0.4 s long-stride trot it was no better.
     """
     L = len(ref.legs)
     n_ik = int(np.ceil((ref.t_end - ref.t_start) * ik_rate)) + 1
