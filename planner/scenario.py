@@ -83,7 +83,7 @@ class MotionSettings(StrictModel):
 
     dt: Annotated[float, Field(ge=0.02, le=0.5)] = 0.1  # knot spacing [s]
     # one phase's swing [s]; when not given, the robot's (RobotModel.swing_duration, filled in
-    # by Scenario's validator: LittleDog / hexapod 0.3 s, go2 0.4 s)
+    # by Scenario's validator: LittleDog / hexapod 0.2 s, go2 0.4 s)
     swing_duration: Annotated[float, Field(ge=0.1, le=3.0)] = 0.4
     friction_edges: Annotated[int, Field(ge=3, le=16)] = 4  # n_e edges per cone
     margin_lower_bound: Annotated[float, Field(ge=0, le=1e3)] = 0.0  # ε_L [N, N m]
