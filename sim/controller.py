@@ -397,6 +397,13 @@ class TrackingController:
         self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
+        self._landed = np.ones(L, dtype=bool)  # the foot has touched down in this stance
+        # measured switch (2026-12-14): a stance leg's joint targets follow the foot where it
+        # actually landed (control()), so a landing error does not become an equal, lasting
+        # trunk error (tilted_blocks-littledog: 2.5 cm for 4 s after the step onto the block).
+        # On, it made things worse: rough-littledog's CWC and ZMP motions and tilted_blocks
+        # fell, stepping stones' ZMP fell at 2.4 s; flat scenes passed either way. Off.
+        self.stance_from_landing = False
         # measured switches (2026-12-13): the whole robot's CoM velocity helps every robot;
         # giving the touch-down ramp's wrench (ControlTable.airborne) to the standing feet
         # made go2's flat plan miss touch-downs (9.6 cm), so it stays off
@@ -438,6 +445,13 @@ class TrackingController:
                 if self._was_stance[l]:
                     self._lift[l] = self.offset[l]  # the swing starts where the foot stood
                 self.offset[l] = self._lift[l] + tb.blend[k, l] * (target - self._lift[l])
+                self._landed[l] = False
+            elif not self._landed[l] and (touching is None or touching[l]):
+                # touch-down: hold the leg where the foot is, so the joint PD moves the trunk
+                # to its planned pose relative to the actual foothold
+                self._landed[l] = True
+                if self.stance_from_landing:
+                    self.offset[l] = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
             self._was_stance[l] = stance_now[l]
             mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
             J = self._jac[:, self.leg_dofs[l]]

@@ -63,7 +63,7 @@ def test_reach_polygons_match_the_robot_boxes(robot_id):
             assert np.max(G @ far - h) > 0
 
 
-@pytest.mark.parametrize("robot_id,step", [("littledog", 0.10), ("hexapod", 0.08)])
+@pytest.mark.parametrize("robot_id,step", [("littledog", 0.10), ("hexapod", 0.08), ("go2", 0.16)])
 def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
     """Long trot steps (within the box, so a reachable trunk exists at every knot, the
     lift-off knots included -- at 12 cm LittleDog's lifting pair is 1.4 cm short there): the
