@@ -45,10 +45,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
         print("legstudio check: the MuJoCo check is not available in this build", file=sys.stderr)
         return 2
     plan_doc = load_plan(args.plan)
-    result = check_plan(plan_doc)
+    result = check_plan(plan_doc, motion=args.motion)
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
     save_document(out, result)
     print(f"{out}: ok={result.ok} reached_goal={result.reached_goal} fell={result.fell}")
+    if result.reason:
+        print(f"  {result.reason}")
+    if args.trials:
+        from sim.check import check_robustness
+
+        rob = check_robustness(plan_doc, args.trials, args.push, motion=args.motion)
+        print(f"  robustness: {rob.summary()}")
     return 0
 
 
@@ -82,6 +89,16 @@ def _cmd_schemas(args: argparse.Namespace) -> int:
     return 0
 
 
+def _push_speed(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1] m/s, got {v}")
+    return v
+
+
 def _positive_int(text: str) -> int:
     try:
         n = int(text)
@@ -109,6 +126,18 @@ def build_parser() -> argparse.ArgumentParser:
     sc = sub.add_parser("check", help="run a plan through MuJoCo physics")
     sc.add_argument("plan", help="PLAN.json")
     sc.add_argument("-o", "--output", help="check file to write (default PLAN.check.json)")
+    sc.add_argument(
+        "--motion", choices=("cwc", "zmp"), default="cwc", help="stage 2 or the ZMP baseline"
+    )
+    sc.add_argument(
+        "--trials",
+        type=_positive_int,
+        default=None,
+        help="also run this many pushed starts and report how many pass",
+    )
+    sc.add_argument(
+        "--push", type=_push_speed, default=0.05, help="initial trunk speed of a pushed start [m/s]"
+    )
     sc.set_defaults(func=_cmd_check)
 
     ss = sub.add_parser("studio", help="the browser studio (and the REST API beside it)")

@@ -54,7 +54,7 @@ from sim.gains import gains_for
 from sim.reference import MotionReference
 from sim.scene import build_scene
 
-__all__ = ["CheckResult", "CheckSettings", "check_plan"]
+__all__ = ["CheckResult", "CheckSettings", "Robustness", "check_plan", "check_robustness"]
 
 TOUCHDOWN_WINDOW_START = 0.3  # fraction of the swing after which a contact counts as touch-down
 TOUCHDOWN_WINDOW_AFTER = 0.25  # [s] after the planned touch-down
@@ -179,6 +179,9 @@ def check_plan(
     data.qpos[3:7] = [np.cos(table.yaw[0] / 2), 0.0, 0.0, np.sin(table.yaw[0] / 2)]
     data.qpos[scene.joint_qpos] = table.q[0]
     data.qvel[:] = 0.0
+    if settings.push_seed is not None:
+        a = np.random.default_rng(settings.push_seed).uniform(0.0, 2.0 * np.pi)
+        data.qvel[0:2] = settings.push_velocity * np.array([np.cos(a), np.sin(a)])
     mujoco.mj_forward(m, data)
 
     L = len(ref.legs)
@@ -314,6 +317,60 @@ def check_plan(
         ),
         settings=settings,
     )
+
+
+@dataclass
+class Robustness:
+    """Verdicts of one plan over pushed starts (:func:`check_robustness`).
+
+    Attributes:
+        motion: ``"cwc"`` or ``"zmp"``.
+        push_velocity: initial trunk speed of every trial [m/s].
+        seeds: the push seeds, one trial each.
+        ok, fell: per trial.
+        reasons: per trial, the check's reason ("" when it passed).
+    """
+
+    motion: str
+    push_velocity: float
+    seeds: list[int]
+    ok: list[bool]
+    fell: list[bool]
+    reasons: list[str]
+
+    @property
+    def passed(self) -> int:
+        return int(sum(self.ok))
+
+    def summary(self) -> str:
+        n = len(self.seeds)
+        return (
+            f"{self.motion}: {self.passed}/{n} pushed starts pass, {int(sum(self.fell))}/{n} "
+            f"fall (initial trunk speed {self.push_velocity:g} m/s in random directions)"
+        )
+
+
+def check_robustness(
+    plan: Plan,
+    trials: int = 8,
+    push_velocity: float = 0.05,
+    motion: str = "cwc",
+    settings: CheckSettings | None = None,
+) -> Robustness:
+    """Run the check ``trials`` times, each start pushed (``CheckSettings.push_seed`` =
+    0..trials-1): how robust a verdict is. Measured 2026-12-14: some of LittleDog's trots
+    pass or fall depending on millimetres (a different stage-2 weight flipped a stepping-stone
+    walk from 3/4 passes to 0/4), so a single run is a sample, not a verdict."""
+    base = settings or CheckSettings()
+    seeds = list(range(int(trials)))
+    ok, fell, reasons = [], [], []
+    for seed in seeds:
+        s = base.model_copy(update={"push_seed": seed, "push_velocity": push_velocity})
+        r = check_plan(plan, settings=s, motion=motion)
+        ok.append(bool(r.ok))
+        fell.append(bool(r.fell))
+        reasons.append(r.reason)
+    return Robustness(motion, float(push_velocity), seeds, ok, fell, reasons)
 
 
 def plan_notes(plan: Plan, robot, ik_error: float, motion: str = "cwc") -> list[str]:

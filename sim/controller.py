@@ -197,6 +197,9 @@ class ControlTable:
             (rotation vector, world [rad], and its rate [rad/s]), (N, 3):
             :func:`trunk_attitude`.
         ik_error: largest foot error of the IK at the IK samples [m].
+        land_xy, land_region: per tick and swinging leg, the planned touch-down point (x-y)
+            [m] (N, L, 2) and the index of its region (N, L) (-1 in stance / unknown).
+        regions: the scenario's regions as ``(A_xy, b_xy)`` half-planes (``A p <= b``).
     """
 
     t: np.ndarray
@@ -217,6 +220,9 @@ class ControlTable:
     airborne: np.ndarray | None = None
     tilt: np.ndarray | None = None
     tilt_rate: np.ndarray | None = None
+    land_xy: np.ndarray | None = None
+    land_region: np.ndarray | None = None
+    regions: list | None = None
 
     def index(self, t: float) -> int:
         """The tick at or just before ``t``."""
@@ -257,6 +263,7 @@ def control_table(
     com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
     airborne = np.zeros((n_ik, 6))
+    land_xy, land_region = np.zeros((n_ik, L, 2)), np.full((n_ik, L), -1, dtype=int)
     roll, roll_lift = np.zeros((L, 3)), np.zeros((L, 3))  # rolled sphere-centre shift [m]
     R_prev: list[np.ndarray | None] = [None] * L
     q_full: list[np.ndarray] = []
@@ -272,6 +279,7 @@ def control_table(
             sw = ref.swing_of(l, t)
             if sw is not None:
                 blend[i, l] = swing_blend(sw[2])
+                land_xy[i, l], land_region[i, l] = sw[1].point[:2], sw[1].region
             st_l = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
             normal[i, l], mu[i, l] = st_l.normal, st_l.mu
             force[i, l] = ref.force_at(l, t)
@@ -338,7 +346,9 @@ def control_table(
     return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
                         lerp(yaw), lerp(feet), lerp(ground), normal[i0], mu[i0],
                         np.where(st, 1.0, lerp(blend)),
-                        float(max(errs)), lerp(airborne), lerp(phi), lerp(omega))  # fmt: skip
+                        float(max(errs)), lerp(airborne), lerp(phi), lerp(omega),
+                        land_xy[i0], land_region[i0],
+                        [(r.A_xy, r.b_xy) for r in ref.regions])  # fmt: skip
 
 
 def trunk_attitude(
@@ -404,6 +414,9 @@ class TrackingController:
         # On, it made things worse: rough-littledog's CWC and ZMP motions and tilted_blocks
         # fell, stepping stones' ZMP fell at 2.4 s; flat scenes passed either way. Off.
         self.stance_from_landing = False
+        # a capture-point correction never moves a touch-down off its region (control())
+        self.clamp_to_region = True
+        self._r_foot = robot.foot_radius
         # measured switches (2026-12-13): the whole robot's CoM velocity helps every robot;
         # giving the touch-down ramp's wrench (ControlTable.airborne) to the standing feet
         # made go2's flat plan miss touch-downs (9.6 cm), so it stays off
@@ -444,7 +457,8 @@ class TrackingController:
             if not stance_now[l]:
                 if self._was_stance[l]:
                     self._lift[l] = self.offset[l]  # the swing starts where the foot stood
-                self.offset[l] = self._lift[l] + tb.blend[k, l] * (target - self._lift[l])
+                tgt = self._on_terrain(k, l, target) if self.clamp_to_region else target
+                self.offset[l] = self._lift[l] + tb.blend[k, l] * (tgt - self._lift[l])
                 self._landed[l] = False
             elif not self._landed[l] and (touching is None or touching[l]):
                 # touch-down: hold the leg where the foot is, so the joint PD moves the trunk
@@ -466,6 +480,27 @@ class TrackingController:
                 dq[cols] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
+
+    def _on_terrain(self, k: int, l: int, o: np.ndarray) -> np.ndarray:
+        """The foothold correction ``o`` [m] of swinging leg ``l``, shortened along itself so
+        the touch-down stays inside its planned region by the foot radius (the planned point
+        is inside: stage 1 keeps footholds off the edges). A correction is for balance; a
+        foot beyond a stone's edge is a fall (measured on stepping_stones-littledog,
+        2026-12-14: a 3 cm correction plus 2.4 cm of trunk lag put RH 5.7 cm short, into the
+        gap)."""
+        tb = self.table
+        if tb.land_region is None or tb.land_xy is None or not tb.regions:
+            return o
+        r = int(tb.land_region[k, l])
+        if r < 0 or (o[0] == 0.0 and o[1] == 0.0):
+            return o
+        A, b = tb.regions[r]
+        p = tb.land_xy[k, l]
+        ao = A @ o
+        room = np.maximum(b - self._r_foot - A @ p, 0.0)
+        grow = ao > 1e-12
+        t = float(np.min(room[grow] / ao[grow], initial=1.0))
+        return o * min(1.0, t)
 
     def _corrections(self, data, k, stance, c, v) -> np.ndarray:
         """Stance-force corrections realising a CoM and trunk-orientation PD wrench [N], (L, 3).

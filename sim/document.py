@@ -43,6 +43,11 @@ class CheckSettings(BaseModel):
         hold_s: time holding the final reference after the plan ends [s].
         control_hz: controller rate [Hz] (MuJoCo steps at the scene's 1 ms in between).
         record_hz: recording (display) rate [Hz].
+        push_seed: ``None`` (default) runs the plan as it is; an integer starts the trunk with
+            a random horizontal velocity of ``push_velocity`` [m/s] in a direction drawn from
+            this seed -- a small, reproducible disturbance, so repeated checks with different
+            seeds measure how robust a verdict is (:func:`sim.check.check_robustness`).
+        push_velocity: speed of that initial push [m/s].
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -57,6 +62,8 @@ class CheckSettings(BaseModel):
     hold_s: Annotated[float, Field(ge=0, le=10)] = 0.5
     control_hz: Annotated[float, Field(ge=50, le=2000)] = 250.0
     record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
+    push_seed: Annotated[int, Field(ge=0)] | None = None
+    push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.02
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""

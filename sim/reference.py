@@ -42,6 +42,7 @@ class Stance:
         centre: foot-sphere centre while standing there [m], (3,).
         footstep: index into ``plan.footsteps`` of this foothold (-1 if none matches).
         mu: friction coefficient of the contact [-].
+        region: index into the scenario's regions of this foothold's region (-1 if unknown).
     """
 
     t0: float
@@ -51,6 +52,7 @@ class Stance:
     centre: np.ndarray
     footstep: int
     mu: float = 1.0
+    region: int = -1
 
 
 class MotionReference:
@@ -108,7 +110,7 @@ class MotionReference:
         self.stances = [self._stances(l, plan) for l in range(L)]
         self.t_start, self.t_end = float(self.t[0]), float(self.t[-1])
         self._yaw_t, self._yaw = self._yaw_samples(plan)
-        self._regions = plan.scenario.region_objects()
+        self.regions = plan.scenario.region_objects()
         self._tops: dict[tuple[int, int], float] = {}
 
     # --- schedule ---------------------------------------------------------------------
@@ -139,7 +141,8 @@ class MotionReference:
                     best = steps[int(np.argmin(d))][0]
             centre = p + self.robot.foot_radius * n
             mu = float(self.mus[k0, l])
-            out.append(Stance(float(t0), float(t1), p, n, centre, best, mu))
+            region = plan.footsteps[best].region if best >= 0 else -1
+            out.append(Stance(float(t0), float(t1), p, n, centre, best, mu, region))
         return out
 
     def _yaw_samples(self, plan: Plan) -> tuple[np.ndarray, np.ndarray]:
@@ -217,7 +220,7 @@ class MotionReference:
             top = -np.inf
             for u in np.linspace(0.0, 1.0, SWING_SAMPLES):
                 xy = (1 - u) * a.point[:2] + u * b.point[:2]
-                for reg in self._regions:
+                for reg in self.regions:
                     if reg.signed_distance_xy(xy) <= r + 0.01:
                         top = max(top, float(reg.height_at(xy)))
             self._tops[key] = top + r

@@ -14,14 +14,15 @@ flat-littledog (~13 rad/s of trunk pitch, which the level-trunk tracker cannot r
 LittleDog, 0.008 flat hexapod, 0.05 flat go2, with min CWC margins 1.10 (flat LittleDog),
 1.50 (flat hexapod), 18.6 (flat go2) and 0.07 on rough μ = 0.5 LittleDog, where the ZMP
 baseline over the same footsteps has 85 of 174 knots negative (min −2.84; 12 below −0.05):
-the thesis' comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach``
-(:meth:`MotionParams.from_settings`: 100 per newton of the robot's weight, per metre of reach
-slack): the margin it competes with is a force, so a fixed weight is exact for a light robot and
-not for a heavy one. Measured 2026-12-14: a fixed 100 [1/m] left go2's stepping-stone plan 6 cm
-out of reach at knots where a reachable trunk position existed (16 mm inside), and LittleDog's
-2.4 cm; scaled, the excess is 0 on LittleDog's and 0.5 cm at 2 knots on go2's, min margins
-stay positive (rough-littledog 0.46 -> 0.37). (On LittleDog alone, 1e4 had once driven a rough
-knot's margin to exactly 0.)
+the thesis' comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach`` 100 [1/m]:
+1e4 drove one rough knot's margin to exactly 0 to shave millimetres of unavoidable reach
+excess; 100 keeps it positive and the excess within 0.5 cm of the 1e4 plan. The penalty is
+not exact for a heavy robot (the margin it competes with is a force): go2's stepping-stone
+plan keeps 6 cm of excess at knots where a reachable trunk existed. Tried 2026-12-14 and
+reverted: 100 per newton of weight (go2 15 800, LittleDog 2 700) removed the excess but made
+the motions violent (LittleDog stones: max |a_z| 5.6 -> 8.1 m/s^2, |a_xy| 2.9 -> 5.3, min
+margin 1.49 -> 0.84), and in MuJoCo, over 4 pushed starts each, LittleDog's stepping-stone
+walk went from 3/4 passes to 0/4; go2's fell either way (calves on the stones).
 """
 
 from __future__ import annotations
@@ -31,9 +32,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.scenario import MotionSettings
-
-#: reach-slack penalty per newton of robot weight [1/(N m)] (module docstring)
-REACH_WEIGHT_PER_NEWTON = 100.0
 
 
 @dataclass(frozen=True)
@@ -64,8 +62,8 @@ class MotionParams:
             gets ``− weight · K · ε_min``), a max-min term beside eq. 4.10's sum; 0 is the
             thesis' objective. Without it the sum may leave one knot at ε_L (measured).
         weight_reach: exact L1 penalty per knot on the reach slack [1/m] (kinematics.py):
-            large enough that the slack is 0 whenever the footholds allow it; from settings
-            :data:`REACH_WEIGHT_PER_NEWTON` x the robot's weight.
+            large enough that the slack is 0 whenever the footholds allow it (for LittleDog
+            and the hexapod; not for go2, see the module docstring).
         weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
     """
 
@@ -111,7 +109,6 @@ class MotionParams:
             weight_acceleration=settings.weight_acceleration,
             weight_margin=settings.weight_margin,
             weight_worst_margin=0.25 * settings.weight_margin,
-            weight_reach=REACH_WEIGHT_PER_NEWTON * float(robot.mass) * 9.81,
         )
 
     def knots(self, duration: float) -> int:

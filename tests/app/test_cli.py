@@ -138,7 +138,7 @@ def test_plan_short_of_the_goal_still_writes_a_document(tmp_path):
 @pytest.mark.skipif(
     not (_planner_available() and _check_available()), reason="planner or sim not built yet"
 )
-def test_check_writes_a_document_and_exits_0(tmp_path):
+def test_check_writes_a_document_and_exits_0(tmp_path, capsys):
     plan_path = tmp_path / "flat.plan.json"
     assert main(["plan", "flat-littledog", "-o", str(plan_path), "-q"]) == 0
     out = tmp_path / "flat.check.json"
@@ -146,6 +146,17 @@ def test_check_writes_a_document_and_exits_0(tmp_path):
     check = json.loads(out.read_text())
     assert check["format"] == "legstudio.check/1"
     assert isinstance(check["ok"], bool)
+    # the ZMP baseline and pushed starts from the command line
+    assert main(["check", str(plan_path), "-o", str(out), "--motion", "zmp", "--trials", "2"]) == 0
+    assert json.loads(out.read_text())["motion"] == "zmp"
+    assert "pushed starts pass" in capsys.readouterr().out
+
+
+def test_check_rejects_a_bad_push(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["check", "x.plan.json", "--push", "-1"])
+    assert e.value.code != 0
+    assert "--push" in capsys.readouterr().err
 
 
 def test_serve_answers_and_stops_on_sigint(tmp_path):

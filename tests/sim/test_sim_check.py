@@ -167,3 +167,20 @@ def test_stance_foot_reference_rolls_on_its_sphere():
     # touch-downs: the first stance sample of every later stance has no shift
     first = stance[1:] & ~stance[:-1]
     assert first.any() and np.abs(shift[1:][first]).max() < 1e-9
+
+
+def test_pushed_start_is_reproducible_and_robustness_counts_it(littledog_crawl):
+    from sim.check import check_robustness
+    from sim.document import CheckSettings
+
+    s = CheckSettings(push_seed=3, push_velocity=0.1, hold_s=0.0)
+    a, b = check_plan(littledog_crawl, settings=s), check_plan(littledog_crawl, settings=s)
+    assert a.recording.base_position == b.recording.base_position  # same seed, same run
+    plain = check_plan(littledog_crawl, settings=CheckSettings(hold_s=0.0))
+    # the push moves the trunk during the settling time (it is damped by the stance)
+    moved = np.abs(np.subtract(a.recording.base_position[3], plain.recording.base_position[3]))
+    assert moved[:2].max() > 1e-4
+    rob = check_robustness(littledog_crawl, trials=2, push_velocity=0.05)
+    assert rob.seeds == [0, 1] and len(rob.ok) == len(rob.reasons) == 2
+    assert rob.passed == sum(rob.ok) and all(o == (r == "") for o, r in zip(rob.ok, rob.reasons))
+    assert "pushed starts pass" in rob.summary()
