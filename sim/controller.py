@@ -69,6 +69,7 @@ IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stan
 IK_RESEED_ITERATIONS = 60
 KNEE_MARGIN = 0.05  # [rad] the knee keeps this far from straight, on its nominal side
 TILT_LEAK_S = 0.2  # [s] time constant with which the trunk-attitude reference returns level
+TERRAIN_TILT_S = 0.2  # [s] low-pass time constant of the trunk's terrain-following tilt
 
 
 class LegIK:
@@ -242,6 +243,7 @@ def control_table(
     ik_rate: float = IK_RATE,
     rolling: bool = True,
     attitude: bool = True,
+    terrain: bool = True,
 ) -> ControlTable:
     """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated.
 
@@ -313,9 +315,16 @@ def control_table(
                 R_prev[l] = R_feet[l]
     phi, omega = np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     if attitude:
-        # the trunk turns against the legs' angular momentum (module docstring); second IK
-        # pass with the trunk at that attitude
+        # the trunk turns against the legs' angular momentum (module docstring)
         phi, omega = trunk_attitude(ik, q_full, yaw, ik_rate)
+    if terrain:
+        # ... on top of the plane of its feet (terrain_attitude)
+        phi_t, omega_t = terrain_attitude(feet, ik_rate)
+        for i in range(n_ik):
+            phi[i] = pin.log3(pin.exp3(phi[i]) @ pin.exp3(phi_t[i]))
+        omega = omega + omega_t
+    if attitude or terrain:
+        # second IK pass with the trunk at that attitude
         Q, errs = [], []
         for i in range(n_ik):
             R = pin.exp3(phi[i]) @ base_rotation(yaw[i])
@@ -349,6 +358,40 @@ def control_table(
                         float(max(errs)), lerp(airborne), lerp(phi), lerp(omega),
                         land_xy[i0], land_region[i0],
                         [(r.A_xy, r.b_xy) for r in ref.regions])  # fmt: skip
+
+
+def terrain_attitude(
+    feet: np.ndarray, rate: float, tau: float = TERRAIN_TILT_S
+) -> tuple[np.ndarray, np.ndarray]:
+    """Trunk roll and pitch that follow the plane of the feet [rad], world rotation vectors.
+
+    Per IK sample, the least-squares plane ``z = a x + b y + c`` through the reference foot
+    centres (stance and swing targets alike), its slopes low-passed with time constant
+    ``tau`` [s]; the rotation takes the world z axis onto the plane's normal. A level trunk
+    over feet at different heights stretches the lower legs and folds the upper ones: on
+    tilted_blocks-littledog the hind legs, still on the ground while the front feet stood on
+    the 12 cm block, were 22 mm beyond reach (2026-12-14). Returns (phi, omega) per sample.
+    """
+    n = len(feet)
+    ab = np.zeros((n, 2))
+    for i in range(n):
+        A = np.column_stack([feet[i, :, 0], feet[i, :, 1], np.ones(len(feet[i]))])
+        coef, *_ = np.linalg.lstsq(A, feet[i, :, 2], rcond=None)
+        ab[i] = coef[:2]
+    alpha = 1.0 / (1.0 + tau * rate)
+    for i in range(1, n):
+        ab[i] = ab[i - 1] + alpha * (ab[i] - ab[i - 1])
+    phi = np.zeros((n, 3))
+    for i in range(n):
+        nrm = np.array([-ab[i, 0], -ab[i, 1], 1.0])
+        nrm /= np.linalg.norm(nrm)
+        axis = np.cross([0.0, 0.0, 1.0], nrm)
+        s = np.linalg.norm(axis)
+        if s > 1e-12:
+            phi[i] = axis / s * np.arctan2(s, nrm[2])
+    omega = np.zeros((n, 3))
+    omega[:-1] = np.diff(phi, axis=0) * rate
+    return phi, omega
 
 
 def trunk_attitude(
@@ -412,7 +455,9 @@ class TrackingController:
         # actually landed (control()), so a landing error does not become an equal, lasting
         # trunk error (tilted_blocks-littledog: 2.5 cm for 4 s after the step onto the block).
         # On, it made things worse: rough-littledog's CWC and ZMP motions and tilted_blocks
-        # fell, stepping stones' ZMP fell at 2.4 s; flat scenes passed either way. Off.
+        # fell, stepping stones' ZMP fell at 2.4 s; flat scenes passed either way. Again with
+        # the terrain-following trunk, over 4 pushed starts: stones 4/4 -> 2/4 passes, rough
+        # 4/4 -> 0/4. Off.
         self.stance_from_landing = False
         # a capture-point correction never moves a touch-down off its region (control())
         self.clamp_to_region = True

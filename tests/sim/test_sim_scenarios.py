@@ -83,8 +83,8 @@ def _consistent(r) -> bool:
 @pytest.mark.parametrize("name", ["flat-littledog", "flat-go2", "flat-hexapod"])
 def test_planned_flat_walk_passes(name, record_property):
     """Stage 1 + stage 2 on the built-in flat scenes: the CWC motion walks in physics. The ZMP
-    baseline's verdict is recorded, not required (measured 2026-12-14: go2 and the hexapod
-    walk, LittleDog's ZMP trot tips over at 3.5 s)."""
+    baseline's verdict is recorded, not required (measured 2026-12-14: all three walk; with
+    0.3 s swings LittleDog's ZMP trot missed touch-downs by 4 cm)."""
     from planner.pipeline import plan
 
     p = plan(_scenario(name))
@@ -100,8 +100,9 @@ def test_planned_flat_walk_passes(name, record_property):
 def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     """The thesis' claim (§5.3) on the full pipeline: stage 1 plans rough-littledog (trot on
     the flat parts, crawl on the tilted blocks, mu = 0.5), stage 2 its CWC motion; physics
-    must accept it. The ZMP baseline over the same footsteps is recorded (measured
-    2026-12-14: it tips over at 3.4 s, planned min CWC margin of the ZMP motion < 0)."""
+    must accept it. The ZMP baseline over the same footsteps is recorded, not required
+    (measured 2026-12-14: with 0.3 s swings it tipped over at 3.4 s; with the 0.2 s default
+    it walks too, although 62 of its 146 knots have a negative CWC margin, min -0.007)."""
     from planner.pipeline import plan
 
     p = plan(_scenario("rough-littledog"))
