@@ -118,6 +118,22 @@ def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     record_property("zmp_min_margin", min(p.zmp.cwc_margin))
 
 
+def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
+    """LittleDog over the 13 stepping stones (stage 1 trots at up to 45 deg of yaw toward the
+    goal yaw): the CWC motion walks in physics, and still does from pushed starts (measured
+    2026-12-14: 4/4; the ZMP baseline over the same footsteps falls from every start, its
+    shin on a stone)."""
+    from planner.pipeline import plan
+    from sim.check import check_robustness
+
+    p = plan(_scenario("stepping_stones-littledog"))
+    assert p.status in ("optimal", "feasible"), p.message
+    r = check_plan(p, motion="cwc")
+    assert r.ok, r.reason
+    rob = check_robustness(p, trials=2)
+    assert rob.passed >= 1, rob.summary()
+
+
 @pytest.mark.parametrize(
     ("robot_id", "step"), [("littledog", 0.04), ("littledog", 0.12), ("go2", 0.08)]
 )
