@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import robots
@@ -184,3 +185,23 @@ def test_pushed_start_is_reproducible_and_robustness_counts_it(littledog_crawl):
     assert rob.seeds == [0, 1] and len(rob.ok) == len(rob.reasons) == 2
     assert rob.passed == sum(rob.ok) and all(o == (r == "") for o, r in zip(rob.ok, rob.reasons))
     assert "pushed starts pass" in rob.summary()
+
+
+def test_swing_apex_clears_a_raised_point_between_the_footholds():
+    p0, p1 = np.array([0.0, 0.0, 0.01]), np.array([0.1, 0.0, 0.01])
+    assert swing_point(p0, p1, 0.5, 0.03)[2] == pytest.approx(0.04)
+    assert swing_point(p0, p1, 0.5, 0.03, top=0.08)[2] == pytest.approx(0.11)
+    np.testing.assert_allclose(swing_point(p0, p1, 1.0, 0.03, top=0.08), p1)
+
+
+def test_terrain_attitude_is_the_plane_of_the_feet():
+    from sim.controller import terrain_attitude
+
+    xy = np.array([[0.1, 0.06], [0.1, -0.06], [-0.1, 0.06], [-0.1, -0.06]])
+    feet = np.array([np.column_stack([xy, 0.1 * xy[:, 0] + 0.05])] * 5)  # z = 0.1 x + 0.05
+    phi, omega = terrain_attitude(feet, rate=100.0)
+    np.testing.assert_allclose(phi[-1], [0.0, -np.arctan(0.1), 0.0], atol=1e-12)
+    np.testing.assert_allclose(omega, 0.0, atol=1e-9)
+    R = pin.exp3(phi[-1])
+    n = R @ [0.0, 0.0, 1.0]
+    np.testing.assert_allclose(n, np.array([-0.1, 0.0, 1.0]) / np.hypot(0.1, 1.0), atol=1e-12)
