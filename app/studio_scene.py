@@ -292,18 +292,12 @@ def force_arrows(contacts: Sequence[dict], scale: float) -> np.ndarray:
 
 
 def swing_point(p0, p1, s: float, apex: float) -> np.ndarray:
-    """Foot position at swing fraction ``s`` ∈ [0, 1] from lift-off ``p0`` to touch-down ``p1``.
+    """Foot position at swing fraction ``s`` ∈ [0, 1] from lift-off ``p0`` to touch-down ``p1``:
+    the tracking reference's swing (:func:`sim.reference.swing_point`, its apex ``apex`` above
+    the higher foothold), so the studio draws the swing the MuJoCo check executes."""
+    from sim.reference import swing_point as tracked
 
-    Horizontal: a smooth (cosine) blend; vertical: the straight line between the footholds plus
-    a parabola that rises ``apex`` above the higher foothold at mid-swing.
-    """
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    s = min(1.0, max(0.0, float(s)))
-    blend = 0.5 - 0.5 * math.cos(math.pi * s)
-    p = p0 + blend * (p1 - p0)
-    lift = apex + abs(p1[2] - p0[2]) / 2
-    p[2] = p0[2] + s * (p1[2] - p0[2]) + 4 * lift * s * (1 - s)
-    return p
+    return tracked(np.asarray(p0, float), np.asarray(p1, float), s, apex)
 
 
 def swing_arc(p0, p1, apex: float, samples: int = 12) -> np.ndarray:
