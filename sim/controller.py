@@ -29,8 +29,14 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   inverted pendulum about the support diagonal, time constant ``sqrt(h/g)`` ~ 0.12 s for
   LittleDog, so an error grows ~27x over a 0.4 s swing), each swinging foot is moved towards
   its planned foothold plus the capture-point error ``(c - c_ref) + (v - v_ref) / omega``
-  (capped, :class:`sim.gains.Gains`), blended in with the swing's horizontal progress; a foot
-  keeps the correction it landed with through its stance. Joint offsets ``J^+ dx``.
+  (capped, :class:`sim.gains.Gains`; shortened so the touch-down stays on its region),
+  blended in with the swing's horizontal progress; after touch-down a foot's offset moves
+  from that correction to where the foot actually landed (time constant
+  ``landing_blend_s``), so a landing error does not become a lasting trunk error. Joint
+  offsets ``J^+ dx``.
+* trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
+  (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
+  (:func:`trunk_attitude`).
 * the commanded force of each stance foot is projected into 80 % of its friction cone with
   a small positive normal part (``Gains.f_min``), so a correction never asks the ground to
   pull or to hold more tangential force than it can;
@@ -459,6 +465,15 @@ class TrackingController:
         # the terrain-following trunk, over 4 pushed starts: stones 4/4 -> 2/4 passes, rough
         # 4/4 -> 0/4. Off.
         self.stance_from_landing = False
+        # the same, gradually (on): a stance leg's offset moves from the correction it landed
+        # with to its actual landing error with this time constant [s] (0: off), so the joint
+        # PD brings the trunk back to its planned pose relative to where the feet really are.
+        # Measured 2026-12-14 (full-pipeline plans; unpushed / 4 pushed starts): tilted-block
+        # LittleDog 0/4 -> 3/4 passes (unpushed misses by 1 mm of foothold error), stones and
+        # rough 4/4 either way, flat x3 and the hexapod's stones 4/4; 0.15 s and 0.5 s worse
+        self.landing_blend_s = 0.3
+        self._land_err = np.zeros((L, 2))
+        self._dt = float(table.t[1] - table.t[0]) if len(table.t) > 1 else 0.004
         # a capture-point correction never moves a touch-down off its region (control())
         self.clamp_to_region = True
         self._r_foot = robot.foot_radius
@@ -509,8 +524,13 @@ class TrackingController:
                 # touch-down: hold the leg where the foot is, so the joint PD moves the trunk
                 # to its planned pose relative to the actual foothold
                 self._landed[l] = True
+                err = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
+                self._land_err[l] = err
                 if self.stance_from_landing:
-                    self.offset[l] = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
+                    self.offset[l] = err
+            elif self.landing_blend_s > 0.0 and self._landed[l]:
+                a = min(1.0, self._dt / self.landing_blend_s)
+                self.offset[l] = self.offset[l] + a * (self._land_err[l] - self.offset[l])
             self._was_stance[l] = stance_now[l]
             mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
             J = self._jac[:, self.leg_dofs[l]]
