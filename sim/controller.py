@@ -237,6 +237,13 @@ class ControlTable:
         return min(max(k, 0), len(self.t) - 1)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` of two 3-vectors (np.cross costs ~40 us a call; this was 12 % of a check)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def base_rotation(yaw: float) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -294,7 +301,7 @@ def control_table(
             land = ref.landing_force_at(l, t)
             if land is not None:
                 airborne[i, :3] += land[0]
-                airborne[i, 3:] += np.cross(land[1] - com[i], land[0])
+                airborne[i, 3:] += _cross(land[1] - com[i], land[0])
             feet[i, l] = ref.foot_at(l, t)
             if rolling:
                 if stance[i, l]:
@@ -317,7 +324,7 @@ def control_table(
             for l in range(L):
                 if stance[i, l] and R_prev[l] is not None:
                     dphi = pin.log3(R_feet[l] @ R_prev[l].T)
-                    roll[l] += ref.robot.foot_radius * np.cross(dphi, normal[i, l])
+                    roll[l] += ref.robot.foot_radius * _cross(dphi, normal[i, l])
                 R_prev[l] = R_feet[l]
     phi, omega = np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     if attitude:
@@ -391,7 +398,7 @@ def terrain_attitude(
     for i in range(n):
         nrm = np.array([-ab[i, 0], -ab[i, 1], 1.0])
         nrm /= np.linalg.norm(nrm)
-        axis = np.cross([0.0, 0.0, 1.0], nrm)
+        axis = np.array([-nrm[1], nrm[0], 0.0])  # z x n
         s = np.linalg.norm(axis)
         if s > 1e-12:
             phi[i] = axis / s * np.arctan2(s, nrm[2])
@@ -513,6 +520,7 @@ class TrackingController:
         if norm > g.step_max:
             target *= g.step_max / norm
         f_corr = self._corrections(data, k, stance, c, v)
+        moved: list[tuple[int, np.ndarray, np.ndarray]] = []
         for l in range(len(stance_now)):
             if not stance_now[l]:
                 if self._was_stance[l]:
@@ -541,8 +549,18 @@ class TrackingController:
                 tau[cols] -= f @ J
             o = self.offset[l]
             if o[0] != 0.0 or o[1] != 0.0:
-                e = np.array([o[0], o[1], 0.0])
-                dq[cols] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
+                moved.append((l, J.copy(), np.array([o[0], o[1], 0.0])))
+        # joint offsets J^+ dx of the corrected feet, one batched solve per tick when the legs
+        # have the same number of joints
+        if moved and len({J.shape[1] for _, J, _ in moved}) == 1:
+            Js = np.array([J for _, J, _ in moved])
+            es = np.array([e for _, _, e in moved])[:, :, None]
+            ys = np.linalg.solve(Js @ Js.transpose(0, 2, 1) + _EYE3_DAMP, es)
+            for (l, _, _), d in zip(moved, (Js.transpose(0, 2, 1) @ ys)[:, :, 0]):
+                dq[self.leg_cols[l]] = d
+        else:
+            for l, J, e in moved:
+                dq[self.leg_cols[l]] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
 
