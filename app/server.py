@@ -299,6 +299,11 @@ def _field_errors(errors: list[dict]) -> list[dict]:
     return out
 
 
+def _no_job(job_id: str) -> HTTPException:
+    """The 404 of a job id the runner does not know (never existed, or expired)."""
+    return HTTPException(404, detail=f"no job {job_id!r} (unknown or expired)")
+
+
 def create_app(
     runner: JobRunner | None = None,
     *,
@@ -481,7 +486,7 @@ def create_app(
         try:
             return _view(jobs.get(job_id), result=True)
         except KeyError:
-            raise HTTPException(404, detail=f"no job {job_id!r} (unknown or expired)") from None
+            raise _no_job(job_id) from None
 
     @app.delete(
         "/jobs/{job_id}",
@@ -493,7 +498,7 @@ def create_app(
         try:
             info = await anyio.to_thread.run_sync(jobs.cancel, job_id)
         except KeyError:
-            raise HTTPException(404, detail=f"no job {job_id!r} (unknown or expired)") from None
+            raise _no_job(job_id) from None
         return _view(info, result=False)
 
     @app.get("/scenarios", response_model=list[ScenarioSummary], summary="Built-in scenarios")
