@@ -30,6 +30,18 @@ def _scenario(name: str, **update) -> Scenario:
     return Scenario.model_validate(doc)
 
 
+def _consistent(r) -> bool:
+    """The verdict agrees with its own measurements (whatever physics said)."""
+    s = r.settings
+    expect_ok = (
+        r.reached_goal
+        and not r.fell
+        and r.max_foothold_error_m <= s.foothold_tolerance_m
+        and r.max_slip_m <= s.slip_tolerance_m
+    )
+    return r.ok == expect_ok and (r.ok or bool(r.reason))
+
+
 @pytest.fixture(scope="module")
 def rough_plan():
     sc = _scenario("rough-littledog")
@@ -53,31 +65,12 @@ def test_rough_cwc_motion_walks_and_zmp_is_measured(rough_plan, record_property)
     assert cwc.ok, cwc.reason
     assert min(rough_plan.motion.cwc_margin) > 0
     # the ZMP verdict is whatever physics says; it must be consistent with the measurements
-    s = zmp.settings
-    expect_ok = (
-        zmp.reached_goal
-        and not zmp.fell
-        and zmp.max_foothold_error_m <= s.foothold_tolerance_m
-        and zmp.max_slip_m <= s.slip_tolerance_m
-    )
-    assert zmp.ok == expect_ok and (zmp.ok or zmp.reason)
+    assert _consistent(zmp)
     record_property("zmp_ok", zmp.ok)
     record_property("zmp_min_margin", min(rough_plan.zmp.cwc_margin))
     record_property("cwc_min_margin", min(rough_plan.motion.cwc_margin))
     record_property("zmp_max_slip_m", zmp.max_slip_m)
     record_property("cwc_max_slip_m", cwc.max_slip_m)
-
-
-def _consistent(r) -> bool:
-    """The verdict agrees with its own measurements (whatever physics said)."""
-    s = r.settings
-    expect_ok = (
-        r.reached_goal
-        and not r.fell
-        and r.max_foothold_error_m <= s.foothold_tolerance_m
-        and r.max_slip_m <= s.slip_tolerance_m
-    )
-    return r.ok == expect_ok and (r.ok or bool(r.reason))
 
 
 @pytest.mark.parametrize("name", ["flat-littledog", "flat-go2", "flat-hexapod"])
