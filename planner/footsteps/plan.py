@@ -48,6 +48,17 @@ def edge_margin(robot: RobotModel) -> float:
     return float(robot.foot_radius + 0.1 * robot.nominal_height)
 
 
+def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, N, params):
+    """One chunk's structure and its compiled MIQP with the parameters set (the first solve,
+    the retry with the other region form and the re-solve without trimming share it)."""
+    st = build_structure(
+        robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, N, params
+    )
+    c = compiled(st, scenario.costs)
+    set_parameters(c, st)
+    return st, c
+
+
 def plan_footsteps(
     scenario: Scenario,
     robot: RobotModel,
@@ -119,13 +130,9 @@ def plan_footsteps(
     chunk_log: list[dict] = []
     while used < N_total:
         Nc = min(chunk, N_total - used)
-        st = build_structure(
-            robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, Nc,
-            params,
-        )  # fmt: skip
         report(0.05 + 0.6 * used / N_total, f"footsteps: chunk {chunks + 1}, {Nc} steps")
-        c = compiled(st, scenario.costs)
-        set_parameters(c, st)
+        here = (robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, Nc)
+        st, c = _chunk_problem(*here, params)
         # share the remaining budget among the remaining chunks (twice a fair share each, so
         # a hard chunk may take longer; a chunk that times out keeps its incumbent)
         chunks_left = math.ceil((N_total - used) / chunk)
@@ -137,12 +144,7 @@ def plan_footsteps(
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
-            st = build_structure(
-                robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw,
-                Nc, alt,
-            )  # fmt: skip
-            c = compiled(st, scenario.costs)
-            set_parameters(c, st)
+            st, c = _chunk_problem(*here, alt)
             out = solve(c.problem, scenario.solver, time_limit_s=left)
             if out.status != "error":
                 messages.append(f"chunk {chunks + 1}: solver failed, solved with the "
@@ -188,12 +190,7 @@ def plan_footsteps(
             # some legs stopped but the walk goes on in another chunk: chunks must be whole
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
-            st2 = build_structure(
-                robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw,
-                Nc, alt,
-            )  # fmt: skip
-            c2 = compiled(st2, scenario.costs)
-            set_parameters(c2, st2)
+            st2, c2 = _chunk_problem(*here, alt)
             out2 = solve(c2.problem, scenario.solver, time_limit_s=left)
             solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
