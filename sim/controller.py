@@ -464,20 +464,16 @@ class TrackingController:
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
         self._landed = np.ones(L, dtype=bool)  # the foot has touched down in this stance
-        # measured switch (2026-12-14): a stance leg's joint targets follow the foot where it
-        # actually landed (control()), so a landing error does not become an equal, lasting
-        # trunk error (tilted_blocks-littledog: 2.5 cm for 4 s after the step onto the block).
-        # On, it made things worse: rough-littledog's CWC and ZMP motions and tilted_blocks
-        # fell, stepping stones' ZMP fell at 2.4 s; flat scenes passed either way. Again with
-        # the terrain-following trunk, over 4 pushed starts: stones 4/4 -> 2/4 passes, rough
-        # 4/4 -> 0/4. Off.
-        self.stance_from_landing = False
-        # the same, gradually (on): a stance leg's offset moves from the correction it landed
-        # with to its actual landing error with this time constant [s] (0: off), so the joint
-        # PD brings the trunk back to its planned pose relative to where the feet really are.
-        # Measured 2026-12-14 (full-pipeline plans; unpushed / 4 pushed starts): tilted-block
-        # LittleDog 0/4 -> 3/4 passes (unpushed misses by 1 mm of foothold error), stones and
-        # rough 4/4 either way, flat x3 and the hexapod's stones 4/4; 0.15 s and 0.5 s worse
+        # after touch-down a stance leg's offset moves from the correction it landed with to
+        # its actual landing error with this time constant [s] (0: off), so the joint PD
+        # brings the trunk back to its planned pose relative to where the feet really are
+        # (off, a landing error became an equal, lasting trunk error: tilted_blocks-littledog
+        # 2.5 cm for 4 s after the step onto the block). Measured 2026-12-14 (full-pipeline
+        # plans; unpushed / 4 pushed starts): tilted-block LittleDog 0/4 -> 3/4 passes
+        # (unpushed misses by 1 mm of foothold error), stones and rough 4/4 either way, flat
+        # x3 and the hexapod's stones 4/4; 0.15 s and 0.5 s worse. Setting the offset at once
+        # at touch-down (the 0-time-constant limit) was worse everywhere: rough 4/4 -> 0/4,
+        # stones 4/4 -> 2/4 pushed starts, rough and tilted blocks fell.
         self.landing_blend_s = 0.3
         self._land_err = np.zeros((L, 2))
         self._dt = float(table.t[1] - table.t[0]) if len(table.t) > 1 else 0.004
@@ -532,10 +528,7 @@ class TrackingController:
                 # touch-down: hold the leg where the foot is, so the joint PD moves the trunk
                 # to its planned pose relative to the actual foothold
                 self._landed[l] = True
-                err = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
-                self._land_err[l] = err
-                if self.stance_from_landing:
-                    self.offset[l] = err
+                self._land_err[l] = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
             elif self.landing_blend_s > 0.0 and self._landed[l]:
                 a = min(1.0, self._dt / self.landing_blend_s)
                 self.offset[l] = self.offset[l] + a * (self._land_err[l] - self.offset[l])
