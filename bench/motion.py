@@ -128,8 +128,8 @@ def run() -> str:
         "1 × 1 × 0.5 cm CoM set around pass 1), plus the contact-force QP. *cold*: CWC facet "
         "cache empty; *cached*: the same plan again (facets cached per stance shape). Build = "
         "facets + assembly; solve = both passes + forces. Median of 3. Since 2026-12-14 "
-        "LittleDog's and the hexapod's default swing is 0.3 s (was 0.4 s; "
-        "`RobotModel.swing_duration`), so the same footsteps give ~20 % fewer knots than on "
+        "LittleDog's and the hexapod's default swing is 0.2 s (was 0.4 s; "
+        "`RobotModel.swing_duration`), so the same footsteps give fewer knots than on "
         "2026-12-13.",
         "",
         "| plan | knots | variables | constraints | build cold [s] | solve cold [s] | "
