@@ -244,6 +244,14 @@ def chain_length(chain: LegChain) -> float:
     return float(sum(np.linalg.norm(t) for t in offsets))
 
 
+def max_reach(chain: LegChain, samples: int = 20000) -> float:
+    """Largest distance from the leg's first joint to the foot centre within the joint
+    limits [m]: the maximum over seeded uniform joint samples (a slight under-estimate, so
+    conservative; ~2 ms)."""
+    Q = sample_joints(chain, samples, np.random.default_rng(0))
+    return float(np.max(np.linalg.norm(chain.fk(Q) - chain.translations[0], axis=1)))
+
+
 def leg_reach(chain: LegChain, q_nominal: np.ndarray, window: float = 0.6) -> LegReach:
     """The leg's workspace at nominal height around the nominal foot (module doc, steps 2-5).
 
@@ -488,6 +496,7 @@ def derive_robot_model(
                 side=sides[i],
                 joint_names=tuple(leg.joint_names),
                 foot_frame=leg.foot_frame,
+                max_reach=max_reach(chains[i]),
             )
         )
 

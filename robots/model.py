@@ -34,6 +34,8 @@ class LegGeometry:
             axis-aligned box (base frame, x-y at nominal height) inside the sampled
             workspace [m], each shape (2,).
         side: +1 for a left leg, -1 for a right leg (the sign of its hip's y).
+        max_reach: the largest distance from the hip to the foot centre within the joint
+            limits [m] (the leg-length bound of stage 2; 0: unknown, no bound).
         joint_names: the leg's joint names in the kinematic model, hip to foot.
         foot_frame: name of the foot frame in the kinematic model.
     """
@@ -45,6 +47,7 @@ class LegGeometry:
     reach_box_B: tuple[np.ndarray, np.ndarray]
     side: int
     joint_names: tuple[str, ...] = ()
+    max_reach: float = 0.0
     foot_frame: str = ""
 
 

@@ -63,7 +63,9 @@ def _stance_cwcs(schedule: Schedule, n_edges: int) -> list[Cwc]:
     return out
 
 
-def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower, robot=None):
+def _assemble(
+    schedule, cwcs, mass, params, r_star, radius, eps_lower, robot=None, reach_upper=None
+):
     L = fam.Layout(schedule.n_knots)
     c = fam.Conic(L.n)
     fam.integration(c, L, params.dt)
@@ -79,6 +81,10 @@ def _assemble(schedule, cwcs, mass, params, r_star, radius, eps_lower, robot=Non
     fam.height_band(c, L, schedule.nominal_com[:, 2], params.height_band)
     if robot is not None and params.reach_fraction is not None:
         kinematics.reach(c, L, schedule, robot, params.reach_fraction)
+        if params.extension_fraction is not None:
+            kinematics.leg_length(c, L, schedule, robot, params.extension_fraction)
+        if reach_upper is not None:
+            kinematics.reach_bound(c, L, reach_upper)
     kinematics.reach_slack(c, L)
     semi = np.asarray(params.com_ellipsoid, dtype=float)
     fam.angular_momentum_bound(c, L, mass, r_star, semi)
@@ -148,18 +154,29 @@ def solve_schedule(
     t_build = time.perf_counter()
     cwcs = _stance_cwcs(schedule, params.friction_edges)
     r_star = schedule.nominal_com
-    L, P, q, A, b, cones = _assemble(
-        schedule,
-        cwcs,
-        mass,
-        params,
-        r_star,
-        params.first_pass_radius,
-        params.margin_lower_bound,
-        robot,
-    )
+    least = upper = None
+    if robot is not None and params.reach_fraction is not None:
+        least = kinematics.least_excess(schedule, robot, params)
+        if params.reach_tolerance is not None:
+            upper = least + params.reach_tolerance
+
+    def assemble(r_c, radius, upper):
+        return _assemble(
+            schedule, cwcs, mass, params, r_c, radius, params.margin_lower_bound, robot, upper
+        )
+
+    L, P, q, A, b, cones = assemble(r_star, params.first_pass_radius, upper)
     build_s = time.perf_counter() - t_build
     s1 = _solve(P, q, A, b, cones)
+    notes = []
+    if s1.status == "infeasible" and upper is not None:
+        # the reach bound with the dynamics: fall back to the penalty alone, and say so
+        upper = None
+        L, P, q, A, b, cones = assemble(r_star, params.first_pass_radius, upper)
+        s1b = _solve(P, q, A, b, cones)
+        s1 = _Solution(s1b.status, s1b.x, s1b.objective, s1.solve_s + s1b.solve_s,
+                       s1b.iterations)  # fmt: skip
+        notes.append("the reach bound was dropped (infeasible with the dynamics)")
     extras = {
         "knots": schedule.n_knots,
         "variables": L.n,
@@ -179,16 +196,7 @@ def solve_schedule(
     # pass 2: B_r around pass 1's CoM
     t2 = time.perf_counter()
     r1 = s1.x[L.idx("r")]
-    _, P, q, A, b, cones = _assemble(
-        schedule,
-        cwcs,
-        mass,
-        params,
-        r1,
-        np.asarray(params.com_ellipsoid, dtype=float),
-        params.margin_lower_bound,
-        robot,
-    )
+    _, P, q, A, b, cones = assemble(r1, np.asarray(params.com_ellipsoid, dtype=float), upper)
     build_s += time.perf_counter() - t2
     s2 = _solve(P, q, A, b, cones)
     extras["iterations"].append(s2.iterations)
@@ -197,18 +205,29 @@ def solve_schedule(
     t_f = time.perf_counter()
     motion = _motion(schedule, cwcs, mass, params, L, sol.x, r_star_final)
     solve_s = s1.solve_s + s2.solve_s + (time.perf_counter() - t_f)
-    msg = "" if s2.x is not None else f"second pass failed ({s2.status}); first pass kept"
+    if s2.x is None:
+        notes.insert(0, f"second pass failed ({s2.status}); first pass kept")
     extras["forces_ok"] = motion[1]
     excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
     extras["reach_excess_m"] = float(excess.max())
-    if excess.max() > 1e-4:
-        k = int(np.argmax(excess))
-        note = (
-            f"the footholds leave no trunk position within reach at {int((excess > 1e-4).sum())}"
-            f" knots (worst {100 * excess[k]:.1f} cm at knot {k}, t={schedule.t[k]:.2f} s, "
-            f"phase {schedule.phase_of_knot[k]}); the CoM minimises the excess"
-        )
-        msg = "; ".join(x for x in (msg, note) if x)
+    if least is not None:
+        forced = least
+        extras["reach_forced_m"] = float(forced.max())
+        if forced.max() > 1e-4:
+            k = int(np.argmax(forced))
+            notes.append(
+                f"the footholds leave no trunk position within reach at "
+                f"{int((forced > 1e-4).sum())} knots (worst {100 * forced[k]:.1f} cm at knot "
+                f"{k}, t={schedule.t[k]:.2f} s, phase {schedule.phase_of_knot[k]})"
+            )
+        chosen = excess - forced  # within reach_tolerance unless the bound was dropped
+        if chosen.max() > (params.reach_tolerance or 0.0) + 1e-3:
+            k = int(np.argmax(chosen))
+            notes.append(
+                f"the CoM leaves the feet {100 * chosen[k]:.1f} cm further out of reach than "
+                f"the footholds force (knot {k}, t={schedule.t[k]:.2f} s)"
+            )
+    msg = "; ".join(notes)
     if not motion[1]:
         status = "feasible"
         msg = "; ".join(x for x in (msg, "the contact-force QP did not converge") if x)

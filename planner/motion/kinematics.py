@@ -79,6 +79,11 @@ def reach_polygons(robot) -> list[tuple[np.ndarray, np.ndarray]]:
     return out
 
 
+def _rot3(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def _rot2(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s], [s, c]])
@@ -143,10 +148,121 @@ def reach(c, L, schedule, robot, fraction: float) -> None:
         c.ineq.add(rows, cols, vals, b, m)
 
 
-def reach_violation(com, yaw, contacts, robot, fraction: float = 1.0) -> np.ndarray:
+def leg_length_rows(schedule, robot, fraction: float):
+    """Per knot, the leg-length balls ``|p_j − r_k + o_j,k| ≤ ρ_j`` as a list of
+    (centres ``p_j + o_j,k`` (m, 3), radii (m,)) [m], with ``p_j`` the foot-sphere centre
+    (contact point + foot radius along the normal), ``o_j,k = R(ψ_k)(com_B − hip_B,j)`` and
+    ``ρ_j = fraction · max_reach_j``; legs of unknown ``max_reach`` are left out."""
+    legs = list(robot.leg_names)
+    com_B = np.asarray(robot.com_B, dtype=float)
+    out = []
+    for k in range(schedule.n_knots):
+        R = _rot3(float(schedule.yaw[k]))
+        centres, radii = [], []
+        for c in reach_contacts(schedule.contacts, k):
+            leg = robot.legs[legs.index(c.leg)]
+            if leg.max_reach <= 0.0:
+                continue
+            foot = np.asarray(c.position, dtype=float) + robot.foot_radius * np.asarray(c.normal)
+            centres.append(foot + R @ (com_B - leg.hip_B))
+            radii.append(fraction * float(leg.max_reach))
+        out.append((np.reshape(centres, (-1, 3)), np.asarray(radii, dtype=float)))
+    return out
+
+
+def leg_length(c, L, schedule, robot, fraction: float) -> None:
+    """The vertical half of the reach: every foot in reach at knot k (:func:`reach_contacts`)
+    within ``fraction`` of its leg's length from its hip,
+
+        |p_j − h_j,k| ≤ fraction · max_reach_j + σ_k,   h_j,k = r_k + R(ψ_k)(hip_B,j − com_B),
+
+    one second-order cone per foot and knot (the trunk level at the known yaw, as the x-y rows;
+    the same slack σ_k). The x-y polygons are measured at the nominal height and say nothing
+    of a foot on a lower stone: measured 2026-12-14 on stepping_stones-go2, the planned CoM
+    stood 0.384 m over a hind foot whose hip then was 0.427 m from it, beyond the leg's
+    0.401 m (the check's reference IK missed by 6 cm and the robot fell at 15.7 s)."""
+    r, sr = L.idx("r"), L.idx("sr")
+    for k, (P, rho) in enumerate(leg_length_rows(schedule, robot, fraction)):
+        for p, radius in zip(P, rho):
+            # z = b − A x ∈ SOC:  z0 = ρ + σ_k,  z1:4 = p + o − r_k
+            rows = np.array([0, 1, 2, 3])
+            cols = np.array([sr[k, 0], *r[k]])
+            vals = np.array([-1.0, 1.0, 1.0, 1.0])
+            c.soc.add(rows, cols, vals, np.array([radius, *p]), 4)
+            c.soc_dims.append(4)
+
+
+class _ExcessLayout:
+    """The variables of :func:`least_excess`: per knot the CoM (3) and the slack (1)."""
+
+    def __init__(self, K: int) -> None:
+        self.K, self.n = K, 4 * K
+
+    def idx(self, name: str) -> np.ndarray:
+        if name == "r":
+            return np.arange(3 * self.K).reshape(self.K, 3)
+        if name == "sr":
+            return 3 * self.K + np.arange(self.K).reshape(self.K, 1)
+        raise KeyError(name)
+
+
+def least_excess(schedule, robot, params) -> np.ndarray:
+    """Per knot, the smallest reach excess σ*_k ≥ 0 any CoM in the height band has [m]
+    (0: some trunk position keeps every foot inside its x-y polygon and its leg length); the
+    first and last CoM are the rests' (fixed).
+
+    The knots are independent (every row acts on one knot's CoM), so one SOCP over all of
+    them, ``min Σ σ_k`` over the rows of :func:`reach`, :func:`leg_length` and the height
+    band, gives every σ*_k (Clarabel, a few ms)."""
+    import clarabel
+    import scipy.sparse as sp
+
+    from planner.motion import problem as fam
+
+    L = _ExcessLayout(schedule.n_knots)
+    c = fam.Conic(L.n)
+    r = L.idx("r")
+    for k in (0, L.K - 1):  # the rests pin the first and last CoM (problem.rest)
+        c.eq.add(np.arange(3), r[k], np.ones(3), schedule.nominal_com[k], 3)
+    reach(c, L, schedule, robot, params.reach_fraction)
+    fam.height_band(c, L, schedule.nominal_com[:, 2], params.height_band)
+    reach_slack(c, L)
+    if params.extension_fraction is not None:
+        leg_length(c, L, schedule, robot, params.extension_fraction)
+    A, b = c.matrices()
+    q = np.zeros(L.n)
+    q[L.idx("sr")[:, 0]] = 1.0
+    cones = [clarabel.ZeroConeT(c.eq.n), clarabel.NonnegativeConeT(c.ineq.n)]
+    cones += [clarabel.SecondOrderConeT(d) for d in c.soc_dims]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    sol = clarabel.DefaultSolver(sp.csc_matrix((L.n, L.n)), q, A, b, cones, settings).solve()
+    if str(sol.status) not in ("Solved", "AlmostSolved"):
+        raise RuntimeError(f"the least-excess SOCP failed ({sol.status})")
+    return np.maximum(np.asarray(sol.x)[L.idx("sr")[:, 0]], 0.0)
+
+
+def reach_bound(c, L, upper: np.ndarray) -> None:
+    """``σ_k ≤ upper_k``: the reach slack may not exceed what the footholds force.
+
+    Why (measured 2026-12-14): the L1 penalty alone is not exact against the margin terms
+    (forces, so it weakens with the robot's weight): stage 2 left the CoM 2 cm out of reach at
+    13 knots of tilted_blocks-littledog and 5–7 cm at 84 knots of go2's stones and tilted
+    blocks, where a trunk position within reach existed at every one of them (σ* ≤ −0.3 cm).
+    Raising the penalty instead made the motions violent where the excess is unavoidable
+    (params.py); this bound holds the slack to ``σ*_k + tolerance``
+    (:func:`least_excess`, ``MotionParams.reach_tolerance``) whatever the weights."""
+    sr = L.idx("sr")[:, 0]
+    c.ineq.add(np.arange(L.K), sr, np.ones(L.K), np.asarray(upper, dtype=float), L.K)
+
+
+def reach_violation(
+    com, yaw, contacts, robot, fraction: float = 1.0, extension: float | None = None
+) -> np.ndarray:
     """Per knot, the largest violation of the reach polygons [m] (≤ 0: all feet within
     reach), recomputed from plain arrays: CoM (K, 3), trunk yaw (K,), and per knot a list of
-    (leg, foothold (3,)) pairs — e.g. from a plan document's ``motion.contacts``."""
+    (leg, foothold (3,)) pairs — e.g. from a plan document's ``motion.contacts``. With
+    ``extension`` the leg-length balls (:func:`leg_length`) count too."""
     polys = reach_polygons(robot)
     legs = list(robot.leg_names)
     com_B = np.asarray(robot.com_B, dtype=float)[:2]
@@ -159,4 +275,10 @@ def reach_violation(com, yaw, contacts, robot, fraction: float = 1.0) -> np.ndar
             nom = np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
             d = R.T @ (np.asarray(p[:2], float) - np.asarray(com[k][:2], float)) + com_B - nom
             out[k] = max(out[k], float(np.max(G @ d - fraction * h)))
+            leg = robot.legs[j]
+            if extension is not None and leg.max_reach > 0.0 and len(com[k]) == 3:
+                hip = np.asarray(com[k], float) + _rot3(float(yaw[k])) @ (leg.hip_B - robot.com_B)
+                centre = np.asarray(p, float) + [0.0, 0.0, robot.foot_radius]  # ~ the normal
+                dist = float(np.linalg.norm(centre - hip))
+                out[k] = max(out[k], dist - extension * leg.max_reach)
     return out

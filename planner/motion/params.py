@@ -64,6 +64,12 @@ class MotionParams:
         weight_reach: exact L1 penalty per knot on the reach slack [1/m] (kinematics.py):
             large enough that the slack is 0 whenever the footholds allow it (for LittleDog
             and the hexapod; not for go2, see the module docstring).
+        reach_tolerance: the reach slack of a knot is bounded by the least excess its
+            footholds force plus this [m] (``kinematics.reach_bound``; None: the penalty
+            alone, the former formulation).
+        extension_fraction: every foot in reach stays within this fraction of its leg's
+            ``max_reach`` from its hip (``kinematics.leg_length``; None: no leg-length
+            bound).
         weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
     """
 
@@ -83,6 +89,8 @@ class MotionParams:
     weight_margin: float = 1.0
     weight_worst_margin: float = 0.25
     weight_reach: float = 100.0
+    reach_tolerance: float | None = 0.005
+    extension_fraction: float | None = 1.0
     weight_jerk: float = 0.0
 
     @classmethod

@@ -6,13 +6,14 @@ not from the planner's rows."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import robots
-from planner.motion import plan_motion
-from planner.motion.kinematics import reach_polygons
+from planner.motion import plan_motion, solve_schedule
+from planner.motion.kinematics import least_excess, reach_polygons
 from planner.motion.params import MotionParams
 from planner.motion.schedule import build_schedule
 from planner.zmp import plan_zmp
@@ -117,3 +118,97 @@ def test_schedule_yaw_follows_the_footstep_yaws():
     for k in range(1, s.n_knots):
         if s.kind_of_knot[k] == "transfer" and s.kind_of_knot[k - 1] == "swing":
             assert s.yaw[k] == pytest.approx(0.1 * s.phase_of_knot[k])
+
+
+def _hip_excess(robot, com, yaw, contacts) -> np.ndarray:
+    """Per knot the worst |foot centre − hip| − max_reach [m] of the feet in reach (the
+    lifting ones included), from first principles: hip = r + R (hip_B − com_B), the foot
+    centre one foot radius above the contact point (flat ground)."""
+    legs = {leg.name: leg for leg in robot.legs}
+    out = np.full(len(com), -np.inf)
+    for k in range(len(contacts)):
+        now = {cf.leg for cf in contacts[k]}
+        cs = list(contacts[k]) + ([cf for cf in contacts[k - 1] if cf.leg not in now] if k else [])
+        c, s = math.cos(yaw[k]), math.sin(yaw[k])
+        R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+        for cf in cs:
+            leg = legs[cf.leg]
+            hip = np.asarray(com[k]) + R @ (leg.hip_B - robot.com_B)
+            foot = np.asarray(cf.position) + robot.foot_radius * np.asarray(cf.normal)
+            out[k] = max(out[k], float(np.linalg.norm(foot - hip)) - leg.max_reach)
+    return out
+
+
+def test_least_excess_is_the_smallest_excess_a_trunk_can_have():
+    """Known answer by brute force: at every knot of a trot whose half-size polygons cannot
+    all be met, σ* (one SOCP over all knots) equals the smallest worst-foot excess over a
+    1 mm grid of trunk positions, and it is positive somewhere (so the bound below bites)."""
+
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=2, step=0.12, reach_fraction=0.5)
+    p = replace(MotionParams.from_settings(sc.motion, robot), extension_fraction=None)
+    sched = build_schedule(fs, robot.leg_names, regions, p)
+    sigma = least_excess(sched, robot, p)
+    polys = reach_polygons(robot)
+    assert sigma.max() > 0.005
+    g = np.arange(-0.06, 0.06, 0.001)
+    X, Y = np.meshgrid(g, g)
+    for k in np.flatnonzero(sigma > 0)[:6]:
+        c0 = sched.positions(k)[:, :2].mean(axis=0)
+        worst = np.full(X.shape, -np.inf)
+        for d in (0, 1):
+            if k - d < 0:
+                continue
+            for cf in sched.contacts[k - d]:
+                if d == 1 and cf.leg in {c.leg for c in sched.contacts[k]}:
+                    continue
+                j = robot.leg_names.index(cf.leg)
+                G, hh = polys[j]
+                off = np.asarray(cf.position[:2]) - (c0 + np.stack([X, Y], -1)) + robot.com_B[:2]
+                off = off - robot.legs[j].nominal_foot_B[:2]
+                e = np.max(off @ G.T - 0.5 * hh, axis=-1)
+                worst = np.maximum(worst, e)
+        assert sigma[k] == pytest.approx(max(worst.min(), 0.0), abs=1.5e-3)
+
+
+def test_stage2_excess_is_only_what_the_footholds_force():
+    """The reach slack is bounded by σ* + reach_tolerance (kinematics.reach_bound): the plan's
+    excess, recomputed from first principles, never exceeds the forced one by more."""
+
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=3, step=0.12, reach_fraction=0.5)
+    res = plan_motion(sc, robot, regions, fs)
+    assert res.status == "optimal", res.message
+    p = MotionParams.from_settings(sc.motion, robot)
+    sigma = least_excess(build_schedule(fs, robot.leg_names, regions, p), robot, p)
+    m = res.motion
+    ex = _excess_box(robot, m.com, np.zeros(len(m.t)), m.contacts)
+    # _excess_box measures the full polygons; the case's are half-size: rescale the check
+    half = replace(robot, legs=tuple(
+        replace(leg, reach_box_B=(0.5 * leg.reach_box_B[0], 0.5 * leg.reach_box_B[1]),
+                reach_radius=0.5 * leg.reach_radius) for leg in robot.legs))  # fmt: skip
+    ex = _excess_box(half, m.com, np.zeros(len(m.t)), m.contacts)
+    assert np.all(ex <= sigma + p.reach_tolerance + 1e-5), (ex - sigma).max()
+    assert res.extras["reach_forced_m"] == pytest.approx(sigma.max())
+
+
+@pytest.mark.parametrize("robot_id,raise_", [("littledog", 0.15), ("go2", 0.2)])
+def test_legs_stay_within_their_length(robot_id, raise_):
+    """The leg-length family: with the CoM asked 15-20 % of a leg above nominal (the polygons alone
+    would let the hips rise beyond the legs' length), every hip stays within max_reach of its
+    feet; without the family the same case stretches a leg beyond it."""
+    robot = robots.load(robot_id)
+    h = float(robot.nominal_height + robot.com_B[2]) + raise_ * robot.legs[0].max_reach
+    sc, regions, fs = case(robot, "trot", cycles=2, step=0.1, com_height=h)
+    res = plan_motion(sc, robot, regions, fs)
+    assert res.status == "optimal", res.message
+    m = res.motion
+    yaw = np.zeros(len(m.t))
+    p = MotionParams.from_settings(sc.motion, robot)
+    sched = build_schedule(fs, robot.leg_names, regions, p)
+    # what the height band forces (the x-y polygons and the leg lengths together)
+    sigma = least_excess(sched, robot, p)
+    bound = sigma + p.reach_tolerance + 1e-5
+    assert np.all(_hip_excess(robot, m.com, yaw, m.contacts) <= bound)
+    free = solve_schedule(sched, robot.mass, replace(p, extension_fraction=None), robot)
+    assert np.max(_hip_excess(robot, free.motion.com, yaw, free.motion.contacts) - sigma) > 0.005
