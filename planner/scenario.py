@@ -20,6 +20,8 @@ SCENARIO_FORMAT = "legstudio.scenario/1"
 
 MAX_REGIONS = 200
 MAX_VERTICES = 64
+#: two regions that overlap seen from above may differ in height there by at most this [m]
+HIDDEN_STEP_TOL = 0.005
 MAX_FOOTSTEPS = 240
 COORD_LIMIT = 1000.0  # [m] coordinates beyond this are refused as nonsense
 
@@ -129,6 +131,24 @@ class Scenario(StrictModel):
     costs: Costs = Costs()
     motion: MotionSettings = MotionSettings()
     solver: SolverSettings = SolverSettings()
+
+    @field_validator("regions")
+    @classmethod
+    def _no_hidden_surfaces(cls, v: list[RegionSpec]) -> list[RegionSpec]:
+        from terrains.region import hidden_step
+
+        geo = [ConvexRegion.from_vertices(r.vertices, 1.0) for r in v]
+        for j in range(len(geo)):
+            for i in range(j):
+                dz = hidden_step(geo[i], geo[j])
+                if dz > HIDDEN_STEP_TOL:
+                    raise ValueError(
+                        f"regions.{j} overlaps regions.{i} (seen from above) with surfaces up to "
+                        f"{100 * dz:.1f} cm apart: the lower one is covered there and a foot "
+                        "planned on it would land on the higher one; cut the lower region back "
+                        "to the higher one's edge (split it into convex pieces around it)"
+                    )
+        return v
 
     @field_validator("robot")
     @classmethod

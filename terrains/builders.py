@@ -57,12 +57,50 @@ def stepping_stones(*, scale: float = 1.0, seed: int = 3) -> list[Region]:
     regions = [rectangle(-0.35 * s, 0.35 * s, -0.3 * s, 0.3 * s)]
     xs = [0.55, 0.55, 0.85, 0.85, 1.05, 1.15, 1.35, 1.35, 1.6, 1.6, 1.05]
     ys = [0.16, -0.16, 0.2, -0.12, 0.0, 0.3, 0.18, -0.16, 0.12, -0.2, -0.32]
+    stones = []
     for x, y in zip(xs, ys):
         z = float(rng.uniform(0.0, 0.03)) * s
         hx, hy = 0.13 * s, 0.14 * s
-        regions.append(rectangle(x * s - hx, x * s + hx, y * s - hy, y * s + hy, z))
+        stones.append([x * s - hx, x * s + hx, y * s - hy, y * s + hy, z])
+    for x0, x1, y0, y1, z in _separate(stones, 0.02 * s):
+        regions.append(rectangle(x0, x1, y0, y1, z))
     regions.append(rectangle(1.8 * s, 2.5 * s, -0.45 * s, 0.45 * s, 0.0))
     return regions
+
+
+def _separate(boxes: list[list[float]], gap: float) -> list[list[float]]:
+    """Axis-aligned stones ``[x0, x1, y0, y1, z]`` made disjoint: where two overlap, the
+    lower one is cut back to ``gap`` [m] from the higher one along the axis that keeps more of
+    its area. Overlapping stones at different heights would hide part of the lower surface
+    under the higher one (the scenario validator refuses that: a foothold planned there lands
+    on the higher stone -- measured on the former stepping_stones-go2, a hind foot 2.9 cm
+    above its plan)."""
+    out = [list(b) for b in boxes]
+    for i in range(len(out)):
+        for j in range(len(out)):
+            a, b = out[i], out[j]
+            if i == j or a[4] > b[4] or (a[4] == b[4] and i > j):
+                continue  # cut only the lower (or, level, the earlier) of the pair
+            if a[0] >= b[1] + gap or b[0] >= a[1] + gap or a[2] >= b[3] + gap or b[2] >= a[3] + gap:
+                continue
+            cuts = [
+                (0, min(a[1], b[0] - gap)) if a[0] < b[0] else (0, None),
+                (1, max(a[0], b[1] + gap)) if a[1] > b[1] else (1, None),
+                (2, min(a[3], b[2] - gap)) if a[2] < b[2] else (2, None),
+                (3, max(a[2], b[3] + gap)) if a[3] > b[3] else (3, None),
+            ]
+            best, area = None, -1.0
+            for side, v in cuts:
+                if v is None:
+                    continue
+                c = list(a)
+                c[1 if side == 0 else 0 if side == 1 else 3 if side == 2 else 2] = v
+                ar = max(c[1] - c[0], 0.0) * max(c[3] - c[2], 0.0)
+                if ar > area:
+                    best, area = c, ar
+            if best is not None:
+                out[i] = best
+    return out
 
 
 def tilted_blocks(*, scale: float = 1.0, angle: float = 0.15) -> list[Region]:

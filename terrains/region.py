@@ -169,19 +169,49 @@ class ConvexRegion:
         if d <= 0.0:
             return self
         b = self.b_xy - d
-        poly = [p for p in self.vertices[:, :2]]
-        for a_row, b_row in zip(self.A_xy, b):
-            out = []
-            for i, p in enumerate(poly):
-                q = poly[(i + 1) % len(poly)]
-                sp, sq = float(a_row @ p - b_row), float(a_row @ q - b_row)
-                if sp <= 0:
-                    out.append(p)
-                if sp * sq < 0:
-                    out.append(p + (q - p) * (sp / (sp - sq)))
-            poly = out
-        xy = np.array(poly)
+        xy = clip_xy(self.vertices[:, :2], self.A_xy, b)
         V = np.column_stack([xy, self.height_at(xy)])
         return ConvexRegion(
             vertices=V, mu=self.mu, normal=self.normal, offset=self.offset, A_xy=self.A_xy, b_xy=b
         )
+
+
+def clip_xy(poly: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The convex polygon ``poly`` (n, 2) clipped by the half-planes ``A p <= b``
+    (Sutherland-Hodgman); (0, 2) when nothing is left."""
+    pts = [np.asarray(p, dtype=float) for p in poly]
+    for a_row, b_row in zip(A, b):
+        out = []
+        for i, p in enumerate(pts):
+            q = pts[(i + 1) % len(pts)]
+            sp, sq = float(a_row @ p - b_row), float(a_row @ q - b_row)
+            if sp <= 0:
+                out.append(p)
+            if sp * sq < 0:
+                out.append(p + (q - p) * (sp / (sp - sq)))
+        pts = out
+        if not pts:
+            break
+    return np.array(pts).reshape(-1, 2)
+
+
+def hidden_step(a: ConvexRegion, b: ConvexRegion, min_width: float = 1e-3) -> float:
+    """Largest height difference [m] between two regions over the part of the ground where
+    they overlap seen from above (0 when the overlap is thinner than ``min_width`` [m]).
+    Where it is not ~0 one surface lies under the other: a foothold planned on the lower one
+    there lands on the higher one."""
+    inter = clip_xy(a.vertices[:, :2], b.A_xy, b.b_xy)
+    if len(inter) < 3:
+        return 0.0
+    both = ConvexRegion(inter, 1.0, a.normal, a.offset, *_halfplanes(inter))
+    if both.inradius_xy() < 0.5 * min_width:
+        return 0.0
+    return float(np.max(np.abs(a.height_at(inter) - b.height_at(inter))))
+
+
+def _halfplanes(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit outward edge normals and offsets of a CCW polygon (n, 2)."""
+    edges = np.roll(xy, -1, axis=0) - xy
+    lengths = np.maximum(np.linalg.norm(edges, axis=1), 1e-15)
+    n_out = np.column_stack([edges[:, 1], -edges[:, 0]]) / lengths[:, None]
+    return n_out, np.einsum("ij,ij->i", n_out, xy)
