@@ -76,6 +76,14 @@ IK_RESEED_ITERATIONS = 60
 KNEE_MARGIN = 0.05  # [rad] the knee keeps this far from straight, on its nominal side
 TILT_LEAK_S = 0.2  # [s] time constant with which the trunk-attitude reference returns level
 TERRAIN_TILT_S = 0.2  # [s] low-pass time constant of the trunk's terrain-following tilt
+#: a planned stance foot not yet on the ground aims this many foot radii below its foothold
+#: (along the normal) until it touches. Stage 1 often steps a leg in two phases in a row, so
+#: its stance between them lasts one 0.1 s knot; a foot lagging its swing by a few mm then
+#: lifted again before it ever touched (tilted_blocks-go2: RF 3-5 mm above the block for the
+#: whole 0.1 s stance). Measured 2026-12-14 (unpushed / 4 pushed starts): tilted_blocks-go2
+#: fails -> passes 4/4 (ZMP too) at 0.5, 1 and 2; tilted_blocks-littledog 4/4 -> 3/4 at 0.5,
+#: 2/4 at 1, falls at 2; flat x3 and rough-littledog stay 4/4 at 0.5
+TOUCHDOWN_DEPTH_R = 0.5
 
 
 class LegIK:
@@ -485,6 +493,9 @@ class TrackingController:
         # made go2's flat plan miss touch-downs (9.6 cm), so it stays off
         self.true_com_vel = True
         self.take_airborne = False
+        # a planned stance foot that has not touched down yet aims this far below its
+        # foothold, along the normal [m] (0: off), so a foot lagging its swing still lands
+        self.touchdown_depth = TOUCHDOWN_DEPTH_R * robot.foot_radius
 
     def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
         """Set ``data.ctrl`` for control tick ``k`` of the table.
@@ -541,8 +552,11 @@ class TrackingController:
                 f = _in_cone(tb.force[k, l] + f_corr[l], tb.normal[k, l], tb.mu[k, l], g.f_min)
                 tau[cols] -= f @ J
             o = self.offset[l]
-            if o[0] != 0.0 or o[1] != 0.0:
-                moved.append((l, J.copy(), np.array([o[0], o[1], 0.0])))
+            e = np.array([o[0], o[1], 0.0])
+            if stance_now[l] and not self._landed[l] and self.touchdown_depth > 0.0:
+                e = e - self.touchdown_depth * tb.normal[k, l]
+            if e[0] != 0.0 or e[1] != 0.0 or e[2] != 0.0:
+                moved.append((l, J.copy(), e))
         # joint offsets J^+ dx of the corrected feet, one batched solve per tick when the legs
         # have the same number of joints
         if moved and len({J.shape[1] for _, J, _ in moved}) == 1:
