@@ -33,6 +33,16 @@ import numpy as np
 
 from planner.scenario import MotionSettings
 
+#: CoM-jerk weight per newton of robot weight [s⁶/(m² N)] (go2 1.1e-3, LittleDog 1.9e-4,
+#: hexapod 1.3e-4). Why (measured 2026-12-14): with the reach bound (kinematics.reach_bound)
+#: go2's stone walk asked for 9 m/s² CoM decelerations in the one-knot four-foot transfers
+#: between two swings of the same pair; the robot ran 5 cm ahead of the plan and a foot
+#: missed its stone. With 1e-3 (|a_xy| 10 -> p95 |a| 6.6 -> 2.9 m/s²) it passes from every
+#: pushed start; the same 1e-3 on LittleDog (6x lighter, so 6x stronger against its margin)
+#: slowed its trot until the tilted-block walk failed every pushed start; per newton of weight
+#: (1.9e-4) LittleDog's flat, rough and tilted-block walks pass from every pushed start.
+JERK_PER_NEWTON = 7e-6
+
 
 @dataclass(frozen=True)
 class MotionParams:
@@ -71,6 +81,8 @@ class MotionParams:
             ``max_reach`` from its hip (``kinematics.leg_length``; None: no leg-length
             bound).
         weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
+            From settings: :data:`JERK_PER_NEWTON` times the robot's weight (the margin it
+            competes with is a force).
     """
 
     dt: float = 0.1
@@ -117,6 +129,7 @@ class MotionParams:
             weight_acceleration=settings.weight_acceleration,
             weight_margin=settings.weight_margin,
             weight_worst_margin=0.25 * settings.weight_margin,
+            weight_jerk=JERK_PER_NEWTON * float(robot.mass) * 9.81,
         )
 
     def knots(self, duration: float) -> int:
