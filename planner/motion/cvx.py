@@ -34,6 +34,7 @@ class CvxMotion:
                 p.weight_acceleration,
                 p.weight_margin,
                 p.weight_worst_margin * schedule.n_knots,
+                p.weight_jerk,
             ),
             p.com_ellipsoid,
             p.height_band,
@@ -46,7 +47,7 @@ class CvxMotion:
         n_eq: list[int],
         mass: float,
         dt: float,
-        weights: tuple[float, float, float, float],
+        weights: tuple[float, ...],
         semi_axes,
         band: float,
     ):
@@ -107,7 +108,8 @@ class CvxMotion:
                     om @ kO[k] + mass * (rxw @ v[k]) + mass * cp.norm(L @ Wx @ v[k]) <= self.s[k]
                 )
             cons.append(cp.norm(cp.multiply(self.radius, r[k]) - self.r_star_scaled[k]) <= 1)
-        c_k, c_a, c_e, c_min = weights  # c_min: max-min term (problem.worst_margin)
+        # c_min: max-min term (problem.worst_margin); c_j: CoM jerk (problem.objective)
+        c_k, c_a, c_e, c_min, c_j = (*weights, 0.0)[:5]
         eps_min = cp.Variable()
         cons.append(self.eps >= eps_min)
         obj = (
@@ -116,6 +118,8 @@ class CvxMotion:
             - c_e * cp.sum(self.eps)
             - c_min * eps_min
         )
+        if c_j > 0 and K > 1:
+            obj = obj + c_j * cp.sum_squares((a[1:] - a[:-1]) / dt)
         self.problem = cp.Problem(cp.Minimize(obj), cons)
 
     def set(self, r_star, radius, z_nom, r0, rN, eps_L, facets, eqs) -> None:
