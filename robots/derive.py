@@ -244,12 +244,32 @@ def chain_length(chain: LegChain) -> float:
     return float(sum(np.linalg.norm(t) for t in offsets))
 
 
-def max_reach(chain: LegChain, samples: int = 20000) -> float:
-    """Largest distance from the leg's first joint to the foot centre within the joint
-    limits [m]: the maximum over seeded uniform joint samples (a slight under-estimate, so
-    conservative; ~2 ms)."""
-    Q = sample_joints(chain, samples, np.random.default_rng(0))
-    return float(np.max(np.linalg.norm(chain.fk(Q) - chain.translations[0], axis=1)))
+def reach_ball(chain: LegChain, q_nominal: np.ndarray, samples: int = 20000):
+    """A ball of foot-centre positions the leg reaches: (centre in B [m] (3,), radius [m]).
+
+    With the second joint's pivot offset from the first joint along the second joint's axis
+    (an abduction hip: LittleDog, go2), ``|p - hip|^2 = offset^2 + |v|^2`` with ``v`` the foot
+    from the pivot in the leg plane, so the ball about the first joint with the largest
+    sampled distance is the leg's exact length bound. Otherwise (a yaw coxa: the hexapod) the
+    pivot swings with the first joint towards the foot, so the ball about the nominal pivot
+    with the largest sampled pivot-to-foot distance (first joint held) lies inside the
+    workspace (conservative; about the coxa it was not: a target 0.207 m from the coxa of the
+    hexapod's 0.21 m left the IK 4 cm short). Seeded uniform joint samples within the limits
+    (a slight under-estimate)."""
+    q_nominal = np.asarray(q_nominal, dtype=float)
+    R0 = chain.rotations[0] @ _axis_angle(chain.axes[0], q_nominal[:1])[0]
+    pivot = chain.translations[0] + R0 @ chain.translations[1]
+    axis2 = R0 @ chain.rotations[1] @ chain.axes[1]
+    offset = pivot - chain.translations[0]
+    rng = np.random.default_rng(0)
+    Q = sample_joints(chain, samples, rng)
+    along = abs(float(offset @ axis2))
+    if along >= 0.9 * float(np.linalg.norm(offset)):
+        return chain.translations[0].copy(), float(
+            np.max(np.linalg.norm(chain.fk(Q) - chain.translations[0], axis=1))
+        )
+    Q[:, 0] = q_nominal[0]
+    return pivot, float(np.max(np.linalg.norm(chain.fk(Q) - pivot, axis=1)))
 
 
 def leg_reach(chain: LegChain, q_nominal: np.ndarray, window: float = 0.6) -> LegReach:
@@ -484,6 +504,7 @@ def derive_robot_model(
                     boxes[hi_leg][0][ax], mid + foot_radius - nominal_feet[hi_leg, ax]
                 )
 
+    balls = [reach_ball(c, qi) for c, qi in zip(chains, qn, strict=True)]
     geoms = []
     for i, leg in enumerate(legs):
         geoms.append(
@@ -496,7 +517,8 @@ def derive_robot_model(
                 side=sides[i],
                 joint_names=tuple(leg.joint_names),
                 foot_frame=leg.foot_frame,
-                max_reach=max_reach(chains[i]),
+                max_reach=balls[i][1],
+                reach_centre_B=balls[i][0],
             )
         )
 

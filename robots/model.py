@@ -34,8 +34,10 @@ class LegGeometry:
             axis-aligned box (base frame, x-y at nominal height) inside the sampled
             workspace [m], each shape (2,).
         side: +1 for a left leg, -1 for a right leg (the sign of its hip's y).
-        max_reach: the largest distance from the hip to the foot centre within the joint
-            limits [m] (the leg-length bound of stage 2; 0: unknown, no bound).
+        max_reach: radius of a ball around ``reach_centre_B`` of foot-centre positions the
+            leg reaches [m] (the leg-length bound of stage 2; 0: unknown, no bound;
+            :func:`robots.derive.reach_ball`).
+        reach_centre_B: its centre in the base frame [m], (3,) (None: ``hip_B``).
         joint_names: the leg's joint names in the kinematic model, hip to foot.
         foot_frame: name of the foot frame in the kinematic model.
     """
@@ -48,6 +50,13 @@ class LegGeometry:
     side: int
     joint_names: tuple[str, ...] = ()
     max_reach: float = 0.0
+    reach_centre_B: np.ndarray | None = None
+
+    @property
+    def reach_centre(self) -> np.ndarray:
+        """``reach_centre_B`` or, when unset, ``hip_B`` [m]."""
+        return self.hip_B if self.reach_centre_B is None else self.reach_centre_B
+
     foot_frame: str = ""
 
 

@@ -151,7 +151,8 @@ def reach(c, L, schedule, robot, fraction: float) -> None:
 def leg_length_rows(schedule, robot, fraction: float):
     """Per knot, the leg-length balls ``|p_j − r_k + o_j,k| ≤ ρ_j`` as a list of
     (centres ``p_j + o_j,k`` (m, 3), radii (m,)) [m], with ``p_j`` the foot-sphere centre
-    (contact point + foot radius along the normal), ``o_j,k = R(ψ_k)(com_B − hip_B,j)`` and
+    (contact point + foot radius along the normal), ``o_j,k = R(ψ_k)(com_B − c_j)``
+    (``c_j`` the leg's ``reach_centre``: its hip, or the hexapod's femur pivot) and
     ``ρ_j = fraction · max_reach_j``; legs of unknown ``max_reach`` are left out."""
     legs = list(robot.leg_names)
     com_B = np.asarray(robot.com_B, dtype=float)
@@ -164,7 +165,7 @@ def leg_length_rows(schedule, robot, fraction: float):
             if leg.max_reach <= 0.0:
                 continue
             foot = np.asarray(c.position, dtype=float) + robot.foot_radius * np.asarray(c.normal)
-            centres.append(foot + R @ (com_B - leg.hip_B))
+            centres.append(foot + R @ (com_B - leg.reach_centre))
             radii.append(fraction * float(leg.max_reach))
         out.append((np.reshape(centres, (-1, 3)), np.asarray(radii, dtype=float)))
     return out
@@ -174,7 +175,7 @@ def leg_length(c, L, schedule, robot, fraction: float) -> None:
     """The vertical half of the reach: every foot in reach at knot k (:func:`reach_contacts`)
     within ``fraction`` of its leg's length from its hip,
 
-        |p_j − h_j,k| ≤ fraction · max_reach_j + σ_k,   h_j,k = r_k + R(ψ_k)(hip_B,j − com_B),
+        |p_j − h_j,k| ≤ fraction · max_reach_j + σ_k,   h_j,k = r_k + R(ψ_k)(c_j − com_B),
 
     one second-order cone per foot and knot (the trunk level at the known yaw, as the x-y rows;
     the same slack σ_k). The x-y polygons are measured at the nominal height and say nothing
@@ -277,7 +278,9 @@ def reach_violation(
             out[k] = max(out[k], float(np.max(G @ d - fraction * h)))
             leg = robot.legs[j]
             if extension is not None and leg.max_reach > 0.0 and len(com[k]) == 3:
-                hip = np.asarray(com[k], float) + _rot3(float(yaw[k])) @ (leg.hip_B - robot.com_B)
+                hip = np.asarray(com[k], float) + _rot3(float(yaw[k])) @ (
+                    leg.reach_centre - robot.com_B
+                )
                 centre = np.asarray(p, float) + [0.0, 0.0, robot.foot_radius]  # ~ the normal
                 dist = float(np.linalg.norm(centre - hip))
                 out[k] = max(out[k], dist - extension * leg.max_reach)

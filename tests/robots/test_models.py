@@ -117,6 +117,40 @@ def test_reach_disc_and_box_reachable(robot):
             assert ok, f"{robot.id} {leg.name}: {target} not reachable"
 
 
+def test_reach_ball_points_are_reachable(robot):
+    """Stage 2's leg-length ball (``max_reach`` about ``reach_centre``): points 1 mm inside
+    its surface, along directions within 25 deg of the nominal foot's from the centre, are
+    reached by pinocchio IK from the nominal posture (walked there in small steps); 1 cm
+    beyond it along the nominal direction is not (so the ball is not a loose bound)."""
+    model = _pin(robot)
+    data = model.createData()
+    q0 = derive.q_vector(model, robot.q_nominal)
+    rng = np.random.default_rng(1)
+    for leg in robot.legs[:2]:
+        fid = model.getFrameId(leg.foot_frame)
+        idx_v = [model.joints[model.getJointId(n)].idx_v for n in leg.joint_names]
+        c = leg.reach_centre
+        start = leg.nominal_foot_B + np.array([0, 0, robot.foot_radius])
+        u0 = (start - c) / np.linalg.norm(start - c)
+        dirs = [u0]
+        while len(dirs) < 6:
+            d = u0 + np.tan(np.radians(25)) * rng.uniform(-1, 1, 3)
+            d /= np.linalg.norm(d)
+            if d @ u0 >= np.cos(np.radians(25)):
+                dirs.append(d)
+        for d in dirs:
+            target = c + (leg.max_reach - 1e-3) * d
+            q, ok = q0, False
+            for t in np.linspace(0, 1, 10)[1:]:
+                q, ok = _ik(model, data, fid, q, start + t * (target - start), idx_v)
+            assert ok, f"{robot.id} {leg.name}: {target} in the reach ball is not reachable"
+        q, ok = q0, False
+        beyond = c + (leg.max_reach + 0.01) * u0
+        for t in np.linspace(0, 1, 10)[1:]:
+            q, ok = _ik(model, data, fid, q, start + t * (beyond - start), idx_v)
+        assert not ok, f"{robot.id} {leg.name}: 1 cm beyond the reach ball is reachable"
+
+
 def test_vectorised_fk_matches_pinocchio(robot):
     model = _pin(robot)
     data = model.createData()
