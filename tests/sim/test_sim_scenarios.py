@@ -128,6 +128,26 @@ def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
 
 
 @pytest.mark.parametrize(
+    "name", ["tilted_blocks-littledog", "tilted_blocks-go2", "stepping_stones-go2"]
+)
+def test_planned_walk_over_blocks_and_stones_passes(name, record_property):
+    """Stage 1 + stage 2 on the built-in tilted blocks (LittleDog, go2) and go2's stepping
+    stones: the CWC motion walks in physics (measured 2026-12-14, 4 pushed starts each: 4/4;
+    go2's stones need stage 2's reach bound, leg-length cones and jerk weight, its one-knot
+    stances the controller's touch-down depth). ZMP recorded, not required."""
+    from planner.pipeline import plan
+
+    p = plan(_scenario(name))
+    assert p.status in ("optimal", "feasible"), p.message
+    r = check_plan(p, motion="cwc")
+    assert r.ok, r.reason
+    assert r.tracked_plan
+    z = check_plan(p, motion="zmp")
+    assert _consistent(z)
+    record_property("zmp_ok", z.ok)
+
+
+@pytest.mark.parametrize(
     ("robot_id", "step"), [("littledog", 0.04), ("littledog", 0.12), ("go2", 0.08)]
 )
 def test_stage2_trot_over_reachable_footsteps_walks(robot_id, step):
