@@ -48,11 +48,11 @@ import numpy as np
 
 import robots
 from planner.plan import Plan
-from sim.controller import LegIK, TrackingController, control_table
+from sim.controller import ControlTable, LegIK, TrackingController, control_table
 from sim.document import CheckResult, CheckSettings, Recording, Touchdown
-from sim.gains import gains_for
+from sim.gains import Gains, gains_for
 from sim.reference import MotionReference
-from sim.scene import build_scene
+from sim.scene import Scene, build_scene
 
 __all__ = ["CheckResult", "CheckSettings", "Robustness", "check_plan", "check_robustness"]
 
@@ -123,11 +123,36 @@ def _failed(
     )  # fmt: skip
 
 
+@dataclass
+class _Prepared:
+    """What a check builds from the plan alone (scene, reference, IK table): shared by the
+    trials of :func:`check_robustness` (the table was ~35 % of each run)."""
+
+    gains: Gains
+    scene: Scene
+    ref: MotionReference
+    table: ControlTable
+
+
+def _prepare(plan: Plan, robot, settings: CheckSettings, motion: str) -> _Prepared:
+    gains = gains_for(robot.id)
+    scene = build_scene(plan.scenario, robot, gains)
+    ref = MotionReference(plan, robot, motion)
+    dt = scene.model.opt.timestep
+    t_begin = ref.t_start - settings.settle_s
+    n_steps = int(round((ref.t_end + settings.hold_s - t_begin) / dt))
+    ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
+    t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
+    table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks)
+    return _Prepared(gains, scene, ref, table)
+
+
 def check_plan(
     plan: Plan,
     settings: CheckSettings | None = None,
     motion: str = "cwc",
     progress: Callable[[float, str], None] | None = None,
+    _prepared: _Prepared | None = None,
 ) -> CheckResult:
     """Run ``plan`` through MuJoCo physics and measure the verdict (see the module docstring).
 
@@ -158,9 +183,8 @@ def check_plan(
     tol_goal = float(settings.goal_tolerance_m or 0.0)
     tol_fh = float(settings.foothold_tolerance_m or 0.0)
     tol_slip = float(settings.slip_tolerance_m or 0.0)
-    gains = gains_for(robot.id)
-    scene = build_scene(plan.scenario, robot, gains)
-    ref = MotionReference(plan, robot, motion)
+    prep = _prepared if _prepared is not None else _prepare(plan, robot, settings, motion)
+    gains, scene, ref, table = prep.gains, prep.scene, prep.ref, prep.table
     m = scene.model
     dt = m.opt.timestep
     t_begin = ref.t_start - settings.settle_s
@@ -169,7 +193,6 @@ def check_plan(
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
     t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
-    table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks)
     ctl = TrackingController(scene, table, robot, gains)
     data = mujoco.MjData(m)
 
@@ -364,9 +387,17 @@ def check_robustness(
     base = settings or CheckSettings()
     seeds = list(range(int(trials)))
     ok, fell, reasons = [], [], []
+    prep = None
+    if (
+        plan.status in ("optimal", "feasible")
+        and plan.motion is not None
+        and (motion != "zmp" or plan.zmp is not None)
+    ):
+        robot = robots.load(plan.robot)
+        prep = _prepare(plan, robot, base.resolved(robot.nominal_height), motion)
     for seed in seeds:
         s = base.model_copy(update={"push_seed": seed, "push_velocity": push_velocity})
-        r = check_plan(plan, settings=s, motion=motion)
+        r = check_plan(plan, settings=s, motion=motion, _prepared=prep)
         ok.append(bool(r.ok))
         fell.append(bool(r.fell))
         reasons.append(r.reason)

@@ -151,8 +151,10 @@ class LegIK:
             ])  # fmt: skip
             Jt = J.transpose(0, 2, 1)
             y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
-            dq = np.clip((Jt @ y)[:, :, 0], -IK_STEP, IK_STEP)
-            q[self.all_q] = np.clip(q[self.all_q] + dq.reshape(-1), self.lower, self.upper)
+            # np.minimum/np.maximum: np.clip costs ~6 us a call on these small arrays
+            dq = np.minimum(np.maximum((Jt @ y)[:, :, 0], -IK_STEP), IK_STEP)
+            q[self.all_q] = np.minimum(np.maximum(q[self.all_q] + dq.reshape(-1), self.lower),
+                                       self.upper)  # fmt: skip
         raise AssertionError("unreachable")
 
     def foot_rotations_B(self) -> list[np.ndarray]:
@@ -443,17 +445,32 @@ def trunk_attitude(
     return phi, omega
 
 
-def _in_cone(f: np.ndarray, n: np.ndarray, mu: float, f_min: float) -> np.ndarray:
-    """``f`` projected into the friction cone (``CONE_SAFETY * mu``) with normal part
-    ``>= f_min`` [N]: a commanded force the ground cannot give would lift or slide the foot."""
-    fn = float(f @ n)
-    ft = f - fn * n
-    fn = max(fn, f_min)
+def _in_cones(F: np.ndarray, N: np.ndarray, mu: np.ndarray, f_min: float) -> np.ndarray:
+    """Each leg's force ``F[l]`` projected into its friction cone (``CONE_SAFETY * mu``) with
+    normal part ``>= f_min`` [N]: a commanded force the ground cannot give would lift or slide
+    the foot. Forces (L, 3), normals (L, 3), mu (L,)."""
+    fn = np.einsum("ij,ij->i", F, N)
+    ft = F - fn[:, None] * N
+    fn = np.maximum(fn, f_min)
     cap = CONE_SAFETY * mu * fn
-    nt = float(np.sqrt(ft @ ft))
-    if nt > cap:
-        ft = ft * (cap / nt)
-    return fn * n + ft
+    nt = np.sqrt(np.einsum("ij,ij->i", ft, ft))
+    scale = np.where(nt > cap, cap / np.maximum(nt, 1e-300), 1.0)
+    return fn[:, None] * N + ft * scale[:, None]
+
+
+def _exp3_many(phi: np.ndarray) -> np.ndarray:
+    """Rotation matrices of rotation vectors ``phi`` (N, 3) (Rodrigues), (N, 3, 3)."""
+    th = np.linalg.norm(phi, axis=1)
+    small = th < 1e-12
+    u = phi / np.where(small, 1.0, th)[:, None]
+    K = np.zeros((len(phi), 3, 3))
+    K[:, 0, 1], K[:, 0, 2] = -u[:, 2], u[:, 1]
+    K[:, 1, 0], K[:, 1, 2] = u[:, 2], -u[:, 0]
+    K[:, 2, 0], K[:, 2, 1] = -u[:, 1], u[:, 0]
+    s, c = np.sin(th)[:, None, None], np.cos(th)[:, None, None]
+    R = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+    R[small] = np.eye(3)
+    return R
 
 
 class TrackingController:
@@ -466,6 +483,15 @@ class TrackingController:
         starts = np.cumsum([0, *per_leg])
         self.leg_cols = [np.arange(starts[i], starts[i + 1]) for i in range(len(per_leg))]
         self.leg_dofs = [scene.joint_dof[c] for c in self.leg_cols]
+        # contiguous dof ranges index as slices (views, ~4x cheaper than index arrays)
+        self.leg_dofs = [
+            slice(int(d[0]), int(d[-1]) + 1) if np.all(np.diff(d) == 1) else d
+            for d in self.leg_dofs
+        ]
+        self._all_dofs = np.asarray(scene.joint_dof)
+        self._sites = np.asarray(scene.foot_sites)
+        # the trunk-attitude reference rotations of every tick, once (Rodrigues, vectorised)
+        self._R_tilt = None if table.tilt is None else _exp3_many(table.tilt)
         self.tau_ff = np.zeros(len(scene.joint_dof))
         L = len(robot.legs)
         self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
@@ -508,7 +534,7 @@ class TrackingController:
         stance_now = tb.stance[k]
         loaded = stance_now if touching is None else stance_now & touching
         stance = np.flatnonzero(loaded)
-        tau = np.zeros_like(self.tau_ff)
+        tau = data.qfrc_bias[self._all_dofs]  # each leg's own gravity + Coriolis
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
         if self.true_com_vel:
@@ -527,6 +553,7 @@ class TrackingController:
         if norm > g.step_max:
             target *= g.step_max / norm
         f_corr = self._corrections(data, k, stance, c, v)
+        forces = _in_cones(tb.force[k] + f_corr, tb.normal[k], tb.mu[k], g.f_min)
         moved: list[tuple[int, np.ndarray, np.ndarray]] = []
         for l in range(len(stance_now)):
             if not stance_now[l]:
@@ -545,18 +572,15 @@ class TrackingController:
                 self.offset[l] = self.offset[l] + a * (self._land_err[l] - self.offset[l])
             self._was_stance[l] = stance_now[l]
             mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
-            J = self._jac[:, self.leg_dofs[l]]
-            cols = self.leg_cols[l]
-            tau[cols] = data.qfrc_bias[self.leg_dofs[l]]  # the leg's own gravity + Coriolis
+            J = self._jac[:, self.leg_dofs[l]].copy()
             if loaded[l]:
-                f = _in_cone(tb.force[k, l] + f_corr[l], tb.normal[k, l], tb.mu[k, l], g.f_min)
-                tau[cols] -= f @ J
+                tau[self.leg_cols[l]] -= forces[l] @ J
             o = self.offset[l]
             e = np.array([o[0], o[1], 0.0])
             if stance_now[l] and not self._landed[l] and self.touchdown_depth > 0.0:
                 e = e - self.touchdown_depth * tb.normal[k, l]
             if e[0] != 0.0 or e[1] != 0.0 or e[2] != 0.0:
-                moved.append((l, J.copy(), e))
+                moved.append((l, J, e))
         # joint offsets J^+ dx of the corrected feet, one batched solve per tick when the legs
         # have the same number of joints
         if moved and len({J.shape[1] for _, J, _ in moved}) == 1:
@@ -608,8 +632,8 @@ class TrackingController:
         R = data.xmat[sc.trunk_body].reshape(3, 3)
         R_ref = base_rotation(float(tb.yaw[k]))
         w_ref = np.zeros(3)
-        if tb.tilt is not None and tb.tilt_rate is not None:
-            R_ref = pin.exp3(tb.tilt[k]) @ R_ref
+        if self._R_tilt is not None and tb.tilt_rate is not None:
+            R_ref = self._R_tilt[k] @ R_ref
             w_ref = tb.tilt_rate[k]
         R_err = R_ref @ R.T
         e_R = 0.5 * np.array(
@@ -622,7 +646,7 @@ class TrackingController:
         )  # fmt: skip
         if tb.airborne is not None and self.take_airborne:
             W = W + tb.airborne[k]
-        r = data.site_xpos[np.asarray(sc.foot_sites)[stance]] - c  # (n, 3) feet from the CoM
+        r = data.site_xpos[self._sites[stance]] - c  # (n, 3) feet from the CoM
         n = len(stance)
         G = np.zeros((6, 3 * n))
         G[0, 0::3] = G[1, 1::3] = G[2, 2::3] = 1.0
