@@ -31,7 +31,7 @@ import numpy as np
 
 from planner import metrics
 from planner.cwc import GRAVITY
-from planner.motion.kinematics import reach_rows
+from planner.motion.kinematics import least_excess, leg_length_rows, reach_rows
 from planner.motion.params import MotionParams
 from planner.motion.schedule import Schedule, ScheduleError, build_schedule
 from planner.plan import Motion, Zmp
@@ -75,10 +75,15 @@ def support_halfspaces(points_xy: np.ndarray, inset: float):
     return eq[:, :2], -eq[:, 2] - inset, np.zeros((0, 2)), np.zeros(0)
 
 
-def _zmp_qp(ref, support, dt, start, end, gain, reach=None):
+def _zmp_qp(ref, support, dt, start, end, gain, reach=None, legs=None, upper=None):
     """Wieber's ZMP QP over the whole horizon, both axes: piecewise-constant jerk, LIPM
     states, ``min Σ |z − z_ref|² + R |jerk|²`` s.t. z in the support polygon at every grid
-    point, rest at both ends. Returns (c, ċ, c̈) each (N + 1, 2)."""
+    point, rest at both ends. Returns (c, ċ, c̈) each (N + 1, 2).
+
+    Kinematics as stage 2's (planner/motion/kinematics.py), per grid point j: ``reach`` the
+    x-y rows ``A c_xy − σ_j ≤ b``; ``legs`` the leg-length cones with the CoM height known,
+    ``|(p_xy − c_xy, dz)| ≤ ρ + σ_j`` as (centres (m, 3), radii (m,), CoM z) (centres already
+    shifted by the hip offset); ``upper`` the bound ``σ_j ≤ upper_j``."""
     import clarabel
     import scipy.sparse as sp
 
@@ -147,8 +152,29 @@ def _zmp_qp(ref, support, dt, start, end, gain, reach=None):
                     ivals += vv.tolist()
                     bin_.append(rhs)
                     ri += 1
+    if upper is not None:
+        for j in range(N + 1):
+            irows.append(ri)
+            icols.append(S(j))
+            ivals.append(1.0)
+            bin_.append(float(upper[j]))
+            ri += 1
+    srows, scols, svals, bso, soc_dims = [], [], [], [], []
+    rs = 0
+    if legs is not None:
+        for j in range(N + 1):
+            centres, radii, cz = legs[j]
+            for p, rho in zip(centres, radii):
+                # z = b − A x ∈ SOC: (ρ + σ_j, p_x − c_x, p_y − c_y, p_z − c_z)
+                srows += [rs, rs + 1, rs + 2]
+                scols += [S(j), X(0, j)[0], X(1, j)[0]]
+                svals += [-1.0, 1.0, 1.0]
+                bso += [float(rho), float(p[0]), float(p[1]), float(p[2] - cz)]
+                rs += 4
+                soc_dims.append(4)
     Aeq = sp.csc_matrix((vals, (rows, cols)), shape=(r, n))
     Ain = sp.csc_matrix((ivals, (irows, icols)), shape=(ri, n))
+    Asoc = sp.csc_matrix((svals, (srows, scols)), shape=(rs, n))
     # objective
     d = np.zeros(n)
     Pr, Pc, Pv = [], [], []
@@ -169,9 +195,10 @@ def _zmp_qp(ref, support, dt, start, end, gain, reach=None):
     q[2 * per :] = REACH_WEIGHT
     P = sp.csc_matrix((Pv, (Pr, Pc)), shape=(n, n)) + sp.diags(d)
     P = sp.triu(P, format="csc")
-    Amat = sp.vstack([Aeq, Ain], format="csc")
-    b = np.concatenate([beq, bin_])
+    Amat = sp.vstack([Aeq, Ain, Asoc], format="csc")
+    b = np.concatenate([beq, bin_, bso])
     cones = [clarabel.ZeroConeT(r), clarabel.NonnegativeConeT(ri)]
+    cones += [clarabel.SecondOrderConeT(d) for d in soc_dims]
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     sol = clarabel.DefaultSolver(P, q, Amat, b, cones, settings).solve()
@@ -242,7 +269,8 @@ def reference_zmp(schedule: Schedule, t_fine: np.ndarray) -> np.ndarray:
 
 
 def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
-    """The ZMP-baseline CoM at the knots: (com, com_vel, com_acc, zmp) each (K, 3). With
+    """The ZMP-baseline CoM at the knots: (com, com_vel, com_acc, zmp) each (K, 3), and
+    whether the reach bound had to be dropped (infeasible with the support polygons). With
     ``robot`` (and ``params.reach_fraction``) the CoM keeps every stance foot within reach at
     every grid point, the kinematic family the CWC planner has (planner/motion/kinematics.py)."""
     K = schedule.n_knots
@@ -257,19 +285,34 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
     for j in range(len(t_fine)):
         k = min(j // SUB, K - 1)
         support.append(support_halfspaces(schedule.positions(k)[:, :2], ZMP_INSET))
-    reach = None
+    # the height first: it does not depend on x-y, and the leg-length cones need it
+    z_ref = np.interp(t_fine, schedule.t, schedule.nominal_com[:, 2])
+    out[:, :, 2] = _jerk_tracking(z_ref, dtf, start[2], end[2], 0.0)
+    reach = legs = upper = None
     if robot is not None and params.reach_fraction is not None:
+        knot = [min(j // SUB, K - 1) for j in range(len(t_fine))]
         rows = reach_rows(schedule, robot, params.reach_fraction)
-        reach = [rows[min(j // SUB, K - 1)] for j in range(len(t_fine))]
-    status, c_xy, v_xy, a_xy = _zmp_qp(ref, support, dtf, start[:2], end[:2], h / g0, reach)
+        reach = [rows[k] for k in knot]
+        if params.extension_fraction is not None:
+            balls = leg_length_rows(schedule, robot, params.extension_fraction)
+            legs = [(*balls[k], out[0, j, 2]) for j, k in enumerate(knot)]
+        if params.reach_tolerance is not None:
+            least = least_excess(schedule, robot, params)
+            upper = [least[k] + params.reach_tolerance for k in knot]
+    args = (ref, support, dtf, start[:2], end[:2], h / g0, reach, legs)
+    status, c_xy, v_xy, a_xy = _zmp_qp(*args, upper)
+    dropped = False
+    if status not in ("Solved", "AlmostSolved") and upper is not None:
+        # the bound with the support polygons and this fixed CoM height (stage 2's σ* may
+        # lower the CoM): the penalty alone, as stage 2 falls back
+        status, c_xy, v_xy, a_xy = _zmp_qp(*args, None)
+        dropped = True
     if status not in ("Solved", "AlmostSolved"):
         raise ZmpInfeasible(status)
     out[0, :, :2], out[1, :, :2], out[2, :, :2] = c_xy, v_xy, a_xy
-    z_ref = np.interp(t_fine, schedule.t, schedule.nominal_com[:, 2])
-    out[:, :, 2] = _jerk_tracking(z_ref, dtf, start[2], end[2], 0.0)
     c, v, a = (out[j, ::SUB] for j in range(3))
     zmp = np.column_stack([c[:, :2] - (h / g0) * a[:, :2], schedule.support_height])
-    return c, v, a, zmp
+    return c, v, a, zmp, dropped
 
 
 def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) -> ZmpResult:
@@ -286,7 +329,7 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
     ):
         return ZmpResult("error", "the motion's knots differ from the footsteps' schedule", None)
     try:
-        c, _v, a, zmp = zmp_trajectory(schedule, params, robot)
+        c, _v, a, zmp, dropped = zmp_trajectory(schedule, params, robot)
     except ZmpInfeasible as e:
         return ZmpResult(
             "infeasible",
@@ -305,4 +348,5 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
         zmp=zmp.tolist(),
         cwc_margin=margins.tolist(),
     )
-    return ZmpResult("optimal", "", doc, solve_time_s=time.perf_counter() - t0)
+    msg = "the reach bound was dropped (infeasible with the support polygons)" if dropped else ""
+    return ZmpResult("optimal", msg, doc, solve_time_s=time.perf_counter() - t0)

@@ -43,9 +43,18 @@ rows carry a slack per knot, ``A_k r_k − σ_k ≤ b_k``, σ_k ≥ 0 with an ex
 trunk position that minimises the worst foot's excess. The result reports the residual
 (``extras["reach_excess_m"]``, and the message names the worst knot).
 
-The same constraints are applied to the ZMP baseline (planner/zmp.py) so both motions are
-compared under the same kinematics. :func:`reach_violation` recomputes them from a plan
-document for tests and for the check.
+Exactness. The L1 penalty alone is not exact against the margin terms (forces), so the slack
+is also bounded by what the footholds force: :func:`least_excess` (σ*_k, one small SOCP over
+all knots) and :func:`reach_bound` (σ_k ≤ σ*_k + ``MotionParams.reach_tolerance``).
+
+Leg length (:func:`leg_length`): the x-y polygons are measured at the nominal height, so every
+foot in reach is also kept within a ball of the leg's length about its hip (or the hexapod's
+femur pivot), one second-order cone per foot and knot, with the same slack.
+
+The same constraints are applied to the ZMP baseline (planner/zmp.py: the x-y rows, the
+leg-length cones at its CoM height and the bound) so both motions are compared under the same
+kinematics. :func:`reach_violation` recomputes them from a plan document for tests and for
+the check.
 """
 
 from __future__ import annotations

@@ -80,9 +80,10 @@ def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
     assert res.extras["reach_excess_m"] <= 1e-5
     z = plan_zmp(sc, robot, regions, fs, m)
     assert z.status == "optimal"
-    # the ZMP QP's reach penalty is soft (its objective is ZMP error in m², planner/zmp.py):
-    # measured 6 mm on LittleDog's 12 cm trot
-    assert _excess_box(robot, z.zmp.com, yaw, m.contacts).max() <= 1e-2
+    # the ZMP QP's reach slack is bounded like stage 2's (what the footholds force, 0 here, +
+    # reach_tolerance); before the bound its soft penalty left 6 mm on LittleDog's 12 cm trot
+    tol = MotionParams.from_settings(sc.motion, robot).reach_tolerance
+    assert _excess_box(robot, z.zmp.com, yaw, m.contacts).max() <= tol + 1e-4
     # the height band, recomputed from the schedule's nominal (feet mean + com_height)
     p = MotionParams.from_settings(sc.motion, robot)
     sched = build_schedule(fs, robot.leg_names, regions, p)

@@ -114,8 +114,8 @@ def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
 def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     """LittleDog over the 13 stepping stones (stage 1 trots at up to 45 deg of yaw toward the
     goal yaw): the CWC motion walks in physics, and still does from pushed starts (measured
-    2026-12-14: 4/4; the ZMP baseline over the same footsteps falls from every start, its
-    shin on a stone)."""
+    2026-12-14 on the disjoint stones: 3/4; the ZMP baseline over the same footsteps fails
+    unpushed and from 3 of 4 pushed starts, one of them a fall)."""
     from planner.pipeline import plan
     from sim.check import check_robustness
 
