@@ -114,6 +114,17 @@ def main() -> None:
     if trot.motion is not None:
         print(plot_check(check_plan(trot), DOCS / "check_planned_flat_littledog.png",
                          "stage 1 + stage 2 plan, flat ground"))  # fmt: skip
+    # the thesis' contrast in physics: the same stage-1 footsteps, CWC against ZMP motion
+    stones = plan(Scenario.model_validate(scenarios.load("stepping_stones-littledog")))
+    if stones.motion is not None:
+        for mot in ("cwc", "zmp"):
+            print(plot_check(check_plan(stones, motion=mot),
+                             DOCS / f"check_planned_stones_{mot}_littledog.png",
+                             f"stepping stones, stage 1 + {mot.upper()} motion"))  # fmt: skip
+    go2 = plan(Scenario.model_validate(scenarios.load("stepping_stones-go2")))
+    if go2.motion is not None:
+        print(plot_check(check_plan(go2), DOCS / "check_planned_stones_cwc_go2.png",
+                         "go2 stepping stones, stage 1 + CWC motion"))  # fmt: skip
 
 
 if __name__ == "__main__":
