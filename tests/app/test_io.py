@@ -60,6 +60,20 @@ def test_bad_input_names_the_field(patch, field):
     assert e.value.field == field, str(e.value)
 
 
+def test_a_region_hiding_another_is_refused_naming_both():
+    """A 5 cm block drawn over the ground region hides the ground under it: refused before
+    solving, the message names both regions; the same block level with the ground passes."""
+    ground = {"vertices": [[-1, -1, 0], [2, -1, 0], [2, 1, 0], [-1, 1, 0]]}
+    block = {"vertices": [[0.5, -0.2, 0.05], [0.8, -0.2, 0.05], [0.8, 0.2, 0.05],
+                          [0.5, 0.2, 0.05]]}  # fmt: skip
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario({**BASE, "regions": [ground, block]})
+    assert e.value.field == "regions", str(e.value)
+    assert "regions.1 overlaps regions.0" in str(e.value) and "5.0 cm" in str(e.value)
+    level = {"vertices": [[x, y, 0.0] for x, y, _ in block["vertices"]]}
+    parse_scenario({**BASE, "regions": [ground, level]})
+
+
 def test_malformed_json():
     with pytest.raises(ScenarioError):
         parse_scenario("{not json")

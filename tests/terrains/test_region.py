@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from terrains.region import ConvexRegion, RegionError
+from terrains.region import ConvexRegion, RegionError, clip_xy, hidden_step
 
 SQUARE = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
 
@@ -100,3 +100,40 @@ def test_inset_lies_inside_at_the_margin(w, h, sx, sy, d):
     for v in i.vertices:
         assert r.contains(v, 1e-9)  # on the same plane, inside
         assert -r.signed_distance_xy(v) >= want - 1e-9  # at least the margin from every edge
+
+
+def _box(x0, x1, y0, y1, z=0.0):
+    return ConvexRegion.from_vertices([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], 1.0)
+
+
+def test_hidden_step_known_answers():
+    """A 5 cm block on the ground hides 5 cm; side by side, touching along an edge or at the
+    same height nothing is hidden; a tilted region over a flat one hides its largest rise
+    over the overlap (at the overlap's far corner)."""
+    ground = _box(-1, 2, -1, 1)
+    assert hidden_step(ground, _box(0.5, 0.8, -0.2, 0.2, 0.05)) == pytest.approx(0.05)
+    assert hidden_step(_box(0, 1, 0, 1, 0.05), ground) == pytest.approx(0.05)  # symmetric
+    assert hidden_step(_box(0, 1, 0, 1), _box(1.2, 2, 0, 1, 0.03)) == 0.0
+    assert hidden_step(_box(0, 1, 0, 1), _box(1.0, 2, 0, 1, 0.03)) == 0.0  # a shared edge
+    assert hidden_step(_box(0, 1, 0, 1), _box(0.5, 2, 0, 1)) == 0.0  # level
+    ramp = ConvexRegion.from_vertices([[0, 0, 0], [1, 0, 0.1], [1, 1, 0.1], [0, 1, 0]], 1.0)
+    assert hidden_step(_box(0.5, 2, 0, 1), ramp) == pytest.approx(0.1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(0.1, 0.6), st.floats(0.0, 0.1))
+def test_clip_is_the_intersection(cx, cy, half, dz):
+    """clip_xy of two squares: every vertex lies in both, and the area equals the product of
+    the interval overlaps; hidden_step is dz wherever the overlap has area."""
+    a, b = _box(-0.5, 0.5, -0.5, 0.5), _box(cx - half, cx + half, cy - half, cy + half, dz)
+    poly = clip_xy(a.vertices[:, :2], b.A_xy, b.b_xy)
+    ox = max(0.0, min(0.5, cx + half) - max(-0.5, cx - half))
+    oy = max(0.0, min(0.5, cy + half) - max(-0.5, cy - half))
+    if len(poly) >= 3:
+        x, y = poly[:, 0], poly[:, 1]
+        area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+        assert area == pytest.approx(ox * oy, abs=1e-9)
+        for p in poly:
+            assert a.signed_distance_xy(p) <= 1e-9 and b.signed_distance_xy(p) <= 1e-9
+    if min(ox, oy) > 2e-3:
+        assert hidden_step(a, b) == pytest.approx(dz, abs=1e-9)
