@@ -139,12 +139,13 @@ class LegIK:
         m, d = self.model, self.data
         damp = IK_DAMPING**2 * np.eye(3)
         for it in range(iterations + 1):
-            pin.computeJointJacobians(m, d, q)
+            pin.forwardKinematics(m, d, q)
             pin.updateFramePlacements(m, d)
             E = feet_B - np.array([d.oMf[f].translation for f in self.frames])
             err = np.sqrt((E * E).sum(axis=1))
             if err.max() < IK_TOL or it == iterations:
                 return err
+            pin.computeJointJacobians(m, d)  # at the kinematics just computed (no FK again)
             J = np.array([
                 pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)[:3, v]
                 for f, v in zip(self.frames, self.v_idx)
