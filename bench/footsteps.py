@@ -204,7 +204,7 @@ NOTES = """### Reading these numbers
   within 20 s (an incumbent is returned, status `feasible`).
 * What makes the shipped scenarios plan in usable time is the receding horizon: chunks of two
   gait cycles (8 steps for LittleDog, 12 for the hexapod); e.g. the studio's default
-  stepping_stones-littledog (71 steps, 2 m, at the goal) plans in ~16 s (studio section).
+  stepping_stones-littledog (80 steps, 2 m, at the goal) plans in ~20 s (studio section).
 * The cvxpy problem is built once per structure (start/goal are Parameters); SCIP's solve is
   the cost, so caching gains little.
 """
