@@ -192,7 +192,7 @@ def check_plan(
     n_steps = int(round((t_stop - t_begin) / dt))
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
-    t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
+    t_ticks = table.t  # the control ticks (_prepare)
     ctl = TrackingController(scene, table, robot, gains)
     data = mujoco.MjData(m)
 

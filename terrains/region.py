@@ -203,15 +203,8 @@ def hidden_step(a: ConvexRegion, b: ConvexRegion, min_width: float = 1e-3) -> fl
     inter = clip_xy(a.vertices[:, :2], b.A_xy, b.b_xy)
     if len(inter) < 3:
         return 0.0
-    both = ConvexRegion(inter, 1.0, a.normal, a.offset, *_halfplanes(inter))
-    if both.inradius_xy() < 0.5 * min_width:
+    # the overlap is exactly both regions' half-planes together
+    A, b_ = np.vstack([a.A_xy, b.A_xy]), np.concatenate([a.b_xy, b.b_xy])
+    if ConvexRegion(inter, 1.0, a.normal, a.offset, A, b_).inradius_xy() < 0.5 * min_width:
         return 0.0
     return float(np.max(np.abs(a.height_at(inter) - b.height_at(inter))))
-
-
-def _halfplanes(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit outward edge normals and offsets of a CCW polygon (n, 2)."""
-    edges = np.roll(xy, -1, axis=0) - xy
-    lengths = np.maximum(np.linalg.norm(edges, axis=1), 1e-15)
-    n_out = np.column_stack([edges[:, 1], -edges[:, 0]]) / lengths[:, None]
-    return n_out, np.einsum("ij,ij->i", n_out, xy)

@@ -211,16 +211,15 @@ def solve_schedule(
     excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
     extras["reach_excess_m"] = float(excess.max())
     if least is not None:
-        forced = least
-        extras["reach_forced_m"] = float(forced.max())
-        if forced.max() > 1e-4:
-            k = int(np.argmax(forced))
+        extras["reach_forced_m"] = float(least.max())
+        if least.max() > 1e-4:
+            k = int(np.argmax(least))
             notes.append(
                 f"the footholds leave no trunk position within reach at "
-                f"{int((forced > 1e-4).sum())} knots (worst {100 * forced[k]:.1f} cm at knot "
+                f"{int((least > 1e-4).sum())} knots (worst {100 * least[k]:.1f} cm at knot "
                 f"{k}, t={schedule.t[k]:.2f} s, phase {schedule.phase_of_knot[k]})"
             )
-        chosen = excess - forced  # within reach_tolerance unless the bound was dropped
+        chosen = excess - least  # within reach_tolerance unless the bound was dropped
         if chosen.max() > (params.reach_tolerance or 0.0) + 1e-3:
             k = int(np.argmax(chosen))
             notes.append(

@@ -53,8 +53,8 @@ femur pivot), one second-order cone per foot and knot, with the same slack.
 
 The same constraints are applied to the ZMP baseline (planner/zmp.py: the x-y rows, the
 leg-length cones at its CoM height and the bound) so both motions are compared under the same
-kinematics. :func:`reach_violation` recomputes them from a plan document for tests and for
-the check.
+kinematics. The tests recompute both from first principles (tests/planner/
+test_motion_kinematics.py), not from these rows.
 """
 
 from __future__ import annotations
@@ -258,39 +258,10 @@ def reach_bound(c, L, upper: np.ndarray) -> None:
     Why (measured 2026-12-14): the L1 penalty alone is not exact against the margin terms
     (forces, so it weakens with the robot's weight): stage 2 left the CoM 2 cm out of reach at
     13 knots of tilted_blocks-littledog and 5–7 cm at 84 knots of go2's stones and tilted
-    blocks, where a trunk position within reach existed at every one of them (σ* ≤ −0.3 cm).
+    blocks, where a trunk position within reach existed at every one of them (with 0.3 cm or
+    more to spare).
     Raising the penalty instead made the motions violent where the excess is unavoidable
     (params.py); this bound holds the slack to ``σ*_k + tolerance``
     (:func:`least_excess`, ``MotionParams.reach_tolerance``) whatever the weights."""
     sr = L.idx("sr")[:, 0]
     c.ineq.add(np.arange(L.K), sr, np.ones(L.K), np.asarray(upper, dtype=float), L.K)
-
-
-def reach_violation(
-    com, yaw, contacts, robot, fraction: float = 1.0, extension: float | None = None
-) -> np.ndarray:
-    """Per knot, the largest violation of the reach polygons [m] (≤ 0: all feet within
-    reach), recomputed from plain arrays: CoM (K, 3), trunk yaw (K,), and per knot a list of
-    (leg, foothold (3,)) pairs — e.g. from a plan document's ``motion.contacts``. With
-    ``extension`` the leg-length balls (:func:`leg_length`) count too."""
-    polys = reach_polygons(robot)
-    legs = list(robot.leg_names)
-    com_B = np.asarray(robot.com_B, dtype=float)[:2]
-    out = np.full(len(com), -np.inf)
-    for k in range(len(contacts)):
-        R = _rot2(float(yaw[k]))
-        for leg, p in reach_contacts(contacts, k):
-            j = legs.index(leg)
-            G, h = polys[j]
-            nom = np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
-            d = R.T @ (np.asarray(p[:2], float) - np.asarray(com[k][:2], float)) + com_B - nom
-            out[k] = max(out[k], float(np.max(G @ d - fraction * h)))
-            leg = robot.legs[j]
-            if extension is not None and leg.max_reach > 0.0 and len(com[k]) == 3:
-                hip = np.asarray(com[k], float) + _rot3(float(yaw[k])) @ (
-                    leg.reach_centre - robot.com_B
-                )
-                centre = np.asarray(p, float) + [0.0, 0.0, robot.foot_radius]  # ~ the normal
-                dist = float(np.linalg.norm(centre - hip))
-                out[k] = max(out[k], dist - extension * leg.max_reach)
-    return out
