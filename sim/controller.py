@@ -37,6 +37,9 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 * trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
   (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
   (:func:`trunk_attitude`).
+* touch-down -- a planned stance foot that has not touched yet aims half a foot radius below
+  its foothold (:data:`TOUCHDOWN_DEPTH_R`), so a foot lagging its swing still lands in a
+  one-knot stance;
 * the commanded force of each stance foot is projected into 80 % of its friction cone with
   a small positive normal part (``Gains.f_min``), so a correction never asks the ground to
   pull or to hold more tangential force than it can;
@@ -483,11 +486,10 @@ class TrackingController:
         per_leg = [len(leg.joint_names) for leg in robot.legs]
         starts = np.cumsum([0, *per_leg])
         self.leg_cols = [np.arange(starts[i], starts[i + 1]) for i in range(len(per_leg))]
-        self.leg_dofs = [scene.joint_dof[c] for c in self.leg_cols]
-        # contiguous dof ranges index as slices (views, ~4x cheaper than index arrays)
+        # each leg's dofs; contiguous ranges index as slices (views, ~4x cheaper than arrays)
         self.leg_dofs = [
             slice(int(d[0]), int(d[-1]) + 1) if np.all(np.diff(d) == 1) else d
-            for d in self.leg_dofs
+            for d in (scene.joint_dof[c] for c in self.leg_cols)
         ]
         self._all_dofs = np.asarray(scene.joint_dof)
         self._sites = np.asarray(scene.foot_sites)
