@@ -42,6 +42,21 @@ def _consistent(r) -> bool:
     return r.ok == expect_ok and (r.ok or bool(r.reason))
 
 
+def _planned_walk_passes(name: str, record_property) -> None:
+    """Stage 1 + stage 2 on a built-in scenario: the CWC motion passes the check and tracks
+    the plan; the ZMP baseline's verdict is recorded and must agree with its measurements."""
+    from planner.pipeline import plan
+
+    p = plan(_scenario(name))
+    assert p.status in ("optimal", "feasible"), p.message
+    r = check_plan(p, motion="cwc")
+    assert r.ok, r.reason
+    assert r.tracked_plan
+    z = check_plan(p, motion="zmp")
+    assert _consistent(z)
+    record_property("zmp_ok", z.ok)
+
+
 @pytest.fixture(scope="module")
 def rough_plan():
     sc = _scenario("rough-littledog")
@@ -78,16 +93,7 @@ def test_planned_flat_walk_passes(name, record_property):
     """Stage 1 + stage 2 on the built-in flat scenes: the CWC motion walks in physics. The ZMP
     baseline's verdict is recorded, not required (measured 2026-12-14: all three walk; with
     0.3 s swings LittleDog's ZMP trot missed touch-downs by 4 cm)."""
-    from planner.pipeline import plan
-
-    p = plan(_scenario(name))
-    assert p.status in ("optimal", "feasible"), p.message
-    r = check_plan(p, motion="cwc")
-    assert r.ok, r.reason
-    assert r.tracked_plan
-    z = check_plan(p, motion="zmp")
-    assert _consistent(z)
-    record_property("zmp_ok", z.ok)
+    _planned_walk_passes(name, record_property)
 
 
 def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
@@ -135,16 +141,7 @@ def test_planned_walk_over_blocks_and_stones_passes(name, record_property):
     stones: the CWC motion walks in physics (measured 2026-12-14, 4 pushed starts each: 4/4;
     go2's stones need stage 2's reach bound, leg-length cones and jerk weight, its one-knot
     stances the controller's touch-down depth). ZMP recorded, not required."""
-    from planner.pipeline import plan
-
-    p = plan(_scenario(name))
-    assert p.status in ("optimal", "feasible"), p.message
-    r = check_plan(p, motion="cwc")
-    assert r.ok, r.reason
-    assert r.tracked_plan
-    z = check_plan(p, motion="zmp")
-    assert _consistent(z)
-    record_property("zmp_ok", z.ok)
+    _planned_walk_passes(name, record_property)
 
 
 @pytest.mark.parametrize(
