@@ -10,6 +10,8 @@ import os
 import platform
 import re
 
+import numerics  # noqa: F401  (first: pins the floating-point kernels before numpy loads)
+
 SECTIONS = ("footsteps", "motion", "studio", "rest", "sim")
 
 

@@ -84,8 +84,9 @@ def _zmp_qp(ref, support, dt, start, end, gain, reach=None, legs=None, upper=Non
     x-y rows ``A c_xy − σ_j ≤ b``; ``legs`` the leg-length cones with the CoM height known,
     ``|(p_xy − c_xy, dz)| ≤ ρ + σ_j`` as (centres (m, 3), radii (m,), CoM z) (centres already
     shifted by the hip offset); ``upper`` the bound ``σ_j ≤ upper_j``."""
-    import clarabel
     import scipy.sparse as sp
+
+    from planner import conic
 
     N = len(ref) - 1
     A, B = _lipm_matrices(dt)
@@ -197,13 +198,9 @@ def _zmp_qp(ref, support, dt, start, end, gain, reach=None, legs=None, upper=Non
     P = sp.triu(P, format="csc")
     Amat = sp.vstack([Aeq, Ain, Asoc], format="csc")
     b = np.concatenate([beq, bin_, bso])
-    cones = [clarabel.ZeroConeT(r), clarabel.NonnegativeConeT(ri)]
-    cones += [clarabel.SecondOrderConeT(d) for d in soc_dims]
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    sol = clarabel.DefaultSolver(P, q, Amat, b, cones, settings).solve()
-    status = str(sol.status)
-    x = np.asarray(sol.x)
+    sol = conic.solve(P, q, Amat, b, conic.cones(r, ri, soc_dims))
+    status = sol.status if sol.status != "error" else sol.solver_status
+    x = sol.x if sol.x is not None else np.zeros(n)
     out = np.stack([x[ax * per : ax * per + nx].reshape(N + 1, 3) for ax in range(2)], axis=2)
     return status, out[:, 0], out[:, 1], out[:, 2]
 
@@ -302,12 +299,12 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
     args = (ref, support, dtf, start[:2], end[:2], h / g0, reach, legs)
     status, c_xy, v_xy, a_xy = _zmp_qp(*args, upper)
     dropped = False
-    if status not in ("Solved", "AlmostSolved") and upper is not None:
+    if status != "optimal" and upper is not None:
         # the bound with the support polygons and this fixed CoM height (stage 2's σ* may
         # lower the CoM): the penalty alone, as stage 2 falls back
         status, c_xy, v_xy, a_xy = _zmp_qp(*args, None)
         dropped = True
-    if status not in ("Solved", "AlmostSolved"):
+    if status != "optimal":
         raise ZmpInfeasible(status)
     out[0, :, :2], out[1, :, :2], out[2, :, :2] = c_xy, v_xy, a_xy
     c, v, a = (out[j, ::SUB] for j in range(3))

@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 from functools import cache
 
+import numerics  # noqa: F401  (first: pins the floating-point kernels before numpy loads)
 from robots.model import LegGeometry, RobotModel, UnknownRobotError
 
 ROBOT_IDS: tuple[str, ...] = ("littledog", "hexapod", "go2")

@@ -5,3 +5,5 @@
 ``check`` runs it and measures the verdict (document in ``document``), ``handmade`` builds test
 plans without the optimisers, ``plots`` draws a recording.
 """
+
+import numerics  # noqa: F401  (first: pins the floating-point kernels before numpy loads)

@@ -15,6 +15,7 @@ FORBIDDEN = {
     "robots": {"app", "sim", "planner"},
     "terrains": {"app", "sim", "planner"},
     "sim": {"app"},
+    "numerics": {"app", "sim", "planner", "robots", "terrains"},
 }
 
 

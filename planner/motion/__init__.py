@@ -23,12 +23,12 @@ phase and time and the reason; no traceback.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import replace
 
-import clarabel
 import numpy as np
 
-from planner import metrics
+from planner import conic, metrics
+from planner.conic import ConicSolution
 from planner.cwc import MARGIN_DEFINITION, Cwc, compute_cwc, contact_wrench
 from planner.motion import kinematics
 from planner.motion import problem as fam
@@ -39,15 +39,6 @@ from planner.plan import ContactForce, Footstep, Motion
 from planner.results import MotionResult
 
 __all__ = ["MotionParams", "Schedule", "build_schedule", "plan_motion", "solve_schedule"]
-
-
-@dataclass
-class _Solution:
-    status: str
-    x: np.ndarray | None
-    objective: float | None
-    solve_s: float
-    iterations: int
 
 
 def _stance_cwcs(schedule: Schedule, n_edges: int) -> list[Cwc]:
@@ -101,26 +92,11 @@ def _assemble(
         params.dt,
     )
     A, b = c.matrices()
-    cones = [clarabel.ZeroConeT(c.eq.n), clarabel.NonnegativeConeT(c.ineq.n)]
-    cones += [clarabel.SecondOrderConeT(d) for d in c.soc_dims]
-    return L, P, q, A, b, cones
+    return L, P, q, A, b, conic.cones(c.eq.n, c.ineq.n, c.soc_dims)
 
 
-def _solve(P, q, A, b, cones) -> _Solution:
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    t0 = time.perf_counter()
-    solver = clarabel.DefaultSolver(P, q, A, b, cones, settings)
-    sol = solver.solve()
-    dt = time.perf_counter() - t0
-    st = str(sol.status)
-    status = {"Solved": "optimal", "AlmostSolved": "feasible"}.get(st)
-    if status is None:
-        status = "infeasible" if "Infeasible" in st else "error"
-    x = np.asarray(sol.x) if status in ("optimal", "feasible") else None
-    return _Solution(
-        status, x, float(sol.obj_val) if x is not None else None, dt, int(sol.iterations)
-    )
+def _solve(P, q, A, b, cones) -> ConicSolution:
+    return conic.solve(P, q, A, b, cones)
 
 
 def _diagnose(schedule, cwcs, mass, params, r_star, radius, robot=None) -> str:
@@ -174,8 +150,7 @@ def solve_schedule(
         upper = None
         L, P, q, A, b, cones = assemble(r_star, params.first_pass_radius, upper)
         s1b = _solve(P, q, A, b, cones)
-        s1 = _Solution(s1b.status, s1b.x, s1b.objective, s1.solve_s + s1b.solve_s,
-                       s1b.iterations)  # fmt: skip
+        s1 = replace(s1b, solve_s=s1.solve_s + s1b.solve_s)
         notes.append("the reach bound was dropped (infeasible with the dynamics)")
     extras = {
         "knots": schedule.n_knots,
@@ -208,6 +183,7 @@ def solve_schedule(
     if s2.x is None:
         notes.insert(0, f"second pass failed ({s2.status}); first pass kept")
     extras["forces_ok"] = motion[1]
+    extras["accuracy"] = sol.accuracy  # "reduced": Clarabel's AlmostSolved (planner/conic.py)
     excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
     extras["reach_excess_m"] = float(excess.max())
     if least is not None:

@@ -10,10 +10,10 @@ block-diagonal Clarabel QP.
 
 from __future__ import annotations
 
-import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+from planner import conic
 from planner.cwc import RANK_TOL, cached_edges, contact_wrench_generators
 
 REG = 1e-6  # ρ, makes the QP strictly convex [-]
@@ -59,13 +59,9 @@ def recover_forces(
     Aeq = sp.csc_matrix((np.concatenate(Av), (np.concatenate(Ar), np.concatenate(Ac))), (row, n))
     A = sp.vstack([Aeq, -sp.eye(n)], format="csc")
     b = np.concatenate([np.concatenate(b_eq), np.zeros(n)])
-    cones = [clarabel.ZeroConeT(Aeq.shape[0]), clarabel.NonnegativeConeT(n)]
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    solver = clarabel.DefaultSolver(Pm, np.zeros(n), A, b, cones, settings)
-    sol = solver.solve()
-    ok = str(sol.status) in ("Solved", "AlmostSolved")
-    lam = np.maximum(np.asarray(sol.x), 0.0)
+    sol = conic.solve(Pm, np.zeros(n), A, b, conic.cones(Aeq.shape[0], n))
+    ok = sol.status == "optimal"
+    lam = np.maximum(sol.x, 0.0) if sol.x is not None else np.zeros(n)
     out, off = [], 0
     for E, m in zip(edges_all, sizes):
         lk = lam[off : off + m]

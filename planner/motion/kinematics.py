@@ -224,9 +224,7 @@ def least_excess(schedule, robot, params) -> np.ndarray:
     The knots are independent (every row acts on one knot's CoM), so one SOCP over all of
     them, ``min Σ σ_k`` over the rows of :func:`reach`, :func:`leg_length` and the height
     band, gives every σ*_k (Clarabel, a few ms)."""
-    import clarabel
-    import scipy.sparse as sp
-
+    from planner import conic
     from planner.motion import problem as fam
 
     L = _ExcessLayout(schedule.n_knots)
@@ -242,14 +240,10 @@ def least_excess(schedule, robot, params) -> np.ndarray:
     A, b = c.matrices()
     q = np.zeros(L.n)
     q[L.idx("sr")[:, 0]] = 1.0
-    cones = [clarabel.ZeroConeT(c.eq.n), clarabel.NonnegativeConeT(c.ineq.n)]
-    cones += [clarabel.SecondOrderConeT(d) for d in c.soc_dims]
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    sol = clarabel.DefaultSolver(sp.csc_matrix((L.n, L.n)), q, A, b, cones, settings).solve()
-    if str(sol.status) not in ("Solved", "AlmostSolved"):
-        raise RuntimeError(f"the least-excess SOCP failed ({sol.status})")
-    return np.maximum(np.asarray(sol.x)[L.idx("sr")[:, 0]], 0.0)
+    sol = conic.solve(None, q, A, b, conic.cones(c.eq.n, c.ineq.n, c.soc_dims))
+    if sol.x is None:
+        raise RuntimeError(f"the least-excess SOCP failed ({sol.solver_status})")
+    return np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
 
 
 def reach_bound(c, L, upper: np.ndarray) -> None:
