@@ -26,6 +26,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     result = plan(scenario, progress=progress, motion=not args.no_motion)
     out = Path(args.output) if args.output else Path(f"{scenario.name}.plan.json")
     save_document(out, result)
+    if args.fingerprint:
+        from planner.fingerprint import fingerprint
+
+        save_document(args.fingerprint, fingerprint(result))
     n_steps = sum(1 for f in result.footsteps if f.phase > 0)
     print(
         f"{out}: {result.status}, {n_steps} steps, "
@@ -120,6 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("scenario", help="SCENARIO.json or a built-in name, e.g. flat-littledog")
     sp.add_argument("-o", "--output", help="plan file to write (default NAME.plan.json)")
     sp.add_argument("--no-motion", action="store_true", help="stage 1 only")
+    sp.add_argument(
+        "--fingerprint",
+        metavar="FP.json",
+        help="also write the plan's fingerprint (integer choices + footholds at 0.1 mm)",
+    )
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     sp.set_defaults(func=_cmd_plan)
 

@@ -5,8 +5,10 @@ infeasible or failed stages become a plan with that status and a message saying 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
+import numerics
 import robots
 from planner.errors import InfeasibleError, PlanningError, ScenarioError
 from planner.plan import Plan, Stats
@@ -20,9 +22,21 @@ def _noop(_f: float, _msg: str) -> None:
     pass
 
 
+def _json_safe(x):
+    """``x`` with non-finite floats as None (plan documents refuse inf / NaN)."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
 def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True) -> Plan:
     """Plan footsteps, gait and (if ``motion`` and ``scenario.motion.enabled``) the CoM motion."""
     from planner import footsteps as stage1  # local: heavy solver imports
+    from planner.footsteps.solver import solver_identity
 
     report = progress or _noop
     robot = robots.load(scenario.robot)
@@ -54,6 +68,10 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
         solver=fs.solver,
         gap=fs.gap,
         objective=fs.objective,
+        solver_settings=solver_identity(fs.solver, scenario.solver) if fs.solver else {},
+        numerics=numerics.report(),
+        stopped_by=fs.extras.get("stopped_by"),
+        chunks=_json_safe(fs.extras.get("chunk_log", [])),
     )
     result = doc(fs.status, fs.message, footsteps=fs.footsteps, stats=stats)
     if fs.status not in ("optimal", "feasible"):

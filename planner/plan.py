@@ -7,7 +7,7 @@ motion stage was not run or failed). Units: m, rad, s, kg, N.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -71,6 +71,11 @@ class Stats(Doc):
     solver: str = ""
     gap: float | None = None
     objective: float | None = None
+    # reproducibility (issue 17): what ran, and what stopped it
+    solver_settings: dict[str, Any] = {}  # MIQP solver name, version, limits, seed, params
+    numerics: dict[str, Any] = {}  # the floating-point environment (numerics.report())
+    stopped_by: str | None = None  # "time_limit" when a stage-1 chunk stopped at its limit
+    chunks: list[dict[str, Any]] = []  # stage 1 per chunk: steps, status, gap, times, polish
 
 
 class Plan(Doc):

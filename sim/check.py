@@ -49,7 +49,7 @@ import numpy as np
 import robots
 from planner.plan import Plan
 from sim.controller import ControlTable, LegIK, TrackingController, control_table
-from sim.document import CheckResult, CheckSettings, Recording, Touchdown
+from sim.document import CheckResult, CheckSettings, Recording, Threshold, Touchdown
 from sim.gains import Gains, gains_for
 from sim.reference import MotionReference
 from sim.scene import Scene, build_scene
@@ -65,6 +65,12 @@ RATE_NOTE = 3.0  # [rad/s] trunk rate implied by the planned k_G worth a note
 
 def _r(x, nd: int = 4):
     return np.round(np.asarray(x, dtype=float), nd).tolist()
+
+
+def _threshold(name: str, measured: float, limit: float) -> Threshold:
+    m, lim = float(measured), float(limit)
+    return Threshold(name=name, measured=m, limit=lim, margin=lim - m,
+                     fraction=m / lim if lim > 0 else (0.0 if m <= 0 else 1e9))  # fmt: skip
 
 
 def _yaw_of(R: np.ndarray) -> float:
@@ -331,6 +337,12 @@ def check_plan(
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,
+        thresholds=[
+            _threshold("goal_error_m", goal_err, tol_goal),
+            _threshold("goal_yaw_error", yaw_err, settings.goal_yaw_tolerance),
+            _threshold("foothold_error_m", max_fh, tol_fh),
+            _threshold("slip_m", max_slip, tol_slip),
+        ],
         tracked_plan=(
             completed
             and not mon.fell

@@ -89,6 +89,17 @@ class Touchdown(BaseModel):
     error_m: float  # |actual - planned| [m]
 
 
+class Threshold(BaseModel):
+    """One threshold of the verdict, with how far the measurement is from it (issue 17: a
+    verdict that passes by 1 mm is reported as such, so tests and people can ask for margin)."""
+
+    name: str  # "goal_error_m" | "goal_yaw_error" | "foothold_error_m" | "slip_m"
+    measured: float  # [m] or [rad]
+    limit: float  # the tolerance it is compared with (pass: measured <= limit)
+    margin: float  # limit - measured (negative: failed by that much)
+    fraction: float  # measured / limit (1.0 = on the threshold)
+
+
 class Recording(BaseModel):
     """States at display rate (see :mod:`sim.check` for the format)."""
 
@@ -137,4 +148,13 @@ class CheckResult(BaseModel):
     min_cwc_margin_planned: float | None = None
     tracked_plan: bool = False  # completed, no fall, trunk ends at the plan's end, feet in bounds
     plan_notes: list[str] = []  # what in the plan makes it hard to walk (reach, k_G, flight)
+    thresholds: list[Threshold] = []  # every distance threshold: measured, limit, margin
+
+    def threshold(self, name: str) -> Threshold:
+        """The :class:`Threshold` called ``name`` (KeyError if the check did not measure it)."""
+        for t in self.thresholds:
+            if t.name == name:
+                return t
+        raise KeyError(name)
+
     settings: CheckSettings = CheckSettings()

@@ -15,6 +15,8 @@ import cvxpy as cp
 
 from planner.footsteps.gait import gait_constraints
 from planner.footsteps.objective import TERMS, Squares
+from planner.footsteps.polish import PolishProblem
+from planner.footsteps.polish import build as build_polish
 from planner.footsteps.reach import reach_constraints, side_constraints
 from planner.footsteps.regions import region_constraints
 from planner.footsteps.stance import stance_constraints
@@ -40,8 +42,9 @@ _CACHE: OrderedDict[tuple, Compiled] = OrderedDict()
 CACHE_SIZE = 16
 
 
-def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
-    v = make_variables(st)
+def _families(st: Structure, costs: Costs, relaxed: bool):
+    """Variables, constraints and objective of every family (``relaxed``: binaries continuous)."""
+    v = make_variables(st, relaxed=relaxed)
     cons = (
         region_constraints(v, st)
         + yaw_constraints(v, st)
@@ -54,7 +57,33 @@ def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
     )
     sq = Squares(st.params.tangent_cuts)
     objective = cp.sum([term(v, st, costs, sq) for term in TERMS])
-    return cp.Problem(cp.Minimize(objective), cons + sq.constraints), v
+    return v, cons + sq.constraints, objective
+
+
+def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
+    v, cons, objective = _families(st, costs, relaxed=False)
+    return cp.Problem(cp.Minimize(objective), cons), v
+
+
+_POLISH: OrderedDict[tuple, PolishProblem] = OrderedDict()
+
+
+def compiled_polish(st: Structure, costs: Costs) -> PolishProblem:
+    """The polish QP of ``st`` (:mod:`.polish`), built once per structure key like the MIQP;
+    its start/goal Parameters are set here."""
+    key = (st.key(), costs.model_dump_json())
+    hit = _POLISH.get(key)
+    if hit is None:
+        t0 = time.perf_counter()
+        v, cons, objective = _families(st, costs, relaxed=True)
+        hit = build_polish(st, v, cons, objective, st.params.polish_weight, t0)
+        _POLISH[key] = hit
+        while len(_POLISH) > CACHE_SIZE:
+            _POLISH.popitem(last=False)
+    else:
+        _POLISH.move_to_end(key)
+    _set(hit.v, st)
+    return hit
 
 
 def compiled(st: Structure, costs: Costs) -> Compiled:
@@ -78,8 +107,12 @@ def compiled(st: Structure, costs: Costs) -> Compiled:
 
 
 def set_parameters(c: Compiled, st: Structure) -> None:
-    c.v.f0.value = st.start
-    c.v.goal.value = st.goal
-    c.v.theta0.value = st.start_yaw
-    c.v.goal_yaw.value = st.goal_yaw
-    c.v.yaw_ref.value = yaw_reference(st)
+    _set(c.v, st)
+
+
+def _set(v: Variables, st: Structure) -> None:
+    v.f0.value = st.start
+    v.goal.value = st.goal
+    v.theta0.value = st.start_yaw
+    v.goal_yaw.value = st.goal_yaw
+    v.yaw_ref.value = yaw_reference(st)

@@ -16,8 +16,9 @@ from collections.abc import Callable
 import numpy as np
 
 from planner.errors import InfeasibleError, PlanningError
-from planner.footsteps.builder import compiled, set_parameters
+from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.params import FootstepParams
+from planner.footsteps.polish import polish
 from planner.footsteps.solver import solve
 from planner.footsteps.structure import (
     Structure,
@@ -128,6 +129,7 @@ def plan_footsteps(
     messages: list[str] = []
     chunks = 0
     chunk_log: list[dict] = []
+    limits: list[str] = []  # what stopped chunks short of a proven gap (solver limits)
     while used < N_total:
         Nc = min(chunk, N_total - used)
         report(0.05 + 0.6 * used / N_total, f"footsteps: chunk {chunks + 1}, {Nc} steps")
@@ -156,8 +158,10 @@ def plan_footsteps(
         solver_name = out.solver
         nint = max(nint, c.integer_variables)
         chunks += 1
+        if out.limit:
+            limits.append(out.limit)
         chunk_log.append(
-            {"steps": Nc, "status": out.status, "solve_s": round(wall, 4),
+            {"steps": Nc, "status": out.status, "limit": out.limit, "solve_s": round(wall, 4),
              "build_s": round(c.build_time_s, 4), "gap": out.gap,
              "integer_variables": c.integer_variables}
         )  # fmt: skip
@@ -196,7 +200,26 @@ def plan_footsteps(
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
                 t_val = np.zeros(Nc, dtype=int)
-        steps, new_stance, new_reg, new_yaw, executed, phases = _read_out(c, st, robot, phase_base)
+        chosen = c  # the point read out: the MIQP's, or its polish (integers fixed)
+        polish_log = None
+        if params.polish_weight > 0:
+            pp = compiled_polish(st, scenario.costs)
+            pol = polish(pp, c.v)
+            solve_t += pol.solve_time_s
+            shift = None if pol.shift_m is None else round(pol.shift_m, 5)
+            polish_log = {"status": pol.status, "solve_s": round(pol.solve_time_s, 4),
+                          "miqp_objective": out.objective, "objective": pol.objective,
+                          "shift_m": shift}  # fmt: skip
+            if pol.status == "optimal":
+                chosen = pp
+                if out.objective is not None and pol.objective is not None:
+                    objective += pol.objective - out.objective
+            else:
+                messages.append(f"chunk {chunks}: {pol.message}; the MIQP's footholds kept")
+        chunk_log[-1]["polish"] = polish_log
+        steps, new_stance, new_reg, new_yaw, executed, phases = _read_out(
+            chosen, st, robot, phase_base
+        )
         footsteps += steps
         phase_base += phases
         used += Nc
@@ -229,8 +252,16 @@ def plan_footsteps(
             "steps_lower_bound": need,
             "reach_model": full.reach_model,
             "final_yaw": yaw,
+            "stopped_by": _stopped_by(limits),
         },
     )
+
+
+def _stopped_by(limits: list[str]) -> str | None:
+    """The plan's ``stats.stopped_by``: "time_limit" if a chunk hit it, else the first limit."""
+    if not limits:
+        return None
+    return "time_limit" if "timelimit" in limits else limits[0]
 
 
 def _fmt(p) -> str:

@@ -29,6 +29,7 @@ class SolveOutcome:
     gap: float | None
     solve_time_s: float
     objective: float | None
+    limit: str | None = None  # the solver limit that stopped it ("timelimit", ...), if any
 
 
 def available_solvers() -> list[str]:
@@ -89,7 +90,8 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
         msg = f"{name} stopped ({native or st}) with an incumbent"
         if gap is not None and math.isfinite(gap):
             msg += f", gap {gap:.3g}"
-        return SolveOutcome("feasible", msg, name, gap, elapsed, _value(problem))
+        return SolveOutcome("feasible", msg, name, gap, elapsed, _value(problem),
+                            limit=native or str(st))  # fmt: skip
     reason = native or st
     if native == "timelimit":
         return SolveOutcome("error", f"{name}: time limit {limit:g} s reached with no "
@@ -109,9 +111,30 @@ SCIP_SAFE = {
 }
 
 
+#: the run-to-run identity of a SCIP solve: its random seed shift and one thread for the LP
+#: (recorded in the plan's stats; with planner/numerics' pinned kernels the same model gives
+#: the same search on any CPU, up to the time limit)
+SCIP_DETERMINISTIC = {"randomization/randomseedshift": 0, "lp/threads": 1}
+
+
+def solver_identity(name: str, settings: SolverSettings) -> dict:
+    """Version and settings of the MIQP solver ``name`` as run (for the plan's stats)."""
+    out: dict = {"name": name, "time_limit_s": settings.time_limit_s, "mip_gap": settings.mip_gap}
+    if name == "scip":
+        import pyscipopt
+
+        out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pyscipopt.__version__})"
+        out["params"] = {**SCIP_DETERMINISTIC, **SCIP_SAFE}
+    else:
+        out["threads"] = settings.threads
+    out["cvxpy"] = cp.__version__
+    return out
+
+
 def _call(problem, name, limit, settings, scip_params) -> None:
     if name == "scip":
-        params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE}
+        params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE,
+                  **SCIP_DETERMINISTIC}  # fmt: skip
         params.update(scip_params or {})
         problem.solve(solver=cp.SCIP, scip_params=params)
     elif name == "gurobi":

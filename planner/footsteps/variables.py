@@ -56,8 +56,11 @@ class Variables:
         return 1.0 if s is None else s[k]
 
 
-def make_variables(st: Structure) -> Variables:
+def make_variables(st: Structure, *, relaxed: bool = False) -> Variables:
+    """The variables of ``st``'s MIQP; ``relaxed``: the binaries as plain continuous
+    variables (the polish QP fixes them with equalities, :mod:`.polish`)."""
     n, N, M, B = st.n, st.N, st.M, st.phases
+    boolean = not relaxed
     f = cp.Variable((N, 3), name="f")
     f0 = cp.Parameter((n, 3), name="f0")
     F = cp.vstack([f0, f])
@@ -66,27 +69,28 @@ def make_variables(st: Structure) -> Variables:
         W[i, i : i + n] = 1.0 / n
     C = W @ F
     seg = [
-        cp.Variable(len(s), boolean=True, name=f"seg{m}") if len(s) > 1 else None
+        cp.Variable(len(s), boolean=boolean, name=f"seg{m}") if len(s) > 1 else None
         for m, s in enumerate(st.yaw_segments)
     ]
     if st.params.yaw_formulation == "separate":
         seg_cos = [
-            cp.Variable(len(s), boolean=True, name=f"segc{m}") if len(s) > 1 else None
+            cp.Variable(len(s), boolean=boolean, name=f"segc{m}") if len(s) > 1 else None
             for m, s in enumerate(st.yaw_segments)
         ]
     else:
         seg_cos = [None] * M
     H = [
-        cp.Variable(len(c), boolean=True, name=f"H{i}") if len(c) > 1 else None
+        cp.Variable(len(c), boolean=boolean, name=f"H{i}") if len(c) > 1 else None
         for i, c in enumerate(st.candidates)
     ]
     return Variables(
         f=f, f0=f0, F=F, C=C,
         theta=cp.Variable(M, name="theta"), sin=cp.Variable(M, name="sin"),
         cos=cp.Variable(M, name="cos"), seg=seg, seg_cos=seg_cos, H=H,
-        t=cp.Variable(N, boolean=True, name="t"), T=cp.Variable((N, B), boolean=True, name="T"),
-        dz_up=cp.Variable(N, boolean=True, name="dz_up"),
-        dz_down=cp.Variable(N, boolean=True, name="dz_down"),
+        t=cp.Variable(N, boolean=boolean, name="t"),
+        T=cp.Variable((N, B), boolean=boolean, name="T"),
+        dz_up=cp.Variable(N, boolean=boolean, name="dz_up"),
+        dz_down=cp.Variable(N, boolean=boolean, name="dz_down"),
         beta=cp.Variable((N, B), nonneg=True, name="beta"),
         rough_phase=cp.Variable((M, B), nonneg=True, name="rough_phase"),
         crowd=cp.Variable((M, B), nonneg=True, name="crowd"),
