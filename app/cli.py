@@ -27,9 +27,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     out = Path(args.output) if args.output else Path(f"{scenario.name}.plan.json")
     save_document(out, result)
     if args.fingerprint:
-        from planner.fingerprint import fingerprint
+        from app.io import atomic_write_text
+        from planner.fingerprint import dumps, fingerprint
 
-        save_document(args.fingerprint, fingerprint(result))
+        atomic_write_text(args.fingerprint, dumps(fingerprint(result)))
     n_steps = sum(1 for f in result.footsteps if f.phase > 0)
     print(
         f"{out}: {result.status}, {n_steps} steps, "

@@ -43,6 +43,16 @@ def fingerprint(plan: Plan) -> dict[str, Any]:
     }
 
 
+def dumps(fp: dict[str, Any]) -> str:
+    """The fingerprint as JSON text with one footstep per line (so it diffs by step)."""
+    import json
+
+    head = {k: v for k, v in fp.items() if k != "footsteps"}
+    lines = [json.dumps(r) for r in fp["footsteps"]]
+    body = json.dumps(head, indent=1)[:-2]  # drop the closing "\n}"
+    return body + ',\n "footsteps": [\n  ' + ",\n  ".join(lines) + "\n ]\n}\n"
+
+
 def first_difference(expected: dict, actual: dict, tolerance: int = 2) -> str | None:
     """``None`` if the two fingerprints agree, else one sentence naming the scenario and the
     first differing field or step (integers exactly, positions and yaw within

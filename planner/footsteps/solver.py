@@ -10,6 +10,7 @@ refused with a clear error. Time limit and relative gap come from
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
 import time
 import warnings
@@ -123,11 +124,12 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
     if name == "scip":
         import pyscipopt
 
-        out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pyscipopt.__version__})"
+        pkg = importlib.metadata.version("PySCIPOpt")
+        out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})"
         out["params"] = {**SCIP_DETERMINISTIC, **SCIP_SAFE}
     else:
         out["threads"] = settings.threads
-    out["cvxpy"] = cp.__version__
+    out["cvxpy"] = importlib.metadata.version("cvxpy")
     return out
 
 

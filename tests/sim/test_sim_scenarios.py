@@ -20,6 +20,7 @@ from planner.zmp import plan_zmp
 from sim.check import check_plan
 from sim.handmade import crawl_plan
 from terrains import scenarios
+from tests.planner.fingerprints import assert_matches_golden
 
 pytestmark = pytest.mark.slow
 
@@ -42,15 +43,36 @@ def _consistent(r) -> bool:
     return r.ok == expect_ok and (r.ok or bool(r.reason))
 
 
-def _planned_walk_passes(name: str, record_property) -> None:
-    """Stage 1 + stage 2 on a built-in scenario: the CWC motion passes the check and tracks
-    the plan; the ZMP baseline's verdict is recorded and must agree with its measurements."""
+def _with_margin(r, fraction: float) -> None:
+    """The check passed, and every distance it measured is at most ``fraction`` of its
+    threshold (issue 17: a pass by a millimetre flips with the machine)."""
+    assert r.ok, r.reason
+    worst = max(r.thresholds, key=lambda t: t.fraction)
+    assert worst.fraction <= fraction, (
+        f"passes without margin: {worst.name} {worst.measured:.4f} is "
+        f"{100 * worst.fraction:.0f} % of its threshold {worst.limit:.4f} "
+        f"(> {100 * fraction:.0f} %)"
+    )
+
+
+def _plan_builtin(name: str):
+    """Stage 1 + stage 2 on a built-in scenario, its footsteps compared with the committed
+    fingerprint first (tests/golden/fingerprints/)."""
     from planner.pipeline import plan
 
     p = plan(_scenario(name))
     assert p.status in ("optimal", "feasible"), p.message
+    assert_matches_golden(p, name)
+    return p
+
+
+def _planned_walk_passes(name: str, record_property, fraction: float = 0.8) -> None:
+    """Stage 1 + stage 2 on a built-in scenario: the CWC motion passes the check with margin
+    and tracks the plan; the ZMP baseline's verdict is recorded and must agree with its
+    measurements."""
+    p = _plan_builtin(name)
     r = check_plan(p, motion="cwc")
-    assert r.ok, r.reason
+    _with_margin(r, fraction)
     assert r.tracked_plan
     z = check_plan(p, motion="zmp")
     assert _consistent(z)
@@ -102,13 +124,10 @@ def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     must accept it. The ZMP baseline over the same footsteps is recorded, not required
     (measured 2026-12-14: with 0.3 s swings it tipped over at 3.4 s; with the 0.2 s default
     it walks too, although 62 of its 146 knots have a negative CWC margin, min -0.007)."""
-    from planner.pipeline import plan
-
-    p = plan(_scenario("rough-littledog"))
-    assert p.status in ("optimal", "feasible"), p.message
+    p = _plan_builtin("rough-littledog")
     assert p.motion is not None and p.zmp is not None
     cwc = check_plan(p, motion="cwc")
-    assert cwc.ok, cwc.reason
+    _with_margin(cwc, 0.8)
     assert min(p.motion.cwc_margin) > 0
     zmp = check_plan(p, motion="zmp")
     assert _consistent(zmp)
@@ -122,13 +141,12 @@ def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     goal yaw): the CWC motion walks in physics, and still does from pushed starts (measured
     2026-12-14 on the disjoint stones: 3/4; the ZMP baseline over the same footsteps fails
     unpushed and from 3 of 4 pushed starts, one of them a fall)."""
-    from planner.pipeline import plan
     from sim.check import check_robustness
 
-    p = plan(_scenario("stepping_stones-littledog"))
-    assert p.status in ("optimal", "feasible"), p.message
+    p = _plan_builtin("stepping_stones-littledog")
     r = check_plan(p, motion="cwc")
-    assert r.ok, r.reason
+    # measured 2026-12-17 with the stage-1 polish: slip 87 % of its threshold (weak, docs/check.md)
+    _with_margin(r, 0.95)
     rob = check_robustness(p, trials=2)
     assert rob.passed >= 1, rob.summary()
 
@@ -140,8 +158,10 @@ def test_planned_walk_over_blocks_and_stones_passes(name, record_property):
     """Stage 1 + stage 2 on the built-in tilted blocks (LittleDog, go2) and go2's stepping
     stones: the CWC motion walks in physics (measured 2026-12-14, 4 pushed starts each: 4/4;
     go2's stones need stage 2's reach bound, leg-length cones and jerk weight, its one-knot
-    stances the controller's touch-down depth). ZMP recorded, not required."""
-    _planned_walk_passes(name, record_property)
+    stances the controller's touch-down depth). ZMP recorded, not required. Margin: 90 % of
+    every threshold (measured 2026-12-17: tilted_blocks-littledog slips 83 % of its threshold,
+    too near for the 80 % of the flat and rough walks; docs/check.md)."""
+    _planned_walk_passes(name, record_property, fraction=0.9)
 
 
 @pytest.mark.parametrize(
