@@ -14,6 +14,7 @@ the stance *before* step ``i`` is ``F[i : i + n_l]`` and its contact centre is `
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 
@@ -219,18 +220,34 @@ class Structure:
         return h + y + self.N * (1 + self.phases + 2)
 
     def key(self) -> tuple:
-        """Hashable identity of the compiled problem (start/goal values are Parameters)."""
+        """Hashable identity of the compiled problem (start/goal values are Parameters).
+
+        Everything baked into the problem as a constant is in it, by content: the regions'
+        vertices and friction, the reach geometry and bounds. (It keyed on ``id(region)``
+        before: regions are rebuilt on every call, and a freed region's id can be reused by a
+        new one, so a cache hit could carry another terrain's constraints.)"""
+        h = hashlib.sha1()
+        for r in self.regions:
+            h.update(np.ascontiguousarray(r.vertices, dtype=float).tobytes())
+            h.update(np.float64(r.mu).tobytes())
+        for a in (self.box_lo, self.box_hi, self.disc_radius, self.step_bound, self.pair_gap,
+                  self.nominal_xy):  # fmt: skip
+            h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+        h.update(np.array([self.dz_max, self.reach_shrink], dtype=float).tobytes())
         return (
             self.n,
             self.N,
             self.params,
-            tuple(id(r) for r in self.regions),
+            h.hexdigest(),
             tuple(tuple(c) for c in self.candidates),
             tuple((s.lo, s.hi) for segs in self.yaw_segments for s in segs),
             tuple(self.start_regions),
             self.reach_model,
             self.trim_from,
-            tuple(self.nominal_xy.ravel().round(9)),
+            self.min_stance,
+            self.phases,
+            tuple(self.neighbours),
+            tuple(self.pairs),
         )
 
 
