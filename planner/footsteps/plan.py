@@ -136,7 +136,9 @@ def plan_footsteps(
         here = (robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, Nc)
         st, c = _chunk_problem(*here, params)
         # share the remaining budget among the remaining chunks (twice a fair share each, so
-        # a hard chunk may take longer; a chunk that times out keeps its incumbent)
+        # a hard chunk may take longer; a chunk that times out keeps its incumbent). The limit
+        # depends on the time spent, but SCIP's search does not depend on its limit until it
+        # is reached (then stats.stopped_by says so)
         chunks_left = math.ceil((N_total - used) / chunk)
         remaining = deadline - time.perf_counter()
         left = max(min(remaining, 2 * remaining / chunks_left), 2.0)
@@ -223,7 +225,12 @@ def plan_footsteps(
         footsteps += steps
         phase_base += phases
         used += Nc
-        stance, stance_reg, yaw = new_stance, new_reg, new_yaw
+        # the next chunk starts from this one's final stance, quantised (0.1 µm, 1e-9 rad):
+        # the solvers' last-bit noise must not reach the next MIQP, whose integer ties it
+        # would break differently (measured: a second plan of flat-littledog in one process,
+        # cvxpy's cached problems, swapped the trot pair of step 20)
+        stance = np.round(new_stance, 7)
+        stance_reg, yaw = new_reg, round(float(new_yaw), 9)
         at_goal = float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
         # stop at the goal, or when the optimiser gave up a whole cycle (it prefers stopping
         # to walking on: another chunk would face the same trade-off)
