@@ -14,11 +14,12 @@ from planner.scenario import Scenario
 from terrains import scenarios
 from tests.planner.fingerprints import assert_matches_golden, golden_path
 
-#: built-ins planned (and compared) by tests/sim/test_sim_scenarios.py
+#: built-ins planned (and compared) by tests/sim/test_sim_scenarios.py; not
+#: stepping_stones-littledog: its physics test is a strict xfail (a known defect), which would
+#: hide a fingerprint mismatch, so it is compared here
 PLANNED_BY_SIM = {
     "flat-littledog", "flat-go2", "flat-hexapod", "rough-littledog",
-    "stepping_stones-littledog", "tilted_blocks-littledog", "tilted_blocks-go2",
-    "stepping_stones-go2",
+    "tilted_blocks-littledog", "tilted_blocks-go2", "stepping_stones-go2",
 }  # fmt: skip
 
 

@@ -136,19 +136,25 @@ def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     record_property("zmp_min_margin", min(p.zmp.cwc_margin))
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (issue 17 note, docs/check.md): since the stage-1 polish LittleDog's "
+    "stone walk slips 2.26 cm > 2.25 cm (hind legs; stage 2 reports a forced reach excess of "
+    "1.8 cm) unpushed and 0/4 pushed; deterministic (pinned kernels), so strict: an XPASS "
+    "means it was fixed, or that physics is not bit-reproducible",
+)
 def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     """LittleDog over the 13 stepping stones (stage 1 trots at up to 45 deg of yaw toward the
-    goal yaw): the CWC motion walks in physics, and still does from pushed starts (measured
-    2026-12-14 on the disjoint stones: 3/4; the ZMP baseline over the same footsteps fails
-    unpushed and from 3 of 4 pushed starts, one of them a fall)."""
+    goal yaw): the CWC motion walks in physics with margin, and from at least 3 of 4 pushed
+    starts (measured 2026-12-14 before the polish: 3/4; 2026-12-17 with it: 0/4, every
+    trial a 2.3-2.5 cm hind-foot slip against 2.25 cm)."""
     from sim.check import check_robustness
 
     p = _plan_builtin("stepping_stones-littledog")
     r = check_plan(p, motion="cwc")
-    # measured 2026-12-17 with the stage-1 polish: slip 87 % of its threshold (weak, docs/check.md)
     _with_margin(r, 0.95)
-    rob = check_robustness(p, trials=2)
-    assert rob.passed >= 1, rob.summary()
+    rob = check_robustness(p, trials=4)
+    assert rob.passed >= 3, rob.summary()
 
 
 @pytest.mark.parametrize(
