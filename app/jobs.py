@@ -59,8 +59,12 @@ KILL_GRACE_S = 0.5
 #: wall-time margin added to the scenario's solver time limit for the default job limit [s]
 TIME_LIMIT_MARGIN_S = 60.0
 #: modules the fork server imports once (third-party only: a broken project module must not
-#: take the fork server down; ImportErrors are ignored by multiprocessing)
-PRELOAD = ["numpy", "scipy.sparse", "pydantic", "cvxpy", "pyscipopt", "clarabel", "app.jobs"]
+#: take the fork server down; ImportErrors are ignored by multiprocessing); ``numerics``
+#: first, so the fork server's numpy loads with the pinned kernels even if it was started
+#: from an environment without them (numerics/)
+PRELOAD = [
+    "numerics", "numpy", "scipy.sparse", "pydantic", "cvxpy", "pyscipopt", "clarabel", "app.jobs",
+]  # fmt: skip
 
 
 class RunnerBusy(LegstudioError):

@@ -41,6 +41,9 @@ PINNED = {
 _NATIVE = os.environ.get("LEGSTUDIO_NATIVE_NUMERICS", "") not in ("", "0")
 #: whether numpy was already loaded when legstudio first ran (then the pin came too late)
 LATE = "numpy" in sys.modules
+#: the pin was already in the environment at start (inherited from a pinned parent process,
+#: e.g. the REST job runner's fork server, which imports numpy before legstudio)
+INHERITED = all(os.environ.get(k) == v for k, v in PINNED.items())
 
 if not _NATIVE and not LATE and platform.machine().lower() in ("x86_64", "amd64"):
     os.environ.update(PINNED)
@@ -59,7 +62,7 @@ def report() -> dict:
     groups = sorted(k for k, v in feats.items() if v and k.startswith("X86_V"))
     if _NATIVE:
         mode = "native (LEGSTUDIO_NATIVE_NUMERICS set)"
-    elif LATE:
+    elif LATE and not INHERITED:
         mode = "unpinned (numpy was imported before legstudio)"
     elif platform.machine().lower() not in ("x86_64", "amd64"):
         mode = f"native ({platform.machine()}: no pin defined)"

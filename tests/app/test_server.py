@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import platform
 import socket
 import subprocess
 import sys
@@ -330,6 +331,9 @@ def test_http_plan_equals_cli_plan(runner, tmp_path):
         handle.stop()
     assert r.status_code == 200, r.text
     rest = r.json()
+    if platform.machine().lower() in ("x86_64", "amd64"):
+        # both planned with the pinned kernels (numerics/): the job runner's fork server too
+        assert rest["stats"]["numerics"]["mode"] == cli["stats"]["numerics"]["mode"] == "pinned"
     for doc in (cli, rest):
         doc.pop("stats")
     assert rest["status"] == cli["status"]

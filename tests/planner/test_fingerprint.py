@@ -15,10 +15,10 @@ from terrains import scenarios
 from tests.planner.fingerprints import assert_matches_golden, golden_path
 
 #: built-ins planned (and compared) by tests/sim/test_sim_scenarios.py; not
-#: stepping_stones-littledog: its physics test is a strict xfail (a known defect), which would
-#: hide a fingerprint mismatch, so it is compared here
+#: stepping_stones-littledog and rough-littledog: their physics tests are strict xfails (known
+#: defects), which would hide a fingerprint mismatch, so they are compared here
 PLANNED_BY_SIM = {
-    "flat-littledog", "flat-go2", "flat-hexapod", "rough-littledog",
+    "flat-littledog", "flat-go2", "flat-hexapod",
     "tilted_blocks-littledog", "tilted_blocks-go2", "stepping_stones-go2",
 }  # fmt: skip
 
