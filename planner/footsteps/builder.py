@@ -71,39 +71,42 @@ _POLISH: OrderedDict[tuple, PolishProblem] = OrderedDict()
 def compiled_polish(st: Structure, costs: Costs) -> PolishProblem:
     """The polish QP of ``st`` (:mod:`.polish`), built once per structure key like the MIQP;
     its start/goal Parameters are set here."""
-    key = (st.key(), costs.model_dump_json())
-    hit = _POLISH.get(key)
-    if hit is None:
-        t0 = time.perf_counter()
+
+    def make() -> PolishProblem:
         v, cons, objective = _families(st, costs, relaxed=True)
-        hit = build_polish(st, v, cons, objective, st.params.polish_weight, t0)
-        _POLISH[key] = hit
-        while len(_POLISH) > CACHE_SIZE:
-            _POLISH.popitem(last=False)
-    else:
-        _POLISH.move_to_end(key)
+        return build_polish(st, v, cons, objective, st.params.polish_weight)
+
+    hit = _cached(_POLISH, (st.key(), costs.model_dump_json()), make)
     _set(hit.v, st)
     return hit
 
 
+def _cached(cache: OrderedDict, key: tuple, make):
+    """``cache[key]``, made by ``make()`` on a miss; least recently used entries beyond
+    ``CACHE_SIZE`` are dropped."""
+    hit = cache.get(key)
+    if hit is None:
+        hit = cache[key] = make()
+        while len(cache) > CACHE_SIZE:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    return hit
+
+
 def compiled(st: Structure, costs: Costs) -> Compiled:
-    key = (st.key(), costs.model_dump_json())
-    hit = _CACHE.get(key)
-    if hit is not None:
-        _CACHE.move_to_end(key)
-        hit.structure = st
-        return hit
-    t0 = time.perf_counter()
-    problem, v = assemble(st, costs)
-    nint = sum(int(x.size) for x in problem.variables() if x.attributes.get("boolean"))
-    nint -= 2 * len(flat_steps(st, costs.roughness_threshold))  # δ_z fixed to 0
-    if st.trim_from:
-        nint -= st.trim_from  # t fixed to 0 before the trim window
-    c = Compiled(problem, v, st, time.perf_counter() - t0, nint)
-    _CACHE[key] = c
-    while len(_CACHE) > CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return c
+    def make() -> Compiled:
+        t0 = time.perf_counter()
+        problem, v = assemble(st, costs)
+        nint = sum(int(x.size) for x in problem.variables() if x.attributes.get("boolean"))
+        nint -= 2 * len(flat_steps(st, costs.roughness_threshold))  # δ_z fixed to 0
+        if st.trim_from:
+            nint -= st.trim_from  # t fixed to 0 before the trim window
+        return Compiled(problem, v, st, time.perf_counter() - t0, nint)
+
+    hit = _cached(_CACHE, (st.key(), costs.model_dump_json()), make)
+    hit.structure = st
+    return hit
 
 
 def set_parameters(c: Compiled, st: Structure) -> None:

@@ -64,14 +64,12 @@ def nominal_stance_term(v: Variables, st: Structure) -> cp.Expression:
 @dataclass
 class PolishProblem:
     """The compiled polish QP of one structure: its variables, the Parameters that fix the
-    binaries, and the two parts of its objective (the MIQP's and the polish term)."""
+    binaries, and the MIQP's objective over these variables (without the polish term)."""
 
     problem: cp.Problem
     v: Variables
     fixed: list[tuple[cp.Variable, cp.Parameter]]
-    objective: cp.Expression  # the MIQP's objective over these variables
-    term: cp.Expression  # the polish term (unweighted) [m²]
-    build_time_s: float
+    objective: cp.Expression
 
 
 @dataclass
@@ -84,7 +82,7 @@ class PolishOutcome:
 
 
 def build(st: Structure, v: Variables, cons: list, objective: cp.Expression,
-          weight: float, t0: float) -> PolishProblem:  # fmt: skip
+          weight: float) -> PolishProblem:  # fmt: skip
     """Wrap the relaxed families of ``st`` (``v`` from ``make_variables(relaxed=True)``)."""
     fixed = []
     extra: list[cp.Constraint] = []
@@ -94,7 +92,7 @@ def build(st: Structure, v: Variables, cons: list, objective: cp.Expression,
         extra.append(x == p)
     term = nominal_stance_term(v, st)
     prob = cp.Problem(cp.Minimize(objective + weight * term), cons + extra)
-    return PolishProblem(prob, v, fixed, objective, term, time.perf_counter() - t0)
+    return PolishProblem(prob, v, fixed, objective)
 
 
 def polish(pp: PolishProblem, miqp: Variables) -> PolishOutcome:
