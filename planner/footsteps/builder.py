@@ -12,13 +12,14 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 import cvxpy as cp
+import numpy as np
 
 from planner.footsteps.gait import gait_constraints
 from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.polish import PolishProblem
 from planner.footsteps.polish import build as build_polish
 from planner.footsteps.reach import reach_constraints, side_constraints
-from planner.footsteps.regions import region_constraints
+from planner.footsteps.regions import bigm_values, region_constraints
 from planner.footsteps.stance import stance_constraints
 from planner.footsteps.structure import Structure, yaw_reference
 from planner.footsteps.terrain import flat_steps, roughness_constraints
@@ -77,7 +78,7 @@ def compiled_polish(st: Structure, costs: Costs) -> PolishProblem:
         return build_polish(st, v, cons, objective, st.params.polish_weight)
 
     hit = _cached(_POLISH, (st.key(), costs.model_dump_json()), make)
-    _set(hit.v, st)
+    _set(hit.v, st, costs)
     return hit
 
 
@@ -98,24 +99,35 @@ def compiled(st: Structure, costs: Costs) -> Compiled:
     def make() -> Compiled:
         t0 = time.perf_counter()
         problem, v = assemble(st, costs)
-        nint = sum(int(x.size) for x in problem.variables() if x.attributes.get("boolean"))
-        nint -= 2 * len(flat_steps(st, costs.roughness_threshold))  # δ_z fixed to 0
-        if st.trim_from:
-            nint -= st.trim_from  # t fixed to 0 before the trim window
-        return Compiled(problem, v, st, time.perf_counter() - t0, nint)
+        return Compiled(problem, v, st, time.perf_counter() - t0, 0)
 
     hit = _cached(_CACHE, (st.key(), costs.model_dump_json()), make)
     hit.structure = st
+    # binaries this chunk leaves free (the masks fix the others; SCIP's presolve drops them)
+    hit.integer_variables = st.free_integers(len(flat_steps(st, costs.roughness_threshold)))
     return hit
 
 
-def set_parameters(c: Compiled, st: Structure) -> None:
-    _set(c.v, st)
+def set_parameters(c: Compiled, st: Structure, costs: Costs) -> None:
+    _set(c.v, st, costs)
 
 
-def _set(v: Variables, st: Structure) -> None:
+def _set(v: Variables, st: Structure, costs: Costs) -> None:
+    """Every Parameter from ``st``: start and goal, and the chunk data (structure.py)."""
     v.f0.value = st.start
     v.goal.value = st.goal
     v.theta0.value = st.start_yaw
     v.goal_yaw.value = st.goal_yaw
     v.yaw_ref.value = yaw_reference(st)
+    v.allowed.value = st.allowed()
+    v.seg_mask.value = st.segment_mask()
+    free = np.ones(st.N)
+    free[: st.trim_from] = 0.0
+    v.trim_free.value = free
+    rough = np.ones(st.N)
+    rough[flat_steps(st, costs.roughness_threshold)] = 0.0
+    v.rough_free.value = rough
+    xy, z = bigm_values(st)
+    for p, val in zip(v.bigm_xy, xy):
+        p.value = val
+    v.bigm_z.value = z

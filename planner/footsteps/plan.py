@@ -25,6 +25,7 @@ from planner.footsteps.structure import (
     build_structure,
     project_stance,
     steps_lower_bound,
+    walk_yaw_range,
 )
 from planner.plan import Footstep
 from planner.results import FootstepResult
@@ -51,12 +52,15 @@ def edge_margin(robot: RobotModel) -> float:
 
 def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, N, params):
     """One chunk's structure and its compiled MIQP with the parameters set (the first solve,
-    the retry with the other region form and the re-solve without trimming share it)."""
+    the retry with the other region form and the re-solve without trimming share it). Every
+    chunk of a walk uses the walk's yaw grid, so chunks of equal length share one problem."""
+    yaw_range = walk_yaw_range(scenario.start.yaw, scenario.goal.yaw, params)
     st = build_structure(
-        robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, N, params
-    )
+        robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, N, params,
+        yaw_range,
+    )  # fmt: skip
     c = compiled(st, scenario.costs)
-    set_parameters(c, st)
+    set_parameters(c, st, scenario.costs)
     return st, c
 
 
@@ -295,11 +299,7 @@ def _read_out(c, st: Structure, robot: RobotModel, phase_base: int):
             if t[i]:
                 continue
             k = i % n
-            cand = st.candidates[i]
-            if len(cand) == 1:
-                r = cand[0]
-            else:
-                r = cand[int(np.argmax(np.asarray(v.H[i].value)))]
+            r = 0 if v.H is None else int(np.argmax(np.asarray(v.H.value)[i]))
             pos = f[i].copy()
             pos[2] = float(st.regions[r].height_at(pos[:2]))  # exact plane (solver tolerance)
             rows.append((remap[int(np.argmax(T[i]))], k, pos, float(theta[m]), r))

@@ -38,15 +38,14 @@ import cvxpy as cp
 import numpy as np
 
 from planner.footsteps.reach import nominal_offset
+from planner.footsteps.solver import CANON_BACKEND
 from planner.footsteps.structure import Structure
 from planner.footsteps.variables import Variables
 
 
 def integer_variables(v: Variables) -> list[cp.Variable]:
     """The binaries of a :class:`Variables`, in a fixed order (polish fixes them)."""
-    out: list[cp.Variable] = [x for x in v.seg if x is not None]
-    out += [x for x in v.seg_cos if x is not None]
-    out += [x for x in v.H if x is not None]
+    out = [x for x in (v.seg, v.seg_cos, v.H) if x is not None]
     return out + [v.t, v.T, v.dz_up, v.dz_down]
 
 
@@ -104,7 +103,7 @@ def polish(pp: PolishProblem, miqp: Variables) -> PolishOutcome:
         p.value = np.round(np.asarray(src.value, dtype=float)).reshape(x.shape)
     t0 = time.perf_counter()
     try:
-        pp.problem.solve(solver=cp.CLARABEL, max_threads=1)
+        pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
     except cp.error.SolverError as e:
         return PolishOutcome("failed", f"polish QP: {e}", time.perf_counter() - t0, None, None)
     dt = time.perf_counter() - t0

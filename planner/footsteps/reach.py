@@ -73,8 +73,8 @@ def _reach_rows(v: Variables, st: Structure, row: int, k: int, e: int) -> list[c
 
 def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> list:
     """``lo ≤ R(ψ)ᵀ w ≤ hi`` at both ends ψ of cycle ``m``'s selected yaw segment (convex-hull
-    form over the segments; a single segment needs no selector)."""
-    segs = st.yaw_segments[m]
+    form over the walk's segments; a single segment needs no selector)."""
+    segs = st.segments
     G, h = [], []
     for g in segs:
         for psi in (g.lo, g.hi):
@@ -85,8 +85,8 @@ def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> lis
     h = np.concatenate(h)
     if len(segs) == 1:
         return [G @ w <= h]
+    assert v.seg is not None
     S = v.seg[m]
-    assert S is not None
     if st.params.reach_gating == "bigm":
         per = len(h) // len(segs)
         E = np.zeros((len(h), len(segs)))
@@ -145,7 +145,7 @@ def side_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         left, right = (row_k, row_o) if k == a else (row_o, row_k)
         vec = v.F[left, :2] - v.F[right, :2]
         m = st.stance_cycle(i + 1)
-        segs = st.yaw_segments[m]
+        segs = st.segments
         gap = float(st.pair_gap[p])
         G, sel = [], []
         for j, g in enumerate(segs):
@@ -165,5 +165,6 @@ def side_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
             else float(st.disc_radius.max())
         )
         big = float(np.linalg.norm(na - nb)) + 2 * reach + gap + 0.01
+        assert v.seg is not None
         cons.append(G @ vec <= -gap + big * (1 - E @ v.seg[m]))
     return cons

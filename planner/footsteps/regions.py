@@ -11,7 +11,10 @@ region's plane (``z = a x + b y + c`` per region). Two formulations of the impli
   default: with few candidate regions per step (pruning) SCIP solved it faster than the hull
   form in every case measured (BENCHMARKS.md, "what helped").
 
-Only the step's candidate regions (pruned by reachability, :mod:`.structure`) get a binary.
+Every step has a selector per region of the terrain; the regions a step may use (pruned by
+reachability, :mod:`.structure`) are a Parameter mask ``H ≤ allowed`` (the others are fixed to
+0 by SCIP's presolve), and the big-M bounds are Parameters set from the bounding box of the
+step's allowed regions, so the chunks of one walk share one compiled problem.
 """
 
 from __future__ import annotations
@@ -23,63 +26,76 @@ from planner.footsteps.structure import Structure
 from planner.footsteps.variables import Variables
 
 
+def _column(x: cp.Expression, width: int) -> cp.Expression:
+    """(N,) expression repeated into (N, width) columns."""
+    return cp.reshape(x, (x.shape[0], 1), order="C") @ np.ones((1, width))
+
+
 def region_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
-    cons: list[cp.Constraint] = []
-    for i, cand in enumerate(st.candidates):
-        fi = v.f[i]
-        if len(cand) == 1:
-            reg = st.regions[cand[0]]
-            a, b, c = reg.plane_z
-            cons += [reg.A_xy @ fi[:2] <= reg.b_xy, fi[2] == a * fi[0] + b * fi[1] + c]
-            continue
-        H = v.H[i]
-        assert H is not None
-        cons.append(cp.sum(H) == 1)  # eq. 3.7
-        if st.params.region_formulation == "hull":
-            cons += _hull(fi, H, [st.regions[r] for r in cand])
-        else:
-            cons += _bigm(fi, H, [st.regions[r] for r in cand], st.bbox[i], st.zrange[i])
-    return cons
-
-
-def _hull(fi, H, regs) -> list[cp.Constraint]:
-    R = len(regs)
-    X = cp.Variable((R, 3))
-    rows_A, rows_b, rows_h = [], [], []
-    for r, reg in enumerate(regs):
-        blk = np.zeros((len(reg.b_xy), 2 * R))
-        blk[:, 2 * r : 2 * r + 2] = reg.A_xy
-        rows_A.append(blk)
-        hb = np.zeros((len(reg.b_xy), R))
-        hb[:, r] = reg.b_xy
-        rows_h.append(hb)
-        rows_b.append(len(reg.b_xy))
-    A = np.vstack(rows_A)
-    Hb = np.vstack(rows_h)
-    xy = cp.reshape(X[:, :2], (2 * R,), order="C")
-    plane = np.array([reg.plane_z for reg in regs])  # (R, 3)
-    return [
-        cp.sum(X, axis=0) == fi,
-        A @ xy <= Hb @ H,
-        X[:, 2]
-        == cp.multiply(plane[:, 0], X[:, 0])
-        + cp.multiply(plane[:, 1], X[:, 1])
-        + cp.multiply(plane[:, 2], H),
-    ]
-
-
-def _bigm(fi, H, regs, bbox, zrange) -> list[cp.Constraint]:
-    corners = np.array(
-        [[bbox[0], bbox[2]], [bbox[1], bbox[2]], [bbox[1], bbox[3]], [bbox[0], bbox[3]]]
-    )
-    cons = []
-    for r, reg in enumerate(regs):
-        viol = (corners @ reg.A_xy.T - reg.b_xy).max(axis=0)  # per row, over the box
-        Mrow = np.maximum(viol, 0.0)
-        cons.append(reg.A_xy @ fi[:2] <= reg.b_xy + Mrow * (1 - H[r]))
+    f = v.f
+    if v.H is None:  # one region: every foothold on it
+        reg = st.regions[0]
         a, b, c = reg.plane_z
-        pz = corners @ np.array([a, b]) + c
-        Mz = max(zrange[1] - pz.min(), pz.max() - zrange[0], 0.0)
-        resid = fi[2] - (a * fi[0] + b * fi[1] + c)
-        cons += [resid <= Mz * (1 - H[r]), -resid <= Mz * (1 - H[r])]
+        return [f[:, :2] @ reg.A_xy.T <= reg.b_xy[None, :],
+                f[:, 2] == a * f[:, 0] + b * f[:, 1] + c]  # fmt: skip
+    H = v.H
+    cons: list[cp.Constraint] = [cp.sum(H, axis=1) == 1, H <= v.allowed]  # eq. 3.7
+    if st.params.region_formulation == "hull":
+        return cons + _hull(v, st)
+    return cons + _bigm(v, st)
+
+
+def _hull(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """``f_i = Σ_r x_ir``, ``A_r x_ir ≤ b_r H_ir``, ``x_ir`` on region r's plane scaled by H."""
+    N = st.N
+    H = v.H
+    assert H is not None
+    X = [cp.Variable((N, 3), name=f"hull{r}") for r in range(len(st.regions))]
+    cons: list[cp.Constraint] = [sum(X) == v.f]  # type: ignore[arg-type]
+    for r, reg in enumerate(st.regions):
+        a, b, c = reg.plane_z
+        Hr = cp.reshape(H[:, r], (N, 1), order="C")
+        cons += [
+            X[r][:, :2] @ reg.A_xy.T <= Hr @ reg.b_xy[None, :],
+            X[r][:, 2] == a * X[r][:, 0] + b * X[r][:, 1] + c * H[:, r],
+        ]
     return cons
+
+
+def _bigm(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """``A_r f_i ≤ b_r + M_ir (1 - H_ir)`` and the plane within ``± M^z_ir (1 - H_ir)``."""
+    H = v.H
+    assert H is not None
+    f = v.f
+    cons: list[cp.Constraint] = []
+    for r, reg in enumerate(st.regions):
+        off = 1 - H[:, r]
+        cons.append(
+            f[:, :2] @ reg.A_xy.T
+            <= reg.b_xy[None, :] + cp.multiply(v.bigm_xy[r], _column(off, len(reg.b_xy)))
+        )
+        a, b, c = reg.plane_z
+        resid = f[:, 2] - (a * f[:, 0] + b * f[:, 1] + c)
+        slack = cp.multiply(v.bigm_z[:, r], off)
+        cons += [resid <= slack, -resid <= slack]
+    return cons
+
+
+def bigm_values(st: Structure) -> tuple[list[np.ndarray], np.ndarray]:
+    """The big-M Parameters' values: per region ``r`` an (N, rows) array, the largest
+    violation of each of its rows over the bounding box of step ``i``'s allowed regions
+    (tight, not a guess; valid for every region, allowed or not, since the foothold lies in
+    that box), and (N, R) for the plane rows [m]."""
+    N, R = st.N, len(st.regions)
+    xy = [np.zeros((N, len(reg.b_xy))) for reg in st.regions]
+    z = np.zeros((N, R))
+    for i in range(N):
+        bx = st.bbox[i]
+        corners = np.array([[bx[0], bx[2]], [bx[1], bx[2]], [bx[1], bx[3]], [bx[0], bx[3]]])
+        zlo, zhi = st.zrange[i]
+        for r, reg in enumerate(st.regions):
+            xy[r][i] = np.maximum((corners @ reg.A_xy.T - reg.b_xy).max(axis=0), 0.0)
+            a, b, c = reg.plane_z
+            pz = corners @ np.array([a, b]) + c
+            z[i, r] = max(zhi - pz.min(), pz.max() - zlo, 0.0)
+    return xy, z

@@ -133,19 +133,27 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
     return out
 
 
+#: cvxpy's canonicalisation backend for the footstep problems. Named: cvxpy 1.9's default
+#: (COO) fails on them (``coo_mul_elem``: "truth value of an array ... is ambiguous") once the
+#: big-M bounds are Parameters multiplying variables (24-step horizons); C++ is also faster
+CANON_BACKEND = cp.CPP_CANON_BACKEND
+
+
 def _call(problem, name, limit, settings, scip_params) -> None:
     if name == "scip":
         params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE,
                   **SCIP_DETERMINISTIC}  # fmt: skip
         params.update(scip_params or {})
-        problem.solve(solver=cp.SCIP, scip_params=params)
+        problem.solve(solver=cp.SCIP, scip_params=params, canon_backend=CANON_BACKEND)
     elif name == "gurobi":
         problem.solve(
-            solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap, Threads=settings.threads
+            solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap, Threads=settings.threads,
+            canon_backend=CANON_BACKEND,
         )
     else:
         problem.solve(
             solver=cp.MOSEK,
+            canon_backend=CANON_BACKEND,
             mosek_params={
                 "MSK_DPAR_MIO_MAX_TIME": limit,
                 "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,

@@ -4,7 +4,13 @@ From the scenario, the robot and the regions it derives: the start and goal stan
 on the terrain, the horizon's step/leg/cycle indexing, the regions each step may use (pruned
 by reachability from the start), the yaw segments each cycle may use, the reach geometry and
 the big-M bounds. Two problems with equal :meth:`Structure.key` share one compiled cvxpy
-problem (only start/goal values change, as Parameters).
+problem: the key holds only what is baked in as a constant (robot, regions, horizon length,
+the walk's yaw-segment grid, the knobs); what one chunk of a walk changes -- start and goal,
+which regions each step may use (:meth:`Structure.allowed`), which yaw segments each cycle may
+use (:meth:`Structure.segment_mask`), where trimming may start, which steps are flat, the
+big-M bounds of the regions -- is set through Parameters (builder.py). So the chunks of a
+walk and the replans of an edited start or goal compile once (measured 2026-12-17:
+compilation was 60 % of stage 1 on the studio's default scenario, one compile per chunk).
 
 Indexing (plan order): step ``i`` (0-based) moves leg ``i % n_l`` in cycle ``i // n_l``;
 ``F[j]`` for ``j = i + n_l`` is step ``i``'s foothold and ``F[0:n_l]`` the initial stance;
@@ -177,8 +183,9 @@ class Structure:
     goal: np.ndarray  # (n, 3) goal stance [m]
     goal_regions: list[int]
     goal_yaw: float
-    candidates: list[list[int]]  # per step: the regions it may use
-    yaw_segments: list[list[YawSegment]]  # per cycle
+    candidates: list[list[int]]  # per step: the regions it may use (pruned; a mask)
+    yaw_segments: list[list[YawSegment]]  # per cycle: the segments it may use (a mask)
+    segments: list[YawSegment]  # the walk's yaw grid: every cycle's selector ranges over it
     nominal_xy: np.ndarray  # (n, 2) nominal foot offsets in the base frame [m]
     reach_model: str  # "box" or "disc"
     box_lo: np.ndarray  # (n, 2) trunk-frame reach box around the nominal foot [m]
@@ -213,19 +220,36 @@ class Structure:
         last = [i for i in range(self.N) if i % self.n == k]
         return (last[-1] + self.n) if last else k
 
-    def integer_count(self) -> int:
+    def allowed(self) -> np.ndarray:
+        """(N, R) 1 where step ``i`` may use region ``r`` (its pruned candidates), else 0."""
+        A = np.zeros((self.N, len(self.regions)))
+        for i, cand in enumerate(self.candidates):
+            A[i, cand] = 1.0
+        return A
+
+    def segment_mask(self) -> np.ndarray:
+        """(M, S) 1 where cycle ``m`` may use segment ``s`` of :attr:`segments`, else 0."""
+        pos = {(g.lo, g.hi): q for q, g in enumerate(self.segments)}
+        out = np.zeros((self.M, len(self.segments)))
+        for m, segs in enumerate(self.yaw_segments):
+            out[m, [pos[(g.lo, g.hi)] for g in segs]] = 1.0
+        return out
+
+    def free_integers(self, flat: int = 0) -> int:
+        """Binaries this chunk leaves free (the masked ones are fixed by presolve); ``flat``
+        steps have their two roughness indicators fixed to 0."""
         h = sum(len(c) for c in self.candidates if len(c) > 1)
         mult = 2 if self.params.yaw_formulation == "separate" else 1
         y = mult * sum(len(s) for s in self.yaw_segments if len(s) > 1)
-        return h + y + self.N * (1 + self.phases + 2)
+        return h + y + (self.N - self.trim_from) + self.N * self.phases + 2 * (self.N - flat)
 
     def key(self) -> tuple:
-        """Hashable identity of the compiled problem (start/goal values are Parameters).
+        """Hashable identity of the compiled problem (module doc: what is a Parameter).
 
         Everything baked into the problem as a constant is in it, by content: the regions'
-        vertices and friction, the reach geometry and bounds. (It keyed on ``id(region)``
-        before: regions are rebuilt on every call, and a freed region's id can be reused by a
-        new one, so a cache hit could carry another terrain's constraints.)"""
+        vertices and friction, the reach geometry and bounds, the yaw grid. (It keyed on
+        ``id(region)`` before: regions are rebuilt on every call, and a freed region's id can
+        be reused by a new one, so a cache hit could carry another terrain's constraints.)"""
         h = hashlib.sha1()
         for r in self.regions:
             h.update(np.ascontiguousarray(r.vertices, dtype=float).tobytes())
@@ -239,11 +263,8 @@ class Structure:
             self.N,
             self.params,
             h.hexdigest(),
-            tuple(tuple(c) for c in self.candidates),
-            tuple((s.lo, s.hi) for segs in self.yaw_segments for s in segs),
-            tuple(self.start_regions),
+            tuple((s.lo, s.hi) for s in self.segments),
             self.reach_model,
-            self.trim_from,
             self.min_stance,
             self.phases,
             tuple(self.neighbours),
@@ -258,6 +279,12 @@ def yaw_reference(st: Structure) -> np.ndarray:
     d = st.goal_yaw - st.start_yaw
     m = np.arange(1, st.M + 1, dtype=float)
     return st.start_yaw + np.sign(d) * np.minimum(abs(d), rate * m)
+
+
+def walk_yaw_range(start_yaw: float, goal_yaw: float, params: FootstepParams):
+    """The yaw interval a walk from ``start_yaw`` to ``goal_yaw`` may use [rad]."""
+    return (min(start_yaw, goal_yaw) - params.yaw_margin,
+            max(start_yaw, goal_yaw) + params.yaw_margin)  # fmt: skip
 
 
 def _yaw_grid(lo: float, hi: float, width: float) -> list[YawSegment]:
@@ -278,8 +305,13 @@ def build_structure(
     goal_yaw: float,
     N: int,
     params: FootstepParams,
+    yaw_range: tuple[float, float] | None = None,
 ) -> Structure:
-    """Derive the structure of an ``N``-step problem from a start stance (see module doc)."""
+    """Derive the structure of an ``N``-step problem from a start stance (see module doc).
+
+    ``yaw_range`` [rad]: the yaw interval of the whole walk (default: start and goal yaw of
+    this call, widened by ``params.yaw_margin``); the chunks of one walk pass the same one, so
+    they share one yaw grid and one compiled problem."""
     n = robot.n_legs
     M = max(1, math.ceil(N / n))
     nominal = np.array([leg.nominal_foot_B[:2] for leg in robot.legs])
@@ -327,13 +359,22 @@ def build_structure(
 
     # yaw segments per cycle: within [min(start, goal) - margin, max + margin] and within
     # (m + 1) * yaw_rate_max of the start yaw
-    ylo = min(start_yaw, goal_yaw) - params.yaw_margin
-    yhi = max(start_yaw, goal_yaw) + params.yaw_margin
+    if yaw_range is None:
+        yaw_range = walk_yaw_range(start_yaw, goal_yaw, params)
+    ylo, yhi = yaw_range
     yaw_segments = []
     for m in range(M):
         lo = max(ylo, start_yaw - (m + 1) * params.yaw_rate_max)
         hi = min(yhi, start_yaw + (m + 1) * params.yaw_rate_max)
         yaw_segments.append(_yaw_grid(lo, hi, params.yaw_segment))
+    segments = _yaw_grid(ylo, yhi, params.yaw_segment)
+    have = {(g.lo, g.hi) for g in segments}
+    for segs in yaw_segments:  # a chunk starting outside the walk's range (cannot happen
+        # when the previous chunk planned inside it) would need cells the grid lacks
+        for g in segs:
+            if (g.lo, g.hi) not in have:
+                segments = sorted({*segments, g}, key=lambda x: x.lo)
+                have.add((g.lo, g.hi))
 
     # region pruning (forward reachability: a leg's j-th own step is within j step bounds of
     # its start foothold, hop by hop over the region graph)
@@ -402,7 +443,7 @@ def build_structure(
         n=n, N=N, M=M, params=params, regions=regions, start=start,
         start_regions=list(start_regions), start_yaw=start_yaw, goal=goal,
         goal_regions=list(goal_regions), goal_yaw=goal_yaw, candidates=candidates,
-        yaw_segments=yaw_segments, nominal_xy=nominal, reach_model=model, box_lo=box_lo,
+        yaw_segments=yaw_segments, segments=segments, nominal_xy=nominal, reach_model=model, box_lo=box_lo,
         box_hi=box_hi, disc_radius=radius, reach_shrink=shrink, step_bound=step_bound,
         dz_max=dz, neighbours=neighbour_pairs(robot), pairs=pairs, pair_gap=pair_gap,
         min_stance=min_stance, phases=phases, bbox=bbox, zrange=zrange,

@@ -33,12 +33,12 @@ from planner.footsteps.variables import Variables
 def roughness_constraints(v: Variables, st: Structure, threshold: float) -> list[cp.Constraint]:
     n, N = st.n, st.N
     idx = [max(i - n, 0) for i in range(N)]
-    flat = list(flat_steps(st, threshold))
     dz = v.f[:, 2] - v.C[idx, 2]
     zs = np.concatenate([r.vertices[:, 2] for r in st.regions])
     M = float(zs.max() - zs.min()) + 2 * threshold + 1e-3
     g = threshold
-    fixed = [v.dz_up[flat] == 0, v.dz_down[flat] == 0] if flat else []
+    # δ = 0 on the flat steps (:func:`flat_steps`, a Parameter mask: chunk data)
+    fixed = [v.dz_up <= v.rough_free, v.dz_down <= v.rough_free]
     return fixed + [
         dz <= g + M * v.dz_up,
         dz >= g - M * (1 - v.dz_up),

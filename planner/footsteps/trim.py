@@ -27,8 +27,9 @@ def trim_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     slack = cp.reshape(1 - v.t, (N, 1), order="C") @ Mx  # (N, 3)
     d = v.f - v.F[:N]
     cons = [d <= slack, -d <= slack]
-    if st.trim_from > 0:  # the goal is not reachable before (params.trim_reach_factor)
-        cons.append(v.t[: st.trim_from] == 0)
+    # t = 0 before st.trim_from (the goal is not reachable before, params.trim_reach_factor):
+    # a Parameter mask, so chunks with different windows share one problem
+    cons.append(v.t <= v.trim_free)
     if N > n:
         cons.append(v.t[:-n] <= v.t[n:])  # symmetry breaking
     rate = st.params.yaw_rate_max

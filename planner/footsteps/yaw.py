@@ -25,46 +25,55 @@ from planner.footsteps.variables import Variables
 
 
 def yaw_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
-    cons: list[cp.Constraint] = []
-    for m, segs in enumerate(st.yaw_segments):
-        th, s, c = v.theta[m], v.sin[m], v.cos[m]
-        lo = np.array([g.lo for g in segs])
-        hi = np.array([g.hi for g in segs])
-        ms, ns = np.array([g.sin_line for g in segs]).T
-        mc, nc = np.array([g.cos_line for g in segs]).T
-        if len(segs) == 1:
-            cons += [th >= lo[0], th <= hi[0], s == ms[0] * th + ns[0], c == mc[0] * th + nc[0]]
-            continue
-        S = v.seg[m]
-        assert S is not None
-        if st.params.yaw_formulation == "shared":
-            tk = cp.Variable(len(segs))
+    """Every cycle selects one segment of the walk's grid ``st.segments`` among those its
+    ``seg_mask`` row allows (the cycles of one chunk reach different parts of the grid)."""
+    th, s, c = v.theta, v.sin, v.cos
+    segs = st.segments
+    lo = np.array([g.lo for g in segs])
+    hi = np.array([g.hi for g in segs])
+    ms, ns = np.array([g.sin_line for g in segs]).T
+    mc, nc = np.array([g.cos_line for g in segs]).T
+    if len(segs) == 1:
+        return [th >= lo[0], th <= hi[0], s == ms[0] * th + ns[0], c == mc[0] * th + nc[0]] + (
+            _rate(v, st)
+        )
+    S = v.seg
+    assert S is not None
+    M, K = st.M, len(segs)
+    cons: list[cp.Constraint] = [cp.sum(S, axis=1) == 1, S <= v.seg_mask]
+    if st.params.yaw_formulation == "shared":
+        tk = cp.Variable((M, K), name="theta_k")
+        ones = np.ones((M, 1))
+        cons += [
+            tk >= cp.multiply(ones @ lo[None, :], S),
+            tk <= cp.multiply(ones @ hi[None, :], S),
+            th == cp.sum(tk, axis=1),
+            s == tk @ ms + S @ ns,
+            c == tk @ mc + S @ nc,
+        ]
+        return cons + _rate(v, st)
+    Cb = v.seg_cos
+    assert Cb is not None
+    cons += [cp.sum(Cb, axis=1) == 1, Cb <= v.seg_mask]
+    Lo, Hi = lo.min(), hi.max()
+    Ms = np.maximum(np.abs(ms * Lo + ns), np.abs(ms * Hi + ns)) + 1.0
+    Mc = np.maximum(np.abs(mc * Lo + nc), np.abs(mc * Hi + nc)) + 1.0
+    cons += [th >= Lo, th <= Hi, s <= 1, s >= -1, c <= 1, c >= -1]
+    for m in range(M):
+        for sel, mm, nn, big, val in ((S[m], ms, ns, Ms, s[m]), (Cb[m], mc, nc, Mc, c[m])):
             cons += [
-                cp.sum(S) == 1,
-                tk >= cp.multiply(lo, S),
-                tk <= cp.multiply(hi, S),
-                th == cp.sum(tk),
-                s == ms @ tk + ns @ S,
-                c == mc @ tk + nc @ S,
+                lo - th[m] <= cp.multiply(lo - Lo, 1 - sel),  # eq. 3.9/3.10: θ on segment
+                th[m] - hi <= cp.multiply(Hi - hi, 1 - sel),
+                val - (mm * th[m] + nn) <= cp.multiply(big, 1 - sel),
+                (mm * th[m] + nn) - val <= cp.multiply(big, 1 - sel),
             ]
-        else:
-            Cb = v.seg_cos[m]
-            assert Cb is not None
-            Lo, Hi = lo.min(), hi.max()
-            Ms = np.maximum(np.abs(ms * Lo + ns), np.abs(ms * Hi + ns)) + 1.0
-            Mc = np.maximum(np.abs(mc * Lo + nc), np.abs(mc * Hi + nc)) + 1.0
-            cons += [cp.sum(S) == 1, cp.sum(Cb) == 1, th >= Lo, th <= Hi]
-            cons += [s <= 1, s >= -1, c <= 1, c >= -1]
-            for sel, mm, nn, big, val in ((S, ms, ns, Ms, s), (Cb, mc, nc, Mc, c)):
-                cons += [
-                    lo - th <= cp.multiply(lo - Lo, 1 - sel),  # eq. 3.9/3.10: θ on segment
-                    th - hi <= cp.multiply(Hi - hi, 1 - sel),
-                    val - (mm * th + nn) <= cp.multiply(big, 1 - sel),
-                    (mm * th + nn) - val <= cp.multiply(big, 1 - sel),
-                ]
-    # yaw change per cycle
+    return cons + _rate(v, st)
+
+
+def _rate(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """``|θ_m - θ_m-1| ≤ yaw_rate_max`` with ``θ_-1`` the start yaw."""
     rate = st.params.yaw_rate_max
-    cons += [cp.abs(v.theta[0] - v.theta0) <= rate]
+    cons = [cp.abs(v.theta[0] - v.theta0) <= rate]
     if st.M > 1:
         cons += [cp.abs(v.theta[1:] - v.theta[:-1]) <= rate]
     return cons
