@@ -147,7 +147,10 @@ def _call(problem, name, limit, settings, scip_params) -> None:
         problem.solve(solver=cp.SCIP, scip_params=params, canon_backend=CANON_BACKEND)
     elif name == "gurobi":
         problem.solve(
-            solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap, Threads=settings.threads,
+            solver=cp.GUROBI,
+            TimeLimit=limit,
+            MIPGap=settings.mip_gap,
+            Threads=settings.threads,
             canon_backend=CANON_BACKEND,
         )
     else:
