@@ -23,7 +23,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"[{frac * 100:5.1f}%] {msg}", file=sys.stderr)
 
-    result = plan(scenario, progress=progress, motion=not args.no_motion)
+    def first(p) -> None:  # the anytime strategy's first complete plan (stage 1)
+        if not args.quiet:
+            st = p.stats
+            err = "" if st.goal_error_m is None else f", {st.goal_error_m:.3f} m from the goal"
+            n = sum(1 for f in p.footsteps if f.phase > 0)
+            msg = (f"[first plan] {st.first_solution_s or 0.0:.2f} s: {n} steps, objective "
+                   f"{st.objective or 0.0:.6g}{err} (the MIQPs improve it now)")  # fmt: skip
+            print(msg, file=sys.stderr)
+
+    result = plan(scenario, progress=progress, motion=not args.no_motion, on_first=first)
     out = Path(args.output) if args.output else Path(f"{scenario.name}.plan.json")
     save_document(out, result)
     if args.fingerprint:
@@ -32,9 +41,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
         atomic_write_text(args.fingerprint, dumps(fingerprint(result)))
     n_steps = sum(1 for f in result.footsteps if f.phase > 0)
+    goal = result.stats.goal_error_m
     print(
-        f"{out}: {result.status}, {n_steps} steps, "
-        f"footsteps {result.stats.footstep_solve_s:.2f} s, "
+        f"{out}: {result.status}, {n_steps} steps"
+        + ("" if goal is None else f", {goal:.3f} m from the goal")
+        + f", footsteps {result.stats.footstep_solve_s:.2f} s, "
         f"motion {result.stats.motion_solve_s:.2f} s"
         + (f" — {result.message}" if result.message else "")
     )

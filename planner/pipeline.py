@@ -33,8 +33,12 @@ def _json_safe(x):
     return x
 
 
-def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True) -> Plan:
-    """Plan footsteps, gait and (if ``motion`` and ``scenario.motion.enabled``) the CoM motion."""
+def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True,
+         on_first: Callable[[Plan], None] | None = None) -> Plan:  # fmt: skip
+    """Plan footsteps, gait and (if ``motion`` and ``scenario.motion.enabled``) the CoM motion.
+
+    ``on_first`` (strategy "anytime"): called with the first complete footstep plan (status
+    "feasible", no motion) as soon as it exists, while the exact MIQPs still run."""
     from planner import footsteps as stage1  # local: heavy solver imports
     from planner.footsteps.solver import solver_identity
 
@@ -52,27 +56,41 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
             **kw,
         )
 
+    def stats_of(fs) -> Stats:
+        x = fs.extras
+        return Stats(
+            footstep_solve_s=x.get("footstep_solve_s", fs.solve_time_s),
+            footstep_build_s=fs.build_time_s,
+            integer_variables=fs.integer_variables,
+            solver=fs.solver,
+            gap=fs.gap,
+            objective=fs.objective,
+            solver_settings=solver_identity(fs.solver, scenario.solver)
+            if fs.solver and "Clarabel" not in fs.solver else {},
+            numerics=numerics.report(),
+            stopped_by=x.get("stopped_by"),
+            chunks=_json_safe(x.get("chunk_log", [])),
+            strategy=x.get("strategy", "exact"),
+            first_solution_s=x.get("first_solution_s"),
+            incumbents=_json_safe(x.get("incumbents", [])),
+            goal_error_m=x.get("goal_error_m"),
+            goal_yaw_error=x.get("goal_yaw_error"),
+        )  # fmt: skip
+
+    def first(fs) -> None:
+        if on_first is not None:
+            on_first(doc("feasible", fs.message, footsteps=fs.footsteps, stats=stats_of(fs)))
+
     report(0.0, "footsteps: building the MIQP")
     try:
-        fs = stage1.plan_footsteps(scenario, robot, regions, progress=report)
+        fs = stage1.plan_footsteps(scenario, robot, regions, progress=report, on_first=first)
     except ScenarioError:
         raise
     except InfeasibleError as e:
         return doc("infeasible", str(e))
     except PlanningError as e:
         return doc("error", str(e))
-    stats = Stats(
-        footstep_solve_s=fs.solve_time_s,
-        footstep_build_s=fs.build_time_s,
-        integer_variables=fs.integer_variables,
-        solver=fs.solver,
-        gap=fs.gap,
-        objective=fs.objective,
-        solver_settings=solver_identity(fs.solver, scenario.solver) if fs.solver else {},
-        numerics=numerics.report(),
-        stopped_by=fs.extras.get("stopped_by"),
-        chunks=_json_safe(fs.extras.get("chunk_log", [])),
-    )
+    stats = stats_of(fs)
     result = doc(fs.status, fs.message, footsteps=fs.footsteps, stats=stats)
     if fs.status not in ("optimal", "feasible"):
         return result

@@ -76,6 +76,13 @@ class Stats(Doc):
     numerics: dict[str, Any] = {}  # the floating-point environment (numerics.report())
     stopped_by: str | None = None  # "time_limit" when a stage-1 chunk stopped at its limit
     chunks: list[dict[str, Any]] = []  # stage 1 per chunk: steps, status, gap, times, polish
+    # anytime stage 1 (issue 11): footstep_solve_s is the wall time from the start of stage 1
+    # to the returned plan; first_solution_s to the first complete plan (first answers)
+    strategy: str = "exact"  # scenario.solver.strategy as run
+    first_solution_s: float | None = None  # [s]
+    incumbents: list[dict[str, Any]] = []  # {t [s], objective, gap} per plan found, in order
+    goal_error_m: float | None = None  # [m] final stance centre to the goal stance centre
+    goal_yaw_error: float | None = None  # [rad] |final yaw - goal yaw|
 
 
 class Plan(Doc):

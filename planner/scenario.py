@@ -113,7 +113,13 @@ class SolverSettings(StrictModel):
     time_limit_s: Annotated[float, Field(gt=0, le=3600)] = 30.0
     mip_gap: Annotated[float, Field(ge=0, le=1.0)] = 1e-3  # relative optimality gap
     threads: Annotated[int, Field(ge=1, le=64)] = 2
-    chunk_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] | None = None  # receding horizon
+    # receding horizon: steps per chunk; null: automatic (two gait cycles) with "anytime",
+    # one MIQP over the whole horizon with "exact"
+    chunk_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] | None = None
+    # "anytime": a complete plan from first answers (integers chosen without branching, one
+    # QP per chunk), then each chunk's MIQP improving it, the first answer kept where the MIQP
+    # fails or the time runs out; "exact": the MIQPs only (the thesis' path)
+    strategy: Literal["anytime", "exact"] = "anytime"
 
 
 class Scenario(StrictModel):

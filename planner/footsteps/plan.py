@@ -17,9 +17,10 @@ import numpy as np
 
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
+from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
-from planner.footsteps.solver import solve
+from planner.footsteps.solver import SolveOutcome, solve
 from planner.footsteps.structure import (
     Structure,
     build_structure,
@@ -73,6 +74,7 @@ def plan_footsteps(
     params: FootstepParams | None = None,
     allow_partial: bool = False,
     time_limit_s: float | None = None,
+    on_first: Callable[[FootstepResult], None] | None = None,
 ) -> FootstepResult:
     """Plan the footholds, trunk yaw and gait phases of ``scenario`` (stage 1).
 
@@ -84,7 +86,11 @@ def plan_footsteps(
         params: formulation knobs (defaults: :class:`FootstepParams`).
         allow_partial: plan even when ``max_footsteps`` provably cannot reach the goal (the
             plan then ends short of it); otherwise that raises :class:`InfeasibleError`.
-        time_limit_s: overall solver budget (default ``scenario.solver.time_limit_s``).
+        time_limit_s: overall budget of the stage, wall time (default
+            ``scenario.solver.time_limit_s``); when it runs out the remaining chunks keep
+            their first answers ("anytime") and the plan says it was stopped.
+        on_first: called with the first complete plan (strategy "anytime", pass 1) as soon
+            as it exists, before the exact MIQPs run.
 
     Returns:
         A :class:`FootstepResult`: the initial stance first (phase 0), then the planned steps
@@ -116,102 +122,322 @@ def plan_footsteps(
             f"max_footsteps = {N_total} is too small to reach the goal: at least {need} steps "
             f"are needed ({why})",
         )
-    n = robot.n_legs
-    chunk = scenario.solver.chunk_footsteps or N_total
-    chunk = max(n, int(math.ceil(chunk / n)) * n)  # whole cycles, so plan order concatenates
     budget = float(time_limit_s if time_limit_s is not None else scenario.solver.time_limit_s)
-    deadline = time.perf_counter() + budget
+    t_start = time.perf_counter()
+    deadline = t_start + budget
+    walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
+                 _chunk_length(scenario, robot, N_total), report)  # fmt: skip
+    strategy = scenario.solver.strategy
+    first: _Pass | None = None
+    incumbents: list[dict] = []
+    if strategy == "anytime":
+        # pass 1: the whole walk from first answers (no branching), a plan in a few QPs
+        first = walk.run(exact=False, deadline=deadline)
+        if first.complete:
+            t = time.perf_counter() - t_start
+            first.result_extras["first_solution_s"] = t
+            incumbents.append({"t": round(t, 4), "objective": first.objective, "gap": None})
+            if on_first is not None:
+                on_first(first.result(walk, need, full, incumbents, t))
+    # pass 2: every chunk's MIQP (SCIP), started from the exact plan's own stances; in
+    # "anytime" each chunk also has its first answer, kept where the MIQP fails or times out
+    final = walk.run(exact=True, deadline=deadline, fallback=strategy == "anytime")
+    t_final = time.perf_counter() - t_start
+    if final.status is None:  # no chunk planned (the first MIQP failed)
+        raise PlanningError("footsteps", final.fatal or "stage 1 failed", final.problem)
+    if (
+        first is not None
+        and first.complete
+        and (not final.complete or (first.reached and not final.reached))
+    ):
+        # the exact pass stopped short (a chunk failed) or ends off the goal where the first
+        # answers reach it: the first plan is the better walk. (Chunk objective sums are not
+        # compared: each chunk's goal cost is measured from its own end.)
+        why = "stops short" if not final.complete else "ends off the goal"
+        first.messages = final.messages + [f"the first-answer plan was kept: the MIQP "
+                                           f"plan {why}"]  # fmt: skip
+        first.limits = final.limits
+        final = first
+    if final.objective is not None:
+        incumbents.append({"t": round(t_final, 4), "objective": final.objective,
+                           "gap": final.gap})  # fmt: skip
+    res = final.result(walk, need, full, incumbents, t_final)
+    if first is not None and first.complete:
+        res.extras["first_solution_s"] = first.result_extras["first_solution_s"]
+    report(0.7, "footsteps: done")
+    return res
 
-    stance, stance_reg, yaw = start.copy(), list(start_reg), float(scenario.start.yaw)
-    footsteps = [
-        Footstep(leg=robot.legs[k].name, position=[float(x) for x in start[k]],
-                 yaw=float(yaw), region=int(start_reg[k]), phase=0)
-        for k in range(robot.n_legs)
-    ]  # fmt: skip
-    used, phase_base = 0, 0
-    statuses, gaps, build_t, solve_t, objective, nint, solver_name = [], [], 0.0, 0.0, 0.0, 0, ""
-    messages: list[str] = []
-    chunks = 0
-    chunk_log: list[dict] = []
-    limits: list[str] = []  # what stopped chunks short of a proven gap (solver limits)
-    while used < N_total:
-        Nc = min(chunk, N_total - used)
-        report(0.05 + 0.6 * used / N_total, f"footsteps: chunk {chunks + 1}, {Nc} steps")
-        here = (robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, Nc)
-        st, c = _chunk_problem(*here, params)
+
+def _chunk_length(scenario: Scenario, robot: RobotModel, N_total: int) -> int:
+    """Steps per chunk: ``solver.chunk_footsteps``, or automatic (null): two gait cycles, the
+    chunk of the built-in scenarios (thesis §5.2 concatenates sets of 4 n_l footsteps; two
+    cycles measured the better trade-off of solve time and plan quality here, BENCHMARKS.md)
+    -- except for the "exact" strategy, whose null keeps one MIQP over the whole horizon."""
+    n = robot.n_legs
+    chunk = scenario.solver.chunk_footsteps
+    if chunk is None:
+        chunk = 2 * n if scenario.solver.strategy == "anytime" else N_total
+    return max(n, int(math.ceil(chunk / n)) * n)  # whole cycles, so plan order concatenates
+
+
+class _Pass:
+    """What one pass over the walk accumulates (chunk by chunk)."""
+
+    def __init__(self, walk: _Walk) -> None:
+        r = walk.robot
+        self.stance = walk.start.copy()
+        self.stance_reg = list(walk.start_reg)
+        self.yaw = float(walk.scenario.start.yaw)
+        self.footsteps = [
+            Footstep(leg=r.legs[k].name, position=[float(x) for x in walk.start[k]],
+                     yaw=self.yaw, region=int(walk.start_reg[k]), phase=0)
+            for k in range(r.n_legs)
+        ]  # fmt: skip
+        self.used = self.phase_base = self.chunks = self.nint = 0
+        self.statuses: list[str] = []
+        self.gaps: list[float] = []
+        self.build_t = self.solve_t = 0.0
+        self.objective: float | None = 0.0
+        self.solver = ""
+        self.messages: list[str] = []
+        self.chunk_log: list[dict] = []
+        self.limits: list[str] = []
+        self.result_extras: dict = {}
+        self.complete = False  # every chunk planned (the walk ends at the goal or the horizon)
+        self.fatal: str | None = None
+        self.problem = None
+        self.goal_tolerance = walk.params.goal_tolerance
+        self.distance = math.inf  # [m] largest foot distance from the goal stance
+
+    @property
+    def status(self) -> str | None:
+        if not self.statuses:
+            return None
+        return "optimal" if all(x == "optimal" for x in self.statuses) else "feasible"
+
+    @property
+    def gap(self) -> float | None:
+        return max(self.gaps) if self.gaps else None
+
+    @property
+    def reached(self) -> bool:
+        return self.distance <= self.goal_tolerance
+
+    def add(self, chosen, st: Structure, robot: RobotModel) -> tuple[int, bool]:
+        """Append chunk ``st``'s steps read from ``chosen``; (executed, last cycle trimmed)."""
+        n = robot.n_legs
+        t_val = np.round(np.asarray(chosen.v.t.value)).astype(int)
+        last_cycle_trimmed = bool(t_val[(st.M - 1) * n :].all())
+        steps, new_stance, new_reg, new_yaw, executed, phases = _read_out(
+            chosen, st, robot, self.phase_base
+        )
+        self.footsteps += steps
+        self.phase_base += phases
+        self.used += st.N
+        # the next chunk starts from this one's final stance, quantised (0.1 µm, 1e-9 rad):
+        # the solvers' last-bit noise must not reach the next MIQP, whose integer ties it
+        # would break differently (measured: a second plan of flat-littledog in one process,
+        # cvxpy's cached problems, swapped the trot pair of step 20)
+        self.stance = np.round(new_stance, 7)
+        self.stance_reg, self.yaw = new_reg, round(float(new_yaw), 9)
+        return executed, last_cycle_trimmed
+
+    def result(self, walk: _Walk, need: int, full: Structure, incumbents: list[dict],
+               elapsed: float) -> FootstepResult:  # fmt: skip
+        dist = self.distance
+        msgs = list(self.messages)
+        if dist > walk.params.goal_tolerance:
+            msgs.append(f"the final stance is {dist:.3f} m from the goal (horizon "
+                        f"{walk.scenario.max_footsteps} steps)")  # fmt: skip
+        centre = float(np.linalg.norm(self.stance[:, :2].mean(axis=0)
+                                      - walk.goal[:, :2].mean(axis=0)))  # fmt: skip
+        dyaw = (self.yaw - walk.scenario.goal.yaw + math.pi) % (2 * math.pi) - math.pi
+        return FootstepResult(
+            status=self.status or "error",  # type: ignore[arg-type]
+            message="; ".join(msgs),
+            footsteps=list(self.footsteps),
+            objective=self.objective,
+            build_time_s=self.build_t,
+            solve_time_s=self.solve_t,
+            integer_variables=self.nint,
+            solver=self.solver,
+            gap=self.gap,
+            extras={
+                "chunks": self.chunks,
+                "chunk_log": self.chunk_log,
+                "goal_distance_m": dist,
+                "goal_error_m": centre,
+                "goal_yaw_error": abs(dyaw),
+                "steps_lower_bound": need,
+                "reach_model": full.reach_model,
+                "final_yaw": self.yaw,
+                "stopped_by": _stopped_by(self.limits),
+                "strategy": walk.scenario.solver.strategy,
+                "footstep_solve_s": elapsed,
+                "incumbents": list(incumbents),
+                **self.result_extras,
+            },
+        )
+
+
+class _Walk:
+    """The fixed data of one stage-1 run and the chunk loop over it (:meth:`run`)."""
+
+    def __init__(self, robot, regions, start, start_reg, goal, goal_reg, scenario, params,
+                 chunk, report) -> None:  # fmt: skip
+        self.robot, self.regions = robot, regions
+        self.start, self.start_reg, self.goal, self.goal_reg = start, start_reg, goal, goal_reg
+        self.scenario, self.params, self.chunk, self.report = scenario, params, chunk, report
+
+    def run(self, *, exact: bool, deadline: float, fallback: bool = False) -> _Pass:
+        """One pass over the walk: chunks of :attr:`chunk` steps, each from the previous
+        chunk's final stance toward the goal. ``exact``: each chunk's MIQP (SCIP), with the
+        first answer kept where it fails if ``fallback``; otherwise first answers only (the
+        pass stops, incomplete, at a chunk without one)."""
+        robot, sc, params = self.robot, self.scenario, self.params
+        N_total = sc.max_footsteps
+        acc = _Pass(self)
+        chunk = self.chunk
+        while acc.used < N_total:
+            Nc = min(chunk, N_total - acc.used)
+            k = acc.chunks + 1
+            here = (robot, self.regions, acc.stance, acc.stance_reg, acc.yaw, self.goal,
+                    self.goal_reg, sc, Nc)  # fmt: skip
+            st, c = _chunk_problem(*here, params)
+            fa, pp = None, None
+            if not exact or fallback:
+                pp = compiled_polish(st, sc.costs)
+                fa = first_answer(st, pp, sc.costs.roughness_threshold)
+            log: dict = {"steps": Nc, "first": None if fa is None else {
+                "objective": fa.objective, "solve_s": round(fa.solve_time_s, 4),
+                "stride_m": round(fa.stride_m, 4), "tries": fa.tries}}  # fmt: skip
+            if not exact:
+                self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: first answer, "
+                            f"chunk {k}")  # fmt: skip
+                if fa is None:
+                    acc.fatal = f"chunk {k}: no first answer (the straight line's regions)"
+                    return acc
+                acc.solve_t += fa.solve_time_s
+                acc.statuses.append("feasible")
+                acc.objective = (acc.objective or 0.0) + fa.objective
+                acc.solver = "first answer (Clarabel)"
+                log.update(status="feasible", chosen="first")
+                acc.chunk_log.append(log)
+                acc.chunks += 1
+                executed, trimmed = acc.add(pp, st, robot)
+            else:
+                self.report(0.25 + 0.45 * acc.used / N_total, f"footsteps: chunk {k}, "
+                            f"{Nc} steps")  # fmt: skip
+                first_steps = None
+                if fa is not None:  # keep the first answer's point: polish reuses pp
+                    first_steps = _snapshot(pp)
+                outcome = self._exact_chunk(acc, st, c, here, deadline, log, k, first_steps,
+                                            fa)  # fmt: skip
+                if outcome is None:
+                    return acc
+                executed, trimmed = outcome
+            acc.distance = float(np.max(np.linalg.norm(acc.stance[:, :2] - self.goal[:, :2],
+                                                       axis=1)))  # fmt: skip
+            # stop at the goal, or when the optimiser gave up a whole cycle (it prefers
+            # stopping to walking on: another chunk would face the same trade-off)
+            if acc.distance <= params.goal_tolerance or trimmed or executed == 0:
+                break
+        acc.complete = True
+        return acc
+
+    def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, first_steps, fa):
+        """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails."""
+        sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
+        N_total, Nc = sc.max_footsteps, st.N
         # share the remaining budget among the remaining chunks (twice a fair share each, so
-        # a hard chunk may take longer; a chunk that times out keeps its incumbent). The limit
-        # depends on the time spent, but SCIP's search does not depend on its limit until it
-        # is reached (then stats.stopped_by says so)
-        chunks_left = math.ceil((N_total - used) / chunk)
+        # a hard chunk may take longer; a chunk that times out keeps its incumbent). The
+        # limit depends on the time spent, but SCIP's search does not depend on its limit
+        # until it is reached (then stats.stopped_by says so)
+        chunks_left = math.ceil((N_total - acc.used) / self.chunk)
         remaining = deadline - time.perf_counter()
-        left = max(min(remaining, 2 * remaining / chunks_left), 2.0)
+        # with a first answer to fall back on, the deadline is the stage's wall time; without
+        # one, a chunk gets at least 2 s (a plan needs every chunk)
+        left = max(min(remaining, 2 * remaining / chunks_left), 0.0 if fa else 2.0)
         t0 = time.perf_counter()
-        out = solve(c.problem, scenario.solver, time_limit_s=left)
-        if out.status == "error" and "no incumbent" not in out.message:
+        if fa is not None and remaining <= 0.5:
+            out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
+                               None, limit="timelimit")  # fmt: skip
+        else:
+            out = solve(c.problem, sc.solver, time_limit_s=left)
+        if out.status == "error" and "no incumbent" not in out.message and out.limit is None:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st, c = _chunk_problem(*here, alt)
-            out = solve(c.problem, scenario.solver, time_limit_s=left)
+            out = solve(c.problem, sc.solver, time_limit_s=left)
             if out.status != "error":
-                messages.append(f"chunk {chunks + 1}: solver failed, solved with the "
-                                f"{other} region form")  # fmt: skip
+                acc.messages.append(f"chunk {k}: solver failed, solved with the "
+                                    f"{other} region form")  # fmt: skip
         wall = time.perf_counter() - t0
-        build_t += c.build_time_s if c.solves == 0 else 0.0
+        acc.build_t += c.build_time_s if c.solves == 0 else 0.0
         c.solves += 1
-        solve_t += wall
-        solver_name = out.solver
-        nint = max(nint, c.integer_variables)
-        chunks += 1
+        acc.solve_t += wall
+        acc.solver = out.solver
+        acc.nint = max(acc.nint, c.integer_variables)
+        acc.chunks += 1
         if out.limit:
-            limits.append(out.limit)
-        chunk_log.append(
-            {"steps": Nc, "status": out.status, "limit": out.limit, "solve_s": round(wall, 4),
-             "build_s": round(c.build_time_s, 4), "gap": out.gap,
-             "integer_variables": c.integer_variables}
-        )  # fmt: skip
+            acc.limits.append(out.limit)
+        log.update(status=out.status, limit=out.limit, solve_s=round(wall, 4),
+                   build_s=round(c.build_time_s, 4), gap=out.gap,
+                   integer_variables=c.integer_variables)  # fmt: skip
+        acc.chunk_log.append(log)
+        use_first = fa is not None and out.status in ("infeasible", "error")
+        if use_first:
+            # the MIQP failed where a feasible point exists (a time-out without incumbent,
+            # a numerical failure; "infeasible" here is the solver's error, the first answer
+            # proves feasibility): the first answer is the chunk
+            acc.messages.append(f"chunk {k}: {out.message}; its first answer kept")
+            acc.statuses.append("feasible")
+            acc.objective = (acc.objective or 0.0) + fa.objective
+            log["chosen"] = "first"
+            return acc.add(_restore(first_steps), st, robot)
         if out.status == "infeasible":
             raise InfeasibleError(
                 "footsteps",
-                f"the footstep MIQP is infeasible (chunk {chunks}, {Nc} steps from "
-                f"{_fmt(stance.mean(axis=0))}): no footholds satisfy region, reach, Δz and "
+                f"the footstep MIQP is infeasible (chunk {k}, {Nc} steps from "
+                f"{_fmt(acc.stance.mean(axis=0))}): no footholds satisfy region, reach, Δz and "
                 "side constraints together — check that the regions are within the robot's "
                 f"reach (Δz_max = {robot.dz_max:.3f} m, one step moves a foot at most "
                 f"{st.step_bound.max():.3f} m)",
                 c.problem,
             )
         if out.status == "error":
-            if chunks == 1:
-                raise PlanningError("footsteps", out.message, c.problem)
-            messages.append(f"chunk {chunks}: {out.message}; plan stops there")
-            statuses.append("feasible")
-            break
-        statuses.append(out.status)
+            if acc.chunks == 1:
+                acc.fatal, acc.problem = out.message, c.problem
+                return None
+            acc.messages.append(f"chunk {k}: {out.message}; plan stops there")
+            acc.statuses.append("feasible")
+            acc.complete = False
+            return None
+        acc.statuses.append(out.status)
         if out.gap is not None:
-            gaps.append(out.gap)
+            acc.gaps.append(out.gap)
         if out.objective is not None:
-            objective += out.objective
+            acc.objective = (acc.objective or 0.0) + out.objective
         if out.message:
-            messages.append(out.message)
+            acc.messages.append(f"chunk {k}: {out.message}")
         t_val = np.round(np.asarray(c.v.t.value)).astype(int)
         last_cycle_trimmed = bool(t_val[(st.M - 1) * n :].all())
-        if t_val.any() and not last_cycle_trimmed and used + Nc < N_total:
+        if t_val.any() and not last_cycle_trimmed and acc.used + Nc < N_total:
             # some legs stopped but the walk goes on in another chunk: chunks must be whole
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
             st2, c2 = _chunk_problem(*here, alt)
-            out2 = solve(c2.problem, scenario.solver, time_limit_s=left)
-            solve_t += out2.solve_time_s
+            out2 = solve(c2.problem, sc.solver, time_limit_s=left)
+            acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
-                t_val = np.zeros(Nc, dtype=int)
         chosen = c  # the point read out: the MIQP's, or its polish (integers fixed)
         polish_log = None
         if params.polish_weight > 0:
-            pp = compiled_polish(st, scenario.costs)
+            pp = compiled_polish(st, sc.costs)
             pol = polish(pp, c.v)
-            solve_t += pol.solve_time_s
+            acc.solve_t += pol.solve_time_s
             shift = None if pol.shift_m is None else round(pol.shift_m, 5)
             polish_log = {"status": pol.status, "solve_s": round(pol.solve_time_s, 4),
                           "miqp_objective": out.objective, "objective": pol.objective,
@@ -219,53 +445,36 @@ def plan_footsteps(
             if pol.status == "optimal":
                 chosen = pp
                 if out.objective is not None and pol.objective is not None:
-                    objective += pol.objective - out.objective
+                    acc.objective = (acc.objective or 0.0) + pol.objective - out.objective
             else:
-                messages.append(f"chunk {chunks}: {pol.message}; the MIQP's footholds kept")
-        chunk_log[-1]["polish"] = polish_log
-        steps, new_stance, new_reg, new_yaw, executed, phases = _read_out(
-            chosen, st, robot, phase_base
-        )
-        footsteps += steps
-        phase_base += phases
-        used += Nc
-        # the next chunk starts from this one's final stance, quantised (0.1 µm, 1e-9 rad):
-        # the solvers' last-bit noise must not reach the next MIQP, whose integer ties it
-        # would break differently (measured: a second plan of flat-littledog in one process,
-        # cvxpy's cached problems, swapped the trot pair of step 20)
-        stance = np.round(new_stance, 7)
-        stance_reg, yaw = new_reg, round(float(new_yaw), 9)
-        at_goal = float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
-        # stop at the goal, or when the optimiser gave up a whole cycle (it prefers stopping
-        # to walking on: another chunk would face the same trade-off)
-        if at_goal <= params.goal_tolerance or last_cycle_trimmed or executed == 0:
-            break
-    dist = float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
-    status = "optimal" if all(s == "optimal" for s in statuses) else "feasible"
-    if dist > params.goal_tolerance:
-        messages.append(f"the final stance is {dist:.3f} m from the goal (horizon "
-                        f"{N_total} steps)")  # fmt: skip
-    report(0.7, "footsteps: done")
-    return FootstepResult(
-        status=status,  # type: ignore[arg-type]
-        message="; ".join(messages),
-        footsteps=footsteps,
-        objective=objective,
-        build_time_s=build_t,
-        solve_time_s=solve_t,
-        integer_variables=nint,
-        solver=solver_name,
-        gap=max(gaps) if gaps else None,
-        extras={
-            "chunks": chunks,
-            "chunk_log": chunk_log,
-            "goal_distance_m": dist,
-            "steps_lower_bound": need,
-            "reach_model": full.reach_model,
-            "final_yaw": yaw,
-            "stopped_by": _stopped_by(limits),
-        },
-    )
+                acc.messages.append(f"chunk {k}: {pol.message}; the MIQP's footholds kept")
+        log["polish"] = polish_log
+        log["chosen"] = "miqp"
+        return acc.add(chosen, st, robot)
+
+
+class _Point:
+    """A solved point detached from a compiled problem (the variables' values)."""
+
+    def __init__(self, v) -> None:
+        self.v = v
+
+
+def _snapshot(pp) -> dict:
+    v = pp.v
+    out = {"f": v.f.value, "t": v.t.value, "T": v.T.value, "theta": v.theta.value,
+           "H": None if v.H is None else v.H.value}  # fmt: skip
+    return {k: None if x is None else np.array(x, copy=True) for k, x in out.items()}
+
+
+def _restore(snap: dict) -> _Point:
+    from types import SimpleNamespace
+
+    def val(x):
+        return None if x is None else SimpleNamespace(value=x)
+
+    return _Point(SimpleNamespace(f=val(snap["f"]), t=val(snap["t"]), T=val(snap["T"]),
+                                  theta=val(snap["theta"]), H=val(snap["H"])))  # fmt: skip
 
 
 def _stopped_by(limits: list[str]) -> str | None:

@@ -1,0 +1,238 @@
+"""The first answer of a chunk: its integers chosen without branching, the rest one convex QP
+(issue 11, "anytime" strategy).
+
+The exact problem stays the thesis' MIQP (builder.py). This module finds a complete, feasible
+point of it in milliseconds, so a plan exists before the branch-and-bound starts and whatever
+stops SCIP (a time limit, a failure) still leaves a walkable plan:
+
+1. **Trunk path.** The contact centre moves from the chunk's start toward the goal along the
+   straight line, ``stride`` [m] per cycle (a fraction of :attr:`Structure.max_stride`, the
+   stride the reach allows), stopping at the goal; the yaw of cycle ``m`` is the reference yaw
+   (:func:`.structure.yaw_reference`, the yaw the objective pulls to), so its sin/cos segment
+   is fixed.
+2. **Regions.** Each step's foothold goes to an allowed region holding its nominal place
+   (eq. 3.3: trunk position + R(θ) p_k) among those within one step bound of the leg's
+   previous region (ties: the lower height change); where the place is in a gap, the foot
+   stays on its region (the trunk crosses first) or goes to the nearest region, whichever
+   gives the lower objective (two QPs).
+3. **Gait.** The robot's template: the legs 2-coloured around the trunk (neighbour pairs of
+   :mod:`.gait`), one phase per colour (a trot for a quadruped, a tripod for a hexapod), and
+   the thesis' terrain rule -- a cycle with a step that rises or drops more than the roughness
+   threshold ``γ_z`` is a crawl (one leg at a time: left side hind to front, then the right).
+4. **Trimming.** Cycles after the one whose trunk target is the goal are trimmed where the
+   trim window allows it (eq. 3.13).
+5. **Roughness indicators** from the regions' heights at the nominal places (eq. 4.3–4.4).
+
+With these fixed, the polish QP of the structure (:mod:`.polish`: every constraint family,
+the objective plus the pull toward the nominal stance, compiled once per walk) gives the
+footholds and yaws. If it is infeasible (the straight line crosses a hole wider than a step,
+or the stride is too long for a region sequence), shorter strides are tried; the first answer
+is then None and the exact MIQP is the only source of the chunk.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from planner.footsteps.polish import PolishProblem, integer_variables
+from planner.footsteps.solver import CANON_BACKEND
+from planner.footsteps.structure import Structure, point_region_distance, rot, yaw_reference
+
+#: stride per cycle tried in turn, as fractions of ``Structure.max_stride`` [-]
+STRIDES = (0.8, 0.55, 0.35)
+
+
+@dataclass
+class FirstAnswer:
+    """A feasible point of the chunk MIQP: its integers and the QP's solution in ``pp.v``."""
+
+    objective: float  # the MIQP objective at this point (without the polish term)
+    solve_time_s: float  # wall time of the choice and the QP(s) [s]
+    stride_m: float  # trunk stride per cycle used [m]
+    tries: int  # QPs solved (one per stride tried)
+
+
+def gait_groups(st: Structure) -> list[list[int]]:
+    """The legs 2-coloured around the trunk (no neighbours share a colour), each colour split
+    so that ``min_stance`` legs stay down: the phases of the template gait, in order."""
+    n = st.n
+    ang = [math.atan2(p[1], p[0]) for p in st.nominal_xy]
+    order = sorted(range(n), key=lambda k: ang[k])
+    colour = {k: q % 2 for q, k in enumerate(order)}
+    if n % 2:  # an odd ring cannot be 2-coloured: one leg at a time
+        return [[k] for k in crawl_order(st)]
+    cap = max(1, n - st.min_stance)
+    groups: list[list[int]] = []
+    for c in (colour[0], 1 - colour[0]):  # the colour of leg 0 first (deterministic)
+        legs = sorted(k for k in range(n) if colour[k] == c)
+        groups += [legs[q : q + cap] for q in range(0, len(legs), cap)]
+    return groups
+
+
+def crawl_order(st: Structure) -> list[int]:
+    """One leg at a time: the left legs hind to front, then the right legs hind to front."""
+    P = st.nominal_xy
+    return sorted(range(st.n), key=lambda k: (P[k, 1] < 0, P[k, 0]))
+
+
+def choose(st: Structure, stride: float, threshold: float,
+           wait: bool = True) -> dict[str, np.ndarray]:  # fmt: skip
+    """The integer values of the first answer at trunk stride ``stride`` [m] (module doc),
+    keyed like :func:`.polish.integer_variables` (``seg``, ``H``, ``t``, ``T``, ``dz_up``,
+    ``dz_down``), plus ``targets`` (N, 2): the nominal places used [m]."""
+    n, N, M = st.n, st.N, st.M
+    R = len(st.regions)
+    dist = st.extras["region_distance"]
+    c0 = st.start[:, :2].mean(axis=0)
+    g = st.goal[:, :2].mean(axis=0)
+    L = float(np.linalg.norm(g - c0))
+    d = (g - c0) / L if L > 1e-9 else np.zeros(2)
+    yaw = yaw_reference(st)
+    # yaw segments: the one holding the reference yaw among those the cycle may use
+    mask = st.segment_mask()
+    seg = np.zeros((M, len(st.segments)))
+    for m in range(M):
+        ok = [q for q in range(len(st.segments)) if mask[m, q] > 0]
+        q = min(ok, key=lambda q: _seg_distance(st.segments[q], yaw[m]))
+        seg[m, q] = 1.0
+        g_ = st.segments[q]
+        yaw[m] = min(max(yaw[m], g_.lo), g_.hi)
+    # trunk path and regions
+    H = np.zeros((N, R))
+    targets = np.zeros((N, 2))
+    z = np.zeros(N + n)  # heights of F rows (start stance, then the planned footholds)
+    z[:n] = st.start[:, 2]
+    prev = list(st.start_regions)
+    goal_cycle = M
+    for m in range(M):
+        s = min(L, (m + 1) * stride)
+        if s >= L - 1e-9 and goal_cycle == M:
+            goal_cycle = m
+        x = c0 + s * d
+        Rm = rot(float(yaw[m]))
+        for i in range(m * n, min((m + 1) * n, N)):
+            k = i % n
+            p = x + Rm @ st.nominal_xy[k]
+            targets[i] = p
+            cand = [r for r in st.candidates[i] if dist[prev[k], r] <= st.step_bound[k] + 1e-9]
+            cand = cand or list(st.candidates[i])
+            zp = z[i]  # the leg's previous foothold (row i of F)
+
+            def score(r, p=p, zp=zp, here=prev[k]):
+                # a region holding the nominal place; else the foot waits on its own region
+                # (the trunk has not crossed the gap yet); else the nearest
+                reg = st.regions[r]
+                d = round(point_region_distance(p, reg), 4)
+                return (d > 0, wait and r != here, d, abs(float(reg.height_at(p)) - zp))
+
+            r = min(cand, key=score)
+            H[i, r] = 1.0
+            prev[k] = r
+            z[i + n] = float(st.regions[r].height_at(p))
+    # roughness indicators from the heights (eq. 4.3-4.4): Δz_i = z_i - C_{i-n},z
+    up, down = np.zeros(N), np.zeros(N)
+    for i in range(N):
+        j = max(i - n, 0)
+        dz = z[i + n] - z[j : j + n].mean()
+        up[i] = float(dz > threshold)
+        down[i] = float(dz < -threshold)
+    # gait: the template, a crawl where a cycle has a rough step
+    groups, crawl = gait_groups(st), [[k] for k in crawl_order(st)]
+    t = np.zeros(N)
+    T = np.zeros((N, st.phases))
+    for m in range(M):
+        i0, i1 = m * n, min((m + 1) * n, N)
+        if m > goal_cycle:  # at the goal: stop (where the trim window allows it)
+            t[i0:i1] = 1.0
+        rough = bool(up[i0:i1].any() or down[i0:i1].any())
+        phases = crawl if rough else groups
+        if len(phases) > st.phases:
+            phases = groups
+        for b, legs in enumerate(phases):
+            for k in legs:
+                i = i0 + k
+                if i < i1:
+                    T[i, b] = 1.0
+    free = np.ones(N)
+    free[: st.trim_from] = 0.0
+    t = np.minimum(t, free)
+    for i in range(N - n - 1, -1, -1):  # symmetry: a leg that stops stays stopped
+        t[i] = min(t[i], t[i + n])
+    T[t > 0] = 0.0
+    # keep the gait's phases contiguous in every cycle after trimming (gait.py)
+    for m in range(M):
+        i0, i1 = m * n, min((m + 1) * n, N)
+        used = [b for b in range(st.phases) if T[i0:i1, b].any()]
+        blk = T[i0:i1].copy()
+        T[i0:i1] = 0.0
+        for q, b in enumerate(used):
+            T[i0:i1, q] = blk[:, b]
+    up, down = up * (1 - t), down * (1 - t)
+    return {"seg": seg, "H": H, "t": t, "T": T, "dz_up": up, "dz_down": down,
+            "targets": targets}  # fmt: skip
+
+
+def _seg_distance(g, yaw: float) -> float:
+    return max(g.lo - yaw, yaw - g.hi, 0.0)
+
+
+def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAnswer | None:
+    """Choose the integers (module doc) and solve the chunk's polish QP with them fixed.
+
+    ``pp`` must be the polish problem of ``st`` with its Parameters set
+    (:func:`.builder.compiled_polish`); on success its variables hold the first answer."""
+    t0 = time.perf_counter()
+    names = _names(pp)
+    best: tuple[float, dict, float] | None = None
+    tries = 0
+    for frac in STRIDES:
+        stride = frac * st.max_stride
+        for wait in (True, False):
+            vals = choose(st, stride, threshold, wait)
+            if best is not None and all(np.array_equal(vals[k], best[1][k]) for k in names):
+                continue
+            tries += 1
+            obj = _solve_fixed(pp, names, vals)
+            if obj is not None and (best is None or obj < best[0] - 1e-9):
+                best = (obj, vals, stride)
+        if best is not None:  # a shorter stride only where this one found nothing
+            break
+    if best is None:
+        return None
+    if tries > 1:  # put the best point back into pp's variables
+        _solve_fixed(pp, names, best[1])
+    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries)
+
+
+def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | None:
+    """The polish QP with the integers ``vals``: the MIQP objective, or None if infeasible."""
+    for (x, p), name in zip(pp.fixed, names):
+        p.value = vals[name].reshape(x.shape) if name in vals else np.zeros(x.shape)
+    try:
+        pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
+    except cp.error.SolverError:
+        return None
+    if pp.problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and pp.v.f.value is not None:
+        return float(pp.objective.value)
+    return None
+
+
+def _names(pp: PolishProblem) -> list[str]:
+    """The key of :func:`choose` for each fixed variable of ``pp`` (polish order)."""
+    v = pp.v
+    out = []
+    for x in integer_variables(v):
+        if x is v.seg:
+            out.append("seg")
+        elif x is v.seg_cos:
+            out.append("seg")  # the separate form's cosine selectors equal the sine ones
+        elif x is v.H:
+            out.append("H")
+        else:
+            out.append(x.name())
+    return out
