@@ -13,8 +13,8 @@ stops SCIP (a time limit, a failure) still leaves a walkable plan:
 2. **Regions.** Each step's foothold goes to an allowed region holding its nominal place
    (eq. 3.3: trunk position + R(θ) p_k) among those within one step bound of the leg's
    previous region (ties: the lower height change); where the place is in a gap, the foot
-   stays on its region (the trunk crosses first) or goes to the nearest region, whichever
-   gives the lower objective (two QPs).
+   stays on its region (the trunk crosses first); where that walks less than 90 % of the planned
+   way, the nearest region is tried too and the lower objective kept (a second QP).
 3. **Gait.** The robot's template: the legs 2-coloured around the trunk (neighbour pairs of
    :mod:`.gait`), one phase per colour (a trot for a quadruped, a tripod for a hexapod), and
    the thesis' terrain rule -- a cycle with a step that rises or drops more than the roughness
@@ -200,6 +200,8 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
             obj = _solve_fixed(pp, names, vals)
             if obj is not None and (best is None or obj < best[0] - 1e-9):
                 best = (obj, vals, stride)
+                if wait and _progress(st, pp, stride) >= 0.9:
+                    break  # walked (nearly) the planned way: no second QP
         if best is not None:  # a shorter stride only where this one found nothing
             break
     if best is None:
@@ -207,6 +209,20 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
     if tries > 1:  # put the best point back into pp's variables
         _solve_fixed(pp, names, best[1])
     return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries)
+
+
+def _progress(st: Structure, pp: PolishProblem, stride: float) -> float:
+    """How far the solved chunk's final stance centre moved toward the goal, as a fraction
+    of the trunk path's length [-] (1: all the way; 1 where there is no way to go)."""
+    c0 = st.start[:, :2].mean(axis=0)
+    g = st.goal[:, :2].mean(axis=0)
+    L = float(np.linalg.norm(g - c0))
+    planned = min(L, st.M * stride)
+    if planned < 1e-6:
+        return 1.0
+    f = np.asarray(pp.v.f.value)
+    end = f[-st.n :, :2].mean(axis=0) if st.N >= st.n else c0
+    return float(np.dot(end - c0, (g - c0) / L)) / planned
 
 
 def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | None:

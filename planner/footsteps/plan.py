@@ -65,6 +65,55 @@ def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scen
     return st, c
 
 
+def _prepare(scenario, robot, regions, params, allow_partial, report):
+    """Project start and goal, inset the regions, bound the steps needed: the walk."""
+    params = params or FootstepParams()
+    start, start_reg = project_stance(
+        robot, regions, scenario.start.xy, scenario.start.yaw, "start"
+    )
+    goal, goal_reg = project_stance(robot, regions, scenario.goal.xy, scenario.goal.yaw, "goal")
+    # footholds keep off the region edges (the start stance is given, so it may lie nearer)
+    margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
+    regions = [r.inset(margin) for r in regions]
+    N_total = scenario.max_footsteps
+    full = build_structure(
+        robot, regions, start, start_reg, scenario.start.yaw, goal, goal_reg,
+        scenario.goal.yaw, N_total, params,
+    )  # fmt: skip
+    need, why = steps_lower_bound(full)
+    if need > N_total and not allow_partial:
+        raise InfeasibleError(
+            "footsteps",
+            f"max_footsteps = {N_total} is too small to reach the goal: at least {need} steps "
+            f"are needed ({why})",
+        )
+    walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
+                 _chunk_length(scenario, robot, N_total), report)  # fmt: skip
+    return walk, need, full
+
+
+def plan_first(
+    scenario: Scenario,
+    robot: RobotModel,
+    regions: list[ConvexRegion],
+    *,
+    params: FootstepParams | None = None,
+    allow_partial: bool = False,
+) -> FootstepResult | None:
+    """Only the first answers (pass 1 of the "anytime" strategy): the whole walk with every
+    chunk's integers chosen without branching and one QP each (:mod:`.first`). None where a
+    chunk has no first answer. Same arguments and errors as :func:`plan_footsteps`."""
+    t0 = time.perf_counter()
+    walk, need, full = _prepare(scenario, robot, regions, params, allow_partial, _noop)
+    acc = walk.run(exact=False, deadline=math.inf)
+    if not acc.complete:
+        return None
+    t = time.perf_counter() - t0
+    acc.result_extras["first_solution_s"] = t
+    inc = [{"t": round(t, 4), "objective": acc.objective, "gap": None}]
+    return acc.result(walk, need, full, inc, t)
+
+
 def plan_footsteps(
     scenario: Scenario,
     robot: RobotModel,
@@ -102,37 +151,17 @@ def plan_footsteps(
         SolverUnavailableError: the requested solver is not installed.
     """
     report = progress or _noop
-    params = params or FootstepParams()
-    start, start_reg = project_stance(
-        robot, regions, scenario.start.xy, scenario.start.yaw, "start"
-    )
-    goal, goal_reg = project_stance(robot, regions, scenario.goal.xy, scenario.goal.yaw, "goal")
-    # footholds keep off the region edges (the start stance is given, so it may lie nearer)
-    margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
-    regions = [r.inset(margin) for r in regions]
-    N_total = scenario.max_footsteps
-    full = build_structure(
-        robot, regions, start, start_reg, scenario.start.yaw, goal, goal_reg,
-        scenario.goal.yaw, N_total, params,
-    )  # fmt: skip
-    need, why = steps_lower_bound(full)
-    if need > N_total and not allow_partial:
-        raise InfeasibleError(
-            "footsteps",
-            f"max_footsteps = {N_total} is too small to reach the goal: at least {need} steps "
-            f"are needed ({why})",
-        )
+    walk, need, full = _prepare(scenario, robot, regions, params, allow_partial, report)
     budget = float(time_limit_s if time_limit_s is not None else scenario.solver.time_limit_s)
     t_start = time.perf_counter()
     deadline = t_start + budget
-    walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
-                 _chunk_length(scenario, robot, N_total), report)  # fmt: skip
     strategy = scenario.solver.strategy
     first: _Pass | None = None
     incumbents: list[dict] = []
     if strategy == "anytime":
         # pass 1: the whole walk from first answers (no branching), a plan in a few QPs
         first = walk.run(exact=False, deadline=deadline)
+        walk.first_done = first.complete
         if first.complete:
             t = time.perf_counter() - t_start
             first.result_extras["first_solution_s"] = t
@@ -143,21 +172,22 @@ def plan_footsteps(
     # "anytime" each chunk also has its first answer, kept where the MIQP fails or times out
     final = walk.run(exact=True, deadline=deadline, fallback=strategy == "anytime")
     t_final = time.perf_counter() - t_start
-    if final.status is None:  # no chunk planned (the first MIQP failed)
-        raise PlanningError("footsteps", final.fatal or "stage 1 failed", final.problem)
     if (
         first is not None
         and first.complete
-        and (not final.complete or (first.reached and not final.reached))
+        and (final.status is None or not final.complete or (first.reached and not final.reached))
     ):
         # the exact pass stopped short (a chunk failed) or ends off the goal where the first
         # answers reach it: the first plan is the better walk. (Chunk objective sums are not
         # compared: each chunk's goal cost is measured from its own end.)
-        why = "stops short" if not final.complete else "ends off the goal"
+        why = "ends off the goal" if final.complete else "stops short"
         first.messages = final.messages + [f"the first-answer plan was kept: the MIQP "
                                            f"plan {why}"]  # fmt: skip
         first.limits = final.limits
+        first.solve_t += final.solve_t
         final = first
+    if final.status is None:  # no chunk planned (the first MIQP failed)
+        raise PlanningError("footsteps", final.fatal or "stage 1 failed", final.problem)
     if final.objective is not None:
         incumbents.append({"t": round(t_final, 4), "objective": final.objective,
                            "gap": final.gap})  # fmt: skip
@@ -288,6 +318,7 @@ class _Walk:
         self.robot, self.regions = robot, regions
         self.start, self.start_reg, self.goal, self.goal_reg = start, start_reg, goal, goal_reg
         self.scenario, self.params, self.chunk, self.report = scenario, params, chunk, report
+        self.first_done = False  # a complete first-answer plan exists (pass 1)
 
     def run(self, *, exact: bool, deadline: float, fallback: bool = False) -> _Pass:
         """One pass over the walk: chunks of :attr:`chunk` steps, each from the previous
@@ -303,6 +334,11 @@ class _Walk:
             k = acc.chunks + 1
             here = (robot, self.regions, acc.stance, acc.stance_reg, acc.yaw, self.goal,
                     self.goal_reg, sc, Nc)  # fmt: skip
+            if exact and fallback and time.perf_counter() > deadline and self.first_done:
+                # out of time with a complete first plan: stop here (the caller keeps it)
+                acc.limits.append("timelimit")
+                acc.messages.append(f"time limit reached before chunk {k}")
+                return acc
             st, c = _chunk_problem(*here, params)
             fa, pp = None, None
             if not exact or fallback:

@@ -1,0 +1,162 @@
+"""The anytime stage 1 (planner/footsteps/first.py and the two passes of plan.py): the first
+answers are real plans (every stage-1 check the MIQP's plans pass), the default strategy plans
+a scenario without solver settings as well as the built-in, the time limit stops the exact
+pass with the first plan kept and said so."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as hs
+
+import robots
+from planner.footsteps import FootstepParams, plan_footsteps
+from planner.footsteps.builder import compiled_polish
+from planner.footsteps.first import choose, first_answer, gait_groups
+from planner.footsteps.plan import edge_margin, plan_first
+from planner.footsteps.structure import build_structure, neighbour_pairs, project_stance
+from planner.scenario import Scenario
+from terrains import builders, scenarios
+from tests.planner.footstep_cases import builtin, flat_scenario
+from tests.planner.plan_checks import check_plan
+
+SCENES = ("flat", "turn_90", "stepping_stones", "tilted_blocks", "rough", "stairs", "gaps")
+
+
+@pytest.mark.parametrize(
+    "name",
+    [f"{s}-littledog" for s in SCENES]
+    + ["flat-hexapod", "stepping_stones-hexapod", "turn_90-go2", "stepping_stones-go2"],
+)
+def test_first_answer_passes_the_stage1_checks(name):
+    robot_id = name.split("-")[-1]
+    steps = {"littledog": 16, "go2": 16, "hexapod": 24}[robot_id]
+    sc = builtin(name, steps=steps)
+    robot = robots.load(robot_id)
+    regions = sc.region_objects()
+    res = plan_first(sc, robot, regions, allow_partial=True)
+    assert res is not None, f"{name}: no first answer"
+    assert res.status == "feasible" and res.gap is None  # nothing is proven about it
+    assert len(res.footsteps) > robot.n_legs
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    assert all(c["chosen"] == "first" for c in res.extras["chunk_log"])
+
+
+def test_gait_template_is_a_trot_and_a_tripod():
+    for robot_id, size in (("littledog", 2), ("hexapod", 3)):
+        robot = robots.load(robot_id)
+        sc = flat_scenario(robot_id, goal=(0.3, 0.0))
+        regions = sc.region_objects()
+        start, sr = project_stance(robot, regions, (0.0, 0.0), 0.0, "start")
+        goal, gr = project_stance(robot, regions, (0.3, 0.0), 0.0, "goal")
+        st = build_structure(robot, regions, start, sr, 0.0, goal, gr, 0.0, robot.n_legs,
+                             FootstepParams())  # fmt: skip
+        groups = gait_groups(st)
+        assert sorted(k for g in groups for k in g) == list(range(robot.n_legs))
+        assert [len(g) for g in groups] == [size, size]
+        pairs = set(neighbour_pairs(robot))
+        for g in groups:  # no two neighbours swing together
+            assert not any((min(a, b), max(a, b)) in pairs for a in g for b in g if a != b)
+
+
+def test_rough_cycles_are_crawled():
+    """The thesis' terrain rule: a cycle with a step up a stair lifts one leg at a time."""
+    sc = builtin("stairs-littledog", steps=16)
+    robot = robots.load("littledog")
+    regions = [r.inset(edge_margin(robot)) for r in sc.region_objects()]
+    start, sr = project_stance(robot, regions, sc.start.xy, 0.0, "start")
+    goal, gr = project_stance(robot, regions, sc.goal.xy, 0.0, "goal")
+    st = build_structure(robot, regions, start, sr, 0.0, goal, gr, 0.0, 40, FootstepParams())
+    vals = choose(st, 0.8 * st.max_stride, sc.costs.roughness_threshold)
+    n = robot.n_legs
+    rough = [m for m in range(st.M) if (vals["dz_up"][m * n : (m + 1) * n]).any()]
+    assert rough, "the stairs have rough steps"
+    for m in rough:
+        blk = vals["T"][m * n : (m + 1) * n]
+        assert blk.sum(axis=0).max() <= 1  # one leg per phase
+    flat_cycles = [m for m in range(st.M) if m not in rough and not vals["t"][m * n :].any()]
+    assert any(vals["T"][m * n : (m + 1) * n].sum(axis=0).max() == 2 for m in flat_cycles)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=hs.integers(0, 10_000))
+def test_first_answer_on_random_stepping_stones(seed):
+    """Randomised stone heights (the builder's seed): the first answer exists and passes the
+    checks."""
+    doc = copy.deepcopy(scenarios.load("stepping_stones-littledog"))
+    doc["regions"] = builders.stepping_stones(seed=seed)
+    doc["max_footsteps"] = 16
+    sc = Scenario.model_validate(doc)
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    res = plan_first(sc, robot, regions, allow_partial=True)
+    assert res is not None
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
+def test_first_answer_is_a_feasible_point_of_the_miqp():
+    """Its objective is what the MIQP's objective says at that point, and it is no better
+    than the MIQP's optimum (the MIQP is exact)."""
+    sc = flat_scenario("littledog", goal=(0.4, 0.0), steps=8)
+    robot = robots.load("littledog")
+    regions = [r.inset(edge_margin(robot)) for r in sc.region_objects()]
+    start, sr = project_stance(robot, regions, (0.0, 0.0), 0.0, "start")
+    goal, gr = project_stance(robot, regions, (0.4, 0.0), 0.0, "goal")
+    st = build_structure(robot, regions, start, sr, 0.0, goal, gr, 0.0, 8, FootstepParams())
+    pp = compiled_polish(st, sc.costs)
+    fa = first_answer(st, pp, sc.costs.roughness_threshold)
+    assert fa is not None
+    assert fa.objective == pytest.approx(float(pp.objective.value))
+    exact = plan_footsteps(
+        sc.model_copy(update={"solver": sc.solver.model_copy(update={"strategy": "exact"})}),
+        robot, sc.region_objects(),
+    )  # fmt: skip
+    assert exact.objective is not None
+    assert exact.objective <= fa.objective * (1 + 1e-3)
+
+
+def test_scenario_without_solver_settings_plans_like_the_builtin():
+    """flat-littledog with its solver block removed: automatic chunks, anytime, at the goal."""
+    doc = copy.deepcopy(scenarios.load("flat-littledog"))
+    del doc["solver"]
+    sc = Scenario.model_validate(doc)
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    firsts = []
+    res = plan_footsteps(sc, robot, regions, on_first=firsts.append)
+    assert res.status == "optimal"
+    assert res.extras["goal_distance_m"] <= FootstepParams().goal_tolerance
+    assert res.extras["chunks"] >= 2  # chunked automatically, not one 24-step MIQP
+    assert len(firsts) == 1 and firsts[0].extras["first_solution_s"] is not None
+    assert check_plan(firsts[0].footsteps, sc, robot, regions) == []
+    inc = res.extras["incumbents"]
+    assert [i["gap"] is None for i in inc] == [True, False]
+    assert inc[0]["t"] <= inc[1]["t"]
+    assert res.extras["strategy"] == "anytime"
+    assert np.isfinite(res.extras["goal_error_m"]) and res.extras["goal_yaw_error"] < 1e-6
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
+def test_time_limit_keeps_the_first_plan_and_says_so():
+    """A 0.1 s budget on the 84-step stone walk: the exact pass stops at once, the plan is the
+    complete first-answer walk, marked feasible and stopped by the time limit."""
+    sc = builtin("stepping_stones-littledog")
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    res = plan_footsteps(sc, robot, regions, time_limit_s=0.1)
+    assert res.status == "feasible"
+    assert res.extras["stopped_by"] == "time_limit"
+    assert "time limit" in res.message
+    assert all(c["chosen"] == "first" for c in res.extras["chunk_log"])
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
+def test_exact_strategy_without_chunks_is_one_miqp():
+    sc = flat_scenario("littledog", goal=(0.3, 0.0), steps=8)
+    sc = sc.model_copy(update={"solver": sc.solver.model_copy(update={"strategy": "exact"})})
+    res = plan_footsteps(sc, robots.load("littledog"), sc.region_objects())
+    assert res.extras["chunks"] == 1 and res.extras["strategy"] == "exact"
+    assert "first_solution_s" not in res.extras
