@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import inspect
 import itertools
 import logging
 import multiprocessing
@@ -86,6 +87,8 @@ class JobInfo:
         progress: fraction done in [0, 1] as reported by the pipeline.
         message: the pipeline's last progress message (or the final word).
         result: the plan / check document as a JSON-able dict (state ``done`` only).
+        interim: while a plan job runs, the best plan so far (the anytime strategy's first
+            complete footstep plan, status "feasible", no motion yet); None otherwise.
         error: why the job failed or was cancelled (``None`` otherwise).
         name: the scenario name of the payload (plan) or of the plan's scenario (check).
         time_limit_s: wall-time limit of the job [s].
@@ -99,6 +102,7 @@ class JobInfo:
     progress: float = 0.0
     message: str = ""
     result: dict | None = None
+    interim: dict | None = None
     error: str | None = None
     name: str = ""
     time_limit_s: float = 0.0
@@ -115,7 +119,7 @@ class JobInfo:
         """The fields as a dict (shallow: ``result`` is shared, not copied)."""
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         if not result:
-            d["result"] = None
+            d["result"] = d["interim"] = None
         return d
 
 
@@ -137,12 +141,18 @@ def check_available() -> bool:
         return False
 
 
-def run_plan(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
-    """Plan a scenario document; the plan document as a JSON-able dict (what a job returns)."""
+def run_plan(payload: dict, progress: Callable[[float, str], None] | None = None,
+             interim: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
+    """Plan a scenario document; the plan document as a JSON-able dict (what a job returns).
+    ``interim`` gets the first complete footstep plan (anytime strategy) while it runs."""
     from app.io import parse_scenario
     from planner.pipeline import plan
 
-    return plan(parse_scenario(payload), progress=progress).model_dump(mode="json")
+    def first(p) -> None:
+        if interim is not None:
+            interim(p.model_dump(mode="json"))
+
+    return plan(parse_scenario(payload), progress=progress, on_first=first).model_dump(mode="json")
 
 
 def run_check(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
@@ -204,8 +214,16 @@ def _worker_main(kind: str, payload: dict, conn: mpc.Connection) -> None:
         with contextlib.suppress(Exception):
             conn.send(("progress", float(fraction), str(message)))
 
+    def interim(doc: dict) -> None:
+        with contextlib.suppress(Exception):
+            conn.send(("interim", doc))
+
     try:
-        result = _RUNNERS[kind](payload, progress)
+        runner = _RUNNERS[kind]
+        if "interim" in inspect.signature(runner).parameters:
+            result = runner(payload, progress, interim)
+        else:
+            result = runner(payload, progress)
     except ScenarioError as e:
         conn.send(("failed", f"invalid input: {e}"))
     except LegstudioError as e:
@@ -654,7 +672,11 @@ class JobRunner:
                     job.info.progress = min(1.0, max(0.0, msg[1]))
                     job.info.message = msg[2]
                     self._notify(job)
+                elif msg[0] == "interim":
+                    job.info.interim = msg[1]
+                    self._notify(job)
                 elif msg[0] == "done":
+                    job.info.interim = None
                     self._finish(job, "done", None, msg[1])
                 elif msg[0] == "failed":
                     self._finish(job, "failed", msg[1])

@@ -106,6 +106,8 @@ class JobView(BaseModel):
     started: float | None
     finished: float | None
     result: dict[str, Any] | None = None  # the plan / check document when done
+    # while a plan runs: the best plan so far (the anytime first plan, footsteps only)
+    interim: dict[str, Any] | None = None
 
 
 class PlanJob(ApiModel):

@@ -88,6 +88,8 @@ class Studio:
         self.job_id: str | None = None
         self.job_kind = "plan"
         self._early_update = None  # a progress report that came before submit() returned
+        self._interim_shown: str | None = None  # the job whose first plan is drawn
+        self.plan_interim = False  # the plan drawn is a first plan still being improved
         self.check: dict | None = None  # the MuJoCo check of the shown plan
         self._sim_urdf = None
         self._sim_t = np.zeros(0)
@@ -1201,12 +1203,26 @@ class Studio:
             return
         if info.id != self.job_id:
             return
+        if kind == "plan" and info.interim is not None and self._interim_shown != info.id:
+            # the anytime strategy's first complete plan: draw it now, the final replaces it
+            self._interim_shown = info.id
+            threading.Thread(target=self._show_interim, args=(info, revision), daemon=True).start()
         self._show_progress(info, kind)
+
+    def _show_interim(self, info, revision: int) -> None:
+        with self._lock:
+            if info.id != self.job_id or info.interim is None:
+                return
+            self.show_plan(info.interim, revision, interim=True)
 
     def _show_progress(self, info, kind: str) -> None:
         self.gui_progress.value = 100.0 * float(info.progress)
         verb = "Planning" if kind == "plan" else "MuJoCo check"
-        self.gui_status.content = f"{verb} … {info.progress * 100:.0f} %: {info.message}"
+        first = ""
+        if kind == "plan" and self.plan_interim and self.plan is not None:
+            t = self.plan["stats"].get("first_solution_s") or 0.0
+            first = f"first plan drawn ({t:.2f} s), improving it. "
+        self.gui_status.content = f"{verb} … {info.progress * 100:.0f} %: {first}{info.message}"
 
     def _finish_job(self, info, kind: str, revision: int) -> None:
         with self._lock:
@@ -1287,9 +1303,11 @@ class Studio:
         names = self._sim_urdf.get_actuated_joint_names()
         self._sim_urdf.update_cfg(np.array([q.get(n, 0.0) for n in names]))
 
-    def show_plan(self, plan: dict, revision: int | None = None) -> None:
-        """Display a plan document (dict) and move the playback to its start."""
+    def show_plan(self, plan: dict, revision: int | None = None, interim: bool = False) -> None:
+        """Display a plan document (dict) and move the playback to its start; ``interim``:
+        the anytime strategy's first plan of a job still running (the final replaces it)."""
         with self._lock:
+            self.plan_interim = interim
             status = plan["status"]
             if status in ("infeasible", "error") or not plan.get("footsteps"):
                 self.gui_status.content = f"**{status}**: {plan.get('message', '')}"
@@ -1307,7 +1325,7 @@ class Studio:
             self.set_time(0.0)
             self._update_status()
             self.scene_version += 1  # last: the scene and panel now show this plan
-            if not self.timeline.planned_motion:
+            if not self.timeline.planned_motion and not interim:
                 self._notify(
                     None,
                     "Footsteps only",
@@ -1332,11 +1350,20 @@ class Studio:
         duration = self.timeline.duration if self.timeline else 0.0
         if p.get("motion"):
             margin = f", min CWC margin {min(p['motion']['cwc_margin']):.3g}"
+        goal = st.get("goal_error_m")
+        off = f", **{goal:.2f} m from the goal**" if goal is not None and goal > 0.02 else ""
         self.gui_status.content = (
-            f"**{p['status']}**, {n} steps in {duration:.1f} s{margin}  \n"
+            f"**{p['status']}**, {n} steps in {duration:.1f} s{off}{margin}  \n"
             f"{st.get('solver', '')}: footsteps {st['footstep_solve_s']:.2f} s{gap}, "
             f"motion {st['motion_solve_s']:.2f} s{stale}"
         )
+        if self.plan_interim:
+            self.gui_status.content = (
+                f"**first plan** ({st.get('first_solution_s') or 0.0:.2f} s), {n} steps{off}; "
+                "the MIQPs are improving it …"
+            )
+        elif p.get("message"):
+            self.gui_status.content += f"  \n*{p['message'][:300]}*"
         c = self.check
         if c is not None:
             verdict = "**passed**" if c.get("ok") else "**failed**"

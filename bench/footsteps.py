@@ -32,7 +32,7 @@ TIME_LIMIT = 20.0  # [s] per solve
 def _scenario(name: str, steps: int, chunk: int | None = None, limit: float = TIME_LIMIT):
     doc = scenarios.load(name)
     doc["max_footsteps"] = steps
-    doc["solver"] = {"time_limit_s": limit, "chunk_footsteps": chunk}
+    doc["solver"] = {"time_limit_s": limit, "chunk_footsteps": chunk, "strategy": "exact"}
     return Scenario.model_validate(doc)
 
 

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -230,7 +231,9 @@ def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | Non
     for (x, p), name in zip(pp.fixed, names):
         p.value = vals[name].reshape(x.shape) if name in vals else np.zeros(x.shape)
     try:
-        pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
+        with warnings.catch_warnings():  # "may be inaccurate": the status says so
+            warnings.simplefilter("ignore", UserWarning)
+            pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
     except cp.error.SolverError:
         return None
     if pp.problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and pp.v.f.value is not None:
