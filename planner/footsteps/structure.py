@@ -481,11 +481,15 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
             }  # fmt: skip
             seen |= frontier
         if b not in seen:
+            # the reachable region nearest the goal region: where the walk is blocked
+            last = min(seen, key=lambda r: (dist[r, b], r))
+            cx, cy = struct.regions[last].centroid[:2]
             raise InfeasibleError(
                 "footsteps",
                 f"the goal region {b} of leg {k} cannot be reached from its start region {a}: "
-                f"no chain of regions with gaps below the step bound "
-                f"{struct.step_bound[k]:.3f} m and height changes below Δz_max = {dz:.3f} m",
+                f"no region within a step ({struct.step_bound[k]:.3f} m, height change "
+                f"≤ Δz_max = {dz:.3f} m) of region {last} (x = {cx:.2f} m, y = {cy:.2f} m) "
+                f"toward the goal; region {last} is {dist[last, b]:.3f} m from the goal region",
             )
         own = max(own, hops)
         steps = 0 if own == 0 else k + (own - 1) * n + 1

@@ -162,6 +162,9 @@ def test_unreachable_goal_region_is_infeasible():
     with pytest.raises(InfeasibleError) as e:
         run(sc)
     assert "cannot be reached" in e.value.reason
+    # the blocking region is named, with where it is
+    assert "of region 0 (x = 0.00 m, y = 0.00 m) toward the goal" in e.value.reason
+    assert "1.050 m from the goal region" in e.value.reason  # both inset by 2.5 cm
 
 
 # --- structure: geometry used for pruning ------------------------------------------------
