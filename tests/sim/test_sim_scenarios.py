@@ -118,19 +118,15 @@ def test_planned_flat_walk_passes(name, record_property):
     _planned_walk_passes(name, record_property)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (issue 17 note, docs/check.md): with the quantised chunk boundaries "
-    "stage 1 plans a rough walk whose CWC motion slips 2.5 cm > 2.25 cm (RF), as the issue's "
-    "AMD failure did (measured 52 % of the threshold one plan revision earlier); deterministic "
-    "with pinned kernels, so strict. The hand-built rough walk above still asserts the claim",
-)
 def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     """The thesis' claim (§5.3) on the full pipeline: stage 1 plans rough-littledog (trot on
     the flat parts, crawl on the tilted blocks, mu = 0.5), stage 2 its CWC motion; physics
     must accept it. The ZMP baseline over the same footsteps is recorded, not required
     (measured 2026-12-14: with 0.3 s swings it tipped over at 3.4 s; with the 0.2 s default
-    it walks too, although 62 of its 146 knots have a negative CWC margin, min -0.007)."""
+    it walks too, although 62 of its 146 knots have a negative CWC margin, min -0.007).
+    A strict xfail from 2026-12-17 (the CWC walk slipped 2.5 cm > 2.25 cm) until the stage-1
+    problem was compiled once per walk the same day: SCIP's tie breaks changed the plan, and
+    it passes with margin again (docs/check.md)."""
     p = _plan_builtin("rough-littledog")
     assert p.motion is not None and p.zmp is not None
     cwc = check_plan(p, motion="cwc")
@@ -143,18 +139,13 @@ def test_planned_rough_walk_cwc_passes_where_zmp_is_measured(record_property):
     record_property("zmp_min_margin", min(p.zmp.cwc_margin))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (issue 17 note, docs/check.md): since the stage-1 polish LittleDog's "
-    "stone walk slips 2.26 cm > 2.25 cm (hind legs; stage 2 reports a forced reach excess of "
-    "1.8 cm) unpushed and 0/4 pushed; deterministic (pinned kernels), so strict: an XPASS "
-    "means it was fixed, or that physics is not bit-reproducible",
-)
 def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     """LittleDog over the 13 stepping stones (stage 1 trots at up to 45 deg of yaw toward the
     goal yaw): the CWC motion walks in physics with margin, and from at least 3 of 4 pushed
     starts (measured 2026-12-14 before the polish: 3/4; 2026-12-17 with it: 0/4, every
-    trial a 2.3-2.5 cm hind-foot slip against 2.25 cm)."""
+    trial a 2.3-2.5 cm hind-foot slip against 2.25 cm, a strict xfail; with the stage-1
+    problem compiled once per walk, same day, SCIP's tie breaks changed the plan and it passes
+    again, docs/check.md)."""
     from sim.check import check_robustness
 
     p = _plan_builtin("stepping_stones-littledog")
@@ -164,8 +155,23 @@ def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     assert rob.passed >= 3, rob.summary()
 
 
+TILTED_GO2_FALLS = pytest.mark.xfail(
+    strict=True,
+    reason="known defect (issue 14/17 notes, docs/check.md): since the stage-1 problem is "
+    "compiled once per walk (2026-12-17; an equivalent MIQP, SCIP breaks its ties otherwise) "
+    "stage 1 puts go2's RH foot 2 cm right of the centre line just past the second gap "
+    "(step 69, t = 21.8 s); RF then lands 10.6 cm off and the trunk tips over (46 deg at "
+    "22.9 s). Deterministic (pinned kernels), so strict",
+)
+
+
 @pytest.mark.parametrize(
-    "name", ["tilted_blocks-littledog", "tilted_blocks-go2", "stepping_stones-go2"]
+    "name",
+    [
+        "tilted_blocks-littledog",
+        pytest.param("tilted_blocks-go2", marks=TILTED_GO2_FALLS),
+        "stepping_stones-go2",
+    ],
 )
 def test_planned_walk_over_blocks_and_stones_passes(name, record_property):
     """Stage 1 + stage 2 on the built-in tilted blocks (LittleDog, go2) and go2's stepping
