@@ -189,7 +189,7 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
     (:func:`.builder.compiled_polish`); on success its variables hold the first answer."""
     t0 = time.perf_counter()
     names = _names(pp)
-    best: tuple[float, dict, float] | None = None
+    best: tuple[float, dict, float, list] | None = None
     tries = 0
     for frac in STRIDES:
         stride = frac * st.max_stride
@@ -200,16 +200,24 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
             tries += 1
             obj = _solve_fixed(pp, names, vals)
             if obj is not None and (best is None or obj < best[0] - 1e-9):
-                best = (obj, vals, stride)
+                point = [None if x.value is None else np.array(x.value) for x in _point(pp)]
+                best = (obj, vals, stride, point)
                 if wait and _progress(st, pp, stride) >= 0.9:
                     break  # walked (nearly) the planned way: no second QP
         if best is not None:  # a shorter stride only where this one found nothing
             break
     if best is None:
         return None
-    if tries > 1:  # put the best point back into pp's variables
-        _solve_fixed(pp, names, best[1])
+    for x, val in zip(_point(pp), best[3]):  # the best point back into pp's variables
+        if val is not None:
+            x.value = val
     return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries)
+
+
+def _point(pp: PolishProblem) -> list:
+    """The variables a plan is read from (plan._read_out) and the fixed binaries."""
+    v = pp.v
+    return [v.f, v.theta, *integer_variables(v)]
 
 
 def _progress(st: Structure, pp: PolishProblem, stride: float) -> float:

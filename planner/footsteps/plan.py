@@ -51,15 +51,19 @@ def edge_margin(robot: RobotModel) -> float:
     return float(robot.foot_radius + 0.1 * robot.nominal_height)
 
 
-def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, N, params):
+def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, N, params,
+                   miqp: bool = True):  # fmt: skip
     """One chunk's structure and its compiled MIQP with the parameters set (the first solve,
     the retry with the other region form and the re-solve without trimming share it). Every
-    chunk of a walk uses the walk's yaw grid, so chunks of equal length share one problem."""
+    chunk of a walk uses the walk's yaw grid, so chunks of equal length share one problem.
+    ``miqp=False``: the structure only (first answers need the polish QP, not the MIQP)."""
     yaw_range = walk_yaw_range(scenario.start.yaw, scenario.goal.yaw, params)
     st = build_structure(
         robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, N, params,
         yaw_range,
     )  # fmt: skip
+    if not miqp:
+        return st, None
     c = compiled(st, scenario.costs)
     set_parameters(c, st, scenario.costs)
     return st, c
@@ -339,7 +343,7 @@ class _Walk:
                 acc.limits.append("timelimit")
                 acc.messages.append(f"time limit reached before chunk {k}")
                 return acc
-            st, c = _chunk_problem(*here, params)
+            st, c = _chunk_problem(*here, params, miqp=exact)
             fa, pp = None, None
             if not exact or fallback:
                 pp = compiled_polish(st, sc.costs)

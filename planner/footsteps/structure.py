@@ -281,6 +281,32 @@ def yaw_reference(st: Structure) -> np.ndarray:
     return st.start_yaw + np.sign(d) * np.minimum(abs(d), rate * m)
 
 
+_DISTANCES: dict[str, np.ndarray] = {}
+
+
+def region_distances(regions: list[ConvexRegion]) -> np.ndarray:
+    """(R, R) horizontal distances between the regions [m], kept per terrain (by content):
+    every chunk of a walk and every replan of an unchanged terrain uses the same matrix."""
+    h = hashlib.sha1()
+    for r in regions:
+        h.update(np.ascontiguousarray(r.vertices[:, :2], dtype=float).tobytes())
+        h.update(b"|")
+    key = h.hexdigest()
+    hit = _DISTANCES.get(key)
+    if hit is None:
+        R = len(regions)
+        hit = np.zeros((R, R))
+        for a in range(R):
+            for b in range(a + 1, R):
+                hit[a, b] = hit[b, a] = polygon_distance(
+                    regions[a].vertices[:, :2], regions[b].vertices[:, :2]
+                )
+        if len(_DISTANCES) > 32:
+            _DISTANCES.clear()
+        _DISTANCES[key] = hit
+    return hit.copy()
+
+
 def walk_yaw_range(start_yaw: float, goal_yaw: float, params: FootstepParams):
     """The yaw interval a walk from ``start_yaw`` to ``goal_yaw`` may use [rad]."""
     return (min(start_yaw, goal_yaw) - params.yaw_margin,
@@ -379,12 +405,7 @@ def build_structure(
     # region pruning (forward reachability: a leg's j-th own step is within j step bounds of
     # its start foothold, hop by hop over the region graph)
     R = len(regions)
-    dist = np.zeros((R, R))
-    for a in range(R):
-        for b in range(a + 1, R):
-            dist[a, b] = dist[b, a] = polygon_distance(
-                regions[a].vertices[:, :2], regions[b].vertices[:, :2]
-            )
+    dist = region_distances(regions)
     zlo = np.array([r.vertices[:, 2].min() for r in regions])
     zhi = np.array([r.vertices[:, 2].max() for r in regions])
     dz = robot.dz_max
