@@ -65,6 +65,7 @@ TIME_LIMIT_MARGIN_S = 60.0
 #: from an environment without them (numerics/)
 PRELOAD = [
     "numerics", "numpy", "scipy.sparse", "pydantic", "cvxpy", "pyscipopt", "clarabel", "app.jobs",
+    "app.warm",  # compiles one scenario's stage-1 problems if LEGSTUDIO_WARM_SCENARIO is set
 ]  # fmt: skip
 
 

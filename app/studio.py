@@ -16,6 +16,7 @@ import copy
 import json
 import logging
 import math
+import os
 import threading
 import time
 from typing import Any
@@ -1459,7 +1460,11 @@ def run_studio(
     """
     if runner is None:
         from app.jobs import JobRunner
+        from app.warm import WARM_ENV
 
+        # the runner's fork server compiles this scenario's stage-1 problems before the first
+        # job (app/warm.py): replans after moving start or goal then compile nothing
+        os.environ.setdefault(WARM_ENV, scenario)
         runner = JobRunner(max_workers=2)
     server = viser.ViserServer(host=host, port=port, verbose=False)
     studio = Studio(server, runner, scenario)

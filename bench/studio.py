@@ -27,12 +27,15 @@ def _free_port() -> int:
 
 def run() -> str:
     import copy
+    import os
 
     import viser
 
     from app.jobs import JobRunner
     from app.studio import Studio
+    from app.warm import WARM_ENV
 
+    os.environ.setdefault(WARM_ENV, SCENARIO)  # as `legstudio studio` does (app/warm.py)
     server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
     runner = JobRunner(max_workers=1)
     studio = Studio(server, runner, SCENARIO)
