@@ -165,7 +165,6 @@ def plan_footsteps(
     if strategy == "anytime":
         # pass 1: the whole walk from first answers (no branching), a plan in a few QPs
         first = walk.run(exact=False, deadline=deadline)
-        walk.first_done = first.complete
         if first.complete:
             t = time.perf_counter() - t_start
             first.result_extras["first_solution_s"] = t
@@ -322,7 +321,6 @@ class _Walk:
         self.robot, self.regions = robot, regions
         self.start, self.start_reg, self.goal, self.goal_reg = start, start_reg, goal, goal_reg
         self.scenario, self.params, self.chunk, self.report = scenario, params, chunk, report
-        self.first_done = False  # a complete first-answer plan exists (pass 1)
 
     def run(self, *, exact: bool, deadline: float, fallback: bool = False) -> _Pass:
         """One pass over the walk: chunks of :attr:`chunk` steps, each from the previous
@@ -338,11 +336,6 @@ class _Walk:
             k = acc.chunks + 1
             here = (robot, self.regions, acc.stance, acc.stance_reg, acc.yaw, self.goal,
                     self.goal_reg, sc, Nc)  # fmt: skip
-            if exact and fallback and time.perf_counter() > deadline and self.first_done:
-                # out of time with a complete first plan: stop here (the caller keeps it)
-                acc.limits.append("timelimit")
-                acc.messages.append(f"time limit reached before chunk {k}")
-                return acc
             st, c = _chunk_problem(*here, params, miqp=exact)
             fa, pp = None, None
             if not exact or fallback:
@@ -431,7 +424,13 @@ class _Walk:
             # the MIQP failed where a feasible point exists (a time-out without incumbent,
             # a numerical failure; "infeasible" here is the solver's error, the first answer
             # proves feasibility): the first answer is the chunk
-            acc.messages.append(f"chunk {k}: {out.message}; its first answer kept")
+            if out.limit == "timelimit" and out.solve_time_s == 0.0:
+                # past the stage's time limit: this and every later chunk is its first answer
+                if not any("first answers from here" in m for m in acc.messages):
+                    acc.messages.append(f"time limit reached before chunk {k}: first answers "
+                                        "from here")  # fmt: skip
+            else:
+                acc.messages.append(f"chunk {k}: {out.message}; its first answer kept")
             acc.statuses.append("feasible")
             acc.objective = (acc.objective or 0.0) + fa.objective
             log["chosen"] = "first"

@@ -141,15 +141,16 @@ def test_scenario_without_solver_settings_plans_like_the_builtin():
 
 
 def test_time_limit_keeps_the_first_plan_and_says_so():
-    """A 0.1 s budget on the 84-step stone walk: the exact pass stops at once, the plan is the
-    complete first-answer walk, marked feasible and stopped by the time limit."""
+    """A 0.1 s budget on the 84-step stone walk: no MIQP runs, every chunk of the exact pass
+    takes its first answer, the walk is complete, marked feasible and stopped by the time
+    limit (said once in the message)."""
     sc = builtin("stepping_stones-littledog")
     robot = robots.load("littledog")
     regions = sc.region_objects()
     res = plan_footsteps(sc, robot, regions, time_limit_s=0.1)
     assert res.status == "feasible"
     assert res.extras["stopped_by"] == "time_limit"
-    assert "time limit" in res.message
+    assert res.message.count("time limit reached before chunk 1: first answers from here") == 1
     assert all(c["chosen"] == "first" for c in res.extras["chunk_log"])
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
