@@ -40,7 +40,7 @@ def yaw_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
     S = v.seg
     assert S is not None
     M, K = st.M, len(segs)
-    cons: list[cp.Constraint] = [cp.sum(S, axis=1) == 1, S <= v.seg_mask]
+    cons: list[cp.Constraint] = [cp.sum(S, axis=1) == 1, S <= v.seg_mask]  # type: ignore[assignment]
     if st.params.yaw_formulation == "shared":
         tk = cp.Variable((M, K), name="theta_k")
         ones = np.ones((M, 1))
