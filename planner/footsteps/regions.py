@@ -39,7 +39,7 @@ def region_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         return [f[:, :2] @ reg.A_xy.T <= reg.b_xy[None, :],
                 f[:, 2] == a * f[:, 0] + b * f[:, 1] + c]  # fmt: skip
     H = v.H
-    cons: list[cp.Constraint] = [cp.sum(H, axis=1) == 1, H <= v.allowed]  # eq. 3.7  # type: ignore[assignment]
+    cons: list[cp.Constraint] = [cp.sum(H, axis=1) == 1, H <= v.allowed]  # type: ignore[assignment]  # eq. 3.7
     if st.params.region_formulation == "hull":
         return cons + _hull(v, st)
     return cons + _bigm(v, st)
