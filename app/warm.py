@@ -15,6 +15,7 @@ Nothing here may stop the fork server: a failure is logged and ignored.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import time
@@ -52,3 +53,7 @@ if os.environ.get(WARM_ENV):  # imported by the fork server of a studio's job ru
         warm(os.environ[WARM_ENV])
     except Exception:  # never take the fork server down
         log.exception("warming the stage-1 problems of %s failed", os.environ.get(WARM_ENV))
+    # the compiled problems are large object graphs: out of the collector's sight, so the
+    # children neither scan them on every full collection nor copy their pages by touching
+    # them (the fork pattern of the gc.freeze documentation)
+    gc.freeze()
