@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import robots
+from planner.errors import PlanningError
 from planner.footsteps import builder as _builder
 from planner.footsteps import plan_footsteps
 from planner.footsteps.plan import plan_first
@@ -67,17 +68,23 @@ def horizons() -> str:
                 sc = _scenario(name, N, "exact")
                 _builder._CACHE.clear()
                 t0 = time.perf_counter()
-                ex = plan_footsteps(sc, robots.load(robot_id), sc.region_objects(),
-                                    allow_partial=True)  # fmt: skip
+                try:
+                    ex = plan_footsteps(sc, robots.load(robot_id), sc.region_objects(),
+                                        allow_partial=True)  # fmt: skip
+                except PlanningError as e:  # e.g. SCIP stopped with no incumbent
+                    ex, why = None, str(e).split(":")[1].strip()[:40]
                 t_ex = time.perf_counter() - t0
-                gap = "—" if ex.gap is None else f"{ex.gap:.1e}"
-                if ex.status != "optimal":
-                    gap += f" ({ex.status}, {ex.extras.get('stopped_by')})"
+                if ex is None:
+                    gap, ex_dist = f"— ({why})", "—"
+                else:
+                    gap = "—" if ex.gap is None else f"{ex.gap:.1e}"
+                    if ex.status != "optimal":
+                        gap += f" ({ex.status}, {ex.extras.get('stopped_by')})"
+                    ex_dist = f"{ex.extras['goal_distance_m']:.3f}"
                 fd = "none" if fa is None else f"{fa.extras['goal_distance_m']:.3f}"
                 rows.append(
                     f"| {scene} | {robot_id} | {N} | {warm:.3f} | {cold - warm:.2f} | {fd} "
-                    f"| {t_ex:.2f} | {gap} | {ex.extras['goal_distance_m']:.3f} "
-                    f"| {THESIS[N]} |"
+                    f"| {t_ex:.2f} | {gap} | {ex_dist} | {THESIS[N]} |"
                 )
                 print(rows[-1], flush=True)
     return "\n".join(rows)
