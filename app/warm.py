@@ -26,7 +26,7 @@ log = logging.getLogger(__name__)
 
 def warm(name: str) -> float:
     """Compile the first-answer QPs and the chunk MIQPs of built-in scenario ``name`` (the
-    caches of planner/footsteps/builder.py); the seconds it took."""
+    caches of planner/footsteps/builder.py); the seconds it took (0 for any other name)."""
     import cvxpy as cp
 
     import robots
@@ -36,6 +36,8 @@ def warm(name: str) -> float:
     from terrains import scenarios
 
     t0 = time.perf_counter()
+    if name not in scenarios.names():  # a scenario file: its problems compile in the job
+        return 0.0
     sc = Scenario.model_validate(scenarios.load(name))
     robot = robots.load(sc.robot)
     stage1.plan_first(sc, robot, sc.region_objects(), allow_partial=True)  # the QPs

@@ -29,3 +29,7 @@ def test_warm_compiles_what_a_moved_goal_replan_uses():
     res = plan_first(sc, robots.load(sc.robot), sc.region_objects(), allow_partial=True)
     assert res is not None
     assert set(builder._POLISH) == polish_keys  # nothing new compiled
+
+
+def test_warm_ignores_what_is_not_a_builtin():
+    assert warm("no-such-scenario.json") == 0.0
