@@ -68,3 +68,11 @@ def test_02_posts_to_a_server_and_saves(tmp_path, capsys):
     assert plan["scenario"]["name"] == "flat-littledog"
     printed = capsys.readouterr().out
     assert "done" in printed and "wrote" in printed
+
+
+@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
+def test_04_prints_the_first_plan_then_the_final_one(capsys):
+    assert _load(EXAMPLES / "04_anytime_first_plan.py").main(["flat-littledog"]) == 0
+    out = capsys.readouterr().out
+    assert out.index("first plan after") < out.index("final plan after")
+    assert out.count("incumbent at") == 2 and "gap none (not proven)" in out
