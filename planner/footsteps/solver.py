@@ -73,8 +73,14 @@ def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float 
             warnings.simplefilter("ignore", RuntimeWarning)
             _call(problem, name, limit, settings, scip_params)
     except cp.error.SolverError as e:
-        return SolveOutcome("error", f"{name} failed: {e}", name, None,
-                            time.perf_counter() - t0, None)  # fmt: skip
+        elapsed = time.perf_counter() - t0
+        if elapsed >= 0.95 * limit:
+            # cvxpy raises when SCIP stops at its time limit with no solution: say that (it is
+            # a limit, not a failure; the anytime strategy keeps the chunk's first answer)
+            return SolveOutcome("error", f"{name}: time limit {limit:g} s reached with no "
+                                "incumbent", name, None, elapsed, None,
+                                limit="timelimit")  # fmt: skip
+        return SolveOutcome("error", f"{name} failed: {e}", name, None, elapsed, None)
     elapsed = time.perf_counter() - t0
     gap, native = _gap(problem, name)
     st = problem.status

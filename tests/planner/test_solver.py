@@ -1,0 +1,34 @@
+"""planner/footsteps/solver.py: how a solver's outcome is named (no MIQP is solved here)."""
+
+from __future__ import annotations
+
+import time
+
+import cvxpy as cp
+
+from planner.footsteps.solver import solve
+from planner.scenario import SolverSettings
+
+
+class _Raises:
+    """Stands in for a cvxpy problem whose solver raises after ``wait`` seconds (what cvxpy
+    does when SCIP stops with no solution)."""
+
+    def __init__(self, wait: float) -> None:
+        self.wait = wait
+
+    def solve(self, **_kw) -> None:
+        time.sleep(self.wait)
+        raise cp.error.SolverError("Solver 'SCIP' failed.")
+
+
+def test_no_incumbent_at_the_time_limit_is_a_limit_not_a_failure():
+    out = solve(_Raises(0.2), SolverSettings(), time_limit_s=0.1)  # type: ignore[arg-type]
+    assert out.status == "error" and out.limit == "timelimit"
+    assert "time limit 0.1 s reached with no incumbent" in out.message
+
+
+def test_an_early_solver_error_is_a_failure():
+    out = solve(_Raises(0.0), SolverSettings(), time_limit_s=30.0)  # type: ignore[arg-type]
+    assert out.status == "error" and out.limit is None
+    assert out.message.startswith("scip failed")
