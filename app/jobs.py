@@ -164,8 +164,6 @@ def run_check(payload: dict, progress: Callable[[float, str], None] | None = Non
         from sim.check import check_plan
     except ImportError as e:
         raise CheckUnavailable(f"the MuJoCo check is not available in this build ({e})") from None
-    import inspect
-
     plan_doc = Plan.model_validate(payload)
     if progress is not None and "progress" in inspect.signature(check_plan).parameters:
         result = check_plan(plan_doc, progress=progress)  # pyright: ignore[reportCallIssue]

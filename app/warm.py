@@ -27,11 +27,8 @@ log = logging.getLogger(__name__)
 def warm(name: str) -> float:
     """Compile the first-answer QPs and the chunk MIQPs of built-in scenario ``name`` (the
     caches of planner/footsteps/builder.py); the seconds it took (0 for any other name)."""
-    import cvxpy as cp
-
     import robots
-    from planner.footsteps import plan as stage1
-    from planner.footsteps.solver import CANON_BACKEND
+    from planner.footsteps.plan import precompile
     from planner.scenario import Scenario
     from terrains import scenarios
 
@@ -39,14 +36,7 @@ def warm(name: str) -> float:
     if name not in scenarios.names():  # a scenario file: its problems compile in the job
         return 0.0
     sc = Scenario.model_validate(scenarios.load(name))
-    robot = robots.load(sc.robot)
-    stage1.plan_first(sc, robot, sc.region_objects(), allow_partial=True)  # the QPs
-    walk, _, _ = stage1._prepare(sc, robot, sc.region_objects(), None, True, stage1._noop)
-    for N in sorted({walk.chunk, sc.max_footsteps % walk.chunk} - {0}):
-        here = (robot, walk.regions, walk.start, walk.start_reg, sc.start.yaw, walk.goal,
-                walk.goal_reg, sc, N)  # fmt: skip
-        _st, c = stage1._chunk_problem(*here, walk.params)
-        c.problem.get_problem_data(cp.SCIP, canon_backend=CANON_BACKEND)  # cached in c.problem
+    precompile(sc, robots.load(sc.robot), sc.region_objects())
     return time.perf_counter() - t0
 
 

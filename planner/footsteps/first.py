@@ -36,6 +36,7 @@ import math
 import time
 import warnings
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import cvxpy as cp
 import numpy as np
@@ -56,6 +57,21 @@ class FirstAnswer:
     solve_time_s: float  # wall time of the choice and the QP(s) [s]
     stride_m: float  # trunk stride per cycle used [m]
     tries: int  # QPs solved (one per stride tried)
+    point: Point  # the solution, detached from the QP (which later solves overwrite)
+
+
+class Point:
+    """A solved point as the plan read-out sees a problem (``point.v.f.value`` ...), copied
+    out of the polish QP's variables: f, theta and the fixed binaries."""
+
+    def __init__(self, pp: PolishProblem) -> None:
+        v = pp.v
+        names = ("f", "theta", "t", "T", "H", "seg", "seg_cos", "dz_up", "dz_down")
+        self.v = SimpleNamespace(**{k: _copy(getattr(v, k)) for k in names})
+
+
+def _copy(x):
+    return None if x is None else SimpleNamespace(value=np.array(x.value, copy=True))
 
 
 def gait_groups(st: Structure) -> list[list[int]]:
@@ -186,10 +202,10 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
     """Choose the integers (module doc) and solve the chunk's polish QP with them fixed.
 
     ``pp`` must be the polish problem of ``st`` with its Parameters set
-    (:func:`.builder.compiled_polish`); on success its variables hold the first answer."""
+    (:func:`.builder.compiled_polish`); the answer's point is a copy (:class:`Point`)."""
     t0 = time.perf_counter()
     names = _names(pp)
-    best: tuple[float, dict, float, list] | None = None
+    best: tuple[float, dict, float, Point] | None = None
     tries = 0
     for frac in STRIDES:
         stride = frac * st.max_stride
@@ -200,24 +216,14 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
             tries += 1
             obj = _solve_fixed(pp, names, vals)
             if obj is not None and (best is None or obj < best[0] - 1e-9):
-                point = [None if x.value is None else np.array(x.value) for x in _point(pp)]
-                best = (obj, vals, stride, point)
+                best = (obj, vals, stride, Point(pp))
                 if wait and _progress(st, pp, stride) >= 0.9:
                     break  # walked (nearly) the planned way: no second QP
         if best is not None:  # a shorter stride only where this one found nothing
             break
     if best is None:
         return None
-    for x, val in zip(_point(pp), best[3]):  # the best point back into pp's variables
-        if val is not None:
-            x.value = val
-    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries)
-
-
-def _point(pp: PolishProblem) -> list:
-    """The variables a plan is read from (plan._read_out) and the fixed binaries."""
-    v = pp.v
-    return [v.f, v.theta, *integer_variables(v)]
+    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3])
 
 
 def _progress(st: Structure, pp: PolishProblem, stride: float) -> float:
@@ -250,16 +256,7 @@ def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | Non
 
 
 def _names(pp: PolishProblem) -> list[str]:
-    """The key of :func:`choose` for each fixed variable of ``pp`` (polish order)."""
+    """The key of :func:`choose` for each fixed variable of ``pp`` (polish order): the
+    variable's name, the separate form's cosine selectors taking the sine ones'."""
     v = pp.v
-    out = []
-    for x in integer_variables(v):
-        if x is v.seg:
-            out.append("seg")
-        elif x is v.seg_cos:
-            out.append("seg")  # the separate form's cosine selectors equal the sine ones
-        elif x is v.H:
-            out.append("H")
-        else:
-            out.append(x.name())
-    return out
+    return ["seg" if x is v.seg_cos else x.name() for x in integer_variables(v)]

@@ -118,6 +118,25 @@ def plan_first(
     return acc.result(walk, need, full, inc, t)
 
 
+def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion]) -> None:
+    """Compile ``scenario``'s stage-1 problems into the builder's caches: the first-answer QPs
+    (by running pass 1) and the chunk MIQPs of every chunk length the walk uses. Replans that
+    change only start or goal then compile nothing (app/warm.py does this in the job runner's
+    fork server)."""
+    import cvxpy as cp
+
+    from planner.footsteps.solver import CANON_BACKEND
+
+    walk, _, _ = _prepare(scenario, robot, regions, None, True, _noop)
+    walk.run(exact=False, deadline=math.inf)
+    N_total = scenario.max_footsteps
+    for N in sorted({walk.chunk, N_total % walk.chunk} - {0}):
+        here = (robot, walk.regions, walk.start, walk.start_reg, scenario.start.yaw, walk.goal,
+                walk.goal_reg, scenario, N)  # fmt: skip
+        _st, c = _chunk_problem(*here, walk.params)
+        c.problem.get_problem_data(cp.SCIP, canon_backend=CANON_BACKEND)  # kept in c.problem
+
+
 def plan_footsteps(
     scenario: Scenario,
     robot: RobotModel,
@@ -191,9 +210,7 @@ def plan_footsteps(
         final = first
     if final.status is None:  # no chunk planned (the first MIQP failed)
         raise PlanningError("footsteps", final.fatal or "stage 1 failed", final.problem)
-    if final.objective is not None:
-        incumbents.append({"t": round(t_final, 4), "objective": final.objective,
-                           "gap": final.gap})  # fmt: skip
+    incumbents.append({"t": round(t_final, 4), "objective": final.objective, "gap": final.gap})
     res = final.result(walk, need, full, incumbents, t_final)
     if first is not None and first.complete:
         res.extras["first_solution_s"] = first.result_extras["first_solution_s"]
@@ -230,7 +247,7 @@ class _Pass:
         self.statuses: list[str] = []
         self.gaps: list[float] = []
         self.build_t = self.solve_t = 0.0
-        self.objective: float | None = 0.0
+        self.objective = 0.0  # the sum of the chunks' MIQP objectives
         self.solver = ""
         self.messages: list[str] = []
         self.chunk_log: list[dict] = []
@@ -352,20 +369,16 @@ class _Walk:
                     return acc
                 acc.solve_t += fa.solve_time_s
                 acc.statuses.append("feasible")
-                acc.objective = (acc.objective or 0.0) + fa.objective
+                acc.objective += fa.objective
                 acc.solver = "first answer (Clarabel)"
                 log.update(status="feasible", chosen="first")
                 acc.chunk_log.append(log)
                 acc.chunks += 1
-                executed, trimmed = acc.add(pp, st, robot)
+                executed, trimmed = acc.add(fa.point, st, robot)
             else:
                 self.report(0.25 + 0.45 * acc.used / N_total, f"footsteps: chunk {k}, "
                             f"{Nc} steps")  # fmt: skip
-                first_steps = None
-                if fa is not None:  # keep the first answer's point: polish reuses pp
-                    first_steps = _snapshot(pp)
-                outcome = self._exact_chunk(acc, st, c, here, deadline, log, k, first_steps,
-                                            fa)  # fmt: skip
+                outcome = self._exact_chunk(acc, st, c, here, deadline, log, k, fa)
                 if outcome is None:
                     return acc
                 executed, trimmed = outcome
@@ -378,7 +391,7 @@ class _Walk:
         acc.complete = True
         return acc
 
-    def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, first_steps, fa):
+    def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, fa):
         """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails."""
         sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
         N_total, Nc = sc.max_footsteps, st.N
@@ -392,7 +405,8 @@ class _Walk:
         # one, a chunk gets at least 2 s (a plan needs every chunk)
         left = max(min(remaining, 2 * remaining / chunks_left), 0.0 if fa else 2.0)
         t0 = time.perf_counter()
-        if fa is not None and remaining <= 0.5:
+        late = fa is not None and remaining <= 0.5  # past the stage's limit: no MIQP
+        if late:
             out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
                                None, limit="timelimit")  # fmt: skip
         else:
@@ -424,17 +438,16 @@ class _Walk:
             # the MIQP failed where a feasible point exists (a time-out without incumbent,
             # a numerical failure; "infeasible" here is the solver's error, the first answer
             # proves feasibility): the first answer is the chunk
-            if out.limit == "timelimit" and out.solve_time_s == 0.0:
-                # past the stage's time limit: this and every later chunk is its first answer
+            if late:  # this and every later chunk is its first answer
                 if not any("first answers from here" in m for m in acc.messages):
                     acc.messages.append(f"time limit reached before chunk {k}: first answers "
                                         "from here")  # fmt: skip
             else:
                 acc.messages.append(f"chunk {k}: {out.message}; its first answer kept")
             acc.statuses.append("feasible")
-            acc.objective = (acc.objective or 0.0) + fa.objective
+            acc.objective += fa.objective
             log["chosen"] = "first"
-            return acc.add(_restore(first_steps), st, robot)
+            return acc.add(fa.point, st, robot)
         if out.status == "infeasible":
             raise InfeasibleError(
                 "footsteps",
@@ -457,7 +470,7 @@ class _Walk:
         if out.gap is not None:
             acc.gaps.append(out.gap)
         if out.objective is not None:
-            acc.objective = (acc.objective or 0.0) + out.objective
+            acc.objective += out.objective
         if out.message:
             acc.messages.append(f"chunk {k}: {out.message}")
         t_val = np.round(np.asarray(c.v.t.value)).astype(int)
@@ -484,36 +497,12 @@ class _Walk:
             if pol.status == "optimal":
                 chosen = pp
                 if out.objective is not None and pol.objective is not None:
-                    acc.objective = (acc.objective or 0.0) + pol.objective - out.objective
+                    acc.objective += pol.objective - out.objective
             else:
                 acc.messages.append(f"chunk {k}: {pol.message}; the MIQP's footholds kept")
         log["polish"] = polish_log
         log["chosen"] = "miqp"
         return acc.add(chosen, st, robot)
-
-
-class _Point:
-    """A solved point detached from a compiled problem (the variables' values)."""
-
-    def __init__(self, v) -> None:
-        self.v = v
-
-
-def _snapshot(pp) -> dict:
-    v = pp.v
-    out = {"f": v.f.value, "t": v.t.value, "T": v.T.value, "theta": v.theta.value,
-           "H": None if v.H is None else v.H.value}  # fmt: skip
-    return {k: None if x is None else np.array(x, copy=True) for k, x in out.items()}
-
-
-def _restore(snap: dict) -> _Point:
-    from types import SimpleNamespace
-
-    def val(x):
-        return None if x is None else SimpleNamespace(value=x)
-
-    return _Point(SimpleNamespace(f=val(snap["f"]), t=val(snap["t"]), T=val(snap["T"]),
-                                  theta=val(snap["theta"]), H=val(snap["H"])))  # fmt: skip
 
 
 def _stopped_by(limits: list[str]) -> str | None:
