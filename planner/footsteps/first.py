@@ -245,8 +245,10 @@ def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | Non
     for (x, p), name in zip(pp.fixed, names):
         p.value = vals[name].reshape(x.shape) if name in vals else np.zeros(x.shape)
     try:
-        with warnings.catch_warnings():  # "may be inaccurate": the status says so
+        with warnings.catch_warnings():  # "may be inaccurate": the status says so; cvxpy's
+            # bound propagation warns on the NaN bounds of Parameter products (as solver.py)
             warnings.simplefilter("ignore", UserWarning)
+            warnings.simplefilter("ignore", RuntimeWarning)
             pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
     except cp.error.SolverError:
         return None

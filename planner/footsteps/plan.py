@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -134,7 +135,9 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
         here = (robot, walk.regions, walk.start, walk.start_reg, scenario.start.yaw, walk.goal,
                 walk.goal_reg, scenario, N)  # fmt: skip
         _st, c = _chunk_problem(*here, walk.params)
-        c.problem.get_problem_data(cp.SCIP, canon_backend=CANON_BACKEND)  # kept in c.problem
+        with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
+            warnings.simplefilter("ignore", RuntimeWarning)
+            c.problem.get_problem_data(cp.SCIP, canon_backend=CANON_BACKEND)  # kept in c.problem
 
 
 def plan_footsteps(

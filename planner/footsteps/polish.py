@@ -32,6 +32,7 @@ stops at its feasibility and gap tolerances).
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -103,7 +104,9 @@ def polish(pp: PolishProblem, miqp: Variables) -> PolishOutcome:
         p.value = np.round(np.asarray(src.value, dtype=float)).reshape(x.shape)
     t0 = time.perf_counter()
     try:
-        pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
+        with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
+            warnings.simplefilter("ignore", RuntimeWarning)
+            pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
     except cp.error.SolverError as e:
         return PolishOutcome("failed", f"polish QP: {e}", time.perf_counter() - t0, None, None)
     dt = time.perf_counter() - t0
