@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.frames import rot2
+
 
 @dataclass(frozen=True)
 class LegGeometry:
@@ -130,8 +132,7 @@ class RobotModel:
 
         The z component is relative to the ground (0); callers put the feet on terrain.
         """
-        c, s = np.cos(yaw), np.sin(yaw)
-        R = np.array([[c, -s], [s, c]])
+        R = rot2(yaw)
         feet = np.array([leg.nominal_foot_B[:2] for leg in self.legs])
         xy_W = feet @ R.T + np.asarray(xy, dtype=float)
         return np.column_stack([xy_W, np.zeros(len(self.legs))])

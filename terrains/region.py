@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.frames import wrap_angle
+
 #: vertices may deviate from their best-fit plane by at most this much [m]
 PLANARITY_TOL = 1e-6
 #: a region must enclose at least this area in projection [m^2]
@@ -97,7 +99,7 @@ class ConvexRegion:
         # the winding must be a simple polygon: total turning of exactly 2π
         ang = np.arctan2(edges[:, 1], edges[:, 0])
         turn = np.diff(np.concatenate([ang, ang[:1]]))
-        turn = (turn + np.pi) % (2 * np.pi) - np.pi
+        turn = np.asarray(wrap_angle(turn))
         if not np.isclose(turn.sum(), 2 * np.pi, atol=1e-6):
             raise RegionError("polygon is self-intersecting")
         # outward edge normals (CCW polygon: rotate edge by -90°)

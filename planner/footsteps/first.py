@@ -43,7 +43,8 @@ import numpy as np
 
 from planner.footsteps.polish import PolishProblem, integer_variables
 from planner.footsteps.solver import CANON_BACKEND
-from planner.footsteps.structure import Structure, point_region_distance, rot, yaw_reference
+from planner.footsteps.structure import Structure, point_region_distance, yaw_reference
+from planner.frames import rot2
 
 #: stride per cycle tried in turn, as fractions of ``Structure.max_stride`` [-]
 STRIDES = (0.8, 0.55, 0.35)
@@ -131,7 +132,7 @@ def choose(st: Structure, stride: float, threshold: float,
         if s >= L - 1e-9 and goal_cycle == M:
             goal_cycle = m
         x = c0 + s * d
-        Rm = rot(float(yaw[m]))
+        Rm = rot2(float(yaw[m]))
         for i in range(m * n, min((m + 1) * n, N)):
             k = i % n
             p = x + Rm @ st.nominal_xy[k]

@@ -29,6 +29,7 @@ from planner.footsteps.structure import (
     steps_lower_bound,
     walk_yaw_range,
 )
+from planner.frames import wrap_angle
 from planner.plan import Footstep
 from planner.results import FootstepResult
 from planner.scenario import Scenario
@@ -304,7 +305,7 @@ class _Pass:
                         f"{walk.scenario.max_footsteps} steps)")  # fmt: skip
         centre = float(np.linalg.norm(self.stance[:, :2].mean(axis=0)
                                       - walk.goal[:, :2].mean(axis=0)))  # fmt: skip
-        dyaw = (self.yaw - walk.scenario.goal.yaw + math.pi) % (2 * math.pi) - math.pi
+        dyaw = wrap_angle(self.yaw - walk.scenario.goal.yaw)
         return FootstepResult(
             status=self.status or "error",  # type: ignore[arg-type]
             message="; ".join(msgs),

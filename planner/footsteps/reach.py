@@ -45,8 +45,9 @@ import math
 import cvxpy as cp
 import numpy as np
 
-from planner.footsteps.structure import Structure, rot
+from planner.footsteps.structure import Structure
 from planner.footsteps.variables import Variables
+from planner.frames import rot2
 
 
 def nominal_offset(v: Variables, st: Structure, k: int, m: int) -> cp.Expression:
@@ -78,7 +79,7 @@ def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> lis
     G, h = [], []
     for g in segs:
         for psi in (g.lo, g.hi):
-            Rt = rot(psi).T
+            Rt = rot2(psi).T
             G += [Rt, -Rt]
             h += [hi, -lo]
     G = np.vstack(G)

@@ -32,11 +32,6 @@ from robots.model import RobotModel
 from terrains.region import ConvexRegion
 
 
-def rot(theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
-
 def region_under(regions: list[ConvexRegion], xy, tol: float = 1e-7) -> int | None:
     """Index of the region under ``xy`` (the highest one if several overlap), or None."""
     best, best_z = None, -math.inf

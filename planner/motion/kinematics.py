@@ -63,6 +63,8 @@ import math
 
 import numpy as np
 
+from planner.frames import rot2, rot_z
+
 #: sides of the polygon inscribed in the reach disc (stage 1's ``disc_sides``)
 DISC_SIDES = 8
 
@@ -86,16 +88,6 @@ def reach_polygons(robot) -> list[tuple[np.ndarray, np.ndarray]]:
             h = np.full(DISC_SIDES, rad[j] * math.cos(math.pi / DISC_SIDES))
         out.append((G, h))
     return out
-
-
-def _rot3(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot2(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s], [s, c]])
 
 
 def reach_contacts(contacts: list, k: int) -> list:
@@ -123,7 +115,7 @@ def reach_rows(schedule, robot, fraction: float):
     com_B = np.asarray(robot.com_B, dtype=float)[:2]
     out = []
     for k in range(schedule.n_knots):
-        R = _rot2(float(schedule.yaw[k]))
+        R = rot2(float(schedule.yaw[k]))
         As, bs = [], []
         for c in reach_contacts(schedule.contacts, k):
             j = legs.index(c.leg)
@@ -167,7 +159,7 @@ def leg_length_rows(schedule, robot, fraction: float):
     com_B = np.asarray(robot.com_B, dtype=float)
     out = []
     for k in range(schedule.n_knots):
-        R = _rot3(float(schedule.yaw[k]))
+        R = rot_z(float(schedule.yaw[k]))
         centres, radii = [], []
         for c in reach_contacts(schedule.contacts, k):
             leg = robot.legs[legs.index(c.leg)]

@@ -1,0 +1,36 @@
+"""Rotations about world z and angle wrapping: the one implementation every layer uses
+(docs/conventions.md, "Frames": yaw is the rotation of ``B`` about world +z, counter-clockwise
+positive, in radians).
+
+Free of the rest of legstudio (only numpy), so robots/, terrains/, planner/, sim/ and app/ all
+import it without cycles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def rot2(yaw: float) -> np.ndarray:
+    """``R_world_base`` in the x-y plane for a trunk at ``yaw`` [rad], (2, 2)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+def rot_z(yaw: float) -> np.ndarray:
+    """``R_world_base`` for a trunk at ``yaw`` [rad] with no roll or pitch, (3, 3)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def yaw_quat_wxyz(yaw: float) -> np.ndarray:
+    """The unit quaternion ``wxyz`` of a rotation by ``yaw`` [rad] about world z (MuJoCo, viser)."""
+    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+def wrap_angle(a):
+    """``a`` [rad] wrapped to [-π, π); a float for a float, an array for an array."""
+    w = (np.asarray(a, dtype=float) + math.pi) % (2 * math.pi) - math.pi
+    return float(w) if np.ndim(w) == 0 else w
