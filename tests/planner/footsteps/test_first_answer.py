@@ -20,7 +20,7 @@ from planner.footsteps.plan import edge_margin, plan_first
 from planner.footsteps.structure import build_structure, neighbour_pairs, project_stance
 from planner.scenario import Scenario
 from terrains import builders, scenarios
-from tests.planner.footstep_cases import builtin, flat_scenario
+from tests.planner.footsteps.footstep_cases import builtin, flat_scenario
 from tests.planner.plan_checks import check_plan
 
 SCENES = ("flat", "turn_90", "stepping_stones", "tilted_blocks", "rough", "stairs", "gaps")

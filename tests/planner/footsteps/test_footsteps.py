@@ -10,7 +10,7 @@ import robots
 from planner.errors import InfeasibleError, ScenarioError
 from planner.footsteps import FootstepParams, plan_footsteps
 from planner.pipeline import plan
-from tests.planner.footstep_cases import builtin, flat_scenario
+from tests.planner.footsteps.footstep_cases import builtin, flat_scenario
 from tests.planner.plan_checks import check_plan, plan_order, swing_counts
 
 

@@ -13,7 +13,7 @@ import pytest
 import robots
 from planner.footsteps import plan_footsteps
 from terrains import scenarios
-from tests.planner.footstep_cases import builtin
+from tests.planner.footsteps.footstep_cases import builtin
 from tests.planner.plan_checks import check_plan
 
 SCENES = ("flat", "turn_90", "stepping_stones", "tilted_blocks", "rough", "stairs", "gaps")
