@@ -11,6 +11,7 @@ origin. ``W`` is the world frame, z up. Units: metres, radians, kilograms.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -126,6 +127,17 @@ class RobotModel:
             if leg.name == name:
                 return leg
         raise KeyError(f"robot {self.id!r} has no leg {name!r}; legs are {self.leg_names}")
+
+    def reach_model(self, disc_sides: int) -> str:
+        """``"box"`` or ``"disc"``: the reach region with the larger mean area over the legs,
+        the robot's ``reach_box_B`` or the regular ``disc_sides``-gon inscribed in its
+        ``reach_radius`` (stage 1's ``reach_model="auto"``, stage 2's reach polygons)."""
+        lo = np.array([leg.reach_box_B[0] for leg in self.legs], dtype=float)
+        hi = np.array([leg.reach_box_B[1] for leg in self.legs], dtype=float)
+        rad = np.array([leg.reach_radius for leg in self.legs], dtype=float)
+        box_area = float(np.mean(np.prod(hi - lo, axis=1)))
+        disc_area = float(np.mean(0.5 * disc_sides * rad**2 * math.sin(2 * math.pi / disc_sides)))
+        return "box" if box_area >= disc_area else "disc"
 
     def nominal_stance_W(self, xy: tuple[float, float] | np.ndarray, yaw: float) -> np.ndarray:
         """Nominal foot positions in the world for a base at ``xy`` with ``yaw`` [m], (n_legs, 3).

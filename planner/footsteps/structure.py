@@ -342,9 +342,7 @@ def build_structure(
     sides = params.disc_sides
     model = params.reach_model
     if model == "auto":
-        box_area = float(np.mean(np.prod(box_hi - box_lo, axis=1)))
-        disc_area = float(np.mean(0.5 * sides * radius**2 * math.sin(2 * math.pi / sides)))
-        model = "box" if box_area >= disc_area else "disc"
+        model = robot.reach_model(sides)
     # chord error of the piecewise-linear sin/cos and of rotating by a segment end instead of
     # the true yaw: |v| (1 - cos(w/2)) for the vectors involved (see reach.py)
     half = params.yaw_segment / 2

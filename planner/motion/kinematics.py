@@ -75,11 +75,10 @@ def reach_polygons(robot) -> list[tuple[np.ndarray, np.ndarray]]:
     lo = np.array([leg.reach_box_B[0] for leg in robot.legs], dtype=float)
     hi = np.array([leg.reach_box_B[1] for leg in robot.legs], dtype=float)
     rad = np.array([leg.reach_radius for leg in robot.legs], dtype=float)
-    box_area = float(np.mean(np.prod(hi - lo, axis=1)))
-    disc_area = float(np.mean(0.5 * DISC_SIDES * rad**2 * math.sin(2 * math.pi / DISC_SIDES)))
+    box = robot.reach_model(DISC_SIDES) == "box"
     out = []
     for j in range(robot.n_legs):
-        if box_area >= disc_area:
+        if box:
             G = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
             h = np.array([hi[j, 0], -lo[j, 0], hi[j, 1], -lo[j, 1]])
         else:
