@@ -29,6 +29,7 @@ from app import studio_scene as geo
 from app.io import parse_scenario
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError, ScenarioError
+from planner.frames import wrap_angle, yaw_quat_wxyz
 from terrains import scenarios as builtin
 from terrains.region import ConvexRegion, RegionError
 
@@ -699,7 +700,7 @@ class Studio:
             p = ev.target.position
             s[which] = {
                 "xy": [round(float(p[0]), 4), round(float(p[1]), 4)],
-                "yaw": round(geo.wrap_angle(geo.wxyz_yaw(ev.target.wxyz)), 4),
+                "yaw": round(wrap_angle(geo.wxyz_yaw(ev.target.wxyz)), 4),
             }
             if not self._set_scenario(s, ev.client, what=which):
                 self._draw_start_goal()
@@ -762,7 +763,7 @@ class Studio:
                 active_axes=(True, True, False),
                 disable_axes=False,
                 position=(pose["xy"][0], pose["xy"][1], z),
-                wxyz=geo.yaw_wxyz(pose["yaw"]),
+                wxyz=yaw_quat_wxyz(pose["yaw"]),
                 depth_test=False,
             )
             scene.add_arrows(
@@ -849,7 +850,7 @@ class Studio:
         node = self.server.scene.get_handle_by_name("/robot")
         if node is not None:
             node.position = tuple(float(v) for v in base)
-            node.wxyz = geo.yaw_wxyz(yaw)
+            node.wxyz = yaw_quat_wxyz(yaw)
         if self._urdf is not None and self._ik is not None:
             q, worst = self._ik.solve(base, yaw, feet)
             note = (

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.studio_scene import rot_z
+from planner.frames import rot_z
 
 
 class LegIK:

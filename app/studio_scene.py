@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from planner.frames import rot2, rot_z
 from terrains.region import ConvexRegion, RegionError
 
 # ------------------------------------------------------------------------------ colours
@@ -47,24 +48,10 @@ def leg_color(index: int) -> tuple[int, int, int]:
 # ------------------------------------------------------------------------------ rotations
 
 
-def yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
-    """Quaternion (w, x, y, z) of a rotation by ``yaw`` [rad] about +z."""
-    return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-
-
 def wxyz_yaw(wxyz: Sequence[float]) -> float:
     """Yaw [rad] of a quaternion (w, x, y, z): the heading of its rotated +x axis."""
     w, x, y, z = (float(v) for v in wxyz)
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
-def rot_z(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def wrap_angle(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 # ------------------------------------------------------------------------------ rays
@@ -318,5 +305,4 @@ def fit_yaw(feet_W: np.ndarray, feet_B: np.ndarray) -> tuple[float, np.ndarray]:
     ca, cb = A.mean(axis=0), B.mean(axis=0)
     H = (A - ca).T @ (B - cb)
     yaw = math.atan2(H[0, 1] - H[1, 0], H[0, 0] + H[1, 1])
-    R = rot_z(yaw)[:2, :2]
-    return yaw, cb - R @ ca
+    return yaw, cb - rot2(yaw) @ ca

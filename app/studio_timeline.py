@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.studio_scene import fit_yaw, rot_z, swing_point
+from app.studio_scene import fit_yaw, swing_point
+from planner.frames import rot2, rot_z
 
 
 @dataclass(frozen=True)
@@ -214,7 +215,7 @@ class Timeline:
         yaw, txy = fit_yaw(feet[ok], self.feet_B[ok])
         if self._yaw_t is not None:
             yaw = float(np.interp(t, self._yaw_t, self._yaw))
-            R = rot_z(yaw)[:2, :2]
+            R = rot2(yaw)
             txy = feet[ok, :2].mean(axis=0) - R @ self.feet_B[ok, :2].mean(axis=0)
         com = self.com_at(t)
         if com is not None:

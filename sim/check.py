@@ -47,6 +47,7 @@ import mujoco
 import numpy as np
 
 import robots
+from planner.frames import wrap_angle, yaw_quat_wxyz
 from planner.plan import Plan
 from sim.controller import ControlTable, LegIK, TrackingController, control_table
 from sim.document import CheckResult, CheckSettings, Recording, Threshold, Touchdown
@@ -75,10 +76,6 @@ def _threshold(name: str, measured: float, limit: float) -> Threshold:
 
 def _yaw_of(R: np.ndarray) -> float:
     return float(np.arctan2(R[1, 0], R[0, 0]))
-
-
-def _wrap(a: float) -> float:
-    return float((a + np.pi) % (2 * np.pi) - np.pi)
 
 
 @dataclass
@@ -205,7 +202,7 @@ def check_plan(
     # initial state: the reference at the plan's first instant
     data.qpos[:] = scene.start_qpos
     data.qpos[0:3] = table.base[0]
-    data.qpos[3:7] = [np.cos(table.yaw[0] / 2), 0.0, 0.0, np.sin(table.yaw[0] / 2)]
+    data.qpos[3:7] = yaw_quat_wxyz(float(table.yaw[0]))
     data.qpos[scene.joint_qpos] = table.q[0]
     data.qvel[:] = 0.0
     if settings.push_seed is not None:
@@ -273,7 +270,7 @@ def check_plan(
     yaw = _yaw_of(R)
     goal = plan.scenario.goal
     goal_err = float(np.linalg.norm(base_xy - np.asarray(goal.xy)))
-    yaw_err = abs(_wrap(yaw - goal.yaw))
+    yaw_err = abs(wrap_angle(yaw - goal.yaw))
     end_base = table.base[table.index(ref.t_end)]
     completed = t_begin + sim_time >= ref.t_end
     reached = completed and goal_err <= tol_goal and yaw_err <= settings.goal_yaw_tolerance

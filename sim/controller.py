@@ -59,6 +59,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from planner.frames import rot_z
 from robots.derive import load_pinocchio
 from robots.model import RobotModel
 from sim.gains import Gains
@@ -258,11 +259,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
-def base_rotation(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def control_table(
     ref: MotionReference,
     ik: LegIK,
@@ -301,7 +297,7 @@ def control_table(
         com[i], com_vel[i] = ref.com_at(t)
         yaw[i] = ref.yaw_at(t)
         # the trunk where the whole robot's CoM (legs at the last IK joints) is the planned one
-        base[i] = com[i] - base_rotation(yaw[i]) @ ik.com_B()
+        base[i] = com[i] - rot_z(yaw[i]) @ ik.com_B()
         ground[i] = ref.ground_height_at(t)
         for l in range(L):
             stance[i, l] = ref.stance_of(l, t) is not None
@@ -326,7 +322,7 @@ def control_table(
                     if i > 0 and stance[i - 1, l]:
                         roll_lift[l] = roll[l]
                     feet[i, l] += (1.0 - blend[i, l]) * roll_lift[l]
-        q, e = ik.solve((feet[i] - base[i]) @ base_rotation(yaw[i]))
+        q, e = ik.solve((feet[i] - base[i]) @ rot_z(yaw[i]))
         Q.append(q)
         errs.append(e)
         q_full.append(ik.q.copy())
@@ -334,7 +330,7 @@ def control_table(
             # a stance foot rolls on its sphere without slipping: its centre moves by
             # r (dphi x n) as the foot body turns by dphi (world) -- the sphere centre is not a
             # fixed point, and holding it fixed would push the trunk by r dphi every stance
-            R_feet = [base_rotation(yaw[i]) @ Rb for Rb in ik.foot_rotations_B()]
+            R_feet = [rot_z(yaw[i]) @ Rb for Rb in ik.foot_rotations_B()]
             for l in range(L):
                 if stance[i, l] and R_prev[l] is not None:
                     dphi = pin.log3(R_feet[l] @ R_prev[l].T)
@@ -354,7 +350,7 @@ def control_table(
         # second IK pass with the trunk at that attitude
         Q, errs = [], []
         for i in range(n_ik):
-            R = pin.exp3(phi[i]) @ base_rotation(yaw[i])
+            R = pin.exp3(phi[i]) @ rot_z(yaw[i])
             base[i] = com[i] - R @ ik.com_B()
             q, e = ik.solve((feet[i] - base[i]) @ R)
             Q.append(q)
@@ -444,7 +440,7 @@ def trunk_attitude(
     for i in range(n - 1):
         v = pin.difference(m, q_full[i], q_full[i + 1]) * rate
         k_B = np.array(pin.computeCentroidalMomentum(m, d, q_full[i], v).angular)
-        omega[i] = base_rotation(yaw[i]) @ (-I_inv @ k_B)
+        omega[i] = rot_z(yaw[i]) @ (-I_inv @ k_B)
         phi[i + 1] = phi[i] + (omega[i] - phi[i] / TILT_LEAK_S) / rate
     return phi, omega
 
@@ -633,7 +629,7 @@ class TrackingController:
         if len(stance) == 0:
             return out
         R = data.xmat[sc.trunk_body].reshape(3, 3)
-        R_ref = base_rotation(float(tb.yaw[k]))
+        R_ref = rot_z(float(tb.yaw[k]))
         w_ref = np.zeros(3)
         if self._R_tilt is not None and tb.tilt_rate is not None:
             R_ref = self._R_tilt[k] @ R_ref

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.frames import rot_z
 from planner.plan import Plan
 from robots.model import RobotModel
 
@@ -190,9 +191,7 @@ class MotionReference:
         """Base (trunk origin) position [m] and yaw [rad] at ``t``: CoM minus the CoM offset."""
         com, _ = self.com_at(t)
         yaw = self.yaw_at(t)
-        c, s = np.cos(yaw), np.sin(yaw)
-        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        return com - R @ self.robot.com_B, yaw
+        return com - rot_z(yaw) @ self.robot.com_B, yaw
 
     def stance_of(self, l: int, t: float) -> Stance | None:
         """The stance leg ``l`` is in at ``t``, or None while it swings."""

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from planner.frames import yaw_quat_wxyz
 from planner.scenario import Scenario
 from robots.model import RobotModel
 from sim.gains import Gains, gains_for
@@ -172,7 +173,7 @@ def start_qpos(
     )
     q[0:2] = scenario.start.xy
     q[2] = ground + robot.nominal_height + 1e-3
-    q[3:7] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+    q[3:7] = yaw_quat_wxyz(yaw)
     for name, adr in zip(scene.names.joints, scene.joint_qpos):
         q[adr] = robot.q_nominal.get(name, 0.0)
     return q

@@ -113,8 +113,8 @@ def hand_plan(scenario: str | dict = "flat-littledog", step: float = 0.06, cycle
 
 def hand_check(plan: dict) -> dict:
     """A check document whose recording replays the plan's own trunk (nominal joints)."""
-    from app.studio_scene import yaw_wxyz
     from app.studio_timeline import Timeline
+    from planner.frames import yaw_quat_wxyz
 
     robot = robots.load(plan["robot"])
     tl = Timeline(plan, robot)
@@ -123,7 +123,7 @@ def hand_check(plan: dict) -> dict:
     for t in tl.t:
         b, yaw = tl.base_at(float(t))
         base.append(b.tolist())
-        quat.append(list(yaw_wxyz(yaw)))
+        quat.append(yaw_quat_wxyz(yaw).tolist())
         feet.append(tl.feet_at(float(t)).tolist())
     n = len(tl.t)
     rec = {

@@ -225,7 +225,7 @@ def test_vertex_drag_keeps_convexity_or_is_refused(studio):
 
 
 def test_region_drag_and_goal_gizmo_edit_the_scenario(studio):
-    from app.studio_scene import yaw_wxyz
+    from planner.frames import yaw_quat_wxyz
 
     studio._select(0)
     v = np.asarray(studio.scenario["regions"][0]["vertices"])
@@ -234,7 +234,7 @@ def test_region_drag_and_goal_gizmo_edit_the_scenario(studio):
     np.testing.assert_allclose(
         np.asarray(studio.scenario["regions"][0]["vertices"]), v + [0.1, 0.0, 0.02], atol=1e-6
     )
-    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0), yaw_wxyz(0.5))), "goal")
+    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0), yaw_quat_wxyz(0.5))), "goal")
     assert studio.scenario["goal"] == {"xy": [0.4, 0.1], "yaw": 0.5}
     studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0)), phase="update"), "goal")  # mid-drag
     assert studio.revision == 2  # only the two released edits

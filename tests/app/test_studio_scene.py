@@ -10,6 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from app import studio_scene as geo
+from planner.frames import rot_z, wrap_angle, yaw_quat_wxyz
 from terrains.region import ConvexRegion, RegionError
 
 SQUARE = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
@@ -25,7 +26,7 @@ def test_mu_colors_distinguish_slippery_from_grippy():
 
 @given(st.floats(-math.pi + 1e-6, math.pi - 1e-6))
 def test_yaw_quaternion_round_trip(yaw):
-    assert geo.wxyz_yaw(geo.yaw_wxyz(yaw)) == pytest.approx(yaw, abs=1e-9)
+    assert geo.wxyz_yaw(yaw_quat_wxyz(yaw)) == pytest.approx(yaw, abs=1e-9)
 
 
 def test_pick_ground_projects_on_ground_not_camera_plane():
@@ -134,9 +135,9 @@ def test_swing_arc_starts_ends_at_footholds_and_clears_both():
 @given(st.floats(-3.0, 3.0), st.floats(-1, 1), st.floats(-1, 1))
 def test_fit_yaw_recovers_a_rigid_motion(yaw, tx, ty):
     B = np.array([[0.1, 0.06, 0], [0.1, -0.06, 0], [-0.1, 0.06, 0], [-0.1, -0.06, 0]])
-    W = B @ geo.rot_z(yaw).T + [tx, ty, 0]
+    W = B @ rot_z(yaw).T + [tx, ty, 0]
     y, t = geo.fit_yaw(W, B)
-    assert geo.wrap_angle(y - yaw) == pytest.approx(0.0, abs=1e-9)
+    assert wrap_angle(y - yaw) == pytest.approx(0.0, abs=1e-9)
     np.testing.assert_allclose(t, [tx, ty], atol=1e-9)
 
 

@@ -7,8 +7,8 @@ import pytest
 
 import robots
 from app.studio_ik import LegIK
-from app.studio_scene import rot_z
 from app.studio_timeline import Timeline
+from planner.frames import rot_z
 from tests.app.studio_fixtures import hand_plan
 
 
