@@ -1,7 +1,8 @@
 """MuJoCo models of the built-in robots, converted from the same URDF the planner used.
 
-``build_spec(robot_id)`` returns an editable ``mujoco.MjSpec`` (no floor: the caller adds the
-terrain); ``build_mjcf(robot_id)`` its MJCF text. The conversion, the same for every robot:
+``build_spec(robot)`` returns an editable ``mujoco.MjSpec`` of a :class:`RobotModel` (no
+floor: the caller adds the terrain); ``build_mjcf(robot)`` its MJCF text. The conversion, the
+same for every robot:
 
 * the URDF text gets ``package://`` URIs resolved against ``RobotModel.package_dirs`` and its
   ``<visual>`` blocks dropped (MuJoCo cannot read the ``.dae`` visuals; collision primitives
@@ -30,9 +31,8 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-import robots
 from robots.derive import load_pinocchio
-from robots.model import RobotModel
+from robots.model import RobotModel, UnknownRobotError
 
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 2, 1
 FOOT_FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling (terrain may override)
@@ -60,16 +60,17 @@ class ActuatorGains:
 GO2_GAINS = ActuatorGains(kp=60.0, kv=2.0, armature=0.01, damping=0.1)
 
 
-def actuator_gains(robot_id: str) -> ActuatorGains:
+def actuator_gains(robot: RobotModel) -> ActuatorGains:
     """The actuator gains of a built-in robot (generated ones: from their description)."""
     from robots.generate import GENERATED_IDS, description
 
+    robot_id = robot.id
     if robot_id in GENERATED_IDS:
         d = description(robot_id)
         return ActuatorGains(kp=d.kp, kv=d.kv, armature=d.armature, damping=d.damping)
     if robot_id == "go2":
         return GO2_GAINS
-    raise robots.UnknownRobotError(f"no actuator gains for robot {robot_id!r}")
+    raise UnknownRobotError(f"no actuator gains for robot {robot_id!r}")
 
 
 @dataclass(frozen=True)
@@ -93,9 +94,8 @@ class MjcfNames:
     foot_sites: tuple[str, ...]
 
 
-def names(robot_id: str) -> MjcfNames:
-    """Names of the parts of ``build_spec(robot_id)``."""
-    robot = robots.load(robot_id)
+def names(robot: RobotModel) -> MjcfNames:
+    """Names of the parts of ``build_spec(robot)``."""
     joints = tuple(j for leg in robot.legs for j in leg.joint_names)
     return MjcfNames(
         trunk=_root_link(robot),
@@ -142,20 +142,20 @@ def mujoco_urdf_text(robot: RobotModel) -> str:
 
 
 def build_spec(
-    robot_id: str, *, actuator: Literal["position", "motor"] = "position"
+    robot: RobotModel, *, actuator: Literal["position", "motor"] = "position"
 ) -> mujoco.MjSpec:
     """An editable MuJoCo spec of a built-in robot: free trunk at the origin, no floor.
 
     Args:
-        robot_id: a built-in robot id.
+        robot: a built-in robot (``robots.load``).
         actuator: ``position`` (PD servo to ``ctrl`` [rad]) or ``motor`` (``ctrl`` = torque
             [N m]).
 
     Returns:
         The spec; compile it (after adding a floor or terrain) with ``spec.compile()``.
     """
-    robot = robots.load(robot_id)
-    gains = actuator_gains(robot_id)
+    robot_id = robot.id
+    gains = actuator_gains(robot)
     spec = mujoco.MjSpec.from_string(mujoco_urdf_text(robot))
     spec.modelname = robot_id
     spec.option.timestep = TIMESTEP
@@ -214,20 +214,21 @@ def build_spec(
     return spec
 
 
-def build_mjcf(robot_id: str, *, actuator: Literal["position", "motor"] = "position") -> str:
+def build_mjcf(robot: RobotModel, *, actuator: Literal["position", "motor"] = "position") -> str:
     """The MJCF text of :func:`build_spec` (compiled once to check it)."""
-    spec = build_spec(robot_id, actuator=actuator)
+    spec = build_spec(robot, actuator=actuator)
     spec.compile()
     return spec.to_xml()
 
 
-def initial_state(robot_id: str, model: mujoco.MjModel, data: mujoco.MjData, lift: float = 0.0):
+def initial_state(
+    robot: RobotModel, model: mujoco.MjModel, data: mujoco.MjData, lift: float = 0.0
+) -> None:
     """Put the robot in its nominal stance: trunk at nominal height (+ ``lift``), q_nominal.
 
     Also sets position-actuator targets to q_nominal. ``model``/``data`` come from a spec built
     by :func:`build_spec` (possibly with terrain added).
     """
-    robot = robots.load(robot_id)
     jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "root")
     adr = model.jnt_qposadr[jid]
     data.qpos[adr : adr + 7] = [0, 0, robot.nominal_height + lift, 1, 0, 0, 0]

@@ -49,6 +49,7 @@ import numpy as np
 import robots
 from planner.frames import wrap_angle, yaw_quat_wxyz
 from planner.plan import Plan
+from robots.model import RobotModel
 from sim.controller import ControlTable, LegIK, TrackingController, control_table
 from sim.document import CheckResult, CheckSettings, Recording, Threshold, Touchdown
 from sim.gains import Gains, gains_for
@@ -131,14 +132,15 @@ class _Prepared:
     """What a check builds from the plan alone (scene, reference, IK table): shared by the
     trials of :func:`check_robustness` (the table was ~35 % of each run)."""
 
+    robot: RobotModel
     gains: Gains
     scene: Scene
     ref: MotionReference
     table: ControlTable
 
 
-def _prepare(plan: Plan, robot, settings: CheckSettings, motion: str) -> _Prepared:
-    gains = gains_for(robot.id)
+def _prepare(plan: Plan, robot: RobotModel, settings: CheckSettings, motion: str) -> _Prepared:
+    gains = gains_for(robot)
     scene = build_scene(plan.scenario, robot, gains)
     ref = MotionReference(plan, robot, motion)
     dt = scene.model.opt.timestep
@@ -147,7 +149,7 @@ def _prepare(plan: Plan, robot, settings: CheckSettings, motion: str) -> _Prepar
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
     table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks)
-    return _Prepared(gains, scene, ref, table)
+    return _Prepared(robot, gains, scene, ref, table)
 
 
 def check_plan(
@@ -181,7 +183,7 @@ def check_plan(
     if motion == "zmp" and plan.zmp is None:
         return _failed(plan, motion, "the plan has no ZMP baseline", settings, wall0)
 
-    robot = robots.load(plan.robot)
+    robot = _prepared.robot if _prepared is not None else robots.load(plan.robot)
     settings = settings.resolved(robot.nominal_height)
     tol_goal = float(settings.goal_tolerance_m or 0.0)
     tol_fh = float(settings.foothold_tolerance_m or 0.0)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots.mjcf import actuator_gains
+from robots.model import RobotModel
 
 
 @dataclass(frozen=True)
@@ -68,12 +69,10 @@ JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.3), "go2": 
 STEP_MAX = {"littledog": 0.05, "hexapod": 0.03, "go2": 0.09}
 
 
-def gains_for(robot_id: str) -> Gains:
+def gains_for(robot: RobotModel) -> Gains:
     """The one set of gains of a built-in robot."""
-    import robots
-
-    robot = robots.load(robot_id)
-    a = actuator_gains(robot_id)
+    robot_id = robot.id
+    a = actuator_gains(robot)
     kp, kd = JOINT_GAINS.get(robot_id, (a.kp, a.kv))
     wc, wr, z = CORRECTION_HZ["com"], CORRECTION_HZ["rot"], DAMPING_RATIO
     inertia = float(np.max(np.diag(np.asarray(robot.inertia_B))))

@@ -21,9 +21,10 @@ import numpy as np
 
 from planner.frames import yaw_quat_wxyz
 from planner.scenario import Scenario
+from robots.mjcf import MjcfNames
 from robots.model import RobotModel
 from sim.gains import Gains, gains_for
-from sim.model import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, RobotNames, robot_spec
+from sim.model import TERRAIN_CONAFFINITY, TERRAIN_CONTYPE, robot_spec
 from terrains.region import ConvexRegion
 
 EXTRUDE_DEPTH = 0.2  # [m] how far each region's solid reaches below its top face
@@ -55,7 +56,7 @@ class Scene:
     """
 
     model: mujoco.MjModel
-    names: RobotNames
+    names: MjcfNames
     region_geoms: list[int]
     floor_geom: int
     floor_z: float
@@ -123,7 +124,7 @@ def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = Non
 
     ``gains`` (joint PD of the position actuators) default to :func:`sim.gains.gains_for`.
     """
-    gains = gains or gains_for(robot.id)
+    gains = gains or gains_for(robot)
     spec, names = robot_spec(robot, gains.kp, gains.kd)
     spec.option.timestep = TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

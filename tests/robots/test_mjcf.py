@@ -18,8 +18,8 @@ def _with_floor(spec: mujoco.MjSpec) -> mujoco.MjModel:
 @pytest.mark.parametrize("robot_id", robots.ROBOT_IDS)
 def test_mjcf_compiles_with_the_planner_model(robot_id):
     robot = robots.load(robot_id)
-    model = mjcf.build_spec(robot_id).compile()
-    n = mjcf.names(robot_id)
+    model = mjcf.build_spec(robot).compile()
+    n = mjcf.names(robot)
     assert model.nu == len(n.joints) == 3 * robot.n_legs
     assert model.njnt == len(n.joints) + 1
     assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
@@ -33,18 +33,18 @@ def test_mjcf_compiles_with_the_planner_model(robot_id):
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g)
         assert model.geom_size[gid, 0] == pytest.approx(robot.foot_radius)
     # the MJCF text is a complete model on its own
-    assert mujoco.MjModel.from_xml_string(mjcf.build_mjcf(robot_id)).nu == model.nu
-    assert mjcf.build_spec(robot_id, actuator="motor").compile().nu == model.nu
+    assert mujoco.MjModel.from_xml_string(mjcf.build_mjcf(robot)).nu == model.nu
+    assert mjcf.build_spec(robot, actuator="motor").compile().nu == model.nu
 
 
 @pytest.mark.parametrize("robot_id", robots.ROBOT_IDS)
 def test_stands_two_seconds(robot_id):
     """mujoco_menagerie style: on a floor at nominal height, PD holding q_nominal, no warnings."""
     robot = robots.load(robot_id)
-    model = _with_floor(mjcf.build_spec(robot_id))
+    model = _with_floor(mjcf.build_spec(robot))
     data = mujoco.MjData(model)
-    mjcf.initial_state(robot_id, model, data, lift=0.001)
-    sites = mjcf.names(robot_id).foot_sites
+    mjcf.initial_state(robot, model, data, lift=0.001)
+    sites = mjcf.names(robot).foot_sites
     feet0 = np.array([data.site(s).xpos.copy() for s in sites])
     np.testing.assert_allclose(feet0[:, 2], robot.foot_radius + 0.001, atol=1e-6)
     z_min = np.inf
