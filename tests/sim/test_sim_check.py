@@ -152,7 +152,7 @@ def test_stance_foot_reference_rolls_on_its_sphere():
 
     robot = robots.load("littledog")
     plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.08, cycles=1, gait="trot")
-    scene = build_scene(plan.scenario, robot, gains_for("littledog"))
+    scene = build_scene(plan.scenario, robot, gains_for(robot))
     ref = MotionReference(plan, robot)
     ticks = np.arange(ref.t_start, ref.t_end, 0.01)
     rolled = control_table(ref, LegIK(robot, scene.names.joints), ticks, rolling=True)
