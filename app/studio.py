@@ -123,7 +123,6 @@ class Studio:
         server.gui.configure_theme(control_width="medium", dark_mode=False)
         self._build_gui()
         server.scene.on_click()(self._on_scene_click)
-        server.on_client_connect(self._on_connect)
         with self._lock:
             self._redraw_all()
         self._player = threading.Thread(target=self._play_loop, name="studio-playback", daemon=True)
@@ -287,9 +286,6 @@ class Studio:
         self.notices.append((title, body))
         del self.notices[:-50]
         log.info("%s: %s", title, body)
-
-    def _on_connect(self, client: viser.ClientHandle) -> None:
-        pass
 
     def _camera_view(self) -> tuple[np.ndarray, np.ndarray]:
         """(position, look_at) framing the whole terrain from behind-left, above."""

@@ -32,7 +32,7 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   (capped, :class:`sim.gains.Gains`; shortened so the touch-down stays on its region),
   blended in with the swing's horizontal progress; after touch-down a foot's offset moves
   from that correction to where the foot actually landed (time constant
-  ``landing_blend_s``), so a landing error does not become a lasting trunk error. Joint
+  :data:`LANDING_BLEND_S`), so a landing error does not become a lasting trunk error. Joint
   offsets ``J^+ dx``.
 * trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
   (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
@@ -88,6 +88,16 @@ TERRAIN_TILT_S = 0.2  # [s] low-pass time constant of the trunk's terrain-follow
 #: fails -> passes 4/4 (ZMP too) at 0.5, 1 and 2; tilted_blocks-littledog 4/4 -> 3/4 at 0.5,
 #: 2/4 at 1, falls at 2; flat x3 and rough-littledog stay 4/4 at 0.5
 TOUCHDOWN_DEPTH_R = 0.5
+#: [s] after touch-down a stance leg's offset moves from the correction it landed with to its
+#: actual landing error with this time constant, so the joint PD brings the trunk back to its
+#: planned pose relative to where the feet really are (without it, a landing error became an
+#: equal, lasting trunk error: tilted_blocks-littledog 2.5 cm for 4 s after the step onto the
+#: block). Measured 2026-12-14 (full-pipeline plans; unpushed / 4 pushed starts): tilted-block
+#: LittleDog 0/4 -> 3/4 passes, stones and rough 4/4 either way, flat x3 and the hexapod's
+#: stones 4/4; 0.15 s and 0.5 s worse. Setting the offset at once at touch-down (the
+#: 0-time-constant limit) was worse everywhere: rough 4/4 -> 0/4, stones 4/4 -> 2/4 pushed
+#: starts, rough and tilted blocks fell.
+LANDING_BLEND_S = 0.3
 
 
 class LegIK:
@@ -212,9 +222,6 @@ class ControlTable:
             current (or last) stance.
         blend: horizontal swing progress per leg (:func:`sim.reference.swing_blend`; 1 in
             stance), (N, L).
-        airborne: the plan's wrench on feet still in the air (the touch-down ramp,
-            :meth:`sim.reference.MotionReference.landing_force_at`): force [N] and moment
-            about the planned CoM [N m], (N, 6); the standing feet take it over.
         tilt, tilt_rate: trunk attitude reference on top of the level trunk at ``yaw``
             (rotation vector, world [rad], and its rate [rad/s]), (N, 3):
             :func:`trunk_attitude`.
@@ -239,7 +246,6 @@ class ControlTable:
     mu: np.ndarray
     blend: np.ndarray
     ik_error: float
-    airborne: np.ndarray | None = None
     tilt: np.ndarray | None = None
     tilt_rate: np.ndarray | None = None
     land_xy: np.ndarray | None = None
@@ -287,7 +293,6 @@ def control_table(
     force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
     com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
     yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
-    airborne = np.zeros((n_ik, 6))
     land_xy, land_region = np.zeros((n_ik, L, 2)), np.full((n_ik, L), -1, dtype=int)
     roll, roll_lift = np.zeros((L, 3)), np.zeros((L, 3))  # rolled sphere-centre shift [m]
     R_prev: list[np.ndarray | None] = [None] * L
@@ -308,10 +313,6 @@ def control_table(
             st_l = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
             normal[i, l], mu[i, l] = st_l.normal, st_l.mu
             force[i, l] = ref.force_at(l, t)
-            land = ref.landing_force_at(l, t)
-            if land is not None:
-                airborne[i, :3] += land[0]
-                airborne[i, 3:] += _cross(land[1] - com[i], land[0])
             feet[i, l] = ref.foot_at(l, t)
             if rolling:
                 if stance[i, l]:
@@ -378,7 +379,7 @@ def control_table(
     return ControlTable(t_ticks, lerp(Q), qd, st, fo, lerp(com), lerp(com_vel), lerp(base),
                         lerp(yaw), lerp(feet), lerp(ground), normal[i0], mu[i0],
                         np.where(st, 1.0, lerp(blend)),
-                        float(max(errs)), lerp(airborne), lerp(phi), lerp(omega),
+                        float(max(errs)), lerp(phi), lerp(omega),
                         land_xy[i0], land_region[i0],
                         [(r.A_xy, r.b_xy) for r in ref.regions])  # fmt: skip
 
@@ -497,29 +498,11 @@ class TrackingController:
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
         self._landed = np.ones(L, dtype=bool)  # the foot has touched down in this stance
-        # after touch-down a stance leg's offset moves from the correction it landed with to
-        # its actual landing error with this time constant [s] (0: off), so the joint PD
-        # brings the trunk back to its planned pose relative to where the feet really are
-        # (off, a landing error became an equal, lasting trunk error: tilted_blocks-littledog
-        # 2.5 cm for 4 s after the step onto the block). Measured 2026-12-14 (full-pipeline
-        # plans; unpushed / 4 pushed starts): tilted-block LittleDog 0/4 -> 3/4 passes
-        # (unpushed misses by 1 mm of foothold error), stones and rough 4/4 either way, flat
-        # x3 and the hexapod's stones 4/4; 0.15 s and 0.5 s worse. Setting the offset at once
-        # at touch-down (the 0-time-constant limit) was worse everywhere: rough 4/4 -> 0/4,
-        # stones 4/4 -> 2/4 pushed starts, rough and tilted blocks fell.
-        self.landing_blend_s = 0.3
         self._land_err = np.zeros((L, 2))
         self._dt = float(table.t[1] - table.t[0]) if len(table.t) > 1 else 0.004
-        # a capture-point correction never moves a touch-down off its region (control())
-        self.clamp_to_region = True
         self._r_foot = robot.foot_radius
-        # measured switches (2026-12-13): the whole robot's CoM velocity helps every robot;
-        # giving the touch-down ramp's wrench (ControlTable.airborne) to the standing feet
-        # made go2's flat plan miss touch-downs (9.6 cm), so it stays off
-        self.true_com_vel = True
-        self.take_airborne = False
         # a planned stance foot that has not touched down yet aims this far below its
-        # foothold, along the normal [m] (0: off), so a foot lagging its swing still lands
+        # foothold, along the normal [m], so a foot lagging its swing still lands
         self.touchdown_depth = TOUCHDOWN_DEPTH_R * robot.foot_radius
 
     def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
@@ -536,11 +519,8 @@ class TrackingController:
         tau = data.qfrc_bias[self._all_dofs]  # each leg's own gravity + Coriolis
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
-        if self.true_com_vel:
-            mujoco.mj_subtreeVel(sc.model, data)
-            v = data.subtree_linvel[sc.trunk_body].copy()  # whole-robot CoM velocity (world)
-        else:
-            v = data.qvel[0:3]
+        mujoco.mj_subtreeVel(sc.model, data)
+        v = data.subtree_linvel[sc.trunk_body].copy()  # whole-robot CoM velocity (world)
         # capture-point foot placement: land where the CoM's divergent component points
         h = max(float(tb.com[k, 2] - tb.ground[k]), 0.02)
         omega = np.sqrt(GRAVITY / h)
@@ -558,7 +538,7 @@ class TrackingController:
             if not stance_now[l]:
                 if self._was_stance[l]:
                     self._lift[l] = self.offset[l]  # the swing starts where the foot stood
-                tgt = self._on_terrain(k, l, target) if self.clamp_to_region else target
+                tgt = self._on_terrain(k, l, target)
                 self.offset[l] = self._lift[l] + tb.blend[k, l] * (tgt - self._lift[l])
                 self._landed[l] = False
             elif not self._landed[l] and (touching is None or touching[l]):
@@ -566,8 +546,8 @@ class TrackingController:
                 # to its planned pose relative to the actual foothold
                 self._landed[l] = True
                 self._land_err[l] = data.site_xpos[sc.foot_sites[l], :2] - tb.feet[k, l, :2]
-            elif self.landing_blend_s > 0.0 and self._landed[l]:
-                a = min(1.0, self._dt / self.landing_blend_s)
+            elif self._landed[l]:
+                a = min(1.0, self._dt / LANDING_BLEND_S)
                 self.offset[l] = self.offset[l] + a * (self._land_err[l] - self.offset[l])
             self._was_stance[l] = stance_now[l]
             mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
@@ -576,7 +556,7 @@ class TrackingController:
                 tau[self.leg_cols[l]] -= forces[l] @ J
             o = self.offset[l]
             e = np.array([o[0], o[1], 0.0])
-            if stance_now[l] and not self._landed[l] and self.touchdown_depth > 0.0:
+            if stance_now[l] and not self._landed[l]:
                 e = e - self.touchdown_depth * tb.normal[k, l]
             if e[0] != 0.0 or e[1] != 0.0 or e[2] != 0.0:
                 moved.append((l, J, e))
@@ -643,8 +623,6 @@ class TrackingController:
             [g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
              g.rot_kp * e_R + g.rot_kd * (w_ref - w)]
         )  # fmt: skip
-        if tb.airborne is not None and self.take_airborne:
-            W = W + tb.airborne[k]
         r = data.site_xpos[self._sites[stance]] - c  # (n, 3) feet from the CoM
         n = len(stance)
         G = np.zeros((6, 3 * n))

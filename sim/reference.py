@@ -246,27 +246,6 @@ class MotionReference:
         s = (tc - self.t[k]) / (self.t[k + 1] - self.t[k])
         return (1 - s) * self.forces[k, l] + s * self.forces[k + 1, l]
 
-    def landing_force_at(self, l: int, t: float) -> tuple[np.ndarray, np.ndarray] | None:
-        """The force the plan gives leg ``l`` while it is still in the air [N], and where.
-
-        Stage 2 interpolates forces (and so the CoM acceleration) linearly between knots, and
-        a foot carries force from its touch-down knot ``t_k``: over the last swing interval
-        ``(t_{k-1}, t_k)`` the plan's force on the landing foot therefore ramps from zero to
-        ``f_k`` although the foot has not landed. That share of the plan's total wrench must
-        come from the feet that stand (:mod:`sim.controller`), or the feed-forward sags by up
-        to half the weight right before every touch-down. Returns (force, contact point of
-        the coming stance) or None outside that interval.
-        """
-        sw = self.swing_of(l, t)
-        if sw is None:
-            return None
-        nxt = sw[1]
-        k = int(np.clip(np.searchsorted(self.t, nxt.t0 - 1e-9), 1, len(self.t) - 1))
-        if abs(self.t[k] - nxt.t0) > 1e-9 or t <= self.t[k - 1]:
-            return None
-        s = (t - self.t[k - 1]) / (self.t[k] - self.t[k - 1])
-        return s * self.forces[k, l], nxt.point
-
     def ground_height_at(self, t: float) -> float:
         """Mean height of the stance contact points at ``t`` (the local terrain) [m]."""
         zs = [st.point[2] for l in range(len(self.legs)) if (st := self.stance_of(l, t))]
