@@ -21,22 +21,6 @@ from terrains import scenarios
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _planner_available() -> bool:
-    try:
-        from planner.footsteps import plan_footsteps  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def _check_available() -> bool:
-    try:
-        from sim.check import check_plan  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def _one_line_error(capsys) -> str:
     err = capsys.readouterr().err.strip()
     lines = [line for line in err.splitlines() if not line.startswith("[")]  # progress lines
@@ -113,7 +97,6 @@ def test_bad_arguments_exit_non_zero(capsys):
     assert "workers" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_plan_writes_a_document_and_exits_0(tmp_path, capsys):
     out = tmp_path / "flat.plan.json"
     assert main(["plan", "flat-littledog", "-o", str(out), "-q"]) == 0
@@ -123,7 +106,6 @@ def test_plan_writes_a_document_and_exits_0(tmp_path, capsys):
     assert str(out) in capsys.readouterr().out
 
 
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_plan_short_of_the_goal_still_writes_a_document(tmp_path):
     doc = scenarios.load("flat-littledog")
     doc["goal"] = {"xy": [2.8, 0.0], "yaw": 0.0}  # on the ground, far beyond 4 footsteps
@@ -131,13 +113,18 @@ def test_plan_short_of_the_goal_still_writes_a_document(tmp_path):
     path = _scenario_file(tmp_path, doc)
     out = tmp_path / "far.plan.json"
     assert main(["plan", str(path), "-o", str(out), "-q", "--no-motion"]) == 0
-    assert load_plan(out).status in ("optimal", "feasible", "infeasible", "error")
+    plan = load_plan(out)
+    # 2.8 m at <= 0.387 m per step (LittleDog's stance reach): RH needs 8 own steps, the
+    # 32nd step of the plan order
+    assert plan.status == "infeasible" and plan.footsteps == []
+    assert plan.message == (
+        "footsteps: max_footsteps = 4 is too small to reach the goal: at least 32 steps are "
+        "needed (leg 3 must move 2.800 m and one step moves a foot at most 0.387 m (reach), so "
+        "it needs >= 8 own steps)"
+    )
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(
-    not (_planner_available() and _check_available()), reason="planner or sim not built yet"
-)
 def test_check_writes_a_document_and_exits_0(tmp_path, capsys):
     plan_path = tmp_path / "flat.plan.json"
     assert main(["plan", "flat-littledog", "-o", str(plan_path), "-q"]) == 0
@@ -145,7 +132,8 @@ def test_check_writes_a_document_and_exits_0(tmp_path, capsys):
     assert main(["check", str(plan_path), "-o", str(out)]) == 0
     check = json.loads(out.read_text())
     assert check["format"] == "legstudio.check/1"
-    assert isinstance(check["ok"], bool)
+    # the planned flat walk passes in physics (tests/sim/test_sim_scenarios.py measures it)
+    assert check["ok"] is True and check["fell"] is False
     # the ZMP baseline and pushed starts from the command line
     assert main(["check", str(plan_path), "-o", str(out), "--motion", "zmp", "--trials", "2"]) == 0
     assert json.loads(out.read_text())["motion"] == "zmp"

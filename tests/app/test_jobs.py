@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from app.jobs import JobRunner, RunnerBusy, check_available
+from app.jobs import JobRunner, RunnerBusy
 from planner.errors import ScenarioError
 from terrains import scenarios
 
@@ -23,14 +23,6 @@ def _alive(pid: int) -> bool:
             return f.read().split(")")[-1].split()[0] != "Z"
     except FileNotFoundError:
         return False
-
-
-def _planner_available() -> bool:
-    try:
-        from planner.footsteps import plan_footsteps  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 @pytest.fixture(scope="module")
@@ -189,21 +181,6 @@ def test_shutdown_stops_running_workers():
         r.submit("selftest", {})
 
 
-@pytest.mark.skipif(check_available(), reason="sim.check exists: covered by the sim tests")
-def test_check_without_sim_fails_clearly(runner):
-    plan_doc = {
-        "format": "legstudio.plan/1",
-        "status": "infeasible",
-        "robot": "littledog",
-        "legs": ["LF", "RF", "LH", "RH"],
-        "scenario": scenarios.load("flat-littledog"),
-    }
-    info = runner.wait(runner.submit("check", plan_doc), timeout=60)
-    assert info.state == "failed"
-    assert "not available" in info.error
-
-
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_plan_job_gives_the_plan_document(runner):
     doc = scenarios.load("flat-littledog")
     info = runner.wait(runner.submit("plan", doc), timeout=300)
@@ -212,11 +189,17 @@ def test_plan_job_gives_the_plan_document(runner):
     plan = info.result
     assert plan["format"] == "legstudio.plan/1"
     assert plan["scenario"]["name"] == "flat-littledog"
-    assert plan["status"] in ("optimal", "feasible", "infeasible", "error")
+    assert plan["status"] == "optimal", plan["message"]
     assert plan["legs"] == ["LF", "RF", "LH", "RH"]
+    # every foot ends on its nominal place around the goal (0.6, 0), yaw 0 (LittleDog's feet
+    # at x ± 0.0993, y ± 0.0598): the goal cost (5000) puts them there to the millimetre
+    final = {f["leg"]: f["position"] for f in plan["footsteps"]}
+    nominal = {"LF": (0.0993, 0.0598), "RF": (0.0993, -0.0598), "LH": (-0.0993, 0.0598),
+               "RH": (-0.0993, -0.0598)}  # fmt: skip
+    for leg, (dx, dy) in nominal.items():
+        assert final[leg][:2] == pytest.approx([0.6 + dx, dy], abs=2e-3), leg
 
 
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_cancel_a_real_solve_within_a_second(runner):
     doc = scenarios.load("stepping_stones-hexapod")
     doc["solver"] = {"time_limit_s": 120.0}

@@ -40,15 +40,6 @@ def test_example_shape(path):
     assert isinstance(last, ast.If) and "__main__" in ast.unparse(last.test)
 
 
-def _planner_available() -> bool:
-    try:
-        from planner.footsteps import plan_footsteps  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_01_plans_and_saves(tmp_path, capsys):
     out = tmp_path / "plan.json"
     assert _load(EXAMPLES / "01_plan_a_scenario.py").main(["flat-littledog", "-o", str(out)]) == 0
@@ -58,7 +49,6 @@ def test_01_plans_and_saves(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_02_posts_to_a_server_and_saves(tmp_path, capsys):
     out = tmp_path / "plan.json"
     module = _load(EXAMPLES / "02_post_to_rest_api.py")
@@ -70,7 +60,6 @@ def test_02_posts_to_a_server_and_saves(tmp_path, capsys):
     assert "done" in printed and "wrote" in printed
 
 
-@pytest.mark.skipif(not _planner_available(), reason="planner.footsteps not built yet")
 def test_04_prints_the_first_plan_then_the_final_one(capsys):
     assert _load(EXAMPLES / "04_anytime_first_plan.py").main(["flat-littledog"]) == 0
     out = capsys.readouterr().out
