@@ -1,7 +1,7 @@
 """Motion-stage timings (stage 2, thesis §4.2.2): knots, variables, build and solve time, cold
 (CWC facet cache empty) and cached, median of 3; facet enumeration Qhull vs cdd; and what the
-same SOCP costs through cvxpy (DESIGN.md trap 1). Footsteps are the hand-made schedules of
-tests/planner/motion_cases.py (flat trot and crawl with 16 footsteps as thesis §5.3.1, the
+same SOCP costs through cvxpy (DESIGN.md trap 1). Footsteps are the template walks of
+planner/templates.py (flat trot and crawl with 16 footsteps as thesis §5.3.1, the
 rough μ = 0.5 blocks with 4 × 16 footsteps of a transition gait as §5.3.2)."""
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ import numpy as np
 
 import robots
 from planner import cwc
-from planner.motion import MotionParams, build_schedule, solve_schedule
-from tests.planner.motion_cases import case
+from planner.motion import MotionParams, build_schedule, solve_motion
+from planner.motion.params import KINEMATIC_FAMILIES
+from planner.templates import case
 
 THESIS = {"flat": "2 s", "rough": "3.7 s"}  # MOSEK, 2017, thesis §5.3.1-5.3.2
 
@@ -39,7 +40,7 @@ def _time_motion(robot, kind, cycles):
         cwc._local_cone.cache_clear()
         for mode in ("cold", "cached"):
             t0 = time.perf_counter()
-            res = solve_schedule(sched, robot.mass, params)
+            res = solve_motion(sched, robot, params.without(*KINEMATIC_FAMILIES))
             total = time.perf_counter() - t0
             rows[mode].append((res.build_time_s, res.solve_time_s, total))
     assert res is not None and res.status == "optimal", res.message if res else ""
@@ -77,7 +78,8 @@ def _facet_methods(schedules):
 
 
 def _cvxpy_costs():
-    from planner.motion import _assemble, _solve, _stance_cwcs
+    from planner import conic
+    from planner.motion import _assemble, _stance_cwcs
     from planner.motion.cvx import CvxMotion
 
     out = []
@@ -109,9 +111,10 @@ def _cvxpy_costs():
         if dpp:
             m.solve()
             resolve = f"{time.perf_counter() - t2:.3f}"
-        _, P, q, A, b, cones = _assemble(s, cw, ld.mass, p, s.nominal_com, p.first_pass_radius, 0.0)
+        free = p.without(*KINEMATIC_FAMILIES)  # the cvxpy statement has no kinematics
+        _, P, q, A, b, cones = _assemble(s, cw, ld, free, s.nominal_com, p.first_pass_radius, 0.0)
         t3 = time.perf_counter()
-        ref = _solve(P, q, A, b, cones)
+        ref = conic.solve(P, q, A, b, cones)
         t4 = time.perf_counter()
         out.append(
             f"| {label} | {s.n_knots} | {t1 - t0:.2f} | {t2 - t1:.2f} | {resolve} | "

@@ -8,7 +8,7 @@ Cases: ``flat_littledog`` and ``rough_littledog`` are the built-in ``flat-little
 ``rough-littledog`` scenarios through the whole pipeline (stage-1 MIQP footsteps and gait,
 ~5-40 s of SCIP each) unless ``--no-stage1`` (then hand-made schedules);
 ``rough_littledog_handmade`` and ``rough_hexapod`` are the hand-made μ = 0.5 blocks with the
-transition gait / tripod gait (tests/planner/motion_cases.py); ``flat_hexapod`` a hand-made
+transition gait / tripod gait (planner/templates.py); ``flat_hexapod`` a hand-made
 flat crawl.
 """
 
@@ -29,8 +29,8 @@ sys.path.insert(0, str(ROOT))
 
 import robots  # noqa: E402
 from planner.motion import plan_motion  # noqa: E402
-from planner.zmp import plan_zmp  # noqa: E402
-from tests.planner.motion_cases import case  # noqa: E402
+from planner.motion.zmp import plan_zmp  # noqa: E402
+from planner.templates import case  # noqa: E402
 
 
 def _stage1(name: str):
@@ -51,7 +51,7 @@ def _handmade(rid: str, kind: str, cycles: int):
     m = plan_motion(sc, robot, regions, fs)
     if m.motion is None:
         raise RuntimeError(m.message)
-    z = plan_zmp(sc, robot, regions, fs, m.motion)
+    z = plan_zmp(sc, robot, regions, fs)
     if z.zmp is None:
         raise RuntimeError(z.message)
     mu = sc.region_objects()[0].mu

@@ -97,14 +97,17 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
     if not (motion and scenario.motion.enabled):
         report(1.0, "done")
         return result
-    try:
-        from planner import motion as stage2
-        from planner import zmp as baseline
-    except ImportError:  # stage 2 not available in this build
-        report(1.0, "done (no motion stage)")
+    from planner import motion as stage2
+    from planner.motion import zmp as baseline
+
+    try:  # one schedule: stage 2 and the ZMP baseline plan on the same knots
+        params, schedule = stage2.motion_schedule(scenario, robot, regions, fs.footsteps)
+    except stage2.ScheduleError as e:
+        result.status = "infeasible" if e.kind == "infeasible" else "error"
+        result.message = f"motion: {e}"
         return result
     report(0.7, "motion: solving the CWC-margin SOCP")
-    mres = stage2.plan_motion(scenario, robot, regions, fs.footsteps)
+    mres = stage2.solve_motion(schedule, robot, params)
     stats.motion_solve_s = mres.solve_time_s
     stats.motion_build_s = mres.build_time_s
     if mres.motion is None:
@@ -113,7 +116,7 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
         return result
     result.motion = mres.motion
     report(0.9, "zmp: baseline")
-    zres = baseline.plan_zmp(scenario, robot, regions, fs.footsteps, mres.motion)
+    zres = baseline.solve_zmp(schedule, robot, params)
     result.zmp = zres.zmp
     if mres.status == "feasible" and result.status == "optimal":
         result.status = "feasible"

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.frames import rot2
+from robots.frames import rot2
 
 
 @dataclass(frozen=True)
@@ -117,6 +117,11 @@ class RobotModel:
     @property
     def leg_names(self) -> tuple[str, ...]:
         return tuple(leg.name for leg in self.legs)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Every leg joint, legs in contract order, hip to foot (MuJoCo's actuated joints)."""
+        return tuple(j for leg in self.legs for j in leg.joint_names)
 
     @property
     def n_legs(self) -> int:

@@ -109,9 +109,9 @@ def crawl_plan(
                     Footstep(leg=leg, position=p.tolist(), yaw=yaw, region=reg, phase=phase)
                 )
 
-    params = MotionParams(dt=dt, swing_duration=swing_duration,
-                          transfer_duration=transfer_duration, rest_duration=swing_duration,
-                          com_height=float(robot.nominal_height + robot.com_B[2]))  # fmt: skip
+    params = MotionParams.for_robot(robot, dt=dt, swing_duration=swing_duration,
+                                    transfer_duration=transfer_duration,
+                                    rest_duration=swing_duration)  # fmt: skip
     sched = build_schedule(footsteps, legs, regions, params)
     K = sched.n_knots
     t = sched.t

@@ -96,14 +96,14 @@ def main() -> None:
                      "hand-built crawl, flat ground"))  # fmt: skip
     try:
         from planner.motion import plan_motion
-        from planner.zmp import plan_zmp
+        from planner.motion.zmp import plan_zmp
     except ImportError:
         return
     sc = Scenario.model_validate(scenarios.load("rough-littledog"))
     hand = crawl_plan(sc, ld, step=0.05, cycles=9, edge_margin=0.03)
     regions = hand.scenario.region_objects()
     m = plan_motion(hand.scenario, ld, regions, hand.footsteps).motion
-    z = plan_zmp(hand.scenario, ld, regions, hand.footsteps, m).zmp
+    z = plan_zmp(hand.scenario, ld, regions, hand.footsteps).zmp
     rough = hand.model_copy(update={"motion": m, "zmp": z})
     for mot in ("cwc", "zmp"):
         print(plot_check(check_plan(rough, motion=mot), DOCS / f"check_rough_{mot}_littledog.png",

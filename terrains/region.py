@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.frames import wrap_angle
+from robots.frames import wrap_angle
 
 #: vertices may deviate from their best-fit plane by at most this much [m]
 PLANARITY_TOL = 1e-6

@@ -44,7 +44,7 @@ import numpy as np
 from planner.footsteps.polish import PolishProblem, integer_variables
 from planner.footsteps.solver import CANON_BACKEND
 from planner.footsteps.structure import Structure, point_region_distance, yaw_reference
-from planner.frames import rot2
+from robots.frames import rot2
 
 #: stride per cycle tried in turn, as fractions of ``Structure.max_stride`` [-]
 STRIDES = (0.8, 0.55, 0.35)

@@ -29,7 +29,7 @@ from planner.footsteps.structure import (
     steps_lower_bound,
     walk_yaw_range,
 )
-from planner.frames import wrap_angle
+from robots.frames import wrap_angle
 from planner.plan import Footstep
 from planner.results import FootstepResult
 from planner.scenario import Scenario

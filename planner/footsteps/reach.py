@@ -47,7 +47,7 @@ import numpy as np
 
 from planner.footsteps.structure import Structure
 from planner.footsteps.variables import Variables
-from planner.frames import rot2
+from robots.frames import rot2
 
 
 def nominal_offset(v: Variables, st: Structure, k: int, m: int) -> cp.Expression:

@@ -1,6 +1,8 @@
 """Stage 2: robust CoM and angular-momentum motion maximising the CWC margin (thesis §4.2.2).
 
-``plan_motion(scenario, robot, regions, footsteps) -> MotionResult``:
+``motion_schedule(scenario, robot, regions, footsteps) -> (MotionParams, Schedule)`` once, then
+``solve_motion(schedule, robot, params) -> MotionResult`` (and the ZMP baseline
+:func:`planner.motion.zmp.solve_zmp` over the same schedule); ``plan_motion`` does both:
 
 1. :mod:`.schedule` — knots every ``dt`` over rest / swing / transfer segments, the feet in
    contact at each knot, the nominal CoM r*; degenerate supports refused (infeasible).
@@ -27,8 +29,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from planner import conic, metrics
-from planner.conic import ConicSolution
+from planner import conic
 from planner.cwc import MARGIN_DEFINITION, Cwc, compute_cwc, contact_wrench
 from planner.motion import kinematics
 from planner.motion import problem as fam
@@ -37,8 +38,13 @@ from planner.motion.params import MotionParams
 from planner.motion.schedule import Schedule, ScheduleError, build_schedule
 from planner.plan import ContactForce, Footstep, Motion
 from planner.results import MotionResult
+from planner.scenario import Scenario
+from robots.model import RobotModel
 
-__all__ = ["MotionParams", "Schedule", "build_schedule", "plan_motion", "solve_schedule"]
+__all__ = [
+    "MotionParams", "Schedule", "ScheduleError", "build_schedule", "motion_schedule",
+    "plan_motion", "solve_motion",
+]  # fmt: skip
 
 
 def _stance_cwcs(schedule: Schedule, n_edges: int) -> list[Cwc]:
@@ -54,33 +60,34 @@ def _stance_cwcs(schedule: Schedule, n_edges: int) -> list[Cwc]:
     return out
 
 
-def _assemble(
-    schedule, cwcs, mass, params, r_star, radius, eps_lower, robot=None, reach_upper=None
-):
+def _assemble(schedule, cwcs, robot, params, r_star, radius, eps_lower, reach_upper=None):
+    """The SOCP's matrices: the families of ``params.families`` in their order, then the
+    objective (eq. 4.10). ``reach_upper`` is the ``reach_bound`` family's σ*_k + tolerance
+    (None: the bound left out, as when it proved infeasible with the dynamics)."""
     L = fam.Layout(schedule.n_knots)
     c = fam.Conic(L.n)
-    fam.integration(c, L, params.dt)
-    fam.rest(c, L, schedule.nominal_com[0], schedule.nominal_com[-1])
-    fam.cwc_margin(
-        c,
-        L,
-        mass,
-        [cw.normalised_facets(r_star[k]) for k, cw in enumerate(cwcs)],
-        [cw.E for cw in cwcs],
-        eps_lower,
-    )
-    fam.height_band(c, L, schedule.nominal_com[:, 2], params.height_band)
-    if robot is not None and params.reach_fraction is not None:
-        kinematics.reach(c, L, schedule, robot, params.reach_fraction)
-        if params.extension_fraction is not None:
-            kinematics.leg_length(c, L, schedule, robot, params.extension_fraction)
-        if reach_upper is not None:
-            kinematics.reach_bound(c, L, reach_upper)
-    kinematics.reach_slack(c, L)
-    semi = np.asarray(params.com_ellipsoid, dtype=float)
-    fam.angular_momentum_bound(c, L, mass, r_star, semi)
-    fam.com_ellipsoid(c, L, r_star, np.broadcast_to(radius, 3))
-    fam.worst_margin(c, L)
+    mass = robot.mass
+    nominal = schedule.nominal_com
+    add = {
+        "integration": lambda: fam.integration(c, L, params.dt),
+        "rest": lambda: fam.rest(c, L, nominal[0], nominal[-1]),
+        "cwc_margin": lambda: fam.cwc_margin(
+            c, L, mass, [cw.normalised_facets(r_star[k]) for k, cw in enumerate(cwcs)],
+            [cw.E for cw in cwcs], eps_lower),
+        "height_band": lambda: fam.height_band(c, L, nominal[:, 2], params.height_band),
+        "reach": lambda: kinematics.reach(c, L, schedule, robot, params.reach_fraction),
+        "leg_length": lambda: kinematics.leg_length(
+            c, L, schedule, robot, params.extension_fraction),
+        "reach_bound": lambda: None if reach_upper is None
+        else kinematics.reach_bound(c, L, reach_upper),
+        "reach_slack": lambda: kinematics.reach_slack(c, L),
+        "angular_momentum_bound": lambda: fam.angular_momentum_bound(
+            c, L, mass, r_star, np.asarray(params.com_ellipsoid, dtype=float)),
+        "com_ellipsoid": lambda: fam.com_ellipsoid(c, L, r_star, np.broadcast_to(radius, 3)),
+        "worst_margin": lambda: fam.worst_margin(c, L),
+    }  # fmt: skip
+    for family in params.families:
+        add[family]()
     P, q = fam.objective(
         L,
         params.weight_angular,
@@ -95,15 +102,10 @@ def _assemble(
     return L, P, q, A, b, conic.cones(c.eq.n, c.ineq.n, c.soc_dims)
 
 
-def _solve(P, q, A, b, cones) -> ConicSolution:
-    return conic.solve(P, q, A, b, cones)
-
-
-def _diagnose(schedule, cwcs, mass, params, r_star, radius, robot=None) -> str:
+def _diagnose(schedule, cwcs, robot, params, r_star, radius) -> str:
     """Why pass 1 is infeasible: re-solve with the margin free and name the worst knot."""
-    _, P, q, A, b, cones = _assemble(schedule, cwcs, mass, params, r_star, radius, -1e6, robot)
-    L = fam.Layout(schedule.n_knots)
-    sol = _solve(P, q, A, b, cones)
+    L, P, q, A, b, cones = _assemble(schedule, cwcs, robot, params, r_star, radius, -1e6)
+    sol = conic.solve(P, q, A, b, cones)
     if sol.x is None:
         return (
             "the rest, height and CoM-set constraints cannot be met together "
@@ -122,34 +124,33 @@ def _diagnose(schedule, cwcs, mass, params, r_star, radius, robot=None) -> str:
     )
 
 
-def solve_schedule(
-    schedule: Schedule, mass: float, params: MotionParams, robot=None
-) -> MotionResult:
-    """Solve the motion SOCP over a built schedule (see module docstring). With ``robot``
-    (and ``params.reach_fraction`` set) the kinematic family of :mod:`.kinematics` applies."""
+def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) -> MotionResult:
+    """Solve the motion SOCP over a built schedule (see module docstring): the constraint
+    families of ``params.families``, the robot's mass and legs."""
     t_build = time.perf_counter()
+    mass = robot.mass
     cwcs = _stance_cwcs(schedule, params.friction_edges)
     r_star = schedule.nominal_com
     least = upper = None
-    if robot is not None and params.reach_fraction is not None:
+    if params.has("reach"):
         least = kinematics.least_excess(schedule, robot, params)
-        if params.reach_tolerance is not None:
+        if params.has("reach_bound"):
             upper = least + params.reach_tolerance
 
     def assemble(r_c, radius, upper):
         return _assemble(
-            schedule, cwcs, mass, params, r_c, radius, params.margin_lower_bound, robot, upper
+            schedule, cwcs, robot, params, r_c, radius, params.margin_lower_bound, upper
         )
 
     L, P, q, A, b, cones = assemble(r_star, params.first_pass_radius, upper)
     build_s = time.perf_counter() - t_build
-    s1 = _solve(P, q, A, b, cones)
+    s1 = conic.solve(P, q, A, b, cones)
     notes = []
     if s1.status == "infeasible" and upper is not None:
         # the reach bound with the dynamics: fall back to the penalty alone, and say so
         upper = None
         L, P, q, A, b, cones = assemble(r_star, params.first_pass_radius, upper)
-        s1b = _solve(P, q, A, b, cones)
+        s1b = conic.solve(P, q, A, b, cones)
         s1 = replace(s1b, solve_s=s1.solve_s + s1b.solve_s)
         notes.append("the reach bound was dropped (infeasible with the dynamics)")
     extras = {
@@ -162,7 +163,7 @@ def solve_schedule(
     }
     if s1.x is None:
         if s1.status == "infeasible":
-            msg = _diagnose(schedule, cwcs, mass, params, r_star, params.first_pass_radius, robot)
+            msg = _diagnose(schedule, cwcs, robot, params, r_star, params.first_pass_radius)
         else:
             msg = f"the motion SOCP failed in the solver ({s1.status})"
         return MotionResult(
@@ -173,7 +174,7 @@ def solve_schedule(
     r1 = s1.x[L.idx("r")]
     _, P, q, A, b, cones = assemble(r1, np.asarray(params.com_ellipsoid, dtype=float), upper)
     build_s += time.perf_counter() - t2
-    s2 = _solve(P, q, A, b, cones)
+    s2 = conic.solve(P, q, A, b, cones)
     extras["iterations"].append(s2.iterations)
     sol, r_star_final = (s2, r1) if s2.x is not None else (s1, r_star)
     status = s2.status if s2.x is not None else "feasible"
@@ -196,7 +197,8 @@ def solve_schedule(
                 f"{k}, t={schedule.t[k]:.2f} s, phase {schedule.phase_of_knot[k]})"
             )
         chosen = excess - least  # within reach_tolerance unless the bound was dropped
-        if chosen.max() > (params.reach_tolerance or 0.0) + 1e-3:
+        slack = params.reach_tolerance if params.has("reach_bound") else 0.0
+        if chosen.max() > slack + 1e-3:
             k = int(np.argmax(chosen))
             notes.append(
                 f"the CoM leaves the feet {100 * chosen[k]:.1f} cm further out of reach than "
@@ -261,15 +263,24 @@ def _motion(schedule, cwcs, mass, params, L, x, r_star) -> tuple[Motion, bool]:
     return motion, ok
 
 
-def plan_motion(scenario, robot, regions, footsteps: list[Footstep]) -> MotionResult:
-    """Plan the CoM and angular momentum over stage 1's footsteps (thesis eq. 4.8–4.10)."""
+def motion_schedule(
+    scenario: Scenario, robot: RobotModel, regions, footsteps: list[Footstep]
+) -> tuple[MotionParams, Schedule]:
+    """The parameters and the knot schedule stage 2 and the ZMP baseline share.
+
+    Raises:
+        ScheduleError: footsteps that cannot be scheduled (``kind`` says infeasible or error).
+    """
     params = MotionParams.from_settings(scenario.motion, robot)
+    return params, build_schedule(footsteps, robot.leg_names, regions, params)
+
+
+def plan_motion(scenario: Scenario, robot: RobotModel, regions, footsteps: list[Footstep]
+                ) -> MotionResult:  # fmt: skip
+    """Plan the CoM and angular momentum over stage 1's footsteps (thesis eq. 4.8–4.10):
+    :func:`motion_schedule` then :func:`solve_motion`."""
     try:
-        schedule = build_schedule(footsteps, robot.leg_names, regions, params)
+        params, schedule = motion_schedule(scenario, robot, regions, footsteps)
     except ScheduleError as e:
         return MotionResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
-    return solve_schedule(schedule, robot.mass, params, robot)
-
-
-# keep the metrics module importable from here for callers that evaluate plans
-cwc_margins = metrics.cwc_margins
+    return solve_motion(schedule, robot, params)

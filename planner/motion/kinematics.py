@@ -51,7 +51,7 @@ Leg length (:func:`leg_length`): the x-y polygons are measured at the nominal he
 foot in reach is also kept within a ball of the leg's length about its hip (or the hexapod's
 femur pivot), one second-order cone per foot and knot, with the same slack.
 
-The same constraints are applied to the ZMP baseline (planner/zmp.py: the x-y rows, the
+The same constraints are applied to the ZMP baseline (planner/motion/zmp.py: the x-y rows, the
 leg-length cones at its CoM height and the bound) so both motions are compared under the same
 kinematics. The tests recompute both from first principles (tests/planner/
 test_motion_kinematics.py), not from these rows.
@@ -63,7 +63,7 @@ import math
 
 import numpy as np
 
-from planner.frames import rot2, rot_z
+from robots.frames import rot2, rot_z
 
 #: sides of the polygon inscribed in the reach disc (stage 1's ``disc_sides``)
 DISC_SIDES = 8
@@ -226,7 +226,7 @@ def least_excess(schedule, robot, params) -> np.ndarray:
     reach(c, L, schedule, robot, params.reach_fraction)
     fam.height_band(c, L, schedule.nominal_com[:, 2], params.height_band)
     reach_slack(c, L)
-    if params.extension_fraction is not None:
+    if params.has("leg_length"):
         leg_length(c, L, schedule, robot, params.extension_fraction)
     A, b = c.matrices()
     q = np.zeros(L.n)

@@ -27,7 +27,7 @@ walk went from 3/4 passes to 0/4; go2's fell either way (calves on the stones).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -44,9 +44,35 @@ from planner.scenario import MotionSettings
 JERK_PER_NEWTON = 7e-6
 
 
-@dataclass(frozen=True)
+#: stage 2's constraint families in assembly order (TOWR's ``constraints_`` list): each name
+#: is a function of :mod:`.problem` or :mod:`.kinematics` appending its rows
+#: (``planner.motion._assemble``).
+FAMILIES = (
+    "integration",  # problem.integration: piecewise-linear r̈ and k̇_O between knots
+    "rest",  # problem.rest: at rest over the first and the last stance
+    "cwc_margin",  # problem.cwc_margin: eq. 4.8, the wrench in the CWC with margin ε_k
+    "height_band",  # problem.height_band: |r_z − z*| ≤ height_band
+    "reach",  # kinematics.reach: stance feet in their reach polygons (Dai & Tedrake 2016)
+    "leg_length",  # kinematics.leg_length: feet within the legs' length of their hips
+    "reach_bound",  # kinematics.reach_bound: σ_k ≤ σ*_k + reach_tolerance
+    "reach_slack",  # kinematics.reach_slack: σ_k ≥ 0 (always: σ is in every layout)
+    "angular_momentum_bound",  # problem.angular_momentum_bound: eq. 4.9, |k_G|_1 ≤ s_k
+    "com_ellipsoid",  # problem.com_ellipsoid: eq. 4.9, the CoM in B_r around r*
+    "worst_margin",  # problem.worst_margin: ε_min ≤ ε_k (the max-min term)
+)
+#: the kinematic families (off when the scenario's ``motion.reach_fraction`` is null)
+KINEMATIC_FAMILIES = ("reach", "leg_length", "reach_bound")
+
+_SETTINGS = MotionSettings()  # the planner's defaults, one place (planner/scenario.py)
+
+
+@dataclass(frozen=True, kw_only=True)
 class MotionParams:
     """Numbers of the motion SOCP (thesis eq. 4.8–4.10), units on every field.
+
+    :meth:`from_settings` makes them from a scenario and a robot; the defaults here are the
+    planner's (a scenario's defaults, :class:`MotionSettings`). The three robot-dependent
+    numbers (``com_height``, ``height_band``, ``weight_jerk``) have no default.
 
     Attributes:
         dt: knot spacing [s].
@@ -63,9 +89,10 @@ class MotionParams:
         height_band: the CoM stays within ± this of the nominal height over the stance [m]
             (:mod:`.kinematics`; from settings: ``MotionSettings.height_band`` or 0.25 × the
             smallest leg ``reach_radius``).
+        families: the constraint families of the SOCP, in assembly order (:data:`FAMILIES`);
+            without :data:`KINEMATIC_FAMILIES` it is the pre-kinematics formulation.
         reach_fraction: every stance foot stays within this fraction of its leg's reach
-            polygon from the trunk implied by the CoM (:mod:`.kinematics`); None disables
-            the reach family (the pre-kinematics formulation, for comparisons).
+            polygon from the trunk implied by the CoM (family ``reach``).
         com_height: CoM height above the mean foot height [m].
         weight_angular, weight_acceleration, weight_margin: c_k, c_a, c_ε of eq. 4.10.
         weight_worst_margin: weight of the worst knot's margin ε_min per knot (the objective
@@ -75,35 +102,49 @@ class MotionParams:
             large enough that the slack is 0 whenever the footholds allow it (for LittleDog
             and the hexapod; not for go2, see the module docstring).
         reach_tolerance: the reach slack of a knot is bounded by the least excess its
-            footholds force plus this [m] (``kinematics.reach_bound``; None: the penalty
-            alone, the former formulation).
+            footholds force plus this [m] (family ``reach_bound``).
         extension_fraction: every foot in reach stays within this fraction of its leg's
-            ``max_reach`` from its hip (``kinematics.leg_length``; None: no leg-length
-            bound).
+            ``max_reach`` from its hip (family ``leg_length``).
         weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
             From settings: :data:`JERK_PER_NEWTON` times the robot's weight (the margin it
             competes with is a force).
     """
 
-    dt: float = 0.1
-    swing_duration: float = 0.4
-    transfer_duration: float = 0.1
-    rest_duration: float = 0.4
-    friction_edges: int = 4
-    margin_lower_bound: float = 0.0
+    dt: float = _SETTINGS.dt
+    swing_duration: float = _SETTINGS.swing_duration
+    transfer_duration: float = _SETTINGS.dt  # one knot: the touch-down instant
+    rest_duration: float = _SETTINGS.swing_duration
+    friction_edges: int = _SETTINGS.friction_edges
+    margin_lower_bound: float = _SETTINGS.margin_lower_bound
     com_ellipsoid: tuple[float, float, float] = (0.01, 0.01, 0.005)
     first_pass_radius: float = 0.25
-    height_band: float = 0.02
-    reach_fraction: float | None = None
-    com_height: float = 0.2
-    weight_angular: float = 1.0
-    weight_acceleration: float = 0.01
-    weight_margin: float = 1.0
-    weight_worst_margin: float = 0.25
+    height_band: float
+    families: tuple[str, ...] = FAMILIES
+    reach_fraction: float = 1.0
+    com_height: float
+    weight_angular: float = _SETTINGS.weight_angular
+    weight_acceleration: float = _SETTINGS.weight_acceleration
+    weight_margin: float = _SETTINGS.weight_margin
+    weight_worst_margin: float = 0.25 * _SETTINGS.weight_margin
     weight_reach: float = 100.0
-    reach_tolerance: float | None = 0.005
-    extension_fraction: float | None = 1.0
-    weight_jerk: float = 0.0
+    reach_tolerance: float = 0.005
+    extension_fraction: float = 1.0
+    weight_jerk: float
+
+    def __post_init__(self) -> None:
+        unknown = [f for f in self.families if f not in FAMILIES]
+        if unknown:
+            raise ValueError(f"MotionParams.families: unknown {unknown} (known: {FAMILIES})")
+        if "reach_slack" not in self.families:
+            raise ValueError("MotionParams.families: 'reach_slack' is required (σ_k ≥ 0)")
+
+    def has(self, family: str) -> bool:
+        """Whether the constraint ``family`` is in the SOCP."""
+        return family in self.families
+
+    def without(self, *families: str) -> MotionParams:
+        """These parameters with ``families`` left out."""
+        return replace(self, families=tuple(f for f in self.families if f not in families))
 
     @classmethod
     def from_settings(cls, settings: MotionSettings, robot) -> MotionParams:
@@ -114,6 +155,7 @@ class MotionParams:
         band = settings.height_band
         if band is None:
             band = 0.25 * min(float(leg.reach_radius) for leg in robot.legs)
+        kinematic = settings.reach_fraction is not None
         return cls(
             dt=settings.dt,
             swing_duration=settings.swing_duration,
@@ -124,13 +166,20 @@ class MotionParams:
             com_ellipsoid=tuple(float(x) for x in settings.com_ellipsoid),
             com_height=float(height),
             height_band=float(band),
-            reach_fraction=settings.reach_fraction,
+            families=FAMILIES if kinematic else tuple(
+                f for f in FAMILIES if f not in KINEMATIC_FAMILIES),
+            reach_fraction=settings.reach_fraction if kinematic else 1.0,
             weight_angular=settings.weight_angular,
             weight_acceleration=settings.weight_acceleration,
             weight_margin=settings.weight_margin,
             weight_worst_margin=0.25 * settings.weight_margin,
             weight_jerk=JERK_PER_NEWTON * float(robot.mass) * 9.81,
-        )
+        )  # fmt: skip
+
+    @classmethod
+    def for_robot(cls, robot, **overrides) -> MotionParams:
+        """The planner's defaults for ``robot`` (a default scenario's), with ``overrides``."""
+        return replace(cls.from_settings(MotionSettings(), robot), **overrides)
 
     def knots(self, duration: float) -> int:
         """Whole knot intervals in ``duration`` seconds."""

@@ -12,8 +12,8 @@ import robots
 from planner.cwc import compute_cwc, contact_wrench
 from planner.motion import plan_motion
 from planner.plan import Footstep
+from planner.templates import CRAWL, case, scenario, walk
 from terrains import builders
-from tests.planner.motion_cases import CRAWL, case, scenario, schedule
 
 G = np.array([0.0, 0.0, -9.81])
 CASES = [
@@ -199,7 +199,7 @@ def test_friction_too_small_is_infeasible_naming_the_knot():
     regions_spec = [builders.rectangle(-0.5, 1.5, -0.5, 0.5, 0.0, pitch=0.3, mu=0.05)]
     sc = scenario("littledog", regions_spec, friction=0.05)
     regions = sc.region_objects()
-    fs = schedule(robot, regions, CRAWL[4], 1, 0.05)
+    fs = walk(robot, regions, CRAWL[4], 1, 0.05)
     res = plan_motion(sc, robot, regions, fs)
     assert res.status == "infeasible"
     assert "knot" in res.message and "mu=0.05" in res.message
@@ -224,8 +224,10 @@ def test_region_index_out_of_range_is_an_error():
 def test_assembled_socp_equals_the_cvxpy_statement():
     """The hand-assembled conic matrices and the natural cvxpy statement of eq. 4.8–4.10
     (planner/motion/cvx.py) have the same optimum on a small trot."""
-    from planner.motion import MotionParams, _assemble, _solve, _stance_cwcs, build_schedule
+    from planner import conic
+    from planner.motion import MotionParams, _assemble, _stance_cwcs, build_schedule
     from planner.motion.cvx import CvxMotion
+    from planner.motion.params import KINEMATIC_FAMILIES
 
     robot = robots.load("littledog")
     sc, regions, fs = case(robot, "trot", cycles=1)
@@ -233,8 +235,11 @@ def test_assembled_socp_equals_the_cvxpy_statement():
     s = build_schedule(fs, robot.leg_names, regions, p)
     cw = _stance_cwcs(s, p.friction_edges)
     r_star = s.nominal_com + np.array([0.003, -0.002, 0.001])  # r* off the rest positions
-    _, P, q, A, b, cones = _assemble(s, cw, robot.mass, p, r_star, 0.05, 0.0)
-    ours = _solve(P, q, A, b, cones)
+    # the cvxpy statement is eq. 4.8–4.10 without the kinematic families
+    _, P, q, A, b, cones = _assemble(
+        s, cw, robot, p.without(*KINEMATIC_FAMILIES), r_star, 0.05, 0.0
+    )
+    ours = conic.solve(P, q, A, b, cones)
     m = CvxMotion.for_schedule(s, cw, robot.mass, p)
     m.set(
         r_star,

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 import robots
-from planner.motion import plan_motion, solve_schedule
+from planner.motion import plan_motion, solve_motion
 from planner.motion.kinematics import least_excess, reach_polygons
 from planner.motion.params import MotionParams
 from planner.motion.schedule import build_schedule
-from planner.zmp import plan_zmp
-from tests.planner.motion_cases import case
+from planner.motion.zmp import plan_zmp
+from planner.templates import case
 
 
 def _excess_box(robot, com, yaw, contacts) -> np.ndarray:
@@ -78,7 +78,7 @@ def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
     exc = _excess_box(robot, m.com, yaw, m.contacts)
     assert exc.max() <= 1e-5, exc.max()
     assert res.extras["reach_excess_m"] <= 1e-5
-    z = plan_zmp(sc, robot, regions, fs, m)
+    z = plan_zmp(sc, robot, regions, fs)
     assert z.status == "optimal"
     # the ZMP QP's reach slack is bounded like stage 2's (what the footholds force, 0 here, +
     # reach_tolerance); before the bound its soft penalty left 6 mm on LittleDog's 12 cm trot
@@ -147,7 +147,7 @@ def test_least_excess_is_the_smallest_excess_a_trunk_can_have():
 
     robot = robots.load("littledog")
     sc, regions, fs = case(robot, "trot", cycles=2, step=0.12, reach_fraction=0.5)
-    p = replace(MotionParams.from_settings(sc.motion, robot), extension_fraction=None)
+    p = MotionParams.from_settings(sc.motion, robot).without("leg_length")
     sched = build_schedule(fs, robot.leg_names, regions, p)
     sigma = least_excess(sched, robot, p)
     polys = reach_polygons(robot)
@@ -211,5 +211,5 @@ def test_legs_stay_within_their_length(robot_id, raise_):
     sigma = least_excess(sched, robot, p)
     bound = sigma + p.reach_tolerance + 1e-5
     assert np.all(_hip_excess(robot, m.com, yaw, m.contacts) <= bound)
-    free = solve_schedule(sched, robot.mass, replace(p, extension_fraction=None), robot)
+    free = solve_motion(sched, robot, p.without("leg_length"))
     assert np.max(_hip_excess(robot, free.motion.com, yaw, free.motion.contacts) - sigma) > 0.005

@@ -1,4 +1,4 @@
-"""ZMP baseline (planner/zmp.py) and the thesis' comparison (§5.3, fig. 5.7–5.10): on flat
+"""ZMP baseline (planner/motion/zmp.py) and the thesis' comparison (§5.3, fig. 5.7–5.10): on flat
 ground with μ = 1 the CWC and ZMP plans are close and both keep a positive CWC margin; on
 rough μ = 0.5 blocks with a transition gait the ZMP plan has knots with negative CWC margin
 while the CWC plan keeps a positive margin at every knot. Quadruped and hexapod."""
@@ -10,8 +10,8 @@ import pytest
 
 import robots
 from planner.motion import plan_motion
-from planner.zmp import plan_zmp
-from tests.planner.motion_cases import case
+from planner.motion.zmp import plan_zmp
+from planner.templates import case
 
 G0 = 9.81
 
@@ -21,7 +21,7 @@ def both(rid, kind, cycles):
     sc, regions, fs = case(robot, kind, cycles=cycles)
     mres = plan_motion(sc, robot, regions, fs)
     assert mres.status == "optimal", mres.message
-    zres = plan_zmp(sc, robot, regions, fs, mres.motion)
+    zres = plan_zmp(sc, robot, regions, fs)
     assert zres.status == "optimal", zres.message
     return robot, sc, mres.motion, zres.zmp
 
@@ -68,12 +68,3 @@ def test_zmp_rests_at_both_ends():
     for k in (0, -1):
         assert np.allclose(z.com_acceleration[k], 0, atol=1e-6)
         assert np.allclose(z.com[k], m.com[k], atol=1e-6)
-
-
-def test_zmp_refuses_knots_that_are_not_the_motion_knots():
-    robot = robots.load("littledog")
-    sc, regions, fs = case(robot, "crawl", cycles=1)
-    m = plan_motion(sc, robot, regions, fs).motion
-    short = m.model_copy(update={"t": m.t[:-1]})
-    res = plan_zmp(sc, robot, regions, fs, short)
-    assert res.status == "error" and "knots" in res.message

@@ -15,8 +15,8 @@ import pytest
 
 import robots
 from planner.motion import plan_motion
+from planner.motion.zmp import plan_zmp
 from planner.scenario import Scenario
-from planner.zmp import plan_zmp
 from sim.check import check_plan
 from sim.handmade import crawl_plan
 from terrains import scenarios
@@ -88,7 +88,7 @@ def rough_plan():
     regions = hand.scenario.region_objects()
     motion = plan_motion(hand.scenario, robot, regions, hand.footsteps)
     assert motion.motion is not None, motion.message
-    zmp = plan_zmp(hand.scenario, robot, regions, hand.footsteps, motion.motion)
+    zmp = plan_zmp(hand.scenario, robot, regions, hand.footsteps)
     assert zmp.zmp is not None
     return hand.model_copy(update={"motion": motion.motion, "zmp": zmp.zmp})
 
@@ -196,7 +196,7 @@ def test_stage2_trot_over_reachable_footsteps_walks(robot_id, step):
     regions = hand.scenario.region_objects()
     motion = plan_motion(hand.scenario, robot, regions, hand.footsteps)
     assert motion.motion is not None, motion.message
-    zmp = plan_zmp(hand.scenario, robot, regions, hand.footsteps, motion.motion)
+    zmp = plan_zmp(hand.scenario, robot, regions, hand.footsteps)
     plan = hand.model_copy(update={"motion": motion.motion, "zmp": zmp.zmp})
     for mot in ("cwc", "zmp"):
         r = check_plan(plan, motion=mot)

@@ -26,16 +26,21 @@ leaves the CWC where the flat-ground, no-slip assumptions of the ZMP criterion f
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
-from planner import metrics
+from planner import conic, metrics
 from planner.cwc import GRAVITY
+from planner.motion import problem as fam
 from planner.motion.kinematics import least_excess, leg_length_rows, reach_rows
 from planner.motion.params import MotionParams
-from planner.motion.schedule import Schedule, ScheduleError, build_schedule
-from planner.plan import Motion, Zmp
+from planner.motion.schedule import Schedule, ScheduleError
+from planner.plan import Zmp
 from planner.results import ZmpResult
+from planner.scenario import Scenario
+from robots.model import RobotModel
 
 SUB = 5  # fine steps per knot interval
 R_JERK = 1e-6  # weight on jerk² against ZMP error² [s^6]
@@ -75,133 +80,153 @@ def support_halfspaces(points_xy: np.ndarray, inset: float):
     return eq[:, :2], -eq[:, 2] - inset, np.zeros((0, 2)), np.zeros(0)
 
 
-def _zmp_qp(ref, support, dt, start, end, gain, reach=None, legs=None, upper=None):
-    """Wieber's ZMP QP over the whole horizon, both axes: piecewise-constant jerk, LIPM
-    states, ``min Σ |z − z_ref|² + R |jerk|²`` s.t. z in the support polygon at every grid
-    point, rest at both ends. Returns (c, ċ, c̈) each (N + 1, 2).
+@dataclass(frozen=True)
+class _Layout:
+    """Columns of the ZMP QP's x over N + 1 grid points: per axis (x, y) the LIPM states
+    (c, ċ, c̈) at every point then the N jerks, then one reach slack σ_j per point [m]."""
 
-    Kinematics as stage 2's (planner/motion/kinematics.py), per grid point j: ``reach`` the
-    x-y rows ``A c_xy − σ_j ≤ b``; ``legs`` the leg-length cones with the CoM height known,
-    ``|(p_xy − c_xy, dz)| ≤ ρ + σ_j`` as (centres (m, 3), radii (m,), CoM z) (centres already
-    shifted by the hip offset); ``upper`` the bound ``σ_j ≤ upper_j``."""
-    import scipy.sparse as sp
+    N: int
 
-    from planner import conic
+    @property
+    def per_axis(self) -> int:
+        return 3 * (self.N + 1) + self.N
 
-    N = len(ref) - 1
+    @property
+    def n(self) -> int:
+        return 2 * self.per_axis + self.N + 1
+
+    def x(self, ax: int) -> np.ndarray:
+        """(N + 1, 3) columns of the states of axis ``ax``."""
+        return ax * self.per_axis + np.arange(3 * (self.N + 1)).reshape(self.N + 1, 3)
+
+    def u(self, ax: int) -> np.ndarray:
+        """(N,) columns of the jerks of axis ``ax``."""
+        return ax * self.per_axis + 3 * (self.N + 1) + np.arange(self.N)
+
+    def s(self) -> np.ndarray:
+        """(N + 1,) columns of the reach slacks."""
+        return 2 * self.per_axis + np.arange(self.N + 1)
+
+
+def lipm_dynamics(c: fam.Conic, lay: _Layout, dt: float) -> None:
+    """``X_j+1 = A X_j + B u_j`` per axis: the cart-table model with piecewise-constant jerk
+    (Wieber 2006; the LIPM of thesis §2.2.2 at constant height)."""
     A, B = _lipm_matrices(dt)
-    nx = 3 * (N + 1)
-    per = nx + N  # per axis: states then jerks
-    n = 2 * per + (N + 1)  # + a reach slack per grid point [m] (kinematics.py)
+    N = lay.N
+    vals = np.column_stack([np.ones(3), -A, -B])  # (3, 5) per state row i
+    for ax in range(2):
+        X, U = lay.x(ax), lay.u(ax)
+        cols = np.concatenate([X[1:, :, None], np.broadcast_to(X[:-1, None, :], (N, 3, 3)),
+                               np.broadcast_to(U[:, None, None], (N, 3, 1))], axis=2)  # fmt: skip
+        c.eq.add(np.repeat(np.arange(3 * N), 5), cols, np.broadcast_to(vals, (N, 3, 5)),
+                 np.zeros(3 * N), 3 * N)  # fmt: skip
 
-    def S(j):
-        return 2 * per + j
 
-    def X(ax, j):  # state column indices
-        return ax * per + 3 * j + np.arange(3)
+def rest(c: fam.Conic, lay: _Layout, start: np.ndarray, end: np.ndarray) -> None:
+    """The CoM at rest at ``start`` and ``end`` (x-y [m]): zero velocity and acceleration."""
+    for ax in range(2):
+        X = lay.x(ax)
+        cols = np.concatenate([X[0], X[lay.N]])
+        b = np.array([start[ax], 0.0, 0.0, end[ax], 0.0, 0.0])
+        c.eq.add(np.arange(6), cols, np.ones(6), b, 6)
 
-    def U(ax, j):
-        return ax * per + nx + j
 
+def zmp_in_support(c: fam.Conic, lay: _Layout, support, gain: float) -> None:
+    """The ZMP stability criterion (thesis §2.2.2) at every grid point j: ``z_j = c_j − gain
+    c̈_j`` (gain = h / g) inside the support polygon (:func:`support_halfspaces`: ``G z ≤ g``,
+    and ``Ge z = ge`` on a two-foot segment)."""
     Cz = np.array([1.0, 0.0, -gain])
-    rows, cols, vals, beq = [], [], [], []
-    r = 0
+    for j, (G, g, Ge, ge) in enumerate(support):
+        cols = np.concatenate([lay.x(0)[j], lay.x(1)[j]])
+        for block, M, rhs in ((c.eq, Ge, ge), (c.ineq, G, g)):
+            m = M.shape[0]
+            if m:
+                vals = np.concatenate([M[:, :1] * Cz, M[:, 1:2] * Cz], axis=1)
+                block.add(np.repeat(np.arange(m), 6), np.tile(cols, m), vals, rhs, m)
+
+
+def reach_slack(c: fam.Conic, lay: _Layout) -> None:
+    """``σ_j ≥ 0`` (planner/motion/kinematics.py's ``reach_slack`` on this grid)."""
+    n = lay.N + 1
+    c.ineq.add(np.arange(n), lay.s(), -np.ones(n), np.zeros(n), n)
+
+
+def reach(c: fam.Conic, lay: _Layout, rows) -> None:
+    """Stage 2's reach rows per grid point, ``A_j c_j,xy − σ_j ≤ b_j``
+    (kinematics.reach_rows of the knot the point lies in)."""
+    s = lay.s()
+    for j, (A, b) in enumerate(rows):
+        m = A.shape[0]
+        cols = np.column_stack([np.full(m, lay.x(0)[j, 0]), np.full(m, lay.x(1)[j, 0]),
+                                np.full(m, s[j])])  # fmt: skip
+        vals = np.column_stack([A, -np.ones(m)])
+        c.ineq.add(np.repeat(np.arange(m), 3), cols, vals, b, m)
+
+
+def reach_bound(c: fam.Conic, lay: _Layout, upper) -> None:
+    """``σ_j ≤ upper_j`` (kinematics.reach_bound on this grid)."""
+    n = lay.N + 1
+    c.ineq.add(np.arange(n), lay.s(), np.ones(n), np.asarray(upper, dtype=float), n)
+
+
+def leg_length(c: fam.Conic, lay: _Layout, legs) -> None:
+    """Stage 2's leg-length cones with the CoM height known, per grid point j and foot:
+    ``|(p_xy − c_xy, p_z − c_z)| ≤ ρ + σ_j`` as ``z = b − A x ∈ SOC`` (legs[j]: centres
+    (m, 3) already shifted by the hip offset, radii (m,), the CoM height [m])."""
+    s = lay.s()
+    for j, (centres, radii, cz) in enumerate(legs):
+        for p, rho in zip(centres, radii):
+            cols = np.array([s[j], lay.x(0)[j, 0], lay.x(1)[j, 0]])
+            b = np.array([float(rho), float(p[0]), float(p[1]), float(p[2] - cz)])
+            c.soc.add(np.arange(3), cols, np.array([-1.0, 1.0, 1.0]), b, 4)
+            c.soc_dims.append(4)
+
+
+def _objective(lay: _Layout, ref: np.ndarray, gain: float):
+    """``Σ_j |z_j − z_ref,j|² + R_JERK Σ |u|² + REACH_WEIGHT Σ σ_j`` as Clarabel's ½ xᵀPx + qᵀx
+    (P upper triangular)."""
+    Cz = np.array([1.0, 0.0, -gain])
+    CC = np.triu(np.outer(Cz, Cz))
+    a_, b_ = np.nonzero(CC)
+    rows, cols, vals = [], [], []
+    q = np.zeros(lay.n)
+    d = np.zeros(lay.n)
     for ax in range(2):
-        for j in range(N):  # X_{j+1} - A X_j - B u_j = 0
-            for i in range(3):
-                rows += [r] * 5
-                cols += [X(ax, j + 1)[i], *X(ax, j), U(ax, j)]
-                vals += [1.0, *(-A[i]), -B[i]]
-                beq.append(0.0)
-                r += 1
-        for j, x0 in ((0, start[ax]), (N, end[ax])):
-            for i, val in enumerate((x0, 0.0, 0.0)):
-                rows.append(r)
-                cols.append(X(ax, j)[i])
-                vals.append(1.0)
-                beq.append(val)
-                r += 1
-    irows, icols, ivals, bin_ = [], [], [], []
-    ri = 0
-    for j in range(N + 1):
-        irows.append(ri)
-        icols.append(S(j))
-        ivals.append(-1.0)
-        bin_.append(0.0)
-        ri += 1
-        if reach is not None:  # the CoM keeps the stance feet within reach (kinematics.py)
-            for row, rhs in zip(*reach[j]):
-                irows += [ri, ri, ri]
-                icols += [X(0, j)[0], X(1, j)[0], S(j)]
-                ivals += [row[0], row[1], -1.0]
-                bin_.append(rhs)
-                ri += 1
-        G, g, Ge, ge = support[j]
-        for Gm, gm, is_eq in ((Ge, ge, True), (G, g, False)):
-            for row, rhs in zip(Gm, gm):
-                cc = np.concatenate([X(0, j), X(1, j)])
-                vv = np.concatenate([row[0] * Cz, row[1] * Cz])
-                if is_eq:
-                    rows += [r] * 6
-                    cols += cc.tolist()
-                    vals += vv.tolist()
-                    beq.append(rhs)
-                    r += 1
-                else:
-                    irows += [ri] * 6
-                    icols += cc.tolist()
-                    ivals += vv.tolist()
-                    bin_.append(rhs)
-                    ri += 1
+        X = lay.x(ax)
+        rows.append(X[:, a_].ravel())
+        cols.append(X[:, b_].ravel())
+        vals.append(np.tile(2 * CC[a_, b_], lay.N + 1))
+        np.add.at(q, X, -2 * ref[:, ax, None] * Cz)
+        d[lay.u(ax)] = 2 * R_JERK
+    q[lay.s()] = REACH_WEIGHT
+    n = lay.n
+    P = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(n, n)) + sp.diags(d)  # fmt: skip
+    return sp.triu(P, format="csc"), q
+
+
+def _zmp_qp(ref, support, dt, start, end, gain, reach_rows_=None, legs=None, upper=None):
+    """Wieber's ZMP QP over the whole horizon, both axes, assembled from the families above
+    on stage 2's :class:`planner.motion.problem.Conic` and solved by the one Clarabel
+    adapter (planner/conic.py). Returns (status, c, ċ, c̈), each (N + 1, 2)."""
+    lay = _Layout(len(ref) - 1)
+    c = fam.Conic(lay.n)
+    lipm_dynamics(c, lay, dt)
+    rest(c, lay, start, end)
+    zmp_in_support(c, lay, support, gain)
+    reach_slack(c, lay)
+    if reach_rows_ is not None:
+        reach(c, lay, reach_rows_)
     if upper is not None:
-        for j in range(N + 1):
-            irows.append(ri)
-            icols.append(S(j))
-            ivals.append(1.0)
-            bin_.append(float(upper[j]))
-            ri += 1
-    srows, scols, svals, bso, soc_dims = [], [], [], [], []
-    rs = 0
+        reach_bound(c, lay, upper)
     if legs is not None:
-        for j in range(N + 1):
-            centres, radii, cz = legs[j]
-            for p, rho in zip(centres, radii):
-                # z = b − A x ∈ SOC: (ρ + σ_j, p_x − c_x, p_y − c_y, p_z − c_z)
-                srows += [rs, rs + 1, rs + 2]
-                scols += [S(j), X(0, j)[0], X(1, j)[0]]
-                svals += [-1.0, 1.0, 1.0]
-                bso += [float(rho), float(p[0]), float(p[1]), float(p[2] - cz)]
-                rs += 4
-                soc_dims.append(4)
-    Aeq = sp.csc_matrix((vals, (rows, cols)), shape=(r, n))
-    Ain = sp.csc_matrix((ivals, (irows, icols)), shape=(ri, n))
-    Asoc = sp.csc_matrix((svals, (srows, scols)), shape=(rs, n))
-    # objective
-    d = np.zeros(n)
-    Pr, Pc, Pv = [], [], []
-    q = np.zeros(n)
-    CC = np.outer(Cz, Cz)
-    for ax in range(2):
-        for j in range(N + 1):
-            idx = X(ax, j)
-            for a_ in range(3):
-                for b_ in range(a_, 3):
-                    if CC[a_, b_] != 0.0:
-                        Pr.append(idx[a_])
-                        Pc.append(idx[b_])
-                        Pv.append(2 * CC[a_, b_])
-            q[idx] += -2 * ref[j, ax] * Cz
-        for j in range(N):
-            d[U(ax, j)] = 2 * R_JERK
-    q[2 * per :] = REACH_WEIGHT
-    P = sp.csc_matrix((Pv, (Pr, Pc)), shape=(n, n)) + sp.diags(d)
-    P = sp.triu(P, format="csc")
-    Amat = sp.vstack([Aeq, Ain, Asoc], format="csc")
-    b = np.concatenate([beq, bin_, bso])
-    sol = conic.solve(P, q, Amat, b, conic.cones(r, ri, soc_dims))
+        leg_length(c, lay, legs)
+    P, q = _objective(lay, ref, gain)
+    A, b = c.matrices()
+    sol = conic.solve(P, q, A, b, conic.cones(c.eq.n, c.ineq.n, c.soc_dims))
     status = sol.status if sol.status != "error" else sol.solver_status
-    x = sol.x if sol.x is not None else np.zeros(n)
-    out = np.stack([x[ax * per : ax * per + nx].reshape(N + 1, 3) for ax in range(2)], axis=2)
+    x = sol.x if sol.x is not None else np.zeros(lay.n)
+    out = np.stack([x[lay.x(ax)] for ax in range(2)], axis=2)
     return status, out[:, 0], out[:, 1], out[:, 2]
 
 
@@ -265,11 +290,11 @@ def reference_zmp(schedule: Schedule, t_fine: np.ndarray) -> np.ndarray:
     return np.column_stack([np.interp(t_fine, at, av[:, i]) for i in range(2)])
 
 
-def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
+def zmp_trajectory(schedule: Schedule, robot: RobotModel, params: MotionParams):
     """The ZMP-baseline CoM at the knots: (com, com_vel, com_acc, zmp) each (K, 3), and
     whether the reach bound had to be dropped (infeasible with the support polygons). With
-    ``robot`` (and ``params.reach_fraction``) the CoM keeps every stance foot within reach at
-    every grid point, the kinematic family the CWC planner has (planner/motion/kinematics.py)."""
+    the kinematic families in ``params.families`` the CoM keeps every stance foot within
+    reach at every grid point, as the CWC planner does (planner/motion/kinematics.py)."""
     K = schedule.n_knots
     dtf = params.dt / SUB
     t_fine = np.arange((K - 1) * SUB + 1) * dtf
@@ -285,18 +310,18 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
     # the height first: it does not depend on x-y, and the leg-length cones need it
     z_ref = np.interp(t_fine, schedule.t, schedule.nominal_com[:, 2])
     out[:, :, 2] = _jerk_tracking(z_ref, dtf, start[2], end[2], 0.0)
-    reach = legs = upper = None
-    if robot is not None and params.reach_fraction is not None:
-        knot = [min(j // SUB, K - 1) for j in range(len(t_fine))]
-        rows = reach_rows(schedule, robot, params.reach_fraction)
-        reach = [rows[k] for k in knot]
-        if params.extension_fraction is not None:
-            balls = leg_length_rows(schedule, robot, params.extension_fraction)
-            legs = [(*balls[k], out[0, j, 2]) for j, k in enumerate(knot)]
-        if params.reach_tolerance is not None:
+    rows = legs = upper = None
+    knot = [min(j // SUB, K - 1) for j in range(len(t_fine))]
+    if params.has("reach"):
+        per_knot = reach_rows(schedule, robot, params.reach_fraction)
+        rows = [per_knot[k] for k in knot]
+        if params.has("reach_bound"):
             least = least_excess(schedule, robot, params)
             upper = [least[k] + params.reach_tolerance for k in knot]
-    args = (ref, support, dtf, start[:2], end[:2], h / g0, reach, legs)
+    if params.has("leg_length"):
+        balls = leg_length_rows(schedule, robot, params.extension_fraction)
+        legs = [(*balls[k], out[0, j, 2]) for j, k in enumerate(knot)]
+    args = (ref, support, dtf, start[:2], end[:2], h / g0, rows, legs)
     status, c_xy, v_xy, a_xy = _zmp_qp(*args, upper)
     dropped = False
     if status != "optimal" and upper is not None:
@@ -312,21 +337,12 @@ def zmp_trajectory(schedule: Schedule, params: MotionParams, robot=None):
     return c, v, a, zmp, dropped
 
 
-def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) -> ZmpResult:
-    """The ZMP baseline over ``footsteps`` on the knots of ``motion`` (if given), with its CWC
+def solve_zmp(schedule: Schedule, robot: RobotModel, params: MotionParams) -> ZmpResult:
+    """The ZMP baseline over the knots stage 2 plans on (the same schedule), with its CWC
     margin per knot (the eq. 2.10 metric of planner/cwc.py)."""
     t0 = time.perf_counter()
-    params = MotionParams.from_settings(scenario.motion, robot)
     try:
-        schedule = build_schedule(footsteps, robot.leg_names, regions, params)
-    except ScheduleError as e:
-        return ZmpResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
-    if motion is not None and (
-        len(motion.t) != schedule.n_knots or not np.allclose(motion.t, schedule.t)
-    ):
-        return ZmpResult("error", "the motion's knots differ from the footsteps' schedule", None)
-    try:
-        c, _v, a, zmp, dropped = zmp_trajectory(schedule, params, robot)
+        c, _v, a, zmp, dropped = zmp_trajectory(schedule, robot, params)
     except ZmpInfeasible as e:
         return ZmpResult(
             "infeasible",
@@ -347,3 +363,15 @@ def plan_zmp(scenario, robot, regions, footsteps, motion: Motion | None = None) 
     )
     msg = "the reach bound was dropped (infeasible with the support polygons)" if dropped else ""
     return ZmpResult("optimal", msg, doc, solve_time_s=time.perf_counter() - t0)
+
+
+def plan_zmp(scenario: Scenario, robot: RobotModel, regions, footsteps) -> ZmpResult:
+    """The ZMP baseline over stage 1's footsteps: :func:`planner.motion.motion_schedule`
+    then :func:`solve_zmp`."""
+    from planner.motion import motion_schedule
+
+    try:
+        params, schedule = motion_schedule(scenario, robot, regions, footsteps)
+    except ScheduleError as e:
+        return ZmpResult("infeasible" if e.kind == "infeasible" else "error", str(e), None)
+    return solve_zmp(schedule, robot, params)

@@ -1,6 +1,11 @@
-"""Hand-made footstep schedules shared by the stage-2 tests (until stage 1 lands, and as
-small known cases after): a crawl and a trot on flat ground, a crawl over blocks of different
-heights and tilts with μ = 0.5. Footholds are on the regions' planes."""
+"""Template walks: straight footstep sequences with a fixed gait, the inputs of the thesis'
+stage-2 experiments (§5.3.1: a crawl and a trot of 16 footsteps on flat ground, μ = 1; §5.3.2:
+blocks of different heights and tilts with μ = 0.5 and a transition gait, fig. 5.8).
+
+Stage 2, the ZMP baseline and their benchmark (bench/motion.py), figures (docs/motion_plots.py)
+and tests plan over these when the footsteps must be known in advance rather than chosen by
+stage 1. Footholds are on the regions' planes; every leg steps once per cycle.
+"""
 
 from __future__ import annotations
 
@@ -50,7 +55,7 @@ def _region_at(regions: list[ConvexRegion], xy) -> int:
     raise ValueError(f"no region under {xy}")
 
 
-def schedule(
+def walk(
     robot, regions: list[ConvexRegion], order, cycles: int, step: float, start_xy=(0.0, 0.0)
 ) -> list[Footstep]:
     """Footsteps: the nominal stance at ``start_xy``, then ``cycles`` gait cycles moving every
@@ -108,4 +113,4 @@ def case(robot, kind: str, cycles: int = 2, step: float | None = None, **motion)
         order = CRAWL[robot.n_legs] if kind == "crawl" else TROT[robot.n_legs]
         default = 0.08
     regions = sc.region_objects()
-    return sc, regions, schedule(robot, regions, order, cycles, default if step is None else step)
+    return sc, regions, walk(robot, regions, order, cycles, default if step is None else step)

@@ -2,8 +2,8 @@
 (docs/conventions.md, "Frames": yaw is the rotation of ``B`` about world +z, counter-clockwise
 positive, in radians).
 
-Free of the rest of legstudio (only numpy), so robots/, terrains/, planner/, sim/ and app/ all
-import it without cycles.
+Only numpy, in the lowest layer (robots/), so terrains/, planner/, sim/ and app/ all import
+it (tests/test_layout.py: dependencies point down).
 """
 
 from __future__ import annotations
