@@ -1,0 +1,35 @@
+"""Trimming (planner/footsteps/trim.py, thesis eq. 3.13): known answers for LittleDog.
+
+A goal one trot cycle ahead (5 cm) with a horizon of two cycles: the first cycle walks there,
+the four steps after the goal are trimmed (a reward of 1 each), and a trimmed step repeats its
+leg's previous foothold. A goal at the start trims every step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from terrains import builders
+from tests.planner.footsteps.footstep_cases import regions_scenario, solve_chunk
+
+
+def test_the_steps_after_the_goal_are_trimmed_and_stay_put():
+    sc = regions_scenario("littledog", builders.flat(), goal=(0.05, 0.0), steps=8)
+    c = solve_chunk(sc)
+    assert c.value("t").tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
+    f = np.asarray(c.v.f.value)
+    assert f[4:] == pytest.approx(f[:4], abs=1e-6)  # t_i ⇒ f_i = f_i-n
+    goal = np.asarray(c.st.goal)
+    assert np.asarray(c.v.F.value)[-4:] == pytest.approx(goal, abs=1e-3)
+    assert c.value("T")[4:].sum() == 0  # a trimmed step has no phase (eq. 4.1)
+    assert len(c.phases()) == 2
+
+
+def test_a_goal_at_the_start_trims_every_step():
+    sc = regions_scenario("littledog", builders.flat(), goal=(0.0, 0.0), steps=8)
+    c = solve_chunk(sc)
+    assert c.value("t").tolist() == [1] * 8
+    assert np.asarray(c.v.f.value) == pytest.approx(np.vstack([c.st.start] * 2), abs=1e-6)
+    # the objective is the trim reward alone: -1 per step
+    assert c.outcome.objective == pytest.approx(-8.0, abs=1e-4)
