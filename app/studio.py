@@ -6,8 +6,9 @@ blocks either. The state lives in one :class:`Studio` per server (not per browse
 client sees the same scenario, plan, playback time and job; the scene and the panel are the
 server's, so all tabs stay consistent. All state changes go through ``Studio._lock``.
 
-The geometry, colours, playback and IK are pure functions in :mod:`app.studio_scene`,
-:mod:`app.studio_timeline` and :mod:`app.studio_ik`; this module only wires them to viser.
+The geometry, colours and playback are pure functions in :mod:`app.studio_scene` and
+:mod:`app.studio_timeline`; the drawn robot is posed by the check's leg IK
+(:class:`robots.ik.LegIK`); this module only wires them to viser.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from app import studio_scene as geo
 from app.io import parse_scenario
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError, ScenarioError
-from planner.frames import wrap_angle, yaw_quat_wxyz
+from robots.frames import rot_z, wrap_angle, yaw_quat_wxyz
 from terrains import scenarios as builtin
 from terrains.region import ConvexRegion, RegionError
 
@@ -809,9 +810,9 @@ class Studio:
             from viser.extras import ViserUrdf
 
             self._urdf = ViserUrdf(self.server, self._load_urdf(robot), root_node_name="/robot")
-            from app.studio_ik import LegIK
+            from robots.ik import LegIK
 
-            self._ik = LegIK(robot)
+            self._ik = LegIK(robot, self._urdf.get_actuated_joint_names())
         except Exception as e:  # a broken model must not take the studio down
             log.warning("robot model %s not shown: %s", robot.id, e)
             self._notify(
@@ -848,7 +849,11 @@ class Studio:
             node.position = tuple(float(v) for v in base)
             node.wxyz = yaw_quat_wxyz(yaw)
         if self._urdf is not None and self._ik is not None:
-            q, worst = self._ik.solve(base, yaw, feet)
+            feet_B = (np.asarray(feet, float) - base) @ rot_z(yaw)  # R^T (p - b)
+            unknown = np.isnan(feet_B[:, 0])  # a leg the plan never places: nominal
+            nominal = np.array([leg.nominal_foot_B for leg in self._ik.robot.legs], float)
+            feet_B[unknown] = nominal[unknown]
+            q, worst = self._ik.solve(feet_B)
             note = (
                 f"Model pose: a foot is {worst * 1000:.0f} mm from its planned position "
                 "(out of the model's reach)."
@@ -857,9 +862,7 @@ class Studio:
             )
             if self.gui_pose_note.content != note:
                 self.gui_pose_note.content = note
-            self._urdf.update_cfg(
-                self._ik.joint_positions(q, self._urdf.get_actuated_joint_names())
-            )
+            self._urdf.update_cfg(q)
 
     def _pose_robot_at_start(self) -> None:
         robot = self._robot_model()

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.frames import rot2, rot_z
+from robots.frames import rot2, rot_z
 from terrains.region import ConvexRegion, RegionError
 
 # ------------------------------------------------------------------------------ colours

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.studio_scene import fit_yaw, swing_point
-from planner.frames import rot2, rot_z
+from robots.frames import rot2, rot_z
 
 
 @dataclass(frozen=True)

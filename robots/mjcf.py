@@ -96,7 +96,7 @@ class MjcfNames:
 
 def names(robot: RobotModel) -> MjcfNames:
     """Names of the parts of ``build_spec(robot)``."""
-    joints = tuple(j for leg in robot.legs for j in leg.joint_names)
+    joints = robot.joint_names
     return MjcfNames(
         trunk=_root_link(robot),
         joints=joints,

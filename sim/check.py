@@ -47,10 +47,11 @@ import mujoco
 import numpy as np
 
 import robots
-from planner.frames import wrap_angle, yaw_quat_wxyz
 from planner.plan import Plan
+from robots.frames import wrap_angle, yaw_quat_wxyz
+from robots.ik import LegIK
 from robots.model import RobotModel
-from sim.controller import ControlTable, LegIK, TrackingController, control_table
+from sim.controller import ControlTable, TrackingController, control_table
 from sim.document import CheckResult, CheckSettings, Recording, Threshold, Touchdown
 from sim.gains import Gains, gains_for
 from sim.reference import MotionReference

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.frames import rot_z
 from planner.plan import Plan
+from robots.frames import rot_z
 from robots.model import RobotModel
 
 

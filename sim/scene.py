@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from planner.frames import yaw_quat_wxyz
 from planner.scenario import Scenario
+from robots.frames import yaw_quat_wxyz
 from robots.mjcf import MjcfNames
 from robots.model import RobotModel
 from sim.gains import Gains, gains_for

@@ -114,7 +114,7 @@ def hand_plan(scenario: str | dict = "flat-littledog", step: float = 0.06, cycle
 def hand_check(plan: dict) -> dict:
     """A check document whose recording replays the plan's own trunk (nominal joints)."""
     from app.studio_timeline import Timeline
-    from planner.frames import yaw_quat_wxyz
+    from robots.frames import yaw_quat_wxyz
 
     robot = robots.load(plan["robot"])
     tl = Timeline(plan, robot)

@@ -225,7 +225,7 @@ def test_vertex_drag_keeps_convexity_or_is_refused(studio):
 
 
 def test_region_drag_and_goal_gizmo_edit_the_scenario(studio):
-    from planner.frames import yaw_quat_wxyz
+    from robots.frames import yaw_quat_wxyz
 
     studio._select(0)
     v = np.asarray(studio.scenario["regions"][0]["vertices"])
@@ -254,6 +254,7 @@ def test_each_robot_model_is_shown_standing_at_the_start(robot_id):
     import viser
 
     import robots
+    from robots.frames import rot_z
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
@@ -264,7 +265,7 @@ def test_each_robot_model_is_shown_standing_at_the_start(robot_id):
         start = st.scenario["start"]
         feet = r.nominal_stance_W(start["xy"], start["yaw"])
         base = np.array([*start["xy"], r.nominal_height])
-        _, worst = st._ik.solve(base, start["yaw"], feet)
+        _, worst = st._ik.solve((feet - base) @ rot_z(start["yaw"]))
         assert worst < 2e-3
         assert st.gui_pose_note.content == ""
         st.close()

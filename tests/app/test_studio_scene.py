@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from app import studio_scene as geo
-from planner.frames import rot_z, wrap_angle, yaw_quat_wxyz
+from robots.frames import rot_z, wrap_angle, yaw_quat_wxyz
 from terrains.region import ConvexRegion, RegionError
 
 SQUARE = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]

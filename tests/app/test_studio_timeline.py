@@ -1,4 +1,4 @@
-"""Plan playback (app/studio_timeline.py) and the display IK (app/studio_ik.py)."""
+"""Plan playback (app/studio_timeline.py)."""
 
 from __future__ import annotations
 
@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 import robots
-from app.studio_ik import LegIK
 from app.studio_timeline import Timeline
-from planner.frames import rot_z
+from robots.frames import rot_z
 from tests.app.studio_fixtures import hand_plan
 
 
@@ -74,20 +73,3 @@ def test_footsteps_only_plan_is_timed_by_phases(plan, robot):
         np.testing.assert_allclose(feet[tl.leg_index[leg]], pos, atol=1e-9)
     base, _ = tl.base_at(0.0)
     assert base[2] == pytest.approx(robot.nominal_height)
-
-
-def test_ik_reaches_the_nominal_and_a_displaced_stance(robot):
-    ik = LegIK(robot)
-    base = np.array([0.3, -0.1, robot.nominal_height])
-    yaw = 0.4
-    feet = robot.nominal_stance_W(base[:2], yaw)
-    feet[0] += [0.02, 0.01, 0.02]  # a foot lifted and moved: still within reach
-    q, worst = ik.solve(base, yaw, feet)
-    assert worst < 1e-3
-    got_W = ik.foot_positions_B(q) @ rot_z(yaw).T + base
-    np.testing.assert_allclose(got_W, feet, atol=1e-3)
-    # an unreachable foot is reported, not hidden
-    far = feet.copy()
-    far[1] += [0.5, 0, 0]
-    _, worst = ik.solve(base, yaw, far)
-    assert worst > 0.1

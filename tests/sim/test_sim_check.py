@@ -146,7 +146,8 @@ def test_stance_foot_reference_rolls_on_its_sphere():
     """A stance foot's sphere centre moves by r (dphi x n) as the lower leg turns (rolling
     without slip); held fixed, it pushed the trunk ahead by r dphi every stance (~8 mm at
     LittleDog's 12 cm strides). At touch-down the centre is the planned one again."""
-    from sim.controller import LegIK, control_table
+    from robots.ik import LegIK
+    from sim.controller import control_table
     from sim.gains import gains_for
     from sim.scene import build_scene
 

@@ -1,0 +1,147 @@
+"""Per-leg inverse kinematics of a robot's foot frames: the one leg IK of legstudio.
+
+The MuJoCo check (:mod:`sim.controller`) solves its reference with it, so its behaviour decides
+verdicts; the studio poses its drawn robot with the same class. Damped least squares per leg
+on the foot-frame position (pinocchio, the robot's own URDF with a free-flyer root kept at
+identity, so the targets are in the trunk frame ``B``), warm-started from the previous call,
+steps clipped to :data:`IK_STEP` and joints to their limits, each knee kept on its nominal side
+(:data:`KNEE_MARGIN`), a leg left more than :data:`IK_RESEED` off solved again from the nominal
+stance. A foot out of reach ends at the closest point the iteration finds; :meth:`LegIK.solve`
+returns the worst residual so callers can report it.
+
+Units: m, rad.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from robots.derive import load_pinocchio
+from robots.model import RobotModel
+
+IK_ITERATIONS = 4  # damped least-squares steps per call (warm-started)
+IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
+IK_TOL = 1e-5  # [m] foot error at which the iteration stops
+IK_STEP = 0.2  # [rad] largest joint change per damped least-squares step
+IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
+IK_RESEED_ITERATIONS = 60
+KNEE_MARGIN = 0.05  # [rad] the knee keeps this far from straight, on its nominal side
+
+
+class LegIK:
+    """Per-leg inverse kinematics of the foot frames with pinocchio (trunk frame fixed).
+
+    Args:
+        robot: the robot; its URDF is loaded with a free-flyer root (base kept at identity).
+        joint_names: the order of the returned joint vector (MuJoCo's actuated joints, a URDF
+            viewer's); the legs' joints in contract order by default.
+    """
+
+    def __init__(self, robot: RobotModel, joint_names: Sequence[str] | None = None) -> None:
+        if robot.urdf_path is None:
+            raise ValueError(f"robot {robot.id!r} has no URDF for inverse kinematics")
+        self.model = load_pinocchio(str(robot.urdf_path), tuple(map(str, robot.package_dirs)))
+        self.data = self.model.createData()
+        self.robot = robot
+        m = self.model
+        self.q = pin.neutral(m)
+        self.frames, self.v_idx, self.q_idx = [], [], []
+        for leg in robot.legs:
+            self.frames.append(m.getFrameId(leg.foot_frame))
+            jids = [m.getJointId(n) for n in leg.joint_names]
+            self.q_idx.append(np.array([m.joints[j].idx_q for j in jids]))
+            self.v_idx.append(np.array([m.joints[j].idx_v for j in jids]))
+        self.all_q = np.concatenate(self.q_idx)
+        self.lower = m.lowerPositionLimit[self.all_q]
+        self.upper = m.upperPositionLimit[self.all_q]
+        name_to_q = {
+            n: int(m.joints[m.getJointId(n)].idx_q) for leg in robot.legs for n in leg.joint_names
+        }
+        self.joint_names = tuple(robot.joint_names if joint_names is None else joint_names)
+        for n in self.joint_names:
+            if not m.existJointName(n) or m.joints[m.getJointId(n)].nq != 1:
+                raise ValueError(f"robot {robot.id!r}: no 1-dof joint {n!r} for inverse kinematics")
+        self.out_idx = np.array([int(m.joints[m.getJointId(n)].idx_q) for n in self.joint_names])
+        for n, v in robot.q_nominal.items():
+            if n in name_to_q:
+                self.q[name_to_q[n]] = v
+        self.q_nominal = self.q.copy()
+        # each knee stays on its nominal branch: a target beyond reach straightens the leg,
+        # and a solver free to cross the singular straight knee flips to the mirrored branch
+        # (measured on rough-littledog, 2026-12-14: RF's knee crossed 0 and the reseed snapped
+        # it back by 2.6 rad in one 10 ms sample; the trunk flipped over)
+        pos = {int(q): i for i, q in enumerate(self.all_q)}
+        for leg in robot.legs:
+            qi = name_to_q[leg.joint_names[-1]]
+            nominal = self.q_nominal[qi]
+            if abs(nominal) > KNEE_MARGIN:
+                i = pos[qi]
+                if nominal < 0:
+                    self.upper[i] = min(self.upper[i], -KNEE_MARGIN)
+                else:
+                    self.lower[i] = max(self.lower[i], KNEE_MARGIN)
+
+    def _iterate(self, q: np.ndarray, feet_B: np.ndarray, iterations: int) -> np.ndarray:
+        """Damped least-squares steps on ``q`` in place; returns each leg's foot error [m]."""
+        m, d = self.model, self.data
+        damp = IK_DAMPING**2 * np.eye(3)
+        for it in range(iterations + 1):
+            pin.forwardKinematics(m, d, q)
+            pin.updateFramePlacements(m, d)
+            E = feet_B - np.array([d.oMf[f].translation for f in self.frames])
+            err = np.sqrt((E * E).sum(axis=1))
+            if err.max() < IK_TOL or it == iterations:
+                return err
+            pin.computeJointJacobians(m, d)  # at the kinematics just computed (no FK again)
+            J = np.array([
+                pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)[:3, v]
+                for f, v in zip(self.frames, self.v_idx)
+            ])  # fmt: skip
+            Jt = J.transpose(0, 2, 1)
+            y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
+            # np.minimum/np.maximum: np.clip costs ~6 us a call on these small arrays
+            dq = np.minimum(np.maximum((Jt @ y)[:, :, 0], -IK_STEP), IK_STEP)
+            q[self.all_q] = np.minimum(np.maximum(q[self.all_q] + dq.reshape(-1), self.lower),
+                                       self.upper)  # fmt: skip
+        raise AssertionError("unreachable")
+
+    def foot_positions_B(self) -> np.ndarray:
+        """Each foot-frame origin in the trunk frame at the last solved joints [m], (L, 3)."""
+        pin.forwardKinematics(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+        return np.array([self.data.oMf[f].translation.copy() for f in self.frames])
+
+    def foot_rotations_B(self) -> list[np.ndarray]:
+        """Orientation of each foot frame in the trunk frame at the last solved joints."""
+        pin.forwardKinematics(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+        return [self.data.oMf[f].rotation.copy() for f in self.frames]
+
+    def com_B(self) -> np.ndarray:
+        """Whole-robot CoM in the trunk frame at the current (last solved) joints [m]."""
+        return np.array(pin.centerOfMass(self.model, self.data, self.q))
+
+    def solve(
+        self, feet_B: np.ndarray, iterations: int = IK_ITERATIONS
+    ) -> tuple[np.ndarray, float]:
+        """Joint positions putting each foot-frame origin at ``feet_B`` (trunk frame) [rad].
+
+        Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
+        3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
+        to :data:`IK_STEP` and joints to their limits. A leg left more than :data:`IK_RESEED` m off
+        (a target out of reach pulls the warm start onto a joint limit or the wrong knee
+        branch) is solved again from the nominal stance and keeps the better answer.
+        Returns the joints (``joint_names`` order) and the largest remaining foot error [m].
+        """
+        q = self.q
+        err = self._iterate(q, feet_B, iterations)
+        if err.max() > IK_RESEED:
+            q2 = self.q_nominal.copy()
+            err2 = self._iterate(q2, feet_B, IK_RESEED_ITERATIONS)
+            for l in np.flatnonzero(err2 < err):
+                q[self.q_idx[l]] = q2[self.q_idx[l]]
+                err[l] = err2[l]
+        return q[self.out_idx].copy(), float(err.max())
