@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -76,13 +77,42 @@ def load_plan(path: str | os.PathLike) -> Plan:
         raise ScenarioError(err.field, err.reason) from None
 
 
+def _umask() -> int:
+    """The process umask, read without changing it (``os.umask`` sets it, racing threads that
+    create files meanwhile); the set-and-restore fallback where /proc is missing."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+def _mode_for(p: Path) -> int:
+    """The permission bits a saved file gets: the existing file's when overwriting, else what
+    ``open()`` would give a new file (0666 less the umask) -- not mkstemp's 0600."""
+    try:
+        return stat.S_IMODE(os.stat(p).st_mode)
+    except OSError:
+        return 0o666 & ~_umask()
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (temp file in the same folder, fsync, rename)."""
+    """Write ``text`` to ``path`` atomically (temp file in the same folder, fsync, rename).
+
+    The file keeps the mode an ordinary write would give it: an existing file's own, else
+    0666 less the umask (the temp file's 0600 is changed before the rename)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
+    mode = _mode_for(p)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
     try:
         with os.fdopen(fd, "w") as f:
+            os.fchmod(f.fileno(), mode)
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
@@ -104,11 +134,28 @@ def save_document(path: str | os.PathLike, doc: BaseModel | dict) -> Path:
     return atomic_write_text(path, text + "\n")
 
 
+def with_robot_enum(schema: dict) -> dict:
+    """``schema`` with ``robot`` an enum of the built-in robot ids wherever a Scenario or a
+    Plan is defined in it (the document itself, ``$defs`` or OpenAPI's components), in place.
+
+    The models keep ``robot: str`` checked by a validator (its message lists the robots); the
+    published schema says the same, so clients and schema-driven fuzzers know the ids."""
+    import robots
+
+    ids = list(robots.available())
+    defs = [schema, *schema.get("$defs", {}).values()]
+    defs += list(schema.get("components", {}).get("schemas", {}).values())
+    for d in defs:
+        if d.get("title") in ("Scenario", "Plan") and "robot" in d.get("properties", {}):
+            d["properties"]["robot"]["enum"] = ids
+    return schema
+
+
 def schemas() -> dict[str, dict]:
     """JSON schemas of the published documents, by file name."""
     return {
-        "scenario.schema.json": Scenario.model_json_schema(),
-        "plan.schema.json": Plan.model_json_schema(),
+        "scenario.schema.json": with_robot_enum(Scenario.model_json_schema()),
+        "plan.schema.json": with_robot_enum(Plan.model_json_schema()),
     }
 
 

@@ -19,7 +19,11 @@ Job kinds:
 
 Payloads are validated in the caller's process by :meth:`JobRunner.submit`: an invalid document
 raises :class:`planner.errors.ScenarioError` naming the field at once (the REST API turns that
-into a 422) and no job is created.
+into a 422) and no job is created. That includes what the planner would refuse first (a start
+or goal stance off every region, a solver that is not installed: :func:`preflight_plan`) and a
+plan whose robot is not the built-in one it names. A payload may be the validated document
+itself (:class:`planner.scenario.Scenario` / :class:`planner.plan.Plan`, as the REST API
+passes it): it is not validated again, and the worker gets it as it is (pickled, not parsed).
 
 Threads: one supervisor thread owns every worker process (starts, reaps, enforces time limits);
 the public methods may be called from any thread. ``on_update`` callbacks run on the supervisor
@@ -91,10 +95,13 @@ class JobInfo:
         interim: while a plan job runs, the best plan so far (the anytime strategy's first
             complete footstep plan, status "feasible", no motion yet); None otherwise.
         error: why the job failed or was cancelled (``None`` otherwise).
+        error_field: the document field an "invalid input" failure names (``None`` otherwise).
         name: the scenario name of the payload (plan) or of the plan's scenario (check).
         time_limit_s: wall-time limit of the job [s].
         pid: the worker process id while it runs (and after, for the record).
         created, started, finished: UNIX timestamps [s] (``None`` until reached).
+        revision: counts the job's changes (state, progress, interim, result): two snapshots
+            with the same revision are the same (the REST API's ETag).
     """
 
     id: str
@@ -105,12 +112,14 @@ class JobInfo:
     result: dict | None = None
     interim: dict | None = None
     error: str | None = None
+    error_field: str | None = None
     name: str = ""
     time_limit_s: float = 0.0
     pid: int | None = None
     created: float = 0.0
     started: float | None = None
     finished: float | None = None
+    revision: int = 0
 
     @property
     def final(self) -> bool:
@@ -142,21 +151,23 @@ def check_available() -> bool:
         return False
 
 
-def run_plan(payload: dict, progress: Callable[[float, str], None] | None = None,
+def run_plan(payload: Any, progress: Callable[[float, str], None] | None = None,
              interim: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
     """Plan a scenario document; the plan document as a JSON-able dict (what a job returns).
     ``interim`` gets the first complete footstep plan (anytime strategy) while it runs."""
     from app.io import parse_scenario
     from planner.pipeline import plan
+    from planner.scenario import Scenario
 
     def first(p) -> None:
         if interim is not None:
             interim(p.model_dump(mode="json"))
 
-    return plan(parse_scenario(payload), progress=progress, on_first=first).model_dump(mode="json")
+    scenario = payload if isinstance(payload, Scenario) else parse_scenario(payload)
+    return plan(scenario, progress=progress, on_first=first).model_dump(mode="json")
 
 
-def run_check(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
+def run_check(payload: Any, progress: Callable[[float, str], None] | None = None) -> dict:
     """Check a plan document in MuJoCo; the check document as a JSON-able dict."""
     from planner.plan import Plan
 
@@ -164,7 +175,7 @@ def run_check(payload: dict, progress: Callable[[float, str], None] | None = Non
         from sim.check import check_plan
     except ImportError as e:
         raise CheckUnavailable(f"the MuJoCo check is not available in this build ({e})") from None
-    plan_doc = Plan.model_validate(payload)
+    plan_doc = payload if isinstance(payload, Plan) else Plan.model_validate(payload)
     if progress is not None and "progress" in inspect.signature(check_plan).parameters:
         result = check_plan(plan_doc, progress=progress)  # pyright: ignore[reportCallIssue]
     else:
@@ -201,7 +212,7 @@ _RUNNERS: dict[str, Callable[..., dict]] = {
 }
 
 
-def _worker_main(kind: str, payload: dict, conn: mpc.Connection) -> None:
+def _worker_main(kind: str, payload: Any, conn: mpc.Connection) -> None:
     """Child process: run one job, report progress and the outcome through ``conn``."""
     last = [0.0]
 
@@ -224,7 +235,7 @@ def _worker_main(kind: str, payload: dict, conn: mpc.Connection) -> None:
         else:
             result = runner(payload, progress)
     except ScenarioError as e:
-        conn.send(("failed", f"invalid input: {e}"))
+        conn.send(("invalid", e.field, e.reason))
     except LegstudioError as e:
         conn.send(("failed", f"{type(e).__name__}: {e}"))
     except BaseException as e:  # a genuine bug: one line for the caller, the trace on stderr
@@ -256,7 +267,7 @@ def _context() -> Any:  # a multiprocessing context (forkserver or spawn)
     return multiprocessing.get_context("spawn")
 
 
-def default_time_limit(kind: str, payload: dict) -> float:
+def default_time_limit(kind: str, payload: Any) -> float:
     """The default wall-time limit of a job [s]: the scenario's solver limit × 2 + margin.
 
     The pipeline may run the MIQP in receding-horizon chunks and then the motion SOCP, so the
@@ -264,26 +275,74 @@ def default_time_limit(kind: str, payload: dict) -> float:
     """
     if kind == "plan":
         try:
-            t = float(payload.get("solver", {}).get("time_limit_s", 30.0))
+            if hasattr(payload, "solver"):  # a Scenario
+                t = float(payload.solver.time_limit_s)
+            else:
+                t = float(payload.get("solver", {}).get("time_limit_s", 30.0))
         except (AttributeError, TypeError, ValueError):
             t = 30.0
         return 2.0 * t + TIME_LIMIT_MARGIN_S
     return 300.0
 
 
-def _payload_name(kind: str, payload: dict) -> str:
+def _payload_name(kind: str, payload: Any) -> str:
     try:
         if kind == "plan":
-            return str(payload.get("name", ""))
-        return str(payload.get("scenario", {}).get("name", ""))
+            name = payload.name if hasattr(payload, "name") else payload.get("name", "")
+        elif hasattr(payload, "scenario"):  # a Plan
+            name = payload.scenario.name
+        else:
+            name = payload.get("scenario", {}).get("name", "")
+        return str(name)
     except AttributeError:
         return ""
+
+
+def preflight_plan(scenario: Any) -> None:
+    """Raise :class:`ScenarioError` for what the planner would refuse before solving: the
+    start or goal stance with a foot off every region (field ``start`` / ``goal``, the
+    planner's own check) and a solver that is not installed (``solver.name``).
+
+    Run in the caller's process by :meth:`JobRunner.submit`, so a REST client gets a 422 naming
+    the field instead of a job that fails (imports the planner's stage 1, ~2 s the first time).
+    """
+    import robots
+    from planner.errors import SolverUnavailableError
+    from planner.footsteps.solver import choose_solver
+    from planner.footsteps.structure import project_stance
+
+    robot = robots.load(scenario.robot)
+    regions = scenario.region_objects()
+    for field in ("start", "goal"):
+        pose = getattr(scenario, field)
+        project_stance(robot, regions, pose.xy, pose.yaw, field)
+    try:
+        choose_solver(scenario.solver.name)
+    except SolverUnavailableError as e:
+        raise ScenarioError("solver.name", str(e)) from None
+
+
+def preflight_check(plan: Any) -> None:
+    """Raise :class:`ScenarioError` for a plan the MuJoCo check cannot load: its ``robot`` must
+    be the scenario's, a built-in one, with the legs the plan lists."""
+    import robots
+
+    if plan.robot != plan.scenario.robot:
+        raise ScenarioError(
+            "robot", f"{plan.robot!r} is not the scenario's robot {plan.scenario.robot!r}"
+        )
+    legs = list(robots.load(plan.robot).leg_names)
+    if list(plan.legs) != legs:
+        raise ScenarioError("legs", f"{plan.robot} has the legs {legs}, not {list(plan.legs)}")
+    for i, f in enumerate(plan.footsteps):
+        if f.leg not in legs:
+            raise ScenarioError(f"footsteps[{i}].leg", f"{f.leg!r} is not a leg of {plan.robot}")
 
 
 @dataclass
 class _Job:
     info: JobInfo
-    payload: dict
+    payload: Any  # the document (a dict, or the validated model)
     on_update: Callable[[JobInfo], None] | None = None
     process: Any = None  # multiprocessing Process while running
     conn: mpc.Connection | None = None
@@ -329,7 +388,7 @@ class JobRunner:
     def submit(
         self,
         kind: JobKind,
-        payload: dict,
+        payload: Any,
         *,
         time_limit_s: float | None = None,
         on_update: Callable[[JobInfo], None] | None = None,
@@ -338,7 +397,9 @@ class JobRunner:
 
         Args:
             kind: ``"plan"`` (payload: scenario document) or ``"check"`` (payload: plan).
-            payload: the document as a dict (JSON-able).
+            payload: the document as a dict (JSON-able), or the validated
+                :class:`~planner.scenario.Scenario` / :class:`~planner.plan.Plan` (not
+                validated again; the worker gets the model itself).
             time_limit_s: wall-time limit [s]; default :func:`default_time_limit`.
             on_update: called with a :class:`JobInfo` snapshot on every state/progress change
                 (supervisor thread; keep it quick).
@@ -466,23 +527,35 @@ class JobRunner:
     # -------------------------------------------------------------- internals
 
     @staticmethod
-    def _validate(kind: str, payload: Any) -> dict:
-        if not isinstance(payload, dict):
-            raise ScenarioError("(document)", f"a {kind} payload must be a JSON object")
+    def _validate(kind: str, payload: Any) -> Any:
+        """The payload to run: the validated model (parsed here once; a model passed in is not
+        parsed again, and the worker gets it as it is)."""
         if kind == "plan":
             from app.io import parse_scenario
+            from planner.scenario import Scenario
 
-            parse_scenario(payload)
+            if not isinstance(payload, Scenario):
+                if not isinstance(payload, dict):
+                    raise ScenarioError("(document)", "a plan payload must be a JSON object")
+                payload = parse_scenario(payload)
+            preflight_plan(payload)
         elif kind == "check":
             from pydantic import ValidationError
 
             from app.io import scenario_error
             from planner.plan import Plan
 
-            try:
-                Plan.model_validate(payload)
-            except ValidationError as e:
-                raise scenario_error(e) from None
+            if not isinstance(payload, Plan):
+                if not isinstance(payload, dict):
+                    raise ScenarioError("(document)", "a check payload must be a JSON object")
+                try:
+                    plan = Plan.model_validate(payload)
+                except ValidationError as e:
+                    raise scenario_error(e) from None
+                payload = plan
+            preflight_check(payload)
+        elif not isinstance(payload, dict):
+            raise ScenarioError("(document)", f"a {kind} payload must be a JSON object")
         return payload
 
     def _wake(self) -> None:
@@ -490,7 +563,8 @@ class JobRunner:
             self._wake_w.send_bytes(b"w")
 
     def _notify(self, job: _Job) -> None:
-        """Wake waiters and call the job's ``on_update`` (lock held)."""
+        """Count the change, wake waiters and call the job's ``on_update`` (lock held)."""
+        job.info.revision += 1
         self._changed.notify_all()
         if job.on_update is not None:
             try:
@@ -679,6 +753,9 @@ class JobRunner:
                     self._finish(job, "done", None, msg[1])
                 elif msg[0] == "failed":
                     self._finish(job, "failed", msg[1])
+                elif msg[0] == "invalid":  # a ScenarioError in the worker: (field, reason)
+                    job.info.error_field = msg[1]
+                    self._finish(job, "failed", f"invalid input: {msg[1]}: {msg[2]}")
 
 
 @contextlib.contextmanager

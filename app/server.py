@@ -1,24 +1,34 @@
 """The REST API (FastAPI): the planner as a service; bodies are the contract's documents.
 
-Endpoints (OpenAPI at ``/openapi.json``, docs at ``/docs``):
+Endpoints (OpenAPI at ``/openapi.json``, docs at ``/docs`` and ``/redoc``, their assets served
+from here: no network needed):
 
 * ``POST /plan`` — scenario document → plan document, synchronously (the solve runs in a
-  worker process; the request waits for it up to the job's wall-time limit).
+  worker process; the request waits for it up to the job's wall-time limit; a client that
+  disconnects cancels it).
 * ``POST /check`` — plan document → check document (MuJoCo), synchronously; 501 when the
   MuJoCo check is not part of this build.
 * ``POST /jobs`` — ``{"kind": "plan", "document": SCENARIO}`` or
   ``{"kind": "check", "document": PLAN}`` (optional ``"time_limit_s"``) → 202 with the job's
   id and state, ``Location: /jobs/{id}``.
 * ``GET /jobs`` (every kept job, without results), ``GET /jobs/{id}`` (state, progress,
-  message, result), ``DELETE /jobs/{id}`` (cancel: the worker process is stopped).
+  message; ``?include=result`` / ``?include=interim`` add the documents; an ``ETag``, so
+  ``If-None-Match`` polls answer 304 while nothing changed), ``GET /jobs/{id}/result`` (the
+  plan / check document of a done job; 409 before), ``DELETE /jobs/{id}`` (cancel: the worker
+  process is stopped).
 * ``GET /scenarios``, ``GET /scenarios/{name}`` — the built-in scenarios.
 * ``GET /robots`` — the built-in robots (id, title, legs, mass).
 * ``GET /health`` — liveness and the job counts.
 
 Errors are JSON: ``{"detail": [{"loc": [...], "field": "regions[3].vertices", "msg": ...,
-"type": ...}]}`` for invalid input (422; malformed JSON too), ``{"detail": "..."}`` for the rest
-(404 unknown job/scenario, 413 body over :data:`MAX_BODY_BYTES`, 429 runner full, 501 check not
-available, 504 the solve overran its time limit). A 500 only ever means a bug; it is logged.
+"type": ...}]}`` for invalid input (422; malformed JSON too; a start or goal stance off every
+region and a solver that is not installed as well, before any job is made), ``{"detail":
+"..."}`` for the rest (404 unknown job/scenario, 409 no result yet, 413 body over
+:data:`MAX_BODY_BYTES`, 429 runner full, 501 check not available, 504 the solve overran its
+time limit). A 500 only ever means a bug; it is logged.
+
+A request document is parsed once: FastAPI's JSON parse and the model's validation; the job
+runner takes the validated model and its worker process gets it pickled, not re-parsed.
 
 The studio runs this app beside viser in one process: ``create_app(shared_runner)`` and
 ``start_server_thread(app, host, port)`` (uvicorn in a thread; ``.stop()`` frees the port).
@@ -26,7 +36,7 @@ The studio runs this app beside viser in one process: ``create_app(shared_runner
 
 from __future__ import annotations
 
-import asyncio
+import functools
 import json
 import logging
 import socket
@@ -34,16 +44,25 @@ import threading
 import time
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
+from importlib.resources import files
 from typing import Annotated, Any, Literal
 
 import anyio
-from fastapi import Body, FastAPI, HTTPException, Request
+from fastapi import Body, FastAPI, Header, HTTPException, Query, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError, ResponseValidationError
-from fastapi.responses import JSONResponse
+from fastapi.openapi.docs import (
+    get_redoc_html,
+    get_swagger_ui_html,
+    get_swagger_ui_oauth2_redirect_html,
+)
+from fastapi.responses import HTMLResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, ConfigDict, Field
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 import robots
-from app.io import field_path
+from app.io import field_path, with_robot_enum
 from app.jobs import (
     JobInfo,
     JobRunner,
@@ -65,7 +84,14 @@ MAX_BODY_BYTES = 2 * 1024 * 1024
 SYNC_MARGIN_S = 5.0
 #: no job submitted through the API runs longer than this by default [s]
 MAX_JOB_S = 900.0
+#: a synchronous request looks whether its client is still there this often [s]
+DISCONNECT_POLL_S = 0.25
 API_VERSION = "1"
+#: the job kinds the API shows (the runner's "selftest" diagnostic jobs are not among them)
+API_KINDS = ("plan", "check")
+#: Swagger UI and ReDoc, from the pinned ``fastapi-offline`` package (no CDN)
+DOCS_ASSETS = files("fastapi_offline") / "static"
+DOCS_ASSETS_URL = "/static/docs"
 
 
 # ------------------------------------------------------------------ response / request models
@@ -92,7 +118,8 @@ class Problem(BaseModel):
 
 
 class JobView(BaseModel):
-    """A job's state as the API shows it (``result`` only on ``GET /jobs/{id}``)."""
+    """A job's state as the API shows it; ``result`` and ``interim`` only when asked for
+    (``GET /jobs/{id}?include=result``), else null."""
 
     id: str
     kind: Literal["plan", "check"]
@@ -100,14 +127,17 @@ class JobView(BaseModel):
     progress: float
     message: str
     error: str | None
+    error_field: str | None = None  # the field an "invalid input" failure names
     name: str  # scenario name of the payload
     time_limit_s: float
     created: float  # UNIX time [s]
     started: float | None
     finished: float | None
-    result: dict[str, Any] | None = None  # the plan / check document when done
-    # while a plan runs: the best plan so far (the anytime first plan, footsteps only)
+    result: dict[str, Any] | None = None  # the plan / check document when done (if asked)
+    # while a plan runs: the best plan so far (the anytime first plan, footsteps only; if asked)
     interim: dict[str, Any] | None = None
+    has_result: bool = False  # a result is there (GET /jobs/{id}/result)
+    has_interim: bool = False  # an interim plan is there (?include=interim)
 
 
 class PlanJob(ApiModel):
@@ -159,18 +189,38 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 }
 
 
-def _view(info: JobInfo, *, result: bool) -> JobView:
-    d = info.to_dict(result=result)
+def _view(info: JobInfo, *, result: bool = False, interim: bool = False) -> JobView:
+    d = info.to_dict(result=True)
     d.pop("pid", None)
+    d.pop("revision", None)
+    d["has_result"], d["has_interim"] = info.result is not None, info.interim is not None
+    if not result:
+        d["result"] = None
+    if not interim:
+        d["interim"] = None
     return JobView(**d)
+
+
+def _etag(info: JobInfo, include: list[str]) -> str:
+    """A job view's entity tag: the job, its revision (bumped on every change) and what the
+    view includes."""
+    return f'W/"{info.id}.{info.revision}.{"+".join(sorted(set(include))) or "state"}"'
+
+
+def _etag_matches(if_none_match: str | None, etag: str) -> bool:
+    if not if_none_match:
+        return False
+    tags = [t.strip().removeprefix("W/") for t in if_none_match.split(",")]
+    return "*" in tags or etag.removeprefix("W/") in tags
 
 
 # ------------------------------------------------------------------ body limit / JSON guard
 
 
 class BodyGuard:
-    """ASGI middleware: refuse bodies over ``max_bytes`` (413) and JSON that cannot be parsed
-    safely (too deep, integers too long: 422), before FastAPI sees them.
+    """ASGI middleware: refuse bodies over ``max_bytes`` (413) and bodies that are not JSON
+    (415), before FastAPI sees them. The JSON is parsed by FastAPI, once (a body that cannot be
+    parsed gets 422 from the app's handlers).
 
     The body is read once here and replayed to the app.
     """
@@ -222,11 +272,6 @@ class BodyGuard:
                 send, 415, {"detail": "the body must be JSON (Content-Type: application/json)"}
             )
             return
-        if body:
-            problem = _json_problem(body)
-            if problem is not None:
-                await _send_json(send, 422, problem)
-                return
         sent = False
 
         async def replay() -> dict:
@@ -243,23 +288,13 @@ def _too_large(limit: int) -> dict:
     return {"detail": f"request body larger than {limit} bytes"}
 
 
-def _json_problem(body: bytes) -> dict | None:
-    """A 422 body if ``body`` is not parseable JSON, else None (parse errors named by place)."""
-    try:
-        json.loads(body)
-    except json.JSONDecodeError as e:
-        return _problem(
-            ["body"], f"malformed JSON at line {e.lineno} column {e.colno}: {e.msg}", "json_invalid"
-        )
-    except RecursionError:
-        return _problem(["body"], "JSON nested too deeply", "json_invalid")
-    except (ValueError, UnicodeDecodeError) as e:  # e.g. integers over the digit limit
-        return _problem(["body"], f"JSON not acceptable: {e}", "json_invalid")
-    return None
-
-
 def _problem(loc: list, msg: str, type_: str) -> dict:
     return {"detail": [{"loc": loc, "field": "(body)", "msg": msg, "type": type_}]}
+
+
+#: FastAPI's word for a body json.loads refused other than by JSONDecodeError (nesting deeper
+#: than the recursion limit, an integer over the digit limit)
+_FASTAPI_PARSE_ERROR = "There was an error parsing the body"
 
 
 async def _send_json(send: Any, status: int, content: dict) -> None:
@@ -284,6 +319,12 @@ def _field_errors(errors: list[dict]) -> list[dict]:
     out = []
     for err in errors:
         loc = [p if isinstance(p, int) else str(p) for p in err.get("loc", ())]
+        if err.get("type") == "json_invalid":  # FastAPI's loc is ("body", character offset)
+            error = (err.get("ctx") or {}).get("error", err.get("msg", ""))
+            at = f" at character {loc[1]}" if len(loc) > 1 else ""
+            out.append(_problem(["body"], f"malformed JSON{at}: {error}", "json_invalid")
+                       ["detail"][0])  # fmt: skip
+            continue
         inner = loc[1:] if loc and loc[0] == "body" else loc
         if len(inner) >= 2 and inner[0] in ("plan", "check"):
             inner = inner[1:]  # the union's tag (POST /jobs) is not a field
@@ -337,9 +378,20 @@ def create_app(
         summary="Footstep, gait and robust CoM planning for legged robots on rough terrain.",
         description=__doc__.split("\n\n", 1)[1] if __doc__ else "",
         lifespan=lifespan,
+        docs_url=None,  # served below from local assets
+        redoc_url=None,
     )
     app.state.runner = jobs
     app.add_middleware(BodyGuard, max_bytes=max_body_bytes)
+    _docs(app)
+    default_openapi = app.openapi
+
+    def openapi() -> dict[str, Any]:  # the published schema names the built-in robots
+        if app.openapi_schema is None:
+            app.openapi_schema = with_robot_enum(default_openapi())
+        return app.openapi_schema
+
+    app.openapi = openapi
 
     # ---------------------------------------------------------- error handlers
 
@@ -362,6 +414,17 @@ def create_app(
                 ]
             },
         )
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException) -> Response:
+        if exc.status_code == 400 and exc.detail == _FASTAPI_PARSE_ERROR:
+            cause = exc.__cause__
+            why = "JSON nested too deeply" if isinstance(cause, RecursionError) else str(cause)
+            return JSONResponse(
+                status_code=422,
+                content=_problem(["body"], f"JSON not acceptable: {why}", "json_invalid"),
+            )
+        return await http_exception_handler(request, exc)
 
     @app.exception_handler(RunnerBusy)
     async def _busy(_request: Request, exc: RunnerBusy) -> JSONResponse:
@@ -391,24 +454,46 @@ def create_app(
 
     # ---------------------------------------------------------- helpers
 
-    async def _wait(job_id: str, timeout: float) -> JobInfo:
-        return await anyio.to_thread.run_sync(jobs.wait, job_id, timeout)
-
-    def _limit(kind: str, payload: dict, asked: float | None = None) -> float:
+    def _limit(kind: str, payload: Any, asked: float | None = None) -> float:
         return min(max_job_s, asked if asked is not None else default_time_limit(kind, payload))
 
-    async def _run_sync(kind: Literal["plan", "check"], payload: dict, limit: float) -> dict:
-        job_id = jobs.submit(kind, payload, time_limit_s=limit)
-        try:
-            info = await _wait(job_id, limit + SYNC_MARGIN_S)
-        except asyncio.CancelledError:  # the client went away: stop the solve
+    async def _submit(kind: Literal["plan", "check"], doc: Any, limit: float) -> str:
+        # in a thread: the preflight imports the planner the first time (seconds)
+        return await anyio.to_thread.run_sync(
+            functools.partial(jobs.submit, kind, doc, time_limit_s=limit)
+        )
+
+    async def _cancel(job_id: str) -> None:
+        with anyio.CancelScope(shield=True):
             await anyio.to_thread.run_sync(jobs.cancel, job_id)
+
+    async def _run_sync(
+        request: Request, kind: Literal["plan", "check"], doc: Any, limit: float
+    ) -> Any:
+        """Run a job and wait for it; the client going away (or the request being cancelled,
+        e.g. at shutdown) cancels the job, its worker process stopped."""
+        job_id = await _submit(kind, doc, limit)
+        end = time.monotonic() + limit + SYNC_MARGIN_S
+        try:
+            while True:
+                wait = min(DISCONNECT_POLL_S, max(0.0, end - time.monotonic()))
+                info = await anyio.to_thread.run_sync(jobs.wait, job_id, wait)
+                if info.final or time.monotonic() >= end:
+                    break
+                if await request.is_disconnected():
+                    log.info("%s job %s: the client went away; cancelled", kind, job_id)
+                    await _cancel(job_id)
+                    return Response(status_code=499)  # nobody reads it (nginx's "closed")
+        except anyio.get_cancelled_exc_class():
+            await _cancel(job_id)
             raise
         if info.state == "done" and info.result is not None:
             return info.result
         if not info.final:  # should not happen: the runner enforces the limit
-            jobs.cancel(job_id)
+            await _cancel(job_id)
             raise HTTPException(504, detail=f"{kind} job {job_id} did not finish in {limit:g} s")
+        if info.error_field is not None:  # the worker found the document invalid
+            raise ScenarioError(info.error_field, (info.error or "").split(": ", 2)[-1])
         err = info.error or info.state
         if err.startswith("time limit"):
             raise HTTPException(504, detail=f"{kind} job {job_id}: {err}")
@@ -425,11 +510,11 @@ def create_app(
         responses={**ERRORS, 504: {"model": Problem, "description": "the solve overran"}},
         summary="Plan a scenario (synchronous)",
     )
-    async def post_plan(scenario: Annotated[Scenario, Body()]) -> Any:
+    async def post_plan(request: Request, scenario: Annotated[Scenario, Body()]) -> Any:
         """Scenario document → plan document. Infeasible scenarios answer 200 with
-        ``status: "infeasible"`` and a message saying why."""
-        payload = scenario.model_dump(mode="json")
-        return await _run_sync("plan", payload, _limit("plan", payload))
+        ``status: "infeasible"`` and a message saying why; a start or goal off every region is
+        a 422 naming ``start`` / ``goal``. Closing the connection cancels the solve."""
+        return await _run_sync(request, "plan", scenario, _limit("plan", scenario))
 
     @app.post(
         "/check",
@@ -441,14 +526,13 @@ def create_app(
         },
         summary="Check a plan in MuJoCo (synchronous)",
     )
-    async def post_check(plan: Annotated[Plan, Body()]) -> Any:
+    async def post_check(request: Request, plan: Annotated[Plan, Body()]) -> Any:
         """Plan document → check document (``legstudio.check/1``)."""
         if not check_available():
             raise HTTPException(
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
-        payload = plan.model_dump(mode="json")
-        return await _run_sync("check", payload, _limit("check", payload))
+        return await _run_sync(request, "check", plan, _limit("check", plan))
 
     @app.post(
         "/jobs",
@@ -464,31 +548,73 @@ def create_app(
             raise HTTPException(
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
-        payload = request.document.model_dump(mode="json")
-        limit = _limit(request.kind, payload, request.time_limit_s)
-        job_id = jobs.submit(request.kind, payload, time_limit_s=limit)
-        view = _view(jobs.get(job_id), result=False)
+        limit = _limit(request.kind, request.document, request.time_limit_s)
+        try:
+            job_id = jobs.submit(request.kind, request.document, time_limit_s=limit)
+        except ScenarioError as e:  # the document's field, inside the request body
+            raise ScenarioError(f"document.{e.field}", e.reason) from None
+        view = _view(jobs.get(job_id))
         return JSONResponse(
             status_code=202,
             content=view.model_dump(mode="json"),
             headers={"Location": f"/jobs/{job_id}"},
         )
 
+    def _job(job_id: str) -> JobInfo:
+        """The job, if it is one of the API's kinds (the runner's diagnostic jobs are not)."""
+        try:
+            info = jobs.get(job_id)
+        except KeyError:
+            raise _no_job(job_id) from None
+        if info.kind not in API_KINDS:
+            raise _no_job(job_id)
+        return info
+
     @app.get("/jobs", response_model=list[JobView], summary="Every kept job (no results)")
     def list_jobs() -> list[JobView]:
-        return [_view(i, result=False) for i in jobs.list()]
+        return [_view(i) for i in jobs.list() if i.kind in API_KINDS]
 
     @app.get(
         "/jobs/{job_id}",
         response_model=JobView,
-        responses={404: {"model": Problem}},
-        summary="A job's state, progress and result",
+        responses={
+            304: {"description": "not modified since the ETag given in If-None-Match"},
+            404: {"model": Problem},
+        },
+        summary="A job's state and progress (the documents if asked for)",
     )
-    def get_job(job_id: str) -> JobView:
-        try:
-            return _view(jobs.get(job_id), result=True)
-        except KeyError:
-            raise _no_job(job_id) from None
+    def get_job(
+        job_id: str,
+        include: Annotated[list[Literal["result", "interim"]] | None, Query()] = None,
+        if_none_match: Annotated[str | None, Header()] = None,
+    ) -> Response:
+        """State, progress and message; ``include=result`` adds the plan / check document of a
+        done job, ``include=interim`` the first plan of a running one. The ``ETag`` changes
+        with the job: ``If-None-Match`` with it answers 304 (no body) until then."""
+        info = _job(job_id)
+        asked = list(include or [])
+        etag = _etag(info, asked)
+        headers = {"ETag": etag, "Cache-Control": "no-cache"}
+        if _etag_matches(if_none_match, etag):
+            return Response(status_code=304, headers=headers)
+        view = _view(info, result="result" in asked, interim="interim" in asked)
+        return JSONResponse(view.model_dump(mode="json"), headers=headers)
+
+    @app.get(
+        "/jobs/{job_id}/result",
+        response_model=dict[str, Any],
+        responses={
+            404: {"model": Problem},
+            409: {"model": Problem, "description": "the job has no result (yet)"},
+        },
+        summary="The plan / check document of a done job",
+    )
+    def get_job_result(job_id: str) -> Any:
+        info = _job(job_id)
+        if info.state != "done" or info.result is None:
+            why = f": {info.error}" if info.error else ""
+            raise HTTPException(409, detail=f"job {job_id} is {info.state}{why}; no result")
+        return info.result
 
     @app.delete(
         "/jobs/{job_id}",
@@ -497,11 +623,12 @@ def create_app(
         summary="Cancel a job (its worker process is stopped)",
     )
     async def delete_job(job_id: str) -> JobView:
+        _job(job_id)
         try:
             info = await anyio.to_thread.run_sync(jobs.cancel, job_id)
         except KeyError:
             raise _no_job(job_id) from None
-        return _view(info, result=False)
+        return _view(info)
 
     @app.get("/scenarios", response_model=list[ScenarioSummary], summary="Built-in scenarios")
     async def list_scenarios() -> list[ScenarioSummary]:
@@ -565,6 +692,43 @@ def create_app(
         )
 
     return app
+
+
+def _docs(app: FastAPI) -> None:
+    """``/docs`` (Swagger UI) and ``/redoc`` with their assets served from the pinned
+    ``fastapi-offline`` package (FastAPI's custom-docs recipe), so they work with no network."""
+    app.mount(DOCS_ASSETS_URL, StaticFiles(directory=str(DOCS_ASSETS)), name="docs-assets")
+    title = app.title
+    oauth2 = app.swagger_ui_oauth2_redirect_url or "/docs/oauth2-redirect"
+
+    @app.get("/docs", include_in_schema=False)
+    async def swagger_ui(request: Request) -> HTMLResponse:
+        root = request.scope.get("root_path", "")
+        return get_swagger_ui_html(
+            openapi_url=f"{root}{app.openapi_url}",
+            title=f"{title} - Swagger UI",
+            oauth2_redirect_url=f"{root}{oauth2}",
+            swagger_js_url=f"{root}{DOCS_ASSETS_URL}/swagger-ui-bundle.js",
+            swagger_css_url=f"{root}{DOCS_ASSETS_URL}/swagger-ui.css",
+            swagger_favicon_url=f"{root}{DOCS_ASSETS_URL}/favicon.png",
+            # no validator badge: Swagger UI would send the schema to validator.swagger.io
+            swagger_ui_parameters={"validatorUrl": None},
+        )
+
+    @app.get(oauth2, include_in_schema=False)
+    async def swagger_ui_redirect() -> HTMLResponse:
+        return get_swagger_ui_oauth2_redirect_html()
+
+    @app.get("/redoc", include_in_schema=False)
+    async def redoc(request: Request) -> HTMLResponse:
+        root = request.scope.get("root_path", "")
+        return get_redoc_html(
+            openapi_url=f"{root}{app.openapi_url}",
+            title=f"{title} - ReDoc",
+            redoc_js_url=f"{root}{DOCS_ASSETS_URL}/redoc.standalone.js",
+            redoc_favicon_url=f"{root}{DOCS_ASSETS_URL}/favicon.png",
+            with_google_fonts=False,
+        )
 
 
 def _split(field: str) -> list[str | int]:

@@ -7,6 +7,7 @@ import copy
 import json
 import math
 import platform
+import re
 import socket
 import subprocess
 import sys
@@ -16,8 +17,15 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
+import schemathesis
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
+from schemathesis.checks import (
+    content_type_conformance,
+    not_a_server_error,
+    response_schema_conformance,
+    status_code_conformance,
+)
 
 import robots
 from app.io import parse_scenario
@@ -144,15 +152,49 @@ def _with(path: list, value) -> dict:
             _with(["regions", 0, "vertices"], [[0, 0, 0], [0, 1, 0], [1, 1, 0], [1, 0, 0]]),
             "regions[0]",
         ),  # clockwise
+        # valid documents the planner refuses before solving (were 500s): checked at submit
+        (_with(["start", "xy"], [50.0, 50.0]), "start"),  # a start off every region
+        (_with(["goal", "xy"], [-40.0, 3.0]), "goal"),  # a goal off every region
+        (_with(["solver"], {"name": "highs"}), "solver.name"),  # no MIQP solver
+        (_with(["solver"], {"name": "gurobi"}), "solver.name"),  # not installed here
     ],
 )
-def test_invalid_scenarios_get_422_naming_the_field(client, doc, field):
+def test_invalid_scenarios_get_422_naming_the_field(client, runner, doc, field):
+    jobs_before = len(runner.list())
     r = client.post("/plan", json=doc)
     assert r.status_code == 422, r.text
     assert field in _fields(r)
+    loc = next(e["loc"] for e in r.json()["detail"] if e["field"] == field)
+    assert loc[0] == "body"
     r = client.post("/jobs", json={"kind": "plan", "document": doc})
     assert r.status_code == 422, r.text
     assert f"document.{field}" in _fields(r)
+    assert len(runner.list()) == jobs_before  # refused before any job was made
+
+
+def test_a_scenario_error_in_the_worker_is_a_422_too(client, monkeypatch):
+    """Past the submit-time checks (switched off here), the planner's own ScenarioError in the
+    worker process still answers 422 naming the field, not 500."""
+    import app.jobs
+
+    monkeypatch.setattr(app.jobs, "preflight_plan", lambda scenario: None)
+    r = client.post("/plan", json=_with(["start", "xy"], [50.0, 50.0]))
+    assert r.status_code == 422, r.text
+    assert _fields(r) == ["start"]
+    assert "off every region" in r.json()["detail"][0]["msg"]
+
+
+@pytest.mark.skipif(not check_available(), reason="the MuJoCo check is not in this build")
+def test_a_plan_whose_robot_is_not_its_scenarios_gets_422(client):
+    plan = {"format": "legstudio.plan/1", "status": "optimal", "robot": "go2",
+            "legs": ["LF", "RF", "LH", "RH"], "scenario": flat()}  # fmt: skip
+    r = client.post("/check", json=plan)
+    assert r.status_code == 422, r.text
+    assert _fields(r) == ["robot"]
+    plan["robot"] = "littledog"
+    plan["legs"] = ["L1", "R1", "L2", "R2", "L3", "R3"]
+    r = client.post("/check", json=plan)
+    assert r.status_code == 422 and _fields(r) == ["legs"], r.text
 
 
 @pytest.mark.parametrize(
@@ -235,31 +277,93 @@ def test_plan_then_check_over_http(client):
 
 def test_unknown_jobs_are_404(client):
     assert client.get("/jobs/nope").status_code == 404
+    assert client.get("/jobs/nope/result").status_code == 404
     assert client.delete("/jobs/nope").status_code == 404
+
+
+# ------------------------------------------------------------------ docs offline
+
+
+def _local_assets(html: str) -> list[str]:
+    urls = re.findall(r"""(?:src|href|spec-url)=["']([^"']+)["']""", html)
+    urls += re.findall(r"""\burl: ?["']([^"']+)["']""", html)
+    return urls
+
+
+@pytest.mark.parametrize("page", ["/docs", "/redoc"])
+def test_docs_pages_load_their_assets_from_this_server(client, page):
+    """/docs and /redoc name no other host (no CDN, no fonts, no validator badge) and every
+    asset they load answers 200 here: the pages work with no network."""
+    r = client.get(page)
+    assert r.status_code == 200 and "text/html" in r.headers["content-type"]
+    html = r.text
+    assert "://" not in html, re.findall(r"[a-z]+://[^\s\"']+", html)
+    urls = _local_assets(html)
+    assert "/openapi.json" in urls
+    scripts = [u for u in urls if u.endswith(".js")]
+    assert scripts, urls
+    for url in urls:
+        assert url.startswith("/"), url
+        got = client.get(url)
+        assert got.status_code == 200, url
+        if url.endswith(".js"):
+            assert len(got.content) > 100_000 and "javascript" in got.headers["content-type"]
 
 
 # ------------------------------------------------------------------ jobs
 
 
 def test_job_lifecycle_over_http(client):
-    r = client.post("/jobs", json={"kind": "plan", "document": flat(), "time_limit_s": 60})
+    """Submit, poll (state and progress only, 304 while nothing changed), then the plan when
+    asked for: ``?include=result`` or ``GET /jobs/{id}/result``."""
+    doc = flat()
+    doc["motion"] = {"enabled": False}
+    r = client.post("/jobs", json={"kind": "plan", "document": doc, "time_limit_s": 60})
     assert r.status_code == 202, r.text
     job = r.json()
     assert r.headers["location"] == f"/jobs/{job['id']}"
     assert job["state"] in ("queued", "running") and job["name"] == "flat-littledog"
     assert job["time_limit_s"] == 60
+    url = f"/jobs/{job['id']}"
+    early = client.get(f"{url}/result")  # no result yet
+    assert early.status_code == 409 and "no result" in early.json()["detail"]
     end = time.monotonic() + 120
-    while time.monotonic() < end:
-        info = client.get(f"/jobs/{job['id']}").json()
+    polls, codes, etag = [], [], None
+    while time.monotonic() < end:  # poll as a client should: with the last ETag
+        g = client.get(url, headers={"If-None-Match": etag} if etag else {})
+        codes.append(g.status_code)
+        if g.status_code == 304:
+            assert g.content == b"" and g.headers["etag"] == etag
+            time.sleep(0.02)
+            continue
+        assert g.status_code == 200, g.text
+        polls.append(g)
+        etag = g.headers["etag"]
+        info = g.json()
         if info["state"] in ("done", "failed", "cancelled"):
             break
-        time.sleep(0.1)
-    assert info["state"] in ("done", "failed"), info
-    if info["state"] == "done":
-        assert info["result"]["format"] == "legstudio.plan/1"
-        assert info["result"]["scenario"]["name"] == "flat-littledog"
-    else:
-        assert info["error"]  # a failure says why
+        time.sleep(0.02)
+    assert info["state"] == "done", info
+    # a 200 only when the job changed (a new tag, a new state / progress / message), 304 else
+    assert 304 in codes and len(polls) >= 3
+    assert len({p.headers["etag"] for p in polls}) == len(polls)
+    seen = [
+        tuple(p.json()[k] for k in ("state", "progress", "message", "has_interim", "has_result"))
+        for p in polls
+    ]
+    assert all(a != b for a, b in zip(seen, seen[1:])), seen
+    # polls carry no documents, whatever the state
+    assert all(p.json()["result"] is None and p.json()["interim"] is None for p in polls)
+    assert info["has_result"] is True
+    assert len(polls[-1].content) < 2000  # the plan itself is ~100 kB
+    again = client.get(url, headers={"If-None-Match": etag})  # nothing changed since: 304
+    assert again.status_code == 304 and again.content == b"" and again.headers["etag"] == etag
+    full = client.get(url, params={"include": "result"}, headers={"If-None-Match": etag})
+    assert full.status_code == 200 and full.headers["etag"] != etag
+    plan = full.json()["result"]
+    assert plan["format"] == "legstudio.plan/1"
+    assert plan["scenario"]["name"] == "flat-littledog"
+    assert client.get(f"{url}/result").json() == plan
     ids = [j["id"] for j in client.get("/jobs").json()]
     assert job["id"] in ids
     assert all(j["result"] is None for j in client.get("/jobs").json())
@@ -310,6 +414,34 @@ def test_live_uvicorn_serves_and_frees_its_port(runner):
     assert _port_free(handle.port)
 
 
+def test_a_client_that_disconnects_cancels_its_synchronous_solve(runner):
+    """POST /plan of a long solve (hexapod stones, 120 s solver limit), the client gives up
+    after 4 s: the server cancels the job and its worker process is stopped within ~1 s."""
+    doc = copy.deepcopy(scenarios.load("stepping_stones-hexapod"))
+    doc["solver"] = {"time_limit_s": 120.0}
+    doc["description"] = f"disconnect test {time.time()}"
+    handle = start_server_thread(create_app(runner), "127.0.0.1", 0)
+    try:
+        with httpx.Client(base_url=handle.url, timeout=4.0) as http:
+            with pytest.raises(httpx.ReadTimeout):
+                http.post("/plan", json=doc)
+        gone = time.monotonic()
+        mine = [j for j in runner.list() if j.kind == "plan" and j.name == doc["name"]]
+        assert mine and mine[-1].started is not None, "the solve never started"
+        job = mine[-1]
+        while not runner.get(job.id).final and time.monotonic() - gone < 10.0:
+            time.sleep(0.05)
+        info = runner.get(job.id)
+        assert info.state == "cancelled", info
+        assert info.finished is not None and info.finished - time.time() < 0
+        assert time.monotonic() - gone < 3.0
+        pid = info.pid
+        assert pid is not None
+        assert not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text()
+    finally:
+        handle.stop()
+
+
 @pytest.mark.slow
 def test_http_plan_equals_cli_plan(runner, tmp_path):
     """A built-in scenario planned over HTTP gives the same plan as ``legstudio plan``."""
@@ -350,62 +482,174 @@ def test_http_plan_equals_cli_plan(runner, tmp_path):
 
 # ------------------------------------------------------------------ schemathesis
 
+CHECKS = [
+    not_a_server_error,
+    status_code_conformance,
+    content_type_conformance,
+    response_schema_conformance,
+]
+#: the hook's caps on a generated scenario, so that it reaches the solver and ends quickly
+FUZZ_STEPS = 8  # max_footsteps
+FUZZ_SOLVER_S = 2.0  # solver.time_limit_s
+FUZZ_JOB_S = 10.0  # POST /jobs time_limit_s
+#: known planner bug, kept out of the fuzz until fixed: planner/cwc.py's cone cache key rounds
+#: mu to 9 decimals, so a mu below 5e-10 becomes 0 and friction_cone_edges raises (a 500);
+#: test_tiny_friction_is_not_a_server_error shows it
+FUZZ_MIN_MU = 1e-3
+
+
+def _hull(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Convex hull, counter-clockwise (monotone chain); a 1 m square where it is degenerate."""
+    pts = sorted(set(pts))
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    upper: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    hull = lower[:-1] + upper[:-1]
+    if len(hull) < 3:
+        x, y = pts[0] if pts else (0.0, 0.0)
+        hull = [(x - 0.5, y - 0.5), (x + 0.5, y - 0.5), (x + 0.5, y + 0.5), (x - 0.5, y + 0.5)]
+    return hull
+
+
+def _number(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def reach_the_solver(body):
+    """The fuzz hook on a generated scenario (POST /plan, or a plan job's ``document``): cap the
+    horizon and the time limits, make the first region a flat convex polygon (the convex hull
+    of what was generated) and put the start and goal stances on it, so that generated
+    scenarios get past validation to the planner and end in seconds. Everything else (robot,
+    yaws, friction, costs, motion and solver settings, other regions) stays as generated;
+    bodies that are not objects are left alone (negative cases)."""
+    scenario = body
+    if isinstance(body, dict) and body.get("kind") == "plan" and "document" in body:
+        body["time_limit_s"] = FUZZ_JOB_S
+        scenario = body["document"]
+    if not isinstance(scenario, dict):
+        return body
+    n = scenario.get("max_footsteps")
+    if _number(n) and n > FUZZ_STEPS:
+        scenario["max_footsteps"] = FUZZ_STEPS
+    elif n is None:
+        scenario["max_footsteps"] = FUZZ_STEPS
+    solver = scenario.setdefault("solver", {})
+    if isinstance(solver, dict):
+        t = solver.get("time_limit_s")
+        solver["time_limit_s"] = min(t, FUZZ_SOLVER_S) if _number(t) and t > 0 else FUZZ_SOLVER_S
+    if _number(scenario.get("friction")):
+        scenario["friction"] = max(scenario["friction"], FUZZ_MIN_MU)
+    try:
+        for region in scenario["regions"]:
+            if _number(region.get("mu")):
+                region["mu"] = max(region["mu"], FUZZ_MIN_MU)
+        first = scenario["regions"][0]
+        hull = _hull([(float(p[0]), float(p[1])) for p in first["vertices"]])
+        first["vertices"] = [[x, y, 0.0] for x, y in hull]
+        cx = sum(x for x, _ in hull) / len(hull)
+        cy = sum(y for _, y in hull) / len(hull)
+        start = scenario["start"] if isinstance(scenario.get("start"), dict) else {}
+        goal = scenario["goal"] if isinstance(scenario.get("goal"), dict) else {}
+        scenario["start"] = {**start, "xy": [cx, cy]}
+        scenario["goal"] = {**goal, "xy": [cx + 0.05, cy]}
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError):
+        pass
+    return body
+
 
 def _fuzz_schema():
-    import schemathesis
-
+    """The OpenAPI schema of an app with its own one-worker runner, the
+    :func:`reach_the_solver` hook on the plan bodies. (Made at import: schemathesis'
+    fixture-based lazy schema does not work with this pytest; the runner is stopped by the
+    module fixture below.)"""
     fuzz_runner = JobRunner(max_workers=1, result_ttl_s=60.0)
-    app = create_app(fuzz_runner, max_job_s=20.0)
+    app = create_app(fuzz_runner, max_job_s=120.0)
     schema = schemathesis.openapi.from_asgi("/openapi.json", app)
+
+    @schema.hook("map_body")
+    def _capped(ctx, body):
+        if ctx.operation is not None and ctx.operation.path in ("/plan", "/jobs"):
+            return reach_the_solver(body)
+        return body
+
     return schema, fuzz_runner
 
 
-try:
-    _SCHEMA, _FUZZ_RUNNER = _fuzz_schema()
-except Exception as e:  # pragma: no cover - reported by the test below
-    _SCHEMA, _FUZZ_RUNNER, _SCHEMA_ERROR = None, None, e
-else:
-    _SCHEMA_ERROR = None
+FUZZ_SCHEMA, FUZZ_RUNNER = _fuzz_schema()
 
 
-def test_openapi_schema_loads():
-    assert _SCHEMA_ERROR is None, _SCHEMA_ERROR
+@pytest.fixture(scope="module", autouse=True)
+def _fuzz_runner_stopped():
+    """Stops the fuzzed jobs' worker processes after the module's last test."""
+    yield
+    FUZZ_RUNNER.shutdown()
 
 
-if _SCHEMA is not None:
-    from schemathesis.checks import (
-        content_type_conformance,
-        not_a_server_error,
-        response_schema_conformance,
-        status_code_conformance,
-    )
+def test_openapi_schema_names_the_robots(client):
+    """``robot`` is an enum of the built-in ids (so a schema-driven client can make a valid
+    scenario), in the served schema and the published files."""
+    from app.io import SCHEMA_DIR
 
-    @_SCHEMA.parametrize()
-    @settings(
-        max_examples=25,
-        deadline=None,
-        suppress_health_check=list(HealthCheck),
-        database=None,
-    )
-    def test_fuzz_no_server_error_and_responses_follow_the_schema(case):
-        """Generated requests (mostly invalid documents): never a 5xx, every response as
-        documented. A valid scenario that slips through is given a 2 s solver limit."""
-        if isinstance(case.body, dict) and case.operation.path == "/plan":
-            solver = case.body.get("solver")
-            if isinstance(solver, dict):
-                solver["time_limit_s"] = 2.0
-        if isinstance(case.body, dict) and case.operation.path == "/jobs":
-            case.body["time_limit_s"] = 5.0
-        case.call_and_validate(
-            checks=[
-                not_a_server_error,
-                status_code_conformance,
-                content_type_conformance,
-                response_schema_conformance,
-            ]
+    spec = client.get("/openapi.json").json()
+    for name in ("Scenario", "Plan"):
+        assert spec["components"]["schemas"][name]["properties"]["robot"]["enum"] == list(
+            robots.available()
         )
+    scenario_file = json.loads((SCHEMA_DIR / "scenario.schema.json").read_text())
+    assert scenario_file["properties"]["robot"]["enum"] == list(robots.available())
 
-    def test_zz_fuzz_runner_shutdown():
-        """(Stops the fuzzed jobs' workers.)"""
-        _FUZZ_RUNNER.shutdown()
-        assert all(j.final for j in _FUZZ_RUNNER.list())
+
+@FUZZ_SCHEMA.exclude(path="/plan", method="POST").parametrize()
+@settings(max_examples=20, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+def test_fuzz_no_server_error_and_responses_follow_the_schema(case):
+    """Generated requests on every operation but POST /plan (the next test): never a 5xx,
+    every response as documented. Plan jobs reach the runner capped by the hook."""
+    case.call_and_validate(checks=CHECKS, timeout=60)
+
+
+@pytest.mark.slow
+def test_fuzz_generated_scenarios_reach_the_solver_without_server_errors():
+    """POST /plan with generated scenarios, capped by the hook: 0 server errors, responses as
+    documented, and some of them planned (200: the solver ran) -- not all refused at the door."""
+    from hypothesis import given
+
+    outcomes: list[str] = []
+
+    @given(case=FUZZ_SCHEMA["/plan"]["POST"].as_strategy())
+    @settings(max_examples=14, deadline=None, suppress_health_check=list(HealthCheck),
+              database=None)  # fmt: skip
+    def run(case):
+        r = case.call_and_validate(checks=CHECKS, timeout=150)
+        outcomes.append(r.json()["status"] if r.status_code == 200 else str(r.status_code))
+
+    run()
+    planned = [o for o in outcomes if o in ("optimal", "feasible", "infeasible", "error")]
+    assert planned, f"no generated scenario reached the solver: {outcomes}"
+    assert not [o for o in outcomes if o.startswith("5")], outcomes
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="planner bug: planner/cwc.py's cone cache key rounds mu to 9 decimals (0 below "
+    "5e-10), friction_cone_edges then raises ValueError in stage 2",
+)
+def test_tiny_friction_is_not_a_server_error(client):
+    doc = _with(["friction"], 1e-10)
+    doc["max_footsteps"] = 8
+    doc["solver"] = {"time_limit_s": 2.0}
+    for r in doc["regions"]:
+        r.pop("mu", None)
+    r = client.post("/plan", json=doc)
+    assert r.status_code < 500, r.text
