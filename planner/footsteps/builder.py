@@ -18,7 +18,11 @@ from planner.footsteps.gait import gait_constraints
 from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.polish import PolishProblem
 from planner.footsteps.polish import build as build_polish
-from planner.footsteps.reach import reach_constraints, side_constraints
+from planner.footsteps.reach import (
+    plan_order_reach_constraints,
+    side_constraints,
+    step_height_constraints,
+)
 from planner.footsteps.regions import bigm_values, region_constraints
 from planner.footsteps.stance import stance_constraints
 from planner.footsteps.structure import Structure, yaw_reference
@@ -43,19 +47,26 @@ _CACHE: OrderedDict[tuple, Compiled] = OrderedDict()
 CACHE_SIZE = 16
 
 
+#: each constraint family of ``FootstepParams.families``: (variables, structure, costs) → rows
+FAMILIES = {
+    "regions": lambda v, st, costs: region_constraints(v, st),  # eq. 3.7-3.8
+    "yaw": lambda v, st, costs: yaw_constraints(v, st),  # eq. 3.9-3.12
+    "plan_order_reach": lambda v, st, costs: plan_order_reach_constraints(v, st),  # eq. 3.4-3.5
+    "step_height": lambda v, st, costs: step_height_constraints(v, st),  # eq. 3.6
+    "side": lambda v, st, costs: side_constraints(v, st),
+    "stance": lambda v, st, costs: stance_constraints(v, st),  # eq. 3.3-3.5, every stance
+    "trim": lambda v, st, costs: trim_constraints(v, st),  # eq. 3.13
+    "gait": lambda v, st, costs: gait_constraints(v, st),  # eq. 4.1-4.2
+    "terrain": lambda v, st, costs: roughness_constraints(
+        v, st, costs.roughness_threshold
+    ),  # 4.3-4.5
+}
+
+
 def _families(st: Structure, costs: Costs, relaxed: bool):
     """Variables, constraints and objective of every family (``relaxed``: binaries continuous)."""
     v = make_variables(st, relaxed=relaxed)
-    cons = (
-        region_constraints(v, st)
-        + yaw_constraints(v, st)
-        + reach_constraints(v, st)
-        + side_constraints(v, st)
-        + (stance_constraints(v, st) if st.params.stance_compatibility else [])
-        + trim_constraints(v, st)
-        + gait_constraints(v, st)
-        + roughness_constraints(v, st, costs.roughness_threshold)
-    )
+    cons = [c for name in st.params.families for c in FAMILIES[name](v, st, costs)]
     sq = Squares(st.params.tangent_cuts)
     objective = cp.sum([term(v, st, costs, sq) for term in TERMS])
     return v, cons + sq.constraints, objective

@@ -70,3 +70,15 @@ class FootstepParams:
     # rough-littledog 52 %, tilted_blocks-littledog 83 %, stepping_stones-littledog 87 %; at
     # 0.05 the stones walk fell (4.5 s) and the blocks slipped 109 %; at 0.01 86 % / 100 %
     polish_weight: float = 0.3
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        """The MIQP's constraint families in assembly order (TOWR's ``constraints_`` list;
+        builder.py maps each name to its module's function): the switches above decide the
+        reach families here and nowhere else."""
+        reach = (
+            ("plan_order_reach",) if self.plan_order_reach or not self.stance_compatibility else ()
+        )
+        stance = ("stance",) if self.stance_compatibility else ()
+        return ("regions", "yaw", *reach, "step_height", "side", *stance, "trim", "gait",
+                "terrain")  # fmt: skip

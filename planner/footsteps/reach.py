@@ -107,11 +107,12 @@ def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> lis
     return cons
 
 
-def reach_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
+def plan_order_reach_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """Eq. 3.4–3.5 at the plan-order stances: every step within reach of ``c_i+1`` and
+    ``c_i+n``, the initial feet of ``c_0`` and of their last stance (module docstring; in the
+    MIQP only with ``FootstepParams.plan_order_reach`` or without the stance family)."""
     n, N = st.n, st.N
     cons: list[cp.Constraint] = []
-    if st.params.stance_compatibility and not st.params.plan_order_reach:
-        return [cp.abs(v.f[:, 2] - v.F[:N, 2]) <= st.dz_max]  # eq. 3.6 only
     for i in range(N):
         k = st.leg(i)
         ends = sorted({i + 1, min(i + n, N)})
@@ -122,9 +123,13 @@ def reach_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
         # they are in, c_k
         for e in sorted({0, min(k, N)}):
             cons += _reach_rows(v, st, k, k, e)
-    # eq. 3.6
-    cons.append(cp.abs(v.f[:, 2] - v.F[:N, 2]) <= st.dz_max)
     return cons
+
+
+def step_height_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """Eq. 3.6: ``|f_i,z − f_i−n,z| ≤ Δz_max``, each step's height change from the same leg's
+    previous foothold (always in the MIQP)."""
+    return [cp.abs(v.f[:, 2] - v.F[: st.N, 2]) <= st.dz_max]
 
 
 def side_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:

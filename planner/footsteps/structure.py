@@ -358,7 +358,7 @@ def build_structure(
         n,
         (2 * w_max + 2 * math.sin(params.yaw_rate_max / 2) * nom_norm + 2 * shrink) / (1 - 1 / n),
     )
-    if params.stance_compatibility and not params.plan_order_reach:
+    if "plan_order_reach" not in params.families:
         # only the stance family bounds a step: leg k's footholds of cycles c-1 and c both
         # stand with leg j's foothold of cycle c-1 (stance.py), so the step is at most the
         # pair set's width twice plus the turn of R (p_k - p_j) between the two yaws
