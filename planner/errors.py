@@ -50,7 +50,3 @@ class InfeasibleError(PlanningError):
 
 class SolverUnavailableError(LegstudioError):
     """The requested solver is not installed or not licensed."""
-
-
-class Cancelled(LegstudioError):
-    """The caller cancelled the work."""

@@ -29,10 +29,10 @@ from planner.footsteps.structure import (
     steps_lower_bound,
     walk_yaw_range,
 )
-from robots.frames import wrap_angle
 from planner.plan import Footstep
 from planner.results import FootstepResult
 from planner.scenario import Scenario
+from robots.frames import wrap_angle
 from robots.model import RobotModel
 from terrains.region import ConvexRegion
 
