@@ -913,11 +913,7 @@ class Studio:
                     visible=lv["step order"],
                 )
             for i in range(len(tl.legs)):
-                segs = [
-                    geo.polyline_segments(geo.swing_arc(sw.p0, sw.p1, tl.apex))
-                    for sw in tl.swings
-                    if sw.leg == i
-                ]
+                segs = [geo.polyline_segments(tl.swing_path(sw)) for sw in tl.swings if sw.leg == i]
                 if segs:
                     scene.add_line_segments(
                         f"/plan/swings/{tl.legs[i]}",

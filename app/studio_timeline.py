@@ -1,24 +1,24 @@
 """The plan as a function of time, for playback in the studio (pure; unit-tested).
 
 A :class:`Timeline` is built from a plan document (dict, ``legstudio.plan/1``) and the robot's
-planner model. It answers, for any time ``t`` [s]: where each foot is (stance feet at their
-contact point, swing feet on an arc between the two contacts around the swing), which feet are
-in contact with which force, where the CoM is, and the trunk pose.
+planner model. It answers, for any time ``t`` [s]: where each foot is (its contact point: the
+foothold in stance, the swing trajectory in the air), which feet are in contact with which
+force, where the CoM is, and the trunk pose.
 
-What is planned and what is only drawn, honestly:
-
-* contacts, forces, CoM and the gait come from the plan (``motion``; stage 2);
-* the swing arcs are drawn, not planned: a smooth blend between lift-off and touch-down with
-  the robot's ``swing_height`` apex (the planner does not optimise swing trajectories);
-* the trunk is kept level (roll = pitch = 0, the planner plans the CoM, not the trunk
-  orientation); its yaw is stage 1's planned yaw of each cycle, blended linearly between
-  touch-downs (or, if the footsteps do not match the contacts, the best rigid fit of the
-  nominal stance to the current feet), and its position puts the model's CoM on the planned
-  CoM.
+A plan with a motion is read by the MuJoCo check's own reference,
+:class:`sim.reference.MotionReference` (no MuJoCo import), so the studio plays what the check
+tracks: its contact schedule (lift-off at the first knot without the foot), swing trajectories
+(apex clearing the terrain under the path), cubic-Hermite CoM, the trunk level at stage 1's
+cycle yaw interpolated through the touch-downs, its position putting the robot's CoM on the
+planned CoM. What is planned and what is only drawn, honestly: contacts, forces, CoM and the
+gait come from the plan (stage 2); the swing trajectories and the level trunk are the
+tracking reference's, not optimised.
 
 When the plan has no motion (stage 1 only), the timing is synthesised from the phases (one
-``motion.swing_duration`` per phase) and the trunk sits ``nominal_height`` above the feet; the
-studio says so.
+``motion.swing_duration`` per phase), the feet swing on the same curve (without the terrain
+clearance), the yaw is interpolated through the touch-downs the same way (or, if the footsteps
+do not match the contacts, the best rigid fit of the nominal stance to the current feet) and
+the trunk sits ``nominal_height`` above the feet; the studio says so.
 """
 
 from __future__ import annotations
@@ -27,8 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.studio_scene import fit_yaw, swing_point
-from robots.frames import rot2, rot_z
+from app.studio_scene import fit_yaw, swing_arc, swing_point
+from planner.plan import Plan
+from robots.frames import interp_yaw, rot2
+from sim.reference import MotionReference
 
 
 @dataclass(frozen=True)
@@ -52,12 +54,17 @@ class Timeline:
         self.apex = float(robot.swing_height)
         motion = plan.get("motion")
         self.planned_motion = motion is not None
+        #: the check's reference of a plan with a motion (None: stage 1 only)
+        self.ref: MotionReference | None = None
         if motion is not None:
             self._from_motion(plan, motion)
+            self.ref = MotionReference(Plan.model_validate(plan), robot)
         else:
             self._from_phases(plan)
         self.swings = self._swings()
-        self._yaw_t, self._yaw = self._planned_yaw(plan.get("footsteps") or [])
+        self._yaw_t, self._yaw = (None, None)
+        if self.ref is None:
+            self._yaw_t, self._yaw = self._planned_yaw(plan.get("footsteps") or [])
 
     # ----------------------------------------------------------------- construction
     def _from_motion(self, plan: dict, motion: dict) -> None:
@@ -124,6 +131,19 @@ class Timeline:
         self.zmp_com = self.zmp_path = self.zmp_margin = self.zmp_t = None
 
     def _swings(self) -> list[Swing]:
+        if self.ref is not None:
+            L, K = len(self.legs), len(self.t)
+            self._pos = np.full((K, L, 3), np.nan)
+            for k, knot in enumerate(self.contacts):
+                for c in knot:
+                    if (i := self.leg_index.get(c["leg"])) is not None:
+                        self._pos[k, i] = c["position"]
+            self._in_contact = ~np.isnan(self._pos[:, :, 0])
+            return [
+                Swing(l, a.t1, b.t0, a.point, b.point)
+                for l, sts in enumerate(self.ref.stances)
+                for a, b in zip(sts[:-1], sts[1:])
+            ]
         L, K = len(self.legs), len(self.t)
         pos = np.full((K, L, 3), np.nan)
         for k, knot in enumerate(self.contacts):
@@ -170,9 +190,7 @@ class Timeline:
             if k >= len(seq) or np.linalg.norm(np.asarray(seq[k]["position"]) - sw.p1) > 1e-3:
                 return None, None
             samples.append((sw.t_touch, float(seq[k]["yaw"])))
-        ts = np.array([s[0] for s in samples])
-        ys = np.unwrap(np.array([s[1] for s in samples]))
-        return ts, ys
+        return np.array([s[0] for s in samples]), np.array([s[1] for s in samples])
 
     # ----------------------------------------------------------------- queries
     @property
@@ -186,8 +204,25 @@ class Timeline:
     def contacts_at(self, t: float) -> list[dict]:
         return self.contacts[self.knot(t)]
 
+    def _normal(self, l: int, t: float) -> np.ndarray:
+        """The contact normal of leg ``l`` at ``t``: its stance's, in the air the coming one's
+        (the check's controller reads the same)."""
+        ref = self.ref
+        assert ref is not None
+        sw = ref.swing_of(l, t)
+        st = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
+        return st.normal
+
     def feet_at(self, t: float) -> np.ndarray:
-        """Foot positions (n_legs, 3) [m] at time ``t``."""
+        """Foot contact points (n_legs, 3) [m] at time ``t`` (in the air: the sphere centre's
+        trajectory less the foot radius along the coming contact's normal)."""
+        if self.ref is not None:
+            r = float(self.robot.foot_radius)
+            return np.array([
+                self.ref.foot_at(l, t) - r * self._normal(l, t) if self.ref.stances[l] else
+                np.full(3, np.nan)
+                for l in range(len(self.legs))
+            ])  # fmt: skip
         k = self.knot(t)
         feet = np.empty((len(self.legs), 3))
         for i in range(len(self.legs)):
@@ -203,23 +238,32 @@ class Timeline:
             feet[i] = self._pos[idx, i] if idx is not None else np.nan
         return feet
 
+    def swing_path(self, sw: Swing, samples: int = 12) -> np.ndarray:
+        """Contact-point path of a swing [m], (samples, 3): what :meth:`feet_at` plays."""
+        if self.ref is None:
+            return swing_arc(sw.p0, sw.p1, self.apex, samples)
+        ts = np.linspace(sw.t_lift, sw.t_touch, samples)
+        return np.array([self.feet_at(float(t))[sw.leg] for t in ts])
+
     def com_at(self, t: float) -> np.ndarray | None:
+        """The planned CoM at ``t`` [m] (the check's cubic Hermite), None without a motion."""
+        if self.ref is not None:
+            return self.ref.com_at(t)[0]
         if self.com is None:
             return None
         return np.array([np.interp(t, self.t, self.com[:, j]) for j in range(3)])
 
     def base_at(self, t: float, feet: np.ndarray | None = None) -> tuple[np.ndarray, float]:
         """Trunk position [m] and yaw [rad] at ``t`` (level trunk; see the module docstring)."""
+        if self.ref is not None:
+            return self.ref.base_at(t)
         feet = self.feet_at(t) if feet is None else feet
         ok = ~np.isnan(feet[:, 0])
         yaw, txy = fit_yaw(feet[ok], self.feet_B[ok])
         if self._yaw_t is not None:
-            yaw = float(np.interp(t, self._yaw_t, self._yaw))
+            yaw = float(interp_yaw(t, self._yaw_t, self._yaw))
             R = rot2(yaw)
             txy = feet[ok, :2].mean(axis=0) - R @ self.feet_B[ok, :2].mean(axis=0)
-        com = self.com_at(t)
-        if com is not None:
-            return com - rot_z(yaw) @ self.com_B, yaw
         z = float(np.mean(feet[ok, 2])) + float(self.robot.nominal_height)
         return np.array([txy[0], txy[1], z]), yaw
 

@@ -34,3 +34,15 @@ def wrap_angle(a):
     """``a`` [rad] wrapped to [-π, π); a float for a float, an array for an array."""
     w = (np.asarray(a, dtype=float) + math.pi) % (2 * math.pi) - math.pi
     return float(w) if np.ndim(w) == 0 else w
+
+
+def interp_yaw(t, t_samples, yaws):
+    """Yaw [rad] at ``t`` (a float or an array), linear in time through the samples: the trunk
+    yaw through its touch-downs (stage 2's schedule, the check's reference, the studio).
+
+    The samples are taken in time order (a stable sort: equal times keep their order) and
+    unwrapped, so no interval turns by more than π; the result is not wrapped.
+    """
+    order = np.argsort(np.asarray(t_samples, dtype=float), kind="stable")
+    ts = np.asarray(t_samples, dtype=float)[order]
+    return np.interp(t, ts, np.unwrap(np.asarray(yaws, dtype=float)[order]))

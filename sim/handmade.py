@@ -7,8 +7,8 @@ centroid of the support polygon of every swing (the support triangle of a quadru
 between those centroids by smooth steps (at rest at each) while all feet are down, at the
 robot's nominal CoM height over the mean foot height. Contact forces are the minimum-norm
 forces whose resultant is the gravito-inertial force ``m (c̈ - g)`` with zero moment about
-the CoM. The goal of the returned plan's scenario is its final stance centre, so a perfect
-tracker reaches it.
+the CoM (:func:`sim.reference.min_norm_forces`, the ZMP baseline's). The goal of the
+returned plan's scenario is its final stance centre, so a perfect tracker reaches it.
 
 These plans are statically stable by construction (CoM over the support polygon, slow), which
 is what makes them a fair test of the controller before the planners exist.
@@ -23,8 +23,7 @@ from planner.motion.schedule import build_schedule
 from planner.plan import ContactForce, Footstep, Motion, Plan
 from planner.scenario import Scenario
 from robots.model import RobotModel
-
-GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2]
+from sim.reference import min_norm_forces
 
 
 def crawl_order(legs: tuple[str, ...]) -> list[str]:
@@ -136,15 +135,7 @@ def crawl_plan(
     contacts = []
     for k in range(K):
         cs = sched.contacts[k]
-        P = sched.positions(k)
-        n = len(cs)
-        A = np.zeros((6, 3 * n))
-        for j in range(n):
-            r = P[j] - com[k]
-            A[:3, 3 * j : 3 * j + 3] = np.eye(3)
-            A[3:, 3 * j : 3 * j + 3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
-        b = np.r_[robot.mass * (acc[k] - GRAVITY), np.zeros(3)]
-        f = np.linalg.lstsq(A, b, rcond=None)[0].reshape(-1, 3)
+        f = min_norm_forces(sched.positions(k), com[k], robot.mass, acc[k])
         contacts.append([
             ContactForce(leg=c.leg, position=list(c.position), normal=list(c.normal), mu=c.mu,
                          force=f[j].tolist())

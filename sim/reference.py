@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.plan import Plan
-from robots.frames import rot_z
+from robots.frames import interp_yaw, rot_z
 from robots.model import RobotModel
 
 
@@ -147,14 +147,13 @@ class MotionReference:
         return out
 
     def _yaw_samples(self, plan: Plan) -> tuple[np.ndarray, np.ndarray]:
+        """The start yaw, then each footstep's (cycle) yaw at its touch-down [s], [rad]."""
         ts, ys = [self.t_start], [plan.scenario.start.yaw]
         for st in (s for leg in self.stances for s in leg):
             if st.footstep >= 0 and plan.footsteps[st.footstep].phase > 0:
                 ts.append(st.t0)
                 ys.append(plan.footsteps[st.footstep].yaw)
-        order = np.argsort(ts, kind="stable")
-        t_arr, y_arr = np.asarray(ts)[order], np.unwrap(np.asarray(ys)[order])
-        return t_arr, y_arr
+        return np.asarray(ts, dtype=float), np.asarray(ys, dtype=float)
 
     # --- queries ----------------------------------------------------------------------
     def com_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -185,7 +184,7 @@ class MotionReference:
 
     def yaw_at(self, t: float) -> float:
         """Trunk yaw reference at ``t`` [rad]."""
-        return float(np.interp(t, self._yaw_t, self._yaw))
+        return float(interp_yaw(t, self._yaw_t, self._yaw))
 
     def base_at(self, t: float) -> tuple[np.ndarray, float]:
         """Base (trunk origin) position [m] and yaw [rad] at ``t``: CoM minus the CoM offset."""
@@ -296,28 +295,36 @@ def _velocity_from(t: np.ndarray, com: np.ndarray, acc: np.ndarray, v0: np.ndarr
     return v
 
 
+GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2]
+
+
+def min_norm_forces(
+    points: np.ndarray, com: np.ndarray, mass: float, com_acc: np.ndarray
+) -> np.ndarray:
+    """The minimum-norm contact forces on feet at ``points`` (n, 3) [m] whose resultant is the
+    gravito-inertial force ``m (c̈ - g)`` and whose moment about the CoM ``com`` is zero [N],
+    (n, 3). Friction is not imposed."""
+    n = len(points)
+    A = np.zeros((6, 3 * n))
+    for j in range(n):
+        r = np.asarray(points[j], dtype=float) - com
+        A[:3, 3 * j : 3 * j + 3] = np.eye(3)
+        A[3:, 3 * j : 3 * j + 3] = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+    b = np.r_[mass * (com_acc - GRAVITY), np.zeros(3)]
+    return np.linalg.lstsq(A, b, rcond=None)[0].reshape(-1, 3)
+
+
 def zmp_forces(ref: MotionReference) -> np.ndarray:
     """Contact forces that realise the ZMP baseline's CoM motion, per knot [N], (K, L, 3).
 
-    The minimum-norm forces on the knot's stance contacts whose resultant is the
-    gravito-inertial force ``m (c̈ - g)`` and whose moment about the CoM is zero (the ZMP
-    planner assumes no angular momentum change). Friction is NOT imposed: the baseline does
-    not know it, and whether the feet then slip is what the physics check measures.
+    :func:`min_norm_forces` on the knot's stance contacts (the ZMP planner assumes no angular
+    momentum change). Friction is NOT imposed: the baseline does not know it, and whether the
+    feet then slip is what the physics check measures.
     """
-    g = np.array([0.0, 0.0, -9.81])
     out = np.zeros_like(ref.forces)
     for k in range(len(ref.t)):
         ls = np.flatnonzero(ref.in_contact[k])
         if len(ls) == 0:
             continue
-        A = np.zeros((6, 3 * len(ls)))
-        for j, l in enumerate(ls):
-            r = ref.points[k, l] - ref.com[k]
-            A[:3, 3 * j : 3 * j + 3] = np.eye(3)
-            A[3:, 3 * j : 3 * j + 3] = np.array(
-                [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]
-            )
-        b = np.r_[ref.mass * (ref.com_acc[k] - g), np.zeros(3)]
-        f = np.linalg.lstsq(A, b, rcond=None)[0]
-        out[k, ls] = f.reshape(-1, 3)
+        out[k, ls] = min_norm_forces(ref.points[k, ls], ref.com[k], ref.mass, ref.com_acc[k])
     return out

@@ -18,6 +18,7 @@ import numpy as np
 
 from planner.motion.params import MotionParams
 from planner.plan import Footstep
+from robots.frames import interp_yaw
 
 
 class ScheduleError(ValueError):
@@ -192,7 +193,7 @@ def build_schedule(
     support_h = np.array([np.mean([c.position[2] for c in cs]) for cs in knots_contacts])
     nominal = feet.copy()
     nominal[:, 2] = feet[:, 2] + params.com_height
-    yaw = np.interp(np.arange(K), yaw_k, np.unwrap(yaw_v))
+    yaw = interp_yaw(np.arange(K), yaw_k, yaw_v)
     return Schedule(
         t=t,
         phase_of_knot=np.array(phase_of, dtype=int),

@@ -73,3 +73,27 @@ def test_footsteps_only_plan_is_timed_by_phases(plan, robot):
         np.testing.assert_allclose(feet[tl.leg_index[leg]], pos, atol=1e-9)
     base, _ = tl.base_at(0.0)
     assert base[2] == pytest.approx(robot.nominal_height)
+
+
+def test_playback_is_the_checks_reference(plan, robot):
+    """The studio plays what the MuJoCo check tracks: the same trunk, CoM and swing times."""
+    from planner.plan import Plan
+    from sim.reference import MotionReference
+
+    tl = Timeline(plan, robot)
+    ref = MotionReference(Plan.model_validate(plan), robot)
+    for t in np.linspace(0, tl.duration, 23):
+        base, yaw = tl.base_at(float(t))
+        ref_base, ref_yaw = ref.base_at(float(t))
+        np.testing.assert_array_equal(base, ref_base)
+        assert yaw == ref_yaw
+        np.testing.assert_array_equal(tl.com_at(float(t)), ref.com_at(float(t))[0])
+    lifts = sorted((sw.leg, sw.t_lift, sw.t_touch) for sw in tl.swings)
+    want = sorted(
+        (l, a.t1, b.t0) for l, sts in enumerate(ref.stances) for a, b in zip(sts[:-1], sts[1:])
+    )
+    assert lifts == want
+    # a foot lifts at the first knot without it, not at its last contact knot
+    for sw in tl.swings:
+        k = tl.knot(sw.t_lift)
+        assert tl.legs[sw.leg] not in {c["leg"] for c in plan["motion"]["contacts"][k]}
