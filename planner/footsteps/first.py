@@ -34,15 +34,12 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass
 from types import SimpleNamespace
 
-import cvxpy as cp
 import numpy as np
 
 from planner.footsteps.polish import PolishProblem, integer_variables
-from planner.footsteps.solver import CANON_BACKEND
 from planner.footsteps.structure import Structure, point_region_distance, yaw_reference
 from robots.frames import rot2
 
@@ -245,17 +242,7 @@ def _solve_fixed(pp: PolishProblem, names: list[str], vals: dict) -> float | Non
     """The polish QP with the integers ``vals``: the MIQP objective, or None if infeasible."""
     for (x, p), name in zip(pp.fixed, names):
         p.value = vals[name].reshape(x.shape) if name in vals else np.zeros(x.shape)
-    try:
-        with warnings.catch_warnings():  # "may be inaccurate": the status says so; cvxpy's
-            # bound propagation warns on the NaN bounds of Parameter products (as solver.py)
-            warnings.simplefilter("ignore", UserWarning)
-            warnings.simplefilter("ignore", RuntimeWarning)
-            pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
-    except cp.error.SolverError:
-        return None
-    if pp.problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and pp.v.f.value is not None:
-        return float(pp.objective.value)
-    return None
+    return None if pp.solve() else float(pp.objective.value)
 
 
 def _names(pp: PolishProblem) -> list[str]:

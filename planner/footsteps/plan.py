@@ -21,7 +21,7 @@ from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
-from planner.footsteps.solver import SolveOutcome, solve
+from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import (
     Structure,
     build_structure,
@@ -414,13 +414,13 @@ class _Walk:
             out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
                                None, limit="timelimit")  # fmt: skip
         else:
-            out = solve(c.problem, sc.solver, time_limit_s=left)
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
         if out.status == "error" and "no incumbent" not in out.message and out.limit is None:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st, c = _chunk_problem(*here, alt)
-            out = solve(c.problem, sc.solver, time_limit_s=left)
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
             if out.status != "error":
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
                                     f"{other} region form")  # fmt: skip
@@ -484,7 +484,7 @@ class _Walk:
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
             st2, c2 = _chunk_problem(*here, alt)
-            out2 = solve(c2.problem, sc.solver, time_limit_s=left)
+            out2 = solve_miqp(c2.problem, sc.solver, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2

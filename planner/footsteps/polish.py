@@ -71,6 +71,21 @@ class PolishProblem:
     fixed: list[tuple[cp.Variable, cp.Parameter]]
     objective: cp.Expression
 
+    def solve(self) -> str:
+        """Solve the QP with the binaries as their Parameters hold them (Clarabel, one thread,
+        compiled once): ``""`` when it has a point, else why not."""
+        try:
+            with warnings.catch_warnings():  # "may be inaccurate": the status says so; cvxpy's
+                # bound propagation warns on the NaN bounds of Parameter products (solver.py)
+                warnings.simplefilter("ignore", UserWarning)
+                warnings.simplefilter("ignore", RuntimeWarning)
+                self.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
+        except cp.error.SolverError as e:  # type: ignore[attr-defined]
+            return str(e)
+        if self.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or self.v.f.value is None:
+            return str(self.problem.status)
+        return ""
+
 
 @dataclass
 class PolishOutcome:
@@ -103,14 +118,10 @@ def polish(pp: PolishProblem, miqp: Variables) -> PolishOutcome:
     for (x, p), src in zip(pp.fixed, integer_variables(miqp)):
         p.value = np.round(np.asarray(src.value, dtype=float)).reshape(x.shape)
     t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
-            warnings.simplefilter("ignore", RuntimeWarning)
-            pp.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
-    except cp.error.SolverError as e:
-        return PolishOutcome("failed", f"polish QP: {e}", time.perf_counter() - t0, None, None)
+    failure = pp.solve()
     dt = time.perf_counter() - t0
-    if pp.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or pp.v.f.value is None:
-        return PolishOutcome("failed", f"polish QP: {pp.problem.status}", dt, None, None)
-    shift = float(np.max(np.linalg.norm(pp.v.f.value - miqp.f.value, axis=1)))
+    if failure:
+        return PolishOutcome("failed", f"polish QP: {failure}", dt, None, None)
+    f = np.asarray(pp.v.f.value, dtype=float)  # set: solve() said so
+    shift = float(np.max(np.linalg.norm(f - np.asarray(miqp.f.value, dtype=float), axis=1)))
     return PolishOutcome("optimal", "", dt, float(pp.objective.value), shift)

@@ -59,9 +59,10 @@ def choose_solver(name: str) -> str:
     return name
 
 
-def solve(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float | None = None,
+def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float | None = None,
           scip_params: dict | None = None) -> SolveOutcome:  # fmt: skip
-    """Solve ``problem`` with the scenario's solver; never raises on solver failure."""
+    """Solve the footstep MIQP ``problem`` with the scenario's solver (SCIP by default); never
+    raises on solver failure."""
     name = choose_solver(settings.name)
     limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
     t0 = time.perf_counter()

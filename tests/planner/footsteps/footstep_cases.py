@@ -13,7 +13,7 @@ import robots
 from planner.footsteps import FootstepParams
 from planner.footsteps.builder import compiled, set_parameters
 from planner.footsteps.plan import edge_margin
-from planner.footsteps.solver import SolveOutcome, solve
+from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import Structure, build_structure, project_stance
 from planner.footsteps.variables import Variables
 from planner.scenario import Scenario
@@ -99,6 +99,6 @@ def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
                          sc.max_footsteps, params)  # fmt: skip
     c = compiled(st, sc.costs)
     set_parameters(c, st, sc.costs)
-    out = solve(c.problem, sc.solver)
+    out = solve_miqp(c.problem, sc.solver)
     assert out.status == "optimal", out.message
     return Chunk(st, c.v, out)

@@ -6,7 +6,7 @@ import time
 
 import cvxpy as cp
 
-from planner.footsteps.solver import solve
+from planner.footsteps.solver import solve_miqp
 from planner.scenario import SolverSettings
 
 
@@ -23,12 +23,12 @@ class _Raises:
 
 
 def test_no_incumbent_at_the_time_limit_is_a_limit_not_a_failure():
-    out = solve(_Raises(0.2), SolverSettings(), time_limit_s=0.1)  # type: ignore[arg-type]
+    out = solve_miqp(_Raises(0.2), SolverSettings(), time_limit_s=0.1)  # type: ignore[arg-type]
     assert out.status == "error" and out.limit == "timelimit"
     assert "time limit 0.1 s reached with no incumbent" in out.message
 
 
 def test_an_early_solver_error_is_a_failure():
-    out = solve(_Raises(0.0), SolverSettings(), time_limit_s=30.0)  # type: ignore[arg-type]
+    out = solve_miqp(_Raises(0.0), SolverSettings(), time_limit_s=30.0)  # type: ignore[arg-type]
     assert out.status == "error" and out.limit is None
     assert out.message.startswith("scip failed")
