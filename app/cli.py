@@ -1,4 +1,4 @@
-"""The ``legstudio`` command line (contract in shared/DESIGN.md).
+"""The ``legstudio`` command line (contract in docs/contract.md).
 
 Exit status 0 when a plan/check document was written (whatever its status); non-zero with a
 one-line reason on stderr when the input was invalid.

@@ -1,8 +1,9 @@
 """Motion-stage timings (stage 2, thesis §4.2.2): knots, variables, build and solve time, cold
 (CWC facet cache empty) and cached, median of 3; facet enumeration Qhull vs cdd; and what the
-same SOCP costs through cvxpy (DESIGN.md trap 1). Footsteps are the template walks of
-planner/templates.py (flat trot and crawl with 16 footsteps as thesis §5.3.1, the
-rough μ = 0.5 blocks with 4 × 16 footsteps of a transition gait as §5.3.2)."""
+same SOCP costs through cvxpy (why planner/motion/problem.py assembles it directly).
+Footsteps are the template walks of planner/templates.py (flat trot and crawl with 16
+footsteps as thesis §5.3.1, the rough μ = 0.5 blocks with 4 × 16 footsteps of a transition gait
+as §5.3.2)."""
 
 from __future__ import annotations
 

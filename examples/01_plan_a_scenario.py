@@ -1,8 +1,8 @@
 """Plan a scenario: footsteps, gait and CoM motion from a scenario file, saved as a plan.
 
 The planner is pure: a :class:`planner.scenario.Scenario` goes in, a
-:class:`planner.plan.Plan` document comes out (``legstudio.plan/1``, see shared/DESIGN.md
-"Contract"). This is what ``legstudio plan SCENARIO.json -o PLAN.json`` does.
+:class:`planner.plan.Plan` document comes out (``legstudio.plan/1``, see docs/contract.md).
+This is what ``legstudio plan SCENARIO.json -o PLAN.json`` does.
 
     python examples/01_plan_a_scenario.py                      # flat-littledog
     python examples/01_plan_a_scenario.py turn_90-hexapod -o turn.plan.json

@@ -23,13 +23,14 @@ entries of similar magnitude; the facets are then mapped back to origin wrenches
 cached per stance shape (relative contact positions, normals, μ, n_e, rounded to 1e-9), so a
 periodic gait computes each stance shape once.
 
-Degenerate stances (the DESIGN.md trap). With two point feet (a trot phase), or several feet on
-one line, the generators span only a 5-D subspace: no contact force can produce a moment about
-the line through the feet. We compute the span explicitly (SVD of the generator matrix, relative
-tolerance 1e-9), keep its orthogonal complement as **equality rows** ``E w = 0`` (never dropped,
-never joggled), and run the double description on the generators' coordinates *in the span*,
-where the cone is full-dimensional; its facets are lifted back. A single foot (rank 3) is the
-same construction, but the planner refuses it before solving (it cannot balance a robot).
+Degenerate stances (a trap of the naive construction). With two point feet (a trot phase), or
+several feet on one line, the generators span only a 5-D subspace: no contact force can produce
+a moment about the line through the feet. We compute the span explicitly (SVD of the generator
+matrix, relative tolerance 1e-9), keep its orthogonal complement as **equality rows** ``E w =
+0`` (never dropped, never joggled), and run the double description on the generators'
+coordinates *in the span*, where the cone is full-dimensional; its facets are lifted back. A
+single foot (rank 3) is the same construction, but the planner refuses it before solving (it
+cannot balance a robot).
 
 Margin definition (eq. 2.10). For facet ``a_k`` and disturbance map ``M = T(p_d) D`` (``T``
 moves a wrench at ``p_d`` to the origin; ``D`` is the disturbance shape, default ``I₆``, i.e.

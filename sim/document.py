@@ -1,6 +1,6 @@
 """The check document (``legstudio.check/1``) and the check's settings.
 
-Contract fields (shared/DESIGN.md): ``ok``, ``reached_goal``, ``fell``, ``max_foothold_error_m``,
+Contract fields (docs/contract.md): ``ok``, ``reached_goal``, ``fell``, ``max_foothold_error_m``,
 ``max_slip_m``, ``sim_time_s``, ``wall_time_s``, ``recording``. The rest are additions: why it
 failed, the thresholds used, per-touchdown errors, the tracked motion and the base error at the
 end. The recording format is documented in :mod:`sim.check`.

@@ -1,4 +1,4 @@
-"""The dependency rule of shared/DESIGN.md: app → sim → planner → robots, terrains.
+"""The dependency rule of docs/architecture.md: app → sim → planner → robots, terrains.
 
 planner never imports app or sim; robots and terrains import neither planner, app nor sim;
 sim never imports app. Checked on the source (every import statement, also local ones).

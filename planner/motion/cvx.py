@@ -2,7 +2,7 @@
 
 Not used by the planner: it is the independent statement of the formulation the tests compare
 :mod:`planner.motion.problem`'s hand-assembled matrices against (same optimum), and the
-benchmark's measure of what cvxpy compilation would cost (DESIGN.md trap 1). Parameters (r*,
+benchmark's measure of what cvxpy compilation would cost (bench/motion.py). Parameters (r*,
 normalised facets, nominal heights, rest positions) make a re-solve with new numbers skip
 recompilation when the stance structure (knots, facet counts) is unchanged.
 """

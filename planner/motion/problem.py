@@ -3,10 +3,10 @@
 One constraint family per function; each takes the variable layout (:class:`Layout`), the
 numbers it needs, and appends rows to a :class:`Conic`. :func:`build` only stacks them.
 
-Why not cvxpy: DESIGN.md measured ~2.7 s of cvxpy compilation against ~0.18 s of Clarabel for
-a 67-knot problem. Every family here is a few vectorised numpy lines, so assembling the
-matrices directly costs milliseconds and there is nothing to compile or cache but the CWC
-facets (cached per stance in :mod:`planner.cwc`). ``bench/motion.py`` measures both.
+Why not cvxpy: its compilation cost ~2.7 s against ~0.18 s of Clarabel for a 67-knot problem
+(``bench/motion.py`` measures both, BENCHMARKS.md). Every family here is a few vectorised numpy
+lines, so assembling the matrices directly costs milliseconds and there is nothing to compile
+or cache but the CWC facets (cached per stance in :mod:`planner.cwc`).
 
 Variables per knot k (Layout order): CoM r_k [m], ṙ_k [m/s], r̈_k [m/s²], angular momentum about
 the world origin k_O,k [N m s] and its rate k̇_O,k [N m], margin ε_k [N, N m], bound s_k on
