@@ -2,11 +2,9 @@
 
 Why. The planner's answers depend on the last bits of its linear algebra wherever a problem
 is degenerate or a decision sits on a threshold (a solver's stopping test, an interior-point
-status, a MIP's search path). numpy and OpenBLAS pick their kernels at run time from the CPU:
-measured 2026-12-17 (issue 17) on one AMD EPYC, switching only OpenBLAS' kernels
-(``OPENBLAS_CORETYPE=Sandybridge`` against the default ``Zen``) changed rough-littledog's
-stage-1 trot order at step 16 and its MuJoCo verdict (slip 2.5 cm → 0.9 cm), and Clarabel's
-last iterate on a go2 case (``AlmostSolved`` → ``Solved``); an Intel Xeon with AVX-512 runs
+status, a MIP's search path). numpy and OpenBLAS pick their kernels at run time from the CPU,
+and switching only OpenBLAS' kernels changed a stage-1 trot order and its MuJoCo verdict
+(docs/design-notes.md, "kernels"; docs/reproducibility.md); an Intel Xeon with AVX-512 runs
 other kernels again (numpy's ``X86_V4`` loops, OpenBLAS' ``SkylakeX``).
 
 What. This module is imported first by every legstudio package and, before numpy is loaded:

@@ -11,9 +11,8 @@ so the settings and the status mapping are written once:
   reduced tolerances, 5e-5 gap, 1e-4 feasibility, reached when the interior-point steps stall
   near the optimum) are both ``"optimal"``; :attr:`ConicSolution.accuracy` says which. An
   ``AlmostSolved`` stop is a proven near-optimum, not an incumbent stopped by a limit, and which
-  of the two a run ends with flips with the last bits of the data (measured 2026-12-17: a go2
-  trot case ends ``AlmostSolved`` at relative gap 1.4e-7 with one OpenBLAS kernel family and
-  ``Solved`` with another, issue 17), so a plan's status must not depend on it;
+  of the two a run ends with flips with the last bits of the data (docs/design-notes.md,
+  "AlmostSolved"), so a plan's status must not depend on it;
 * ``*Infeasible`` → ``"infeasible"``; anything else (iteration limit, numerical error) →
   ``"error"`` with Clarabel's status in :attr:`ConicSolution.solver_status`.
 """

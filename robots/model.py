@@ -107,11 +107,7 @@ class RobotModel:
         rounded to 0.1 s, at most the thesis' 0.4 s -- LittleDog and the hexapod 0.2 s, go2
         0.4 s. In two-foot support the CoM is an inverted pendulum about the support line with
         time constant ``sqrt(h / g)`` (0.12 s for LittleDog), so a tracking error grows
-        ~e^(T / sqrt(h/g)) over a swing of T. Measured in the MuJoCo check (2026-12-14, the
-        same stage-1 footsteps, CWC motion): LittleDog's flat trot at 0.4 s missed touch-downs
-        by 5 cm, at 0.3 s and 0.2 s it walks (foothold error 0.8 / 0.6 cm); its stepping-stone
-        trot falls at 0.3 s and walks at 0.2 s; its tilted-block trot falls at 0.3 s and
-        reaches the goal at 0.2 s (foothold error 5.6 cm, over the 3 cm bound)."""
+        ~e^(T / sqrt(h/g)) over a swing of T (docs/design-notes.md, "swing_duration")."""
         return float(min(0.4, round(2.0 * (self.nominal_height / 9.81) ** 0.5, 1)))
 
     @property

@@ -65,10 +65,8 @@ class FootstepParams:
     goal_tolerance: float = 0.02  # [m] final feet within this of the goal stance = "at goal"
     # [1/m²] weight of the polish term (polish.py): after the MIQP, its binaries fixed, the
     # continuous part is re-solved with this pull of every foothold toward its nominal place in
-    # its stance; small against the goal weight (5000); 0 = no polish. Measured 2026-12-17
-    # (MuJoCo check, CWC motion, slip / its threshold): 0.3 gives flat-hexapod 39 %,
-    # rough-littledog 52 %, tilted_blocks-littledog 83 %, stepping_stones-littledog 87 %; at
-    # 0.05 the stones walk fell (4.5 s) and the blocks slipped 109 %; at 0.01 86 % / 100 %
+    # its stance; small against the goal weight (5000); 0 = no polish. Chosen by the MuJoCo
+    # check (docs/design-notes.md, "polish_weight")
     polish_weight: float = 0.3
 
     @property

@@ -46,10 +46,8 @@ def _noop(_f: float, _m: str) -> None:
 def edge_margin(robot: RobotModel) -> float:
     """Default distance of a foothold from its region's edges [m]: the foot radius (a sphere
     centred nearer the edge rolls off it) plus 10 % of the nominal trunk height for the
-    tracking error at touch-down (LittleDog 2.5 cm, hexapod 2.1 cm, go2 5.6 cm). Measured
-    before it (2026-12-14, MuJoCo check): LittleDog on tilted blocks and go2 on stepping
-    stones planned footholds within 3 mm of a block's edge; the foot slid off and the shin
-    hit the block."""
+    tracking error at touch-down (LittleDog 2.5 cm, hexapod 2.1 cm, go2 5.6 cm); without it
+    feet slid off edges (docs/design-notes.md, "edge_margin")."""
     return float(robot.foot_radius + 0.1 * robot.nominal_height)
 
 

@@ -4,9 +4,8 @@ Why. With the region, yaw-segment, gait, trim and roughness binaries chosen, wha
 the footstep problem is a convex QP, but not a strictly convex one: the objective (eq. 3.14–
 3.16, 4.6–4.7) says nothing about, e.g., a foot's lateral position inside its reach box on a
 straight walk, so any point of a flat face of the optimal set is optimal, and which one the
-MIQP solver returns depends on its LP pivots -- hence on the last bits of the data (measured
-2026-12-17 on rough-littledog: the same integer choices gave lateral footholds 0.5–2.5 cm
-apart under two OpenBLAS kernel families).
+MIQP solver returns depends on its LP pivots -- hence on the last bits of the data
+(docs/design-notes.md, "polish").
 
 What. The same constraint families over the same variables with the binaries as continuous
 variables fixed by equalities to the MIQP's (rounded) choice, the same objective plus

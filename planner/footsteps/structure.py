@@ -9,8 +9,8 @@ the walk's yaw-segment grid, the knobs); what one chunk of a walk changes -- sta
 which regions each step may use (:meth:`Structure.allowed`), which yaw segments each cycle may
 use (:meth:`Structure.segment_mask`), where trimming may start, which steps are flat, the
 big-M bounds of the regions -- is set through Parameters (builder.py). So the chunks of a
-walk and the replans of an edited start or goal compile once (measured 2026-12-17:
-compilation was 60 % of stage 1 on the studio's default scenario, one compile per chunk).
+walk and the replans of an edited start or goal compile once (docs/design-notes.md,
+"compile once").
 
 Indexing (plan order): step ``i`` (0-based) moves leg ``i % n_l`` in cycle ``i // n_l``;
 ``F[j]`` for ``j = i + n_l`` is step ``i``'s foothold and ``F[0:n_l]`` the initial stance;

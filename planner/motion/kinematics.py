@@ -19,9 +19,8 @@ j in contact at its foothold p_j:
 — linear in r_k, because ψ_k is data. "In contact" includes the feet lifting at k: stage 2's
 schedule ends a foot's force at the first knot without it, so the tracking reference (and the
 robot) still holds that foot on its foothold at t_k and lifts it after; without these rows the
-CoM ran up to 4 cm past the lifting feet's reach at the first swing knot (measured on
-stepping_stones-littledog, 2026-12-14: the reference IK missed by 42 mm there while every
-constrained knot was within 1 cm). :func:`reach_contacts` lists them.
+CoM ran up to 4 cm past the lifting feet's reach at the first swing knot (docs/design-notes.md,
+"reach_contacts"). :func:`reach_contacts` lists them.
 
 ``P_j`` is the leg's reach polygon, chosen like stage 1's ``reach_model="auto"``: the robot's
 ``reach_box_B`` (trunk frame) or the regular octagon inscribed in ``reach_radius``, whichever
@@ -179,9 +178,7 @@ def leg_length(c, L, schedule, robot, fraction: float) -> None:
 
     one second-order cone per foot and knot (the trunk level at the known yaw, as the x-y rows;
     the same slack σ_k). The x-y polygons are measured at the nominal height and say nothing
-    of a foot on a lower stone: measured 2026-12-14 on stepping_stones-go2, the planned CoM
-    stood 0.384 m over a hind foot whose hip then was 0.427 m from it, beyond the leg's
-    0.401 m (the check's reference IK missed by 6 cm and the robot fell at 15.7 s)."""
+    of a foot on a lower stone (docs/design-notes.md, "leg_length")."""
     r, sr = L.idx("r"), L.idx("sr")
     for k, (P, rho) in enumerate(leg_length_rows(schedule, robot, fraction)):
         for p, radius in zip(P, rho):
@@ -240,13 +237,10 @@ def least_excess(schedule, robot, params) -> np.ndarray:
 def reach_bound(c, L, upper: np.ndarray) -> None:
     """``σ_k ≤ upper_k``: the reach slack may not exceed what the footholds force.
 
-    Why (measured 2026-12-14): the L1 penalty alone is not exact against the margin terms
-    (forces, so it weakens with the robot's weight): stage 2 left the CoM 2 cm out of reach at
-    13 knots of tilted_blocks-littledog and 5–7 cm at 84 knots of go2's stones and tilted
-    blocks, where a trunk position within reach existed at every one of them (with 0.3 cm or
-    more to spare).
-    Raising the penalty instead made the motions violent where the excess is unavoidable
-    (params.py); this bound holds the slack to ``σ*_k + tolerance``
-    (:func:`least_excess`, ``MotionParams.reach_tolerance``) whatever the weights."""
+    Why: the L1 penalty alone is not exact against the margin terms (forces, so it weakens
+    with the robot's weight; docs/design-notes.md, "reach_bound"). Raising the penalty
+    instead made the motions violent where the excess is unavoidable (params.py); this bound
+    holds the slack to ``σ*_k + tolerance`` (:func:`least_excess`,
+    ``MotionParams.reach_tolerance``) whatever the weights."""
     sr = L.idx("sr")[:, 0]
     c.ineq.add(np.arange(L.K), sr, np.ones(L.K), np.asarray(upper, dtype=float), L.K)

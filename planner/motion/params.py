@@ -7,22 +7,11 @@ so lowering c_k trades "natural" motion for margin. ``com_ellipsoid`` (thesis §
 1.0 × 0.5 cm) is the robust set B_r around the nominal r*; the CoM is kept inside it in the
 final pass, so it also bounds how far the last pass may move the CoM from the first.
 
-Tuning note (measured 2026-12-13 over stage-1 footsteps of the built-in scenes, with the
-kinematic family on): c_k = 1 (the former default) planned max |k_G|_1 of 0.25 N m s on
-flat-littledog (~13 rad/s of trunk pitch, which the level-trunk tracker cannot realise) and
-0.51 on rough-littledog; c_k = 1000 (the default now) gives 0.009 N m s on flat and rough
-LittleDog, 0.008 flat hexapod, 0.05 flat go2, with min CWC margins 1.10 (flat LittleDog),
-1.50 (flat hexapod), 18.6 (flat go2) and 0.07 on rough μ = 0.5 LittleDog, where the ZMP
-baseline over the same footsteps has 85 of 174 knots negative (min −2.84; 12 below −0.05):
-the thesis' comparison holds. c_k = 1e4 pushes the flat margin to 0.07. ``weight_reach`` 100 [1/m]:
-1e4 drove one rough knot's margin to exactly 0 to shave millimetres of unavoidable reach
-excess; 100 keeps it positive and the excess within 0.5 cm of the 1e4 plan. The penalty is
-not exact for a heavy robot (the margin it competes with is a force): go2's stepping-stone
-plan keeps 6 cm of excess at knots where a reachable trunk existed. Tried 2026-12-14 and
-reverted: 100 per newton of weight (go2 15 800, LittleDog 2 700) removed the excess but made
-the motions violent (LittleDog stones: max |a_z| 5.6 -> 8.1 m/s^2, |a_xy| 2.9 -> 5.3, min
-margin 1.49 -> 0.84), and in MuJoCo, over 4 pushed starts each, LittleDog's stepping-stone
-walk went from 3/4 passes to 0/4; go2's fell either way (calves on the stones).
+Defaults: c_k = 1000 keeps |k_G|_1 small enough for a level trunk to realise (c_k = 1 asked
+for ~13 rad/s of trunk pitch on flat ground); ``weight_reach`` = 100 [1/m] zeroes the reach
+slack wherever the footholds allow without driving margins to 0 (docs/design-notes.md,
+"weight_angular, weight_reach"). The penalty is not exact for a heavy robot (the margin it
+competes with is a force), hence ``kinematics.reach_bound``.
 """
 
 from __future__ import annotations
@@ -34,13 +23,8 @@ import numpy as np
 from planner.scenario import MotionSettings
 
 #: CoM-jerk weight per newton of robot weight [s⁶/(m² N)] (go2 1.1e-3, LittleDog 1.9e-4,
-#: hexapod 1.3e-4). Why (measured 2026-12-14): with the reach bound (kinematics.reach_bound)
-#: go2's stone walk asked for 9 m/s² CoM decelerations in the one-knot four-foot transfers
-#: between two swings of the same pair; the robot ran 5 cm ahead of the plan and a foot
-#: missed its stone. With 1e-3 (|a_xy| 10 -> p95 |a| 6.6 -> 2.9 m/s²) it passes from every
-#: pushed start; the same 1e-3 on LittleDog (6x lighter, so 6x stronger against its margin)
-#: slowed its trot until the tilted-block walk failed every pushed start; per newton of weight
-#: (1.9e-4) LittleDog's flat, rough and tilted-block walks pass from every pushed start.
+#: hexapod 1.3e-4): per newton, as the margin it competes with is a force; it stops violent
+#: one-knot transfers (docs/design-notes.md, "JERK_PER_NEWTON").
 JERK_PER_NEWTON = 7e-6
 
 

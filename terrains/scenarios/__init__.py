@@ -43,10 +43,7 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=math.pi / 4,
         friction=1.0,
-        # enough steps to reach the goal (measured 2026-12-14: the hexapod covers the 2 m in
-        # ~180 steps, go2 its 4 m in ~112; with 132 / 72 their plans ended 1.05 / 1.2 m short;
-        # LittleDog's 72 and the hexapod's 180 ended 18 / 17 cm short once the overlapping
-        # stones were cut back)
+        # enough steps to reach the goal (docs/design-notes.md, "stepping-stone budgets")
         footsteps={"littledog": 84, "hexapod": 198, "go2": 112},
         description="13 stepping stones; goal 2 m ahead rotated 45 deg "
         "(thesis 5.2.1, fig. 5.1, 5.4).",
@@ -103,7 +100,7 @@ ROBOTS_PER_SCENE = ("littledog", "hexapod", "go2")
 #: an overall time budget for the whole walk [s]
 SOLVER = {
     "littledog": {"chunk_footsteps": 8, "time_limit_s": 120.0},
-    # the hexapod's 180-step stone walk took 252 s of stage 1, go2's 112 steps 58 s (2026-12-14)
+    # the hexapod's long stone walk needs minutes (docs/design-notes.md, "time budgets")
     "hexapod": {"chunk_footsteps": 12, "time_limit_s": 420.0},
     "go2": {"chunk_footsteps": 8, "time_limit_s": 180.0},
 }
