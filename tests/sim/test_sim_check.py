@@ -11,9 +11,9 @@ from planner.plan import Plan
 from planner.scenario import Scenario
 from sim.check import check_plan
 from sim.document import CheckResult
-from sim.handmade import crawl_plan
 from sim.reference import MotionReference, swing_point
 from terrains import scenarios
+from tests.sim.handmade import crawl_plan
 
 
 def _scenario(name: str) -> Scenario:

@@ -18,9 +18,9 @@ from planner.motion import plan_motion
 from planner.motion.zmp import plan_zmp
 from planner.scenario import Scenario
 from sim.check import check_plan
-from sim.handmade import crawl_plan
 from terrains import scenarios
 from tests.planner.fingerprints import assert_matches_golden
+from tests.sim.handmade import crawl_plan
 
 pytestmark = pytest.mark.slow
 

@@ -1,19 +1,24 @@
 """Plots of a check's recording: the simulated robot against the planned ghost.
 
-``python -m sim.plots`` writes ``docs/check_*.png``: the hand-built LittleDog crawl, the
-rough mu = 0.5 terrain with the CWC and the ZMP motions over the same footsteps, and a
-stage-1/2 trot on flat ground (if the planner is available).
+``.venv/bin/python docs/check_plots.py`` writes ``docs/check_*.png``: a template crawl
+(planner/templates.py, stage 2 over known footsteps) on flat ground, and the planner's plans
+(``planner.pipeline.plan``) of built-in scenarios: rough μ = 0.5 with the CWC and the ZMP
+motions over the same stage-1 footsteps, flat ground, the stepping stones.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from sim.document import CheckResult
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
 
-DOCS = Path(__file__).resolve().parent.parent / "docs"
+from sim.document import CheckResult  # noqa: E402
+
+DOCS = ROOT / "docs"
 
 
 def _roll_pitch(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -82,34 +87,46 @@ def plot_check(result: CheckResult, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def main() -> None:
+def template_plan(robot_id: str, kind: str, cycles: int):
+    """A plan of stage 2 and the ZMP baseline over a template walk (planner/templates.py),
+    its goal the walk's final stance (so a perfect tracker reaches it)."""
     import robots
+    from planner.motion import plan_motion
+    from planner.motion.zmp import plan_zmp
+    from planner.plan import Plan
+    from planner.templates import case
+
+    robot = robots.load(robot_id)
+    sc, regions, steps = case(robot, kind, cycles=cycles)
+    motion = plan_motion(sc, robot, regions, steps)
+    if motion.motion is None:
+        raise RuntimeError(f"stage 2 on the template {kind}: {motion.message}")
+    zmp = plan_zmp(sc, robot, regions, steps)
+    last = {f.leg: f.position for f in steps}
+    end = np.mean([last[leg] for leg in robot.leg_names], axis=0)[:2]
+    goal = end - robot.nominal_stance_W((0.0, 0.0), 0.0)[:, :2].mean(axis=0)
+    sc = sc.model_copy(update={"goal": sc.goal.model_copy(update={"xy": goal.tolist()})})
+    return Plan(status="feasible", message=f"template {kind}", robot=robot.id,
+                legs=list(robot.leg_names), scenario=sc, footsteps=steps, motion=motion.motion,
+                zmp=zmp.zmp)  # fmt: skip
+
+
+def main() -> None:
+    from planner.pipeline import plan
     from planner.scenario import Scenario
     from sim.check import check_plan
-    from sim.handmade import crawl_plan
     from terrains import scenarios
 
     DOCS.mkdir(exist_ok=True)
-    ld = robots.load("littledog")
-    crawl = crawl_plan(Scenario.model_validate(scenarios.load("flat-littledog")), ld)
+    crawl = template_plan("littledog", "crawl", cycles=2)
     print(plot_check(check_plan(crawl), DOCS / "check_crawl_littledog.png",
-                     "hand-built crawl, flat ground"))  # fmt: skip
-    try:
-        from planner.motion import plan_motion
-        from planner.motion.zmp import plan_zmp
-    except ImportError:
-        return
-    sc = Scenario.model_validate(scenarios.load("rough-littledog"))
-    hand = crawl_plan(sc, ld, step=0.05, cycles=9, edge_margin=0.03)
-    regions = hand.scenario.region_objects()
-    m = plan_motion(hand.scenario, ld, regions, hand.footsteps).motion
-    z = plan_zmp(hand.scenario, ld, regions, hand.footsteps).zmp
-    rough = hand.model_copy(update={"motion": m, "zmp": z})
-    for mot in ("cwc", "zmp"):
-        print(plot_check(check_plan(rough, motion=mot), DOCS / f"check_rough_{mot}_littledog.png",
-                         f"rough mu=0.5, crawl footsteps, {mot.upper()} motion"))  # fmt: skip
-    from planner.pipeline import plan
-
+                     "template crawl, flat ground, CWC motion"))  # fmt: skip
+    rough = plan(Scenario.model_validate(scenarios.load("rough-littledog")))
+    if rough.motion is not None and rough.zmp is not None:
+        for mot in ("cwc", "zmp"):
+            print(plot_check(check_plan(rough, motion=mot),
+                             DOCS / f"check_rough_{mot}_littledog.png",
+                             f"rough mu=0.5, stage 1 footsteps, {mot.upper()} motion"))  # fmt: skip
     trot = plan(Scenario.model_validate(scenarios.load("flat-littledog")))
     if trot.motion is not None:
         print(plot_check(check_plan(trot), DOCS / "check_planned_flat_littledog.png",
