@@ -54,12 +54,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from app.io import load_plan, save_document
+    from sim.check import check_plan
 
-    try:
-        from sim.check import check_plan
-    except ImportError:
-        print("legstudio check: the MuJoCo check is not available in this build", file=sys.stderr)
-        return 2
     plan_doc = load_plan(args.plan)
     result = check_plan(plan_doc, motion=args.motion)
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")

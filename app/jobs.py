@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import inspect
 import itertools
 import logging
 import multiprocessing
@@ -75,10 +74,6 @@ PRELOAD = [
 
 class RunnerBusy(LegstudioError):
     """The runner holds ``max_jobs`` unfinished jobs; try again later."""
-
-
-class CheckUnavailable(LegstudioError):
-    """The MuJoCo check (``sim.check``) is not available in this build."""
 
 
 @dataclass
@@ -167,23 +162,19 @@ def run_plan(payload: Any, progress: Callable[[float, str], None] | None = None,
     return plan(scenario, progress=progress, on_first=first).model_dump(mode="json")
 
 
-def run_check(payload: Any, progress: Callable[[float, str], None] | None = None) -> dict:
-    """Check a plan document in MuJoCo; the check document as a JSON-able dict."""
+def run_check(payload: Any, progress: Callable[[float, str], None] | None = None,
+              interim: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
+    """Check a plan document in MuJoCo; the check document as a JSON-able dict (a check has
+    no interim result: ``interim`` is never called)."""
     from planner.plan import Plan
+    from sim.check import check_plan
 
-    try:
-        from sim.check import check_plan
-    except ImportError as e:
-        raise CheckUnavailable(f"the MuJoCo check is not available in this build ({e})") from None
     plan_doc = payload if isinstance(payload, Plan) else Plan.model_validate(payload)
-    if progress is not None and "progress" in inspect.signature(check_plan).parameters:
-        result = check_plan(plan_doc, progress=progress)  # pyright: ignore[reportCallIssue]
-    else:
-        result = check_plan(plan_doc)
-    return result.model_dump(mode="json") if hasattr(result, "model_dump") else dict(result)
+    return check_plan(plan_doc, progress=progress).model_dump(mode="json")
 
 
-def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = None) -> dict:
+def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = None,
+                 interim: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
     """Diagnostic job (not exposed over REST): sleep ``seconds`` reporting progress, then echo.
 
     ``{"fail": "why"}`` makes it fail, ``{"exit": code}`` makes the process exit abruptly,
@@ -205,6 +196,7 @@ def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = 
     return {"echo": payload, "pid": os.getpid()}
 
 
+#: what a job of each kind runs: ``runner(payload, progress, interim) -> document``
 _RUNNERS: dict[str, Callable[..., dict]] = {
     "plan": run_plan,
     "check": run_check,
@@ -229,11 +221,7 @@ def _worker_main(kind: str, payload: Any, conn: mpc.Connection) -> None:
             conn.send(("interim", doc))
 
     try:
-        runner = _RUNNERS[kind]
-        if "interim" in inspect.signature(runner).parameters:
-            result = runner(payload, progress, interim)
-        else:
-            result = runner(payload, progress)
+        result = _RUNNERS[kind](payload, progress, interim)
     except ScenarioError as e:
         conn.send(("invalid", e.field, e.reason))
     except LegstudioError as e:
