@@ -36,6 +36,7 @@ The studio runs this app beside viser in one process: ``create_app(shared_runner
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import logging
@@ -368,6 +369,8 @@ def create_app(
 
     @asynccontextmanager
     async def lifespan(_app: FastAPI):
+        # the submit-time checks import the planner's stage 1 (seconds): start that now
+        threading.Thread(target=_import_planner, name="legstudio-api-warm", daemon=True).start()
         yield
         if owned:
             await anyio.to_thread.run_sync(jobs.shutdown)
@@ -692,6 +695,12 @@ def create_app(
         )
 
     return app
+
+
+def _import_planner() -> None:
+    with contextlib.suppress(Exception):  # an import error shows on the first plan instead
+        import planner.footsteps.solver  # noqa: F401
+        import planner.footsteps.structure  # noqa: F401
 
 
 def _docs(app: FastAPI) -> None:

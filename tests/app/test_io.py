@@ -1,6 +1,8 @@
 """Scenario documents: built-ins validate, bad input names the field, files save atomically."""
 
 import json
+import os
+import stat
 
 import pytest
 
@@ -84,6 +86,23 @@ def test_atomic_save_roundtrip(tmp_path):
     p = save_document(tmp_path / "s.json", sc)
     assert parse_scenario(p.read_text()) == sc
     assert [q.name for q in tmp_path.iterdir()] == ["s.json"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+def test_atomic_save_gives_the_umask_mode_and_keeps_an_existing_files(tmp_path, umask, mode):
+    """A new file gets 0666 less the umask (what open() gives), not the temp file's 0600; an
+    overwritten file keeps its own mode."""
+    old = os.umask(umask)
+    try:
+        p = save_document(tmp_path / "plan.json", {"format": "x", "n": 1})
+        assert stat.S_IMODE(p.stat().st_mode) == mode
+        os.chmod(p, 0o604)
+        save_document(p, {"format": "x", "n": 2})
+        assert stat.S_IMODE(p.stat().st_mode) == 0o604
+        assert json.loads(p.read_text())["n"] == 2
+    finally:
+        os.umask(old)
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["plan.json"]
 
 
 def test_published_schemas_are_current():
