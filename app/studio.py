@@ -7,8 +7,10 @@ client sees the same scenario, plan, playback time and job; the scene and the pa
 server's, so all tabs stay consistent. All state changes go through ``Studio._lock``.
 
 The geometry, colours and playback are pure functions in :mod:`app.studio_scene` and
-:mod:`app.studio_timeline`; the drawn robot is posed by the check's leg IK
-(:class:`robots.ik.LegIK`); this module only wires them to viser.
+:mod:`app.studio_timeline`; the drawn robot takes the MuJoCo check's reference pose
+(:func:`app.studio_timeline.reference_poses`, computed in the background when a plan arrives)
+and, until it is there, the check's leg IK (:class:`robots.ik.LegIK`) of the played feet;
+this module only wires them to viser.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ import viser
 import robots
 from app import studio_scene as geo
 from app.io import parse_scenario
-from app.studio_timeline import Timeline
+from app.studio_timeline import ReferencePoses, Timeline, reference_poses
 from planner.errors import LegstudioError, ScenarioError
 from robots.frames import rot_z, wrap_angle, yaw_quat_wxyz
 from terrains import scenarios as builtin
@@ -104,6 +106,8 @@ class Studio:
         self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
         self._ik = None
         self._ik_robot = None
+        #: the check's reference pose along the current plan (computed in the background)
+        self._poses: ReferencePoses | None = None
         self._urdf = None
         self._urdf_robot = None
         self._region_nodes: list[Any] = []
@@ -864,6 +868,22 @@ class Studio:
                 self.gui_pose_note.content = note
             self._urdf.update_cfg(q)
 
+    def _pose_robot_reference(self, t: float) -> bool:
+        """Pose the drawn robot at the check's reference pose at ``t`` (:attr:`_poses`);
+        False if it is not there (yet) for the shown robot model."""
+        poses, node = self._poses, self.server.scene.get_handle_by_name("/robot")
+        if poses is None or self._urdf is None or node is None:
+            return False
+        if poses.joint_names != tuple(self._urdf.get_actuated_joint_names()):
+            return False
+        base, wxyz, q = poses.at(t)
+        node.position = tuple(float(v) for v in base)
+        node.wxyz = wxyz
+        if self.gui_pose_note.content:
+            self.gui_pose_note.content = ""
+        self._urdf.update_cfg(q)
+        return True
+
     def _pose_robot_at_start(self) -> None:
         robot = self._robot_model()
         self._ensure_robot(robot)
@@ -1018,7 +1038,8 @@ class Studio:
             base, yaw = tl.base_at(self.t, feet)
             scene = self.server.scene
             with self.server.atomic():
-                self._pose_robot(base, yaw, feet)
+                if not self._pose_robot_reference(self.t):
+                    self._pose_robot(base, yaw, feet)
                 self._pose_sim(self.t)
                 contacts = tl.contacts_at(self.t)
                 lv = self.layers
@@ -1315,10 +1336,12 @@ class Studio:
             self.server.scene.remove_by_name("/sim")  # a check belongs to the plan it ran
             self.check, self._sim_urdf = None, None
             self.timeline = Timeline(plan, self._robot_model())
+            self._poses = None
             self.playing = False
             self.gui_play.label = "Play"
             self.gui_time.max = max(round(self.timeline.duration, 2), 0.01)
             self._draw_plan()
+            self._start_reference_poses(self.timeline)
             self.set_time(0.0)
             self._update_status()
             self.scene_version += 1  # last: the scene and panel now show this plan
@@ -1331,6 +1354,30 @@ class Studio:
                     "yellow",
                     6,
                 )
+
+    def _start_reference_poses(self, tl: Timeline) -> None:
+        """Compute the check's reference pose along ``tl`` in a background thread (about a
+        second per 5 s of walk); until it is there, the robot is posed by the IK alone."""
+        if tl.ref is None or self._urdf is None:
+            return
+        names = tuple(self._urdf.get_actuated_joint_names())
+
+        def work() -> None:
+            try:
+                poses = reference_poses(tl, names)
+            except Exception:  # the drawn robot falls back to the IK alone
+                log.warning("reference poses not computed", exc_info=True)
+                return
+            with self._lock:
+                if self.timeline is not tl or self._closed:
+                    return
+                self._poses = poses
+                try:
+                    self.set_time(self.t)
+                except Exception:  # a server stopping under us
+                    log.debug("reference pose not drawn", exc_info=True)
+
+        threading.Thread(target=work, name="studio-reference-poses", daemon=True).start()
 
     def _update_status(self) -> None:
         p = self.plan

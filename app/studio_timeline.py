@@ -29,7 +29,7 @@ import numpy as np
 
 from app.studio_scene import fit_yaw, swing_arc, swing_point
 from planner.plan import Plan
-from robots.frames import interp_yaw, rot2
+from robots.frames import interp_yaw, rot2, rot_z
 from sim.reference import MotionReference
 
 
@@ -273,3 +273,47 @@ class Timeline:
         ``n_legs - i - 0.3`` in swing (a square wave per leg, first leg on top)."""
         L = len(self.legs)
         return [np.where(self._in_contact[:, i], L - i + 0.3, L - i - 0.3) for i in range(L)]
+
+
+@dataclass(frozen=True)
+class ReferencePoses:
+    """The MuJoCo check's reference pose of the robot along a plan, sampled at the check's IK
+    rate: trunk position [m] (N, 3) and orientation ``wxyz`` (N, 4), joints [rad] (N, n) in
+    ``joint_names`` order, at times ``t`` [s] (N,)."""
+
+    t: np.ndarray
+    base: np.ndarray
+    wxyz: np.ndarray
+    q: np.ndarray
+    joint_names: tuple[str, ...]
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(trunk position, trunk ``wxyz``, joints) of the sample at or just before ``t``."""
+        k = int(np.clip(np.searchsorted(self.t, t + 1e-9, side="right") - 1, 0, len(self.t) - 1))
+        return self.base[k], self.wxyz[k], self.q[k]
+
+
+def reference_poses(timeline: Timeline, joint_names) -> ReferencePoses | None:
+    """What the check's controller aims the robot at (:func:`sim.controller.control_table`:
+    :class:`robots.ik.LegIK` of the same reference from the nominal stance, stance feet rolling,
+    the trunk tilted with the feet's plane and against the swing legs' momentum), so the drawn
+    robot is the check's reference pose. None for a footsteps-only plan. About 1 s per 5 s of
+    LittleDog walk: the studio computes it in the background."""
+    if timeline.ref is None:
+        return None
+    import pinocchio as pin
+
+    from robots.ik import LegIK
+    from sim.controller import IK_RATE, control_table
+
+    ref = timeline.ref
+    ik = LegIK(timeline.robot, tuple(joint_names))
+    n = int(np.ceil((ref.t_end - ref.t_start) * IK_RATE)) + 1
+    ticks = ref.t_start + np.arange(n) / IK_RATE
+    tb = control_table(ref, ik, ticks)
+    tilt = np.zeros((n, 3)) if tb.tilt is None else tb.tilt
+    wxyz = np.zeros((n, 4))
+    for i in range(n):
+        quat = pin.Quaternion(pin.exp3(tilt[i]) @ rot_z(float(tb.yaw[i])))
+        wxyz[i] = quat.w, quat.x, quat.y, quat.z
+    return ReferencePoses(ticks, tb.base, wxyz, tb.q, ik.joint_names)

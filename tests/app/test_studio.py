@@ -309,3 +309,14 @@ def test_robot_change_takes_the_new_robots_default_swing(studio):
     studio.gui_robot.value = "hexapod"
     studio._on_settings(SimpleNamespace(client=MagicMock()))
     assert studio.scenario["motion"]["swing_duration"] == 0.55
+
+
+def test_drawn_robot_takes_the_checks_reference_pose(studio):
+    studio.show_plan(hand_plan("flat-littledog"))
+    assert wait_for(lambda: studio._poses is not None)
+    t = 0.5 * studio.timeline.duration
+    studio.set_time(t)
+    base, wxyz, _ = studio._poses.at(t)
+    node = studio.server.scene.get_handle_by_name("/robot")
+    np.testing.assert_allclose(node.position, base, atol=1e-9)
+    np.testing.assert_allclose(node.wxyz, wxyz, atol=1e-9)

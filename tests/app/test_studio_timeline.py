@@ -97,3 +97,24 @@ def test_playback_is_the_checks_reference(plan, robot):
     for sw in tl.swings:
         k = tl.knot(sw.t_lift)
         assert tl.legs[sw.leg] not in {c["leg"] for c in plan["motion"]["contacts"][k]}
+
+
+def test_reference_poses_are_the_checks_ik_of_the_plan(plan, robot):
+    """The drawn robot's pose is what the check's controller aims at, sample for sample."""
+    from app.studio_timeline import reference_poses
+    from planner.plan import Plan
+    from sim.check import _prepare
+    from sim.document import CheckSettings
+
+    tl = Timeline(plan, robot)
+    poses = reference_poses(tl, robot.joint_names)
+    assert poses is not None
+    p = Plan.model_validate(plan)
+    table = _prepare(p, robot, CheckSettings().resolved(robot.nominal_height), "cwc").table
+    assert table.q.shape[1] == poses.q.shape[1]
+    for t in np.linspace(0.0, tl.duration, 9):
+        k = table.index(float(t))
+        base, _, q = poses.at(float(table.t[k]))
+        np.testing.assert_allclose(q, table.q[k], atol=1e-9)
+        np.testing.assert_allclose(base, table.base[k], atol=1e-9)
+    assert reference_poses(Timeline(dict(plan, motion=None, zmp=None), robot), ()) is None
