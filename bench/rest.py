@@ -2,11 +2,12 @@
 
 Every client loops for ``DURATION_S``: take the next built-in scenario (clients start at
 different ones), tag it with a unique token in ``description``, ``POST /jobs``, poll
-``GET /jobs/{id}`` until the job is final, then check the result is the plan of *that* scenario
-(name and token) — a job that never reaches a final state is "lost", a result for another
-request is "mixed up". A ninth thread hits ``GET /health`` every 0.2 s throughout. After the
-load window no new jobs are posted; jobs still unfinished after ``DRAIN_S`` are cancelled
-(counted as such, not as lost).
+``GET /jobs/{id}`` (state and progress, ``If-None-Match`` with the last ETag: 304 while nothing
+changed) until the job is final, then ``GET /jobs/{id}/result`` and check it is the plan of
+*that* scenario (name and token) — a job that never reaches a final state is "lost", a result
+for another request is "mixed up". A ninth thread hits ``GET /health`` every 0.2 s throughout.
+After the load window no new jobs are posted; jobs still unfinished after ``DRAIN_S`` are
+cancelled (counted as such, not as lost).
 
 Each scenario's solver limit is capped at ``SOLVER_LIMIT_S`` and each job's wall time at
 ``JOB_LIMIT_S`` so the run is bounded; jobs that overrun end "failed: time limit", which is a
@@ -69,15 +70,18 @@ def _client(url: str, index: int, names: list[str], stop: threading.Event, out: 
                 out["submitted"][job_id] = name
             info = None
             drain_end = None
+            etag = None
             while True:
                 if stop.is_set() and drain_end is None:
                     drain_end = time.monotonic() + out["drain_s"]
-                g = http.get(f"/jobs/{job_id}")
-                if g.status_code != 200:
+                g = http.get(f"/jobs/{job_id}", headers={"If-None-Match": etag} if etag else {})
+                if g.status_code == 200:
+                    etag = g.headers.get("etag")
+                    info = g.json()
+                    if info["state"] in ("done", "failed", "cancelled"):
+                        break
+                elif g.status_code != 304:  # (304: nothing changed since the last poll)
                     info = {"state": "lost", "error": f"GET /jobs/{job_id} -> {g.status_code}"}
-                    break
-                info = g.json()
-                if info["state"] in ("done", "failed", "cancelled"):
                     break
                 if drain_end is not None and time.monotonic() > drain_end:
                     info = http.delete(f"/jobs/{job_id}").json()
@@ -85,10 +89,11 @@ def _client(url: str, index: int, names: list[str], stop: threading.Event, out: 
                     break
                 time.sleep(POLL_S)
             latency = time.monotonic() - t0
+            assert info is not None
+            plan = http.get(f"/jobs/{job_id}/result").json() if info["state"] == "done" else None
             with lock:
                 out["final"][job_id] = info.get("state")
-                if info.get("state") == "done":
-                    plan = info["result"]
+                if plan is not None:
                     ok = (
                         plan["scenario"]["name"] == name
                         and plan["scenario"]["description"] == f"bench {token}"

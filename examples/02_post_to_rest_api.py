@@ -56,7 +56,8 @@ def plan_over_http(url: str, scenario_name: str, out: Path) -> dict:
 
         if job["state"] != "done":
             raise SystemExit(f"job {job['state']}: {job['error']}")
-        plan = job["result"]
+        # polls carry state and progress only; the plan is fetched once, when it is there
+        plan = http.get(f"/jobs/{job['id']}/result").raise_for_status().json()
         out.write_text(json.dumps(plan, indent=1) + "\n")
         steps = sum(1 for f in plan["footsteps"] if f["phase"] > 0)
         print(f"{plan['status']}: {steps} steps; wrote {out}")

@@ -4,7 +4,7 @@ The default stage-1 strategy (``solver.strategy: "anytime"``, docs/footsteps.md)
 whole walk from first answers (integers chosen without branching, one QP per chunk) and hands
 that plan to ``on_first`` while the exact MIQPs run; the returned plan is the exact one, with
 every plan found in ``stats.incumbents``. This is what the studio draws first and what
-``GET /jobs/{id}`` shows as ``interim``.
+``GET /jobs/{id}?include=interim`` shows as ``interim``.
 
     python examples/04_anytime_first_plan.py                   # flat-littledog
     python examples/04_anytime_first_plan.py stepping_stones-littledog
