@@ -275,6 +275,28 @@ def test_plan_then_check_over_http(client):
     assert isinstance(check["ok"], bool) and isinstance(check["fell"], bool)
 
 
+def test_a_request_document_is_validated_once(client, runner, monkeypatch):
+    """POST /jobs and POST /plan validate the scenario once in the server (FastAPI's parse;
+    the runner takes the model, its worker gets it pickled): the region-overlap check, which
+    runs once per validation of a two-region scenario, is called once per request."""
+    import terrains.region
+
+    calls = []
+    real = terrains.region.hidden_step
+    monkeypatch.setattr(terrains.region, "hidden_step", lambda a, b: calls.append(1) or real(a, b))
+    doc = flat()
+    doc["regions"].append({"vertices": [[4, -1, 0], [5, -1, 0], [5, 1, 0], [4, 1, 0]]})
+    doc["motion"] = {"enabled": False}
+    r = client.post("/jobs", json={"kind": "plan", "document": doc})
+    assert r.status_code == 202, r.text
+    client.delete(f"/jobs/{r.json()['id']}")
+    assert len(calls) == 1
+    doc["start"]["xy"] = [50.0, 50.0]  # refused at submit: no worker, no solve
+    r = client.post("/plan", json=doc)
+    assert r.status_code == 422, r.text
+    assert len(calls) == 2
+
+
 def test_unknown_jobs_are_404(client):
     assert client.get("/jobs/nope").status_code == 404
     assert client.get("/jobs/nope/result").status_code == 404
