@@ -213,16 +213,19 @@ class Timeline:
         st = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
         return st.normal
 
+    def _foot_at(self, l: int, t: float) -> np.ndarray:
+        """The reference's contact point of leg ``l`` at ``t`` [m] (NaN for a leg never down)."""
+        ref = self.ref
+        assert ref is not None
+        if not ref.stances[l]:
+            return np.full(3, np.nan)
+        return ref.foot_at(l, t) - float(self.robot.foot_radius) * self._normal(l, t)
+
     def feet_at(self, t: float) -> np.ndarray:
         """Foot contact points (n_legs, 3) [m] at time ``t`` (in the air: the sphere centre's
         trajectory less the foot radius along the coming contact's normal)."""
         if self.ref is not None:
-            r = float(self.robot.foot_radius)
-            return np.array([
-                self.ref.foot_at(l, t) - r * self._normal(l, t) if self.ref.stances[l] else
-                np.full(3, np.nan)
-                for l in range(len(self.legs))
-            ])  # fmt: skip
+            return np.array([self._foot_at(l, t) for l in range(len(self.legs))])
         k = self.knot(t)
         feet = np.empty((len(self.legs), 3))
         for i in range(len(self.legs)):
@@ -243,7 +246,7 @@ class Timeline:
         if self.ref is None:
             return swing_arc(sw.p0, sw.p1, self.apex, samples)
         ts = np.linspace(sw.t_lift, sw.t_touch, samples)
-        return np.array([self.feet_at(float(t))[sw.leg] for t in ts])
+        return np.array([self._foot_at(sw.leg, float(t)) for t in ts])
 
     def com_at(self, t: float) -> np.ndarray | None:
         """The planned CoM at ``t`` [m] (the check's cubic Hermite), None without a motion."""
