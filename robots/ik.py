@@ -71,8 +71,7 @@ class LegIK:
         self.q_nominal = self.q.copy()
         # each knee stays on its nominal branch: a target beyond reach straightens the leg,
         # and a solver free to cross the singular straight knee flips to the mirrored branch
-        # (measured on rough-littledog, 2026-12-14: RF's knee crossed 0 and the reseed snapped
-        # it back by 2.6 rad in one 10 ms sample; the trunk flipped over)
+        # (the trunk flipped over once; docs/check.md, "Measured choices")
         pos = {int(q): i for i, q in enumerate(self.all_q)}
         for leg in robot.legs:
             qi = name_to_q[leg.joint_names[-1]]

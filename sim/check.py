@@ -393,9 +393,8 @@ def check_robustness(
     settings: CheckSettings | None = None,
 ) -> Robustness:
     """Run the check ``trials`` times, each start pushed (``CheckSettings.push_seed`` =
-    0..trials-1): how robust a verdict is. Measured 2026-12-14: some of LittleDog's trots
-    pass or fall depending on millimetres (a different stage-2 weight flipped a stepping-stone
-    walk from 3/4 passes to 0/4), so a single run is a sample, not a verdict."""
+    0..trials-1): how robust a verdict is. Some walks pass or fall depending on millimetres,
+    so a single run is a sample, not a verdict (docs/check.md, "Measured choices")."""
     base = settings or CheckSettings()
     seeds = list(range(int(trials)))
     ok, fell, reasons = [], [], []

@@ -74,22 +74,13 @@ CONE_SAFETY = 0.8  # commanded stance forces stay inside 80 % of the friction co
 TILT_LEAK_S = 0.2  # [s] time constant with which the trunk-attitude reference returns level
 TERRAIN_TILT_S = 0.2  # [s] low-pass time constant of the trunk's terrain-following tilt
 #: a planned stance foot not yet on the ground aims this many foot radii below its foothold
-#: (along the normal) until it touches. Stage 1 often steps a leg in two phases in a row, so
-#: its stance between them lasts one 0.1 s knot; a foot lagging its swing by a few mm then
-#: lifted again before it ever touched (tilted_blocks-go2: RF 3-5 mm above the block for the
-#: whole 0.1 s stance). Measured 2026-12-14 (unpushed / 4 pushed starts): tilted_blocks-go2
-#: fails -> passes 4/4 (ZMP too) at 0.5, 1 and 2; tilted_blocks-littledog 4/4 -> 3/4 at 0.5,
-#: 2/4 at 1, falls at 2; flat x3 and rough-littledog stay 4/4 at 0.5
+#: (along the normal) until it touches, so a foot lagging its swing by a few mm still lands
+#: in a one-knot stance (docs/check.md, "Measured choices")
 TOUCHDOWN_DEPTH_R = 0.5
 #: [s] after touch-down a stance leg's offset moves from the correction it landed with to its
 #: actual landing error with this time constant, so the joint PD brings the trunk back to its
-#: planned pose relative to where the feet really are (without it, a landing error became an
-#: equal, lasting trunk error: tilted_blocks-littledog 2.5 cm for 4 s after the step onto the
-#: block). Measured 2026-12-14 (full-pipeline plans; unpushed / 4 pushed starts): tilted-block
-#: LittleDog 0/4 -> 3/4 passes, stones and rough 4/4 either way, flat x3 and the hexapod's
-#: stones 4/4; 0.15 s and 0.5 s worse. Setting the offset at once at touch-down (the
-#: 0-time-constant limit) was worse everywhere: rough 4/4 -> 0/4, stones 4/4 -> 2/4 pushed
-#: starts, rough and tilted blocks fell.
+#: planned pose relative to where the feet really are instead of keeping a landing error as a
+#: trunk error (docs/check.md, "Measured choices")
 LANDING_BLEND_S = 0.3
 
 
@@ -165,11 +156,9 @@ def control_table(
     """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated.
 
     ``rolling``: stance feet roll on their spheres (module docstring). ``attitude``: the
-    trunk turns against the legs' angular momentum (:func:`trunk_attitude`). Measured
-    2026-12-14 with 0.3 s swings, on by default: every flat CWC check still passes with smaller
-    errors (LittleDog foothold 1.3 -> 0.8 cm, rough-littledog 2.1 -> 1.4 cm, go2 0.9 -> 0.7
-    cm), the LittleDog trots over stepping stones / tilted blocks fall later (7.0 / 6.8 s
-    instead of 4.6 / 6.6 s); on 2026-12-13's 0.4 s long-stride trot it was no better.
+    trunk turns against the legs' angular momentum (:func:`trunk_attitude`; on by default,
+    docs/check.md, "Measured choices"). ``terrain``: the trunk follows the plane of the feet
+    (:func:`terrain_attitude`).
     """
     L = len(ref.legs)
     n_ik = int(np.ceil((ref.t_end - ref.t_start) * ik_rate)) + 1
@@ -280,9 +269,9 @@ def terrain_attitude(
     Per IK sample, the least-squares plane ``z = a x + b y + c`` through the reference foot
     centres (stance and swing targets alike), its slopes low-passed with time constant
     ``tau`` [s]; the rotation takes the world z axis onto the plane's normal. A level trunk
-    over feet at different heights stretches the lower legs and folds the upper ones: on
-    tilted_blocks-littledog the hind legs, still on the ground while the front feet stood on
-    the 12 cm block, were 22 mm beyond reach (2026-12-14). Returns (phi, omega) per sample.
+    over feet at different heights stretches the lower legs and folds the upper ones (the hind
+    legs beyond reach while the front feet stand on a block, docs/check.md, "Measured
+    choices"). Returns (phi, omega) per sample.
     """
     n = len(feet)
     ab = np.zeros((n, 2))
@@ -466,9 +455,7 @@ class TrackingController:
         """The foothold correction ``o`` [m] of swinging leg ``l``, shortened along itself so
         the touch-down stays inside its planned region by the foot radius (the planned point
         is inside: stage 1 keeps footholds off the edges). A correction is for balance; a
-        foot beyond a stone's edge is a fall (measured on stepping_stones-littledog,
-        2026-12-14: a 3 cm correction plus 2.4 cm of trunk lag put RH 5.7 cm short, into the
-        gap)."""
+        foot beyond a stone's edge is a fall (docs/check.md, "Measured choices")."""
         tb = self.table
         if tb.land_region is None or tb.land_xy is None or not tb.regions:
             return o

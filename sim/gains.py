@@ -38,9 +38,7 @@ class Gains:
         step_gain: foot-placement gain on the capture-point (DCM) error [-]: a swinging foot
             lands ``step_gain * ((c - c_ref) + (v - v_ref) / omega)`` from its planned
             foothold (omega = sqrt(g / CoM height)); 1 is the capture point itself. 0.3
-            measured best once the stance feet roll on their spheres in the reference and the
-            CoM velocity is the whole robot's (2026-12-13: LittleDog's 12 cm trot passes at
-            0.3 with 4 mm foothold error, not at 0.5; 0.8 and 1.0 over-correct every trot).
+            measured best (docs/check.md, "Measured choices").
         step_max: largest such correction [m].
         f_min: smallest normal force commanded on a stance foot [N].
     """

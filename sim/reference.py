@@ -273,9 +273,8 @@ def swing_point(
     and touch-down, so the foot lands softly) whose apex (tau = 0.5) lies ``clearance`` above
     the higher end point, or above ``top`` (the highest foot-centre height the path must pass,
     e.g. a block's raised corner beside it: :meth:`MotionReference.swing_top`) if that is
-    higher. (Measured 2026-12-14, and not kept: a rise-move-descend profile, the foot at its
-    apex before it moves, tracked worse on every LittleDog trot: flat foothold error 0.8 ->
-    2.4 cm, and shins hit the stones.)
+    higher. (A rise-move-descend profile was measured and not kept: docs/check.md, "Measured
+    choices".)
     """
     tau = float(np.clip(tau, 0.0, 1.0))
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
