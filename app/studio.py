@@ -879,8 +879,14 @@ class Studio:
         base, wxyz, q = poses.at(t)
         node.position = tuple(float(v) for v in base)
         node.wxyz = wxyz
-        if self.gui_pose_note.content:
-            self.gui_pose_note.content = ""
+        note = (
+            f"Model pose: the check's reference leaves a foot {poses.ik_error * 1000:.0f} mm "
+            "from its planned position somewhere in this plan (out of the model's reach)."
+            if poses.ik_error > 0.005
+            else ""
+        )
+        if self.gui_pose_note.content != note:
+            self.gui_pose_note.content = note
         self._urdf.update_cfg(q)
         return True
 

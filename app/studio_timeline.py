@@ -282,13 +282,15 @@ class Timeline:
 class ReferencePoses:
     """The MuJoCo check's reference pose of the robot along a plan, sampled at the check's IK
     rate: trunk position [m] (N, 3) and orientation ``wxyz`` (N, 4), joints [rad] (N, n) in
-    ``joint_names`` order, at times ``t`` [s] (N,)."""
+    ``joint_names`` order, at times ``t`` [s] (N,); ``ik_error`` the largest foot error of the
+    IK over the plan [m] (the check's ``max_ik_error_m``)."""
 
     t: np.ndarray
     base: np.ndarray
     wxyz: np.ndarray
     q: np.ndarray
     joint_names: tuple[str, ...]
+    ik_error: float = 0.0
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(trunk position, trunk ``wxyz``, joints) of the sample at or just before ``t``."""
@@ -319,4 +321,4 @@ def reference_poses(timeline: Timeline, joint_names) -> ReferencePoses | None:
     for i in range(n):
         quat = pin.Quaternion(pin.exp3(tilt[i]) @ rot_z(float(tb.yaw[i])))
         wxyz[i] = quat.w, quat.x, quat.y, quat.z
-    return ReferencePoses(ticks, tb.base, wxyz, tb.q, ik.joint_names)
+    return ReferencePoses(ticks, tb.base, wxyz, tb.q, ik.joint_names, float(tb.ik_error))
