@@ -26,7 +26,7 @@ from planner.footsteps.reach import (
 from planner.footsteps.regions import bigm_values, region_constraints
 from planner.footsteps.stance import stance_constraints
 from planner.footsteps.structure import Structure, yaw_reference
-from planner.footsteps.terrain import flat_steps, roughness_constraints
+from planner.footsteps.terrain import crowding_constraints, flat_steps, roughness_constraints
 from planner.footsteps.trim import trim_constraints
 from planner.footsteps.variables import Variables, make_variables
 from planner.footsteps.yaw import yaw_constraints
@@ -57,9 +57,10 @@ FAMILIES = {
     "stance": lambda v, st, costs: stance_constraints(v, st),  # eq. 3.3-3.5, every stance
     "trim": lambda v, st, costs: trim_constraints(v, st),  # eq. 3.13
     "gait": lambda v, st, costs: gait_constraints(v, st),  # eq. 4.1-4.2
-    "terrain": lambda v, st, costs: roughness_constraints(
+    "terrain": lambda v, st, costs: roughness_constraints(  # eq. 4.3-4.5
         v, st, costs.roughness_threshold
-    ),  # 4.3-4.5
+    ),
+    "crowding": lambda v, st, costs: crowding_constraints(v, st),  # rough swings alone
 }
 
 

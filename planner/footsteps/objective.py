@@ -40,8 +40,11 @@ def duration_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.
 
 
 def terrain_cost(v: Variables, st: Structure, costs: Costs, sq: Squares) -> cp.Expression:
-    """Eq. 4.7: ``Σ_j u_jᵀ Q_u u_j`` with ``u`` the rough swings per phase, plus the crowding
-    of rough phases (:mod:`.terrain`) with the same weight."""
+    """Eq. 4.7: ``Σ_j u_jᵀ Q_u u_j`` with ``u`` the rough swings per phase, plus (family
+    ``"crowding"``) the crowding of rough phases (:mod:`.terrain`) with the same weight."""
+    # κ stays in the objective without the family (no row bounds it then, so it is 0): the
+    # same variables in the same order, so SCIP breaks its ties as it did before the family
+    # could be switched off (dropping it changed rough-littledog's step 12, the fingerprints)
     return costs.terrain * (sq(phase_roughness(v, st)) + cp.sum(v.crowd))
 
 

@@ -68,6 +68,10 @@ class FootstepParams:
     # its stance; small against the goal weight (5000); 0 = no polish. Chosen by the MuJoCo
     # check (docs/design-notes.md, "polish_weight")
     polish_weight: float = 0.3
+    # the crowding family (terrain.py): legs swinging with a rough swing cost ``costs.terrain``
+    # each, so rough steps are taken alone (a crawl where the height changes). Off: the check's
+    # controller falls on those crawls (docs/design-notes.md, "crowding"; issue 14)
+    crowding: bool = False
 
     @property
     def families(self) -> tuple[str, ...]:
@@ -78,5 +82,6 @@ class FootstepParams:
             ("plan_order_reach",) if self.plan_order_reach or not self.stance_compatibility else ()
         )
         stance = ("stance",) if self.stance_compatibility else ()
+        crowding = ("crowding",) if self.crowding else ()
         return ("regions", "yaw", *reach, "step_height", "side", *stance, "trim", "gait",
-                "terrain")  # fmt: skip
+                "terrain", *crowding)  # fmt: skip

@@ -11,14 +11,16 @@ a count, not metres squared.
 Product (the β of eq. 4.7): ``β_ij ≥ δ⁺_i + δ⁻_i - (1 - T_ij)``, ``β ≥ 0`` (the cost pushes β
 down, so the lower bounds suffice). ``u_j = Σ_i β_ij`` per phase of each cycle.
 
-Crowding (our addition, so the thesis' stated intent holds — "more supports during the
-transfer where the terrain is rough"): ``u_j²`` only penalises two *rough* swings in one
-phase; with diagonal pairs a rough swing usually travels with a flat one and ``u_j = 1``
-whatever the gait. We add ``ρ_j ≥ β_ij`` (the phase has a rough swing) and
+Crowding (our addition, the family ``"crowding"``, off by default: ``FootstepParams.crowding``):
+``u_j²`` only penalises two *rough* swings in one phase; with diagonal pairs a rough swing
+usually travels with a flat one and ``u_j = 1`` whatever the gait, so the thesis' stated intent
+("more supports during the transfer where the terrain is rough") needs more.
+:func:`crowding_constraints` adds ``ρ_j ≥ β_ij`` (the phase has a rough swing), ``ρ_j ≤ 1`` and
 ``κ_j ≥ s_j - 1 - (n_l - 1)(1 - ρ_j)``, ``κ ≥ 0``, with ``s_j = Σ_i T_ij`` the legs swinging
 in phase j: ``κ_j`` counts the legs that swing *with* a rough swing (the linearised product
-``ρ_j (s_j - 1)``); its cost (weight ``costs.terrain``) makes the plan lift a leg alone where
-the height changes and keep the trot/tripod elsewhere.
+``ρ_j (s_j - 1)``); its cost (weight ``costs.terrain``, objective.py) makes the plan lift a leg
+alone where the height changes and keep the trot/tripod elsewhere. Off by default because the
+MuJoCo check's controller falls on the crawls it makes (docs/design-notes.md, "crowding").
 """
 
 from __future__ import annotations
@@ -66,9 +68,26 @@ def flat_steps(st: Structure, threshold: float) -> list[int]:
     return out
 
 
-def phase_roughness(v: Variables, st: Structure) -> cp.Expression:
-    """``u`` (M, B): rough swings per phase of each cycle (eq. 4.7's ``δ_zᵀ T``)."""
+def crowding_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
+    """The crowding rows (module docstring): per cycle m and phase j, ``ρ_mj ≥ β_ij`` for every
+    step i of the cycle, ``ρ_mj ≤ 1``, and ``κ_mj ≥ s_mj − 1 − (n_l − 1)(1 − ρ_mj)`` with
+    ``s_mj`` the legs swinging in the phase (``κ ≥ 0`` by its declaration)."""
+    S = cycle_matrix(st)
+    return [
+        S.T @ v.rough_phase >= v.beta,  # row i: step i's cycle
+        v.rough_phase <= 1,
+        v.crowd >= S @ v.T - 1 - (st.n - 1) * (1 - v.rough_phase),
+    ]
+
+
+def cycle_matrix(st: Structure) -> np.ndarray:
+    """``S[m, i] = 1`` when step ``i`` belongs to cycle ``m``, (M, N)."""
     S = np.zeros((st.M, st.N))
     for i in range(st.N):
         S[st.cycle(i), i] = 1.0
-    return S @ v.beta
+    return S
+
+
+def phase_roughness(v: Variables, st: Structure) -> cp.Expression:
+    """``u`` (M, B): rough swings per phase of each cycle (eq. 4.7's ``δ_zᵀ T``)."""
+    return cycle_matrix(st) @ v.beta

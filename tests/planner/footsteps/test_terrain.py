@@ -43,15 +43,14 @@ def test_below_the_threshold_no_step_is_rough():
     assert c.value("dz_down").tolist() == [0, 0, 0, 0]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug: terrain.py never constrains rough_phase/crowd (the crowding rows of its "
-    "docstring are missing), so the crowding cost is always 0 and the rough swings trot",
-)
 def test_rough_swings_go_alone():
-    """The crowding term (terrain.py's docstring): each leg swinging with a rough swing costs
-    ``costs.terrain`` (1). A trot puts each rough front swing with a hind one: u² = 2, crowding
-    2, duration 0.3 → 4.3; one leg per phase (the hind legs are neighbours, so four phases):
-    2 + 0 + 0.5 = 2.5, the optimum."""
-    c = solve_chunk(_block(0.03), FootstepParams())
+    """The crowding family (terrain.py's docstring, ``FootstepParams.crowding``): each leg
+    swinging with a rough swing costs ``costs.terrain`` (1). A trot puts each rough front swing
+    with a hind one: u² = 2, crowding 2, duration 0.3 → 4.3; one leg per phase (the hind legs
+    are neighbours, so four phases): 2 + 0 + 0.5 = 2.5, the optimum. Without the family (the
+    default) the same chunk trots: eq. 4.7 alone sees one rough swing per phase either way."""
+    c = solve_chunk(_block(0.03), FootstepParams(crowding=True))
     assert sorted(map(sorted, c.phases())) == [[0], [1], [2], [3]]
+    assert c.value("crowd").sum() == pytest.approx(0.0, abs=1e-6)
+    trot = solve_chunk(_block(0.03))
+    assert sorted(map(sorted, trot.phases())) == [[0, 3], [1, 2]]
