@@ -91,21 +91,30 @@ def test_cwc_and_zmp_keep_stance_feet_in_reach(robot_id, step):
     assert np.max(np.abs(np.asarray(m.com)[:, 2] - sched.nominal_com[:, 2])) <= band + 1e-6
 
 
+def _half(robot):
+    """``robot`` with reach boxes and discs of half size (what ``reach_fraction=0.5`` imposes)."""
+    return replace(robot, legs=tuple(
+        replace(leg, reach_box_B=(0.5 * leg.reach_box_B[0], 0.5 * leg.reach_box_B[1]),
+                reach_radius=0.5 * leg.reach_radius) for leg in robot.legs))  # fmt: skip
+
+
 def test_reach_is_active_on_a_case_that_violates_it_without():
-    """With the family off, stage 2 moves the CoM where a foot leaves its reach (the reason
-    the family exists); with it on, the excess is gone — so the test above can fail."""
+    """With the family off, stage 2 moves the CoM where a foot leaves its (half-size) reach by
+    more than the footholds force (the reason the family exists); with it on, the excess
+    recomputed from first principles is the forced one and the result reports it."""
     robot = robots.load("littledog")
     sc, regions, fs = case(robot, "trot", cycles=3, step=0.12, reach_fraction=0.5)
     on = plan_motion(sc, robot, regions, fs)
     sc_off, _, _ = case(robot, "trot", cycles=3, step=0.12, reach_fraction=None)
     off = plan_motion(sc_off, robot, regions, fs)
+    p = MotionParams.from_settings(sc.motion, robot)
+    forced = least_excess(build_schedule(fs, robot.leg_names, regions, p), robot, p)
     yaw = np.zeros(len(on.motion.t))
-    # measured against the half-size polygons: the free plan exceeds them, the constrained one
-    # exceeds them less (and only where no trunk position could satisfy them)
-    ex_on = _excess_box(robot, on.motion.com, yaw, on.motion.contacts)
-    ex_off = _excess_box(robot, off.motion.com, yaw, off.motion.contacts)
-    assert ex_off.max() > ex_on.max() - 1e-9
-    assert on.extras["reach_excess_m"] >= 0
+    ex_on = _excess_box(_half(robot), on.motion.com, yaw, on.motion.contacts)
+    ex_off = _excess_box(_half(robot), off.motion.com, yaw, off.motion.contacts)
+    assert np.max(ex_off - forced) > 0.005  # free: the CoM leaves feet out of reach
+    assert np.all(ex_on <= forced + p.reach_tolerance + 1e-5)
+    assert on.extras["reach_excess_m"] == pytest.approx(max(ex_on.max(), 0.0), abs=1e-4)
 
 
 def test_schedule_yaw_follows_the_footstep_yaws():
