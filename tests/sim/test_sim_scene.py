@@ -13,10 +13,7 @@ from terrains import scenarios
 
 
 def _robot(robot_id: str):
-    try:
-        return robots.load(robot_id)
-    except (ImportError, ModuleNotFoundError) as e:  # go2 lands later
-        pytest.skip(f"robot {robot_id} not available yet: {e}")
+    return robots.load(robot_id)
 
 
 def _scenario(name: str) -> Scenario:
