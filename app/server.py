@@ -43,6 +43,7 @@ import logging
 import socket
 import threading
 import time
+from collections.abc import Sequence
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from importlib.resources import files
@@ -202,7 +203,7 @@ def _view(info: JobInfo, *, result: bool = False, interim: bool = False) -> JobV
     return JobView(**d)
 
 
-def _etag(info: JobInfo, include: list[str]) -> str:
+def _etag(info: JobInfo, include: Sequence[str]) -> str:
     """A job view's entity tag: the job, its revision (bumped on every change) and what the
     view includes."""
     return f'W/"{info.id}.{info.revision}.{"+".join(sorted(set(include))) or "state"}"'

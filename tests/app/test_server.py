@@ -18,6 +18,9 @@ import httpx
 import numpy as np
 import pytest
 import schemathesis
+import schemathesis.transport.asgi  # noqa: F401
+import schemathesis.transport.requests  # noqa: F401
+import schemathesis.transport.wsgi  # noqa: F401
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import (
@@ -589,6 +592,11 @@ def reach_the_solver(body):
     except (KeyError, IndexError, TypeError, ValueError, AttributeError):
         pass
     return body
+
+
+# (the transports above are imported here, not lazily by schemathesis while hypothesis builds
+# the tests at collection: CPython 3.11.7's parser once failed that import with "SystemError:
+# AST constructor recursion depth mismatch", hypothesis having changed the recursion limit)
 
 
 def _fuzz_schema():
