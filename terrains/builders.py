@@ -142,28 +142,80 @@ def gaps(*, gap: float = 0.08, pads: int = 5, pad: float = 0.3, scale: float = 1
 
 
 def rough(
-    *, scale: float = 1.0, mu: float = 0.5, seed: int = 7, height: float = 1.0
+    *, scale: float = 1.0, mu: float = 0.5, seed: int = 7, height: float = 1.0, tilt: float = 0.12
 ) -> list[Region]:
     """Thesis §5.3.2: rough terrain with μ = 0.5 — flat stretches and clusters of blocks at
     different heights and tilts, so the gait must change where the height changes.
 
-    ``height`` scales the block heights (a robot with a small Δz_max needs lower blocks)."""
+    ``height`` scales the block heights (a robot with a small Δz_max needs lower blocks);
+    the blocks' pitch is drawn from [-``tilt``, ``tilt``] [rad] (the default gives the
+    built-in scenes' terrain)."""
     s = scale
     rng = np.random.default_rng(seed)
     regions = [rectangle(-0.5 * s, 0.4 * s, -0.35 * s, 0.35 * s, 0.0, mu=mu)]
     x = 0.42
     for k in range(6):
         z = float(rng.choice([0.03, 0.06, 0.02, 0.05, 0.035, 0.0])) * height if k % 2 == 0 else 0.0
-        tilt = float(rng.uniform(-0.12, 0.12)) if k % 2 == 0 else 0.0
+        tilt_k = float(rng.uniform(-tilt, tilt)) if k % 2 == 0 else 0.0
         length = 0.28 if k % 2 == 0 else 0.35
         for y0, y1 in ((-0.35, -0.01), (0.01, 0.35)) if k % 2 == 0 else ((-0.35, 0.35),):
             dz = float(rng.uniform(-0.01, 0.01)) * height if k % 2 == 0 else 0.0
             regions.append(
-                rectangle(x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt, mu=mu)
+                rectangle(
+                    x * s, (x + length) * s, y0 * s, y1 * s, (z + dz) * s, pitch=tilt_k, mu=mu
+                )
             )
         x += length + 0.02
     regions.append(rectangle(x * s, (x + 0.9) * s, -0.35 * s, 0.35 * s, 0.0, mu=mu))
     return regions
+
+
+def stone_field(
+    *,
+    stone_size: float = 0.26,
+    gap: float = 0.04,
+    density: float = 1.0,
+    height: float = 0.03,
+    length: float = 1.4,
+    width: float = 0.9,
+    scale: float = 1.0,
+    seed: int = 0,
+) -> list[Region]:
+    """Random stepping stones for sweeps: a start pad (x up to 0.35), a grid of square stones
+    ``stone_size`` wide with ``gap`` between them over ``length`` x ``width``, each kept with
+    probability ``density`` and raised by up to ``height``, then a goal pad 0.7 long starting
+    ``gap`` after the last column (all scaled; :func:`stone_field_end` is where it starts).
+
+    Every cell draws its keep and height from ``seed`` whatever ``density`` is, so a denser
+    field of the same seed holds the sparser one's stones at the same heights. Stones never
+    overlap (``gap`` > 0 keeps them apart), so no surface hides another."""
+    s = scale
+    rng = np.random.default_rng(seed)
+    regions = [rectangle(-0.35 * s, 0.35 * s, -0.3 * s, 0.3 * s)]
+    pitch = stone_size + gap
+    nx = max(1, int((length + gap) // pitch))
+    ny = max(1, int((width + gap) // pitch))
+    x0 = 0.35 + gap
+    y0 = -0.5 * (ny * pitch - gap)
+    for i in range(nx):
+        for j in range(ny):
+            keep = float(rng.random()) < density
+            z = float(rng.uniform(0.0, height))
+            if keep:
+                xa, ya = x0 + i * pitch, y0 + j * pitch
+                regions.append(
+                    rectangle(xa * s, (xa + stone_size) * s, ya * s, (ya + stone_size) * s, z * s)
+                )
+    xe = stone_field_end(stone_size=stone_size, gap=gap, length=length)
+    regions.append(rectangle(xe * s, (xe + 0.7) * s, -0.45 * s, 0.45 * s, 0.0))
+    return regions
+
+
+def stone_field_end(*, stone_size: float = 0.26, gap: float = 0.04, length: float = 1.4) -> float:
+    """Where :func:`stone_field`'s goal pad starts, at scale 1 [m]."""
+    pitch = stone_size + gap
+    nx = max(1, int((length + gap) // pitch))
+    return 0.35 + gap + nx * pitch
 
 
 BUILDERS: dict[str, Callable[..., list[Region]]] = {
@@ -173,4 +225,5 @@ BUILDERS: dict[str, Callable[..., list[Region]]] = {
     "stairs": stairs,
     "gaps": gaps,
     "rough": rough,
+    "stone_field": stone_field,
 }

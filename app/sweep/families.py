@@ -1,0 +1,188 @@
+"""Terrain families of a sweep: each draws its parameters and builds a scenario for a robot.
+
+A family names a builder of :mod:`terrains.builders`, the built-in scene whose goal,
+friction, horizon and solver settings it starts from (:mod:`terrains.scenarios`), its
+parameters (default and allowed range; a sweep document gives each a number or a range
+``[lo, hi]`` drawn uniformly per case) and the parameter that measures its difficulty (the
+x axis of the report's success-rate plots). Lengths at scale 1 (LittleDog's size); the
+robot's scale (``terrains.scenarios.ROBOT_SCALE``) multiplies them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+import robots
+from terrains import builders
+from terrains import scenarios as builtin
+
+
+@dataclass(frozen=True)
+class Param:
+    """One family parameter: its default, allowed range and meaning (units in ``doc``)."""
+
+    default: float
+    lo: float
+    hi: float
+    doc: str
+    integer: bool = False
+
+
+@dataclass(frozen=True)
+class Family:
+    """A terrain family; ``build(params, scale, seed)`` gives the (scaled) regions and the goal's
+    x at scale 1."""
+
+    scene: str  # the built-in scene whose goal, friction, horizon and solver it starts from
+    params: dict[str, Param]
+    difficulty: str  # the parameter that measures how hard a case is
+    build: Callable[[dict[str, float], float, int], tuple[list[dict], float]]
+    doc: str = ""
+    goal_yaw: float = 0.0
+
+
+def _flat(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+    return builders.flat(p["length"], scale=s), p["goal_x"]
+
+
+def _stones(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+    kw = dict(stone_size=p["stone_size"], gap=p["gap"], length=p["length"])
+    regions = builders.stone_field(
+        density=p["density"], height=p["height"], scale=s, seed=seed, **kw
+    )
+    return regions, builders.stone_field_end(**kw) + 0.25
+
+
+def _gaps(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+    pads = 5
+    regions = builders.gaps(gap=p["gap"], pads=pads, pad=p["pad"], scale=s)
+    last_x0 = -0.5 + 0.9 + (pads - 2) * p["pad"] + (pads - 1) * p["gap"]
+    return regions, last_x0 + 0.4
+
+
+def _rough(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+    regions = builders.rough(scale=s, mu=1.0, seed=seed, height=p["height"], tilt=p["tilt"])
+    rng = np.random.default_rng([seed, 1])
+    for r in regions:  # each region's μ drawn from [mu_lo, mu_hi]
+        r["mu"] = round(float(rng.uniform(p["mu_lo"], max(p["mu_lo"], p["mu_hi"]))), 6)
+    return regions, 2.2
+
+
+def _stairs(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+    steps = int(round(p["steps"]))
+    regions = builders.stairs(steps=steps, rise=p["rise"], run=p["run"], scale=s)
+    return regions, 0.4 + steps * p["run"] + 0.6
+
+
+def _tilted(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+    return builders.tilted_blocks(scale=s, angle=p["angle"]), 2.0
+
+
+FAMILIES: dict[str, Family] = {
+    "flat": Family(
+        scene="flat",
+        params={
+            "goal_x": Param(0.6, 0.05, 3.0, "goal distance ahead [m]"),
+            "length": Param(3.0, 1.0, 6.0, "length of the ground [m]"),
+        },
+        difficulty="goal_x",
+        build=_flat,
+        doc="flat ground, the goal straight ahead",
+    ),
+    "stepping_stones": Family(
+        scene="stepping_stones",
+        params={
+            "density": Param(0.8, 0.05, 1.0, "fraction of the grid's stones kept"),
+            "stone_size": Param(0.26, 0.08, 0.5, "side of a square stone [m]"),
+            "gap": Param(0.04, 0.02, 0.3, "gap between neighbouring stones [m]"),
+            "height": Param(0.03, 0.0, 0.1, "stones raised by up to this [m]"),
+            "length": Param(1.4, 0.3, 3.0, "length of the stone field [m]"),
+        },
+        difficulty="gap",
+        build=_stones,
+        doc="a random grid of stones (terrains.builders.stone_field) between two pads",
+    ),
+    "gaps": Family(
+        scene="gaps",
+        params={
+            "gap": Param(0.08, 0.0, 0.4, "width of each gap [m]"),
+            "pad": Param(0.3, 0.1, 1.0, "length of the inner pads [m]"),
+        },
+        difficulty="gap",
+        build=_gaps,
+        doc="five flat pads separated by gaps (terrains.builders.gaps)",
+    ),
+    "rough": Family(
+        scene="rough",
+        params={
+            "height": Param(1.0, 0.0, 2.0, "scale of the block heights (LittleDog's scene 0.5)"),
+            "tilt": Param(0.12, 0.0, 0.4, "blocks pitched by up to this [rad]"),
+            "mu_lo": Param(0.5, 0.05, 2.0, "each region's μ is drawn from [mu_lo, mu_hi]"),
+            "mu_hi": Param(0.5, 0.05, 2.0, "(mu_hi below mu_lo counts as mu_lo)"),
+        },
+        difficulty="height",
+        build=_rough,
+        doc="rough blocks and flat stretches (terrains.builders.rough), μ per region",
+    ),
+    "stairs": Family(
+        scene="stairs",
+        params={
+            "rise": Param(0.04, 0.0, 0.15, "riser height [m]"),
+            "run": Param(0.3, 0.1, 0.6, "tread length [m]"),
+            "steps": Param(4, 1, 8, "number of stairs", integer=True),
+        },
+        difficulty="rise",
+        build=_stairs,
+        doc="stairs up to a landing (terrains.builders.stairs)",
+    ),
+    "tilted_blocks": Family(
+        scene="tilted_blocks",
+        params={"angle": Param(0.15, 0.0, 0.5, "tilt of the two blocks [rad]")},
+        difficulty="angle",
+        build=_tilted,
+        doc="two tilted blocks between flat ground (terrains.builders.tilted_blocks)",
+    ),
+}
+
+#: every family parameter name (the results table has one column per name, ``p_<name>``)
+PARAM_NAMES: list[str] = sorted({n for f in FAMILIES.values() for n in f.params})
+
+
+def default_params(family: str, robot: str) -> dict[str, float]:
+    """The family's parameter defaults for ``robot`` (a built-in scene's per-robot builder
+    settings, e.g. LittleDog's rough blocks at half height, are the defaults there)."""
+    fam = FAMILIES[family]
+    out = {k: float(p.default) for k, p in fam.params.items()}
+    scene_kw = builtin.SCENES[fam.scene].get("builder_kwargs", {}).get(robot, {})
+    out.update({k: float(v) for k, v in scene_kw.items() if k in out})
+    return out
+
+
+def scenario_for(
+    family: str, params: dict[str, float], robot: str, seed: int, *, name: str
+) -> dict:
+    """The scenario document (a plain dict) of one case of ``family`` for ``robot``:
+    ``params`` (every parameter given; :func:`default_params` fills the rest) at the robot's
+    scale, the builder's random draws from ``seed``; goal, friction, costs and solver from
+    the family's built-in scene, the horizon scaled with the goal distance."""
+    fam = FAMILIES[family]
+    p = default_params(family, robot) | {k: float(v) for k, v in params.items()}
+    base = builtin.build(fam.scene, robot)
+    s = builtin.ROBOT_SCALE[robot]
+    regions, goal_x = fam.build(p, s, seed)
+    base_goal_x = builtin.SCENES[fam.scene]["goal"][0]
+    legs = len(robots.load(robot).leg_names)
+    steps = math.ceil(base["max_footsteps"] * goal_x / base_goal_x / legs) * legs
+    base.update(
+        name=name,
+        description=f"sweep case: {fam.doc}; "
+        + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
+        regions=regions,
+        goal={"xy": [goal_x * s, 0.0], "yaw": fam.goal_yaw},
+        max_footsteps=int(min(240, max(legs, steps))),
+    )
+    return base
