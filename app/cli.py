@@ -101,6 +101,26 @@ def _cmd_schemas(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from app.sweep.engine import run_sweep
+    from app.sweep.spec import load_sweep
+
+    spec = load_sweep(args.spec)
+    workers = args.workers or 1
+    s = run_sweep(spec, args.output, engine=args.engine, workers=workers,
+                  address=args.address, base_dir=Path(args.spec).resolve().parent)  # fmt: skip
+    counts: dict[str, int] = {}
+    for r in s.rows:
+        counts[r["outcome"]] = counts.get(r["outcome"], 0) + 1
+    print(
+        f"{s.outdir}: {s.cases} cases ({s.ran} run now, {s.skipped} already done) in "
+        f"{s.wall_s:.1f} s; rows: "
+        + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        + f"; {s.outdir / 'results.csv'}, {s.outdir / 'report.html'}"
+    )
+    return 0
+
+
 def _push_speed(text: str) -> float:
     try:
         v = float(text)
@@ -176,6 +196,13 @@ def build_parser() -> argparse.ArgumentParser:
     sv.set_defaults(func=_cmd_serve)
 
     sub.add_parser("scenarios", help="list built-in scenarios").set_defaults(func=_cmd_scenarios)
+    sw = sub.add_parser("sweep", help="plan and check many scenarios (docs/sweeps.md)")
+    sw.add_argument("spec", help="SWEEP.json (legstudio.sweep/1)")
+    sw.add_argument("-o", "--output", required=True, help="OUTDIR (a rerun resumes it)")
+    sw.add_argument("--engine", choices=("local", "ray"), default="local")
+    sw.add_argument("--address", default=None, help="Ray cluster to join (auto, ray://H:10001)")
+    sw.add_argument("--workers", type=_positive_int, default=None, help="cases at once (default 1)")
+    sw.set_defaults(func=_cmd_sweep)
     sj = sub.add_parser("schemas", help="write the JSON schemas of the documents")
     sj.add_argument("--dir")
     sj.set_defaults(func=_cmd_schemas)

@@ -1,0 +1,217 @@
+"""``report.html`` of a sweep: one self-contained page (figures as base64 PNG, no script, no
+link off the page), so it opens offline.
+
+Figures: success rate against difficulty per family and motion, CDFs of the solve times,
+histograms of the planned minimum CWC margin, the failure reasons; then a table of the
+failed cases with the commands that open them.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import re
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from app.io import atomic_write_text
+from app.sweep.spec import Sweep
+
+OK = "ok"
+
+
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    # no Software tag: matplotlib's names its web site, and the page links nowhere
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight", metadata={"Software": None})
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    data = base64.b64encode(buf.getvalue()).decode()
+    return f'<img alt="figure" src="data:image/png;base64,{data}">'
+
+
+def _series(rows: list[dict]) -> dict[tuple[str, str, str], list[dict]]:
+    out: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
+    for r in rows:
+        out[(r["source"], r["robot"], r["motion"])].append(r)
+    return out
+
+
+def _success_figure(rows: list[dict]):
+    import matplotlib.pyplot as plt
+
+    sources = sorted({r["source"] for r in rows})
+    fig, axes = plt.subplots(1, len(sources), figsize=(4.2 * len(sources), 3.2), squeeze=False)
+    for ax, src in zip(axes[0], sources):
+        sub = [r for r in rows if r["source"] == src]
+        name = sub[0]["difficulty_name"]
+        for (_src, robot, motion), rs in sorted(_series(sub).items()):
+            x = np.array([float(r["difficulty"] or 0.0) for r in rs])
+            ok = np.array([r["outcome"] == OK for r in rs], dtype=float)
+            edges = np.unique(np.quantile(x, np.linspace(0, 1, min(6, len(set(x)) + 1))))
+            if len(edges) < 2:
+                xs, ys = [x.mean()], [ok.mean()]
+            else:
+                idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
+                xs = [x[idx == b].mean() for b in range(len(edges) - 1) if (idx == b).any()]
+                ys = [ok[idx == b].mean() for b in range(len(edges) - 1) if (idx == b).any()]
+            ax.plot(xs, ys, "o-" if motion == "cwc" else "s--", label=f"{robot} {motion}")
+        ax.set_title(src)
+        ax.set_xlabel(name)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_ylabel("success rate")
+        ax.legend(fontsize=7)
+    return fig
+
+
+def _cdf_figure(rows: list[dict]):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
+    plans = {(r["case_id"]): r for r in rows if r.get("plan_status")}
+    for ax, col, title in zip(
+        axes,
+        ("first_solution_s", "footstep_solve_s", "motion_solve_s"),
+        ("stage 1, first plan", "stage 1", "stage 2"),
+    ):
+        by_robot: dict[str, list[float]] = defaultdict(list)
+        for r in plans.values():
+            if r.get(col) is not None:
+                by_robot[r["robot"]].append(float(r[col]))
+        for robot, v in sorted(by_robot.items()):
+            v = np.sort(v)
+            ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", label=robot)
+        ax.set_title(f"{title}: solve time CDF")
+        ax.set_xlabel("s")
+        ax.set_ylim(0, 1.02)
+        if by_robot:
+            ax.legend(fontsize=7)
+    return fig
+
+
+def _margin_figure(rows: list[dict]):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for (robot, motion), v in sorted(_group(rows, "min_cwc_margin").items()):
+        ax.hist(v, bins=20, alpha=0.5, label=f"{robot} {motion}")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("planned minimum CWC margin")
+    ax.set_ylabel("cases")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def _group(rows: list[dict], col: str) -> dict[tuple[str, str], list[float]]:
+    out: dict[tuple[str, str], list[float]] = defaultdict(list)
+    for r in rows:
+        if r.get(col) is not None:
+            out[(r["robot"], r["motion"])].append(float(r[col]))
+    return out
+
+
+def reason_class(row: dict) -> str:
+    """A failure reason without its numbers, so equal failures count together."""
+    if row["outcome"] == OK:
+        return ""
+    text = row.get("reason") or row.get("check_reason") or row["outcome"]
+    text = re.sub(r"[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "#", text.split(";")[0])
+    return f"{row['outcome']}: {text[:90]}"
+
+
+def _reasons_figure(rows: list[dict]):
+    import matplotlib.pyplot as plt
+
+    counts = Counter(reason_class(r) for r in rows if r["outcome"] != OK).most_common(12)
+    fig, ax = plt.subplots(figsize=(9, 0.4 * max(2, len(counts)) + 0.8))
+    if counts:
+        labels, n = zip(*counts)
+        ax.barh(range(len(n)), n)
+        ax.set_yticks(range(len(n)), [lab[:70] for lab in labels], fontsize=7)
+        ax.invert_yaxis()
+    ax.set_xlabel("rows")
+    ax.set_title("failure reasons")
+    return fig
+
+
+def _table(rows: list[dict], outdir: Path) -> str:
+    failed = [r for r in rows if r["outcome"] != OK]
+    if not failed:
+        return "<p>No failed cases.</p>"
+    head = "<tr><th>case</th><th>robot</th><th>motion</th><th>outcome</th><th>reason</th>"
+    head += "<th>open it</th></tr>"
+    body = []
+    for r in failed[:500]:
+        d = f"cases/{r['case_id']}"
+        cmds = [f"legstudio check {d}/plan.json --motion {r['motion']}"] if r.get(
+            "plan_status") else []  # fmt: skip
+        cmds.append(f"legstudio studio, then Upload scenario {d}/scenario.json")
+        body.append(
+            "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in (
+                r["case_id"], r["robot"], r["motion"], r["outcome"],
+                (r.get("reason") or "")[:200])) + "<td><code>"
+            + "</code><br><code>".join(html.escape(c) for c in cmds) + "</code></td></tr>"
+        )  # fmt: skip
+    more = f"<p>({len(failed) - 500} more in results.csv)</p>" if len(failed) > 500 else ""
+    return f"<table>{head}{''.join(body)}</table>{more}"
+
+
+def _summary(rows: list[dict]) -> str:
+    cells: dict[tuple[str, str, str], list[dict]] = _series(rows)
+    out = ["<table><tr><th>source</th><th>robot</th><th>motion</th><th>rows</th>"
+           "<th>ok</th><th>success</th></tr>"]  # fmt: skip
+    for (src, robot, motion), rs in sorted(cells.items()):
+        n_ok = sum(r["outcome"] == OK for r in rs)
+        out.append(
+            f"<tr><td>{html.escape(src)}</td><td>{robot}</td><td>{motion}</td><td>{len(rs)}</td>"
+            f"<td>{n_ok}</td><td>{100 * n_ok / len(rs):.0f} %</td></tr>"
+        )
+    return "".join(out) + "</table>"
+
+
+STYLE = (
+    "body{font-family:sans-serif;margin:2em;max-width:1400px}"
+    "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px}"
+    "img{max-width:100%}code{font-size:11px}"
+)
+
+
+def render(spec: Sweep, rows: list[dict], outdir: Path) -> str:
+    """The report page as text."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    parts = [
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>sweep {html.escape(spec.name)}"
+        f"</title><style>{STYLE}</style></head><body>",
+        f"<h1>Sweep {html.escape(spec.name)}</h1>",
+        f"<p>{html.escape(spec.description)}</p>" if spec.description else "",
+        f"<p>{len(rows)} rows (case, robot, motion); seed {spec.seed}; "
+        f"engine {', '.join(sorted({str(r.get('engine')) for r in rows})) or '-'}. "
+        "Success = the MuJoCo check's verdict ok.</p>",
+    ]
+    if rows:
+        parts += [
+            "<h2>Success rates</h2>", _summary(rows),
+            "<h2>Success rate against difficulty</h2>", _png(_success_figure(rows)),
+            "<h2>Solve times</h2>", _png(_cdf_figure(rows)),
+            "<h2>Planned CWC margins</h2>", _png(_margin_figure(rows)),
+            "<h2>Failure reasons</h2>", _png(_reasons_figure(rows)),
+        ]  # fmt: skip
+    parts += [
+        "<h2>Failed cases</h2>",
+        "<p>Paths are relative to the sweep's folder. The studio opens built-in scenarios by "
+        "name only (<code>--scenario BUILTIN</code>); a case's scenario file is loaded with its "
+        "<em>Upload scenario</em> button.</p>",
+        _table(rows, outdir),
+        "</body></html>\n",
+    ]
+    return "".join(parts)
+
+
+def write_report(outdir: Path, spec: Sweep, rows: list[dict]) -> Path:
+    return atomic_write_text(Path(outdir) / "report.html", render(spec, rows, Path(outdir)))
