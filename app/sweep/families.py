@@ -46,7 +46,8 @@ class Family:
 
 
 def _flat(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
-    return builders.flat(p["length"], scale=s), p["goal_x"]
+    # the ground reaches half a metre past the goal whatever ``length`` says
+    return builders.flat(max(p["length"], p["goal_x"] + 0.5), scale=s), p["goal_x"]
 
 
 def _stones(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:

@@ -1,0 +1,278 @@
+"""legstudio sweep (issue 13): the document, the terrain families, the local and Ray engines,
+resuming, crashes and time-outs, the tables and the report.
+
+The sweeps are tiny (flat ground, a goal 10-20 cm ahead, 8 footsteps, stage 1 limited to 5 s):
+a case plans and checks both motions in ~4 s.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from app.cli import main
+from app.io import SCHEMA_DIR
+from app.sweep.engine import COLUMN_NAMES, RUN_COLUMNS, run_sweep
+from app.sweep.families import FAMILIES, scenario_for
+from app.sweep.spec import expand, parse_sweep, schema
+from planner.errors import ScenarioError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+TINY = {
+    "format": "legstudio.sweep/1",
+    "name": "tiny",
+    "seed": 1,
+    "robots": ["littledog"],
+    "families": [{"family": "flat", "count": 3, "params": {"goal_x": [0.1, 0.2]}}],
+    "motions": ["cwc", "zmp"],
+    "max_footsteps": 8,
+    "limits": {"plan_time_s": 5, "case_time_s": 60},
+}
+CRASH = "f0-flat-0001-littledog"
+
+
+def _tiny(**changes) -> dict:
+    return json.loads(json.dumps(TINY)) | changes
+
+
+def _same(rows: list[dict]) -> list[dict]:
+    """The rows without the columns of the run (times, engine, worker)."""
+    return [{k: v for k, v in r.items() if k not in RUN_COLUMNS} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """The tiny sweep on the local engine, 2 workers, the middle case's worker aborted."""
+    out = tmp_path_factory.mktemp("sweep") / "out"
+    summary = run_sweep(
+        parse_sweep(TINY), out, workers=2, diagnostics={CRASH: "abort"}, progress=False
+    )
+    return out, summary
+
+
+def test_local_sweep_rows_and_files(local_run):
+    out, s = local_run
+    assert (s.cases, s.ran, s.skipped) == (3, 3, 0)
+    assert len(s.rows) == 6  # (case, robot, motion)
+    assert [r["motion"] for r in s.rows] == ["cwc", "zmp"] * 3
+    for r in s.rows:
+        if r["case_id"] == CRASH:
+            continue
+        assert r["outcome"] in ("ok", "failed") and r["plan_status"] in ("optimal", "feasible")
+        assert r["footstep_solve_s"] > 0 and r["sim_time_s"] > 0 and r["steps"] > 0
+        assert r["min_cwc_margin"] is not None and r["engine"] == "local"
+        assert 0.1 <= r["p_goal_x"] <= 0.2 and r["difficulty"] == r["p_goal_x"]
+        d = out / "cases" / r["case_id"]
+        for name in ("scenario.json", "plan.json", f"check-{r['motion']}.json", "result.json"):
+            assert (d / name).is_file(), name
+    assert not list(out.rglob("*.tmp"))  # atomic writes leave no temp files
+    with open(out / "results.csv") as f:
+        table = list(csv.DictReader(f))
+    assert list(table[0]) == COLUMN_NAMES and len(table) == 6
+    import pyarrow.parquet as pq
+
+    pt = pq.read_table(out / "results.parquet").to_pylist()
+    assert [r["case_id"] for r in pt] == [r["case_id"] for r in s.rows]
+    assert pt[0]["check_ok"] == s.rows[0]["check_ok"] and pt[0]["gap"] == s.rows[0]["gap"]
+
+
+def test_a_crashed_worker_is_recorded_and_the_others_finish(local_run):
+    _out, s = local_run
+    crashed = [r for r in s.rows if r["case_id"] == CRASH]
+    assert [r["outcome"] for r in crashed] == ["crashed", "crashed"]
+    assert "SIGABRT" in crashed[0]["reason"]
+    assert all(r["plan_status"] for r in s.rows if r["case_id"] != CRASH)
+
+
+def test_report_opens_offline(local_run):
+    out, _s = local_run
+    text = (out / "report.html").read_text()
+    assert not re.search(r"https?://", text), "the report links off the page"
+    assert not re.search(r"<(script|link)\b", text)
+    assert text.count("data:image/png;base64,") >= 4
+    assert CRASH in text and "legstudio studio" in text  # the failed case, how to open it
+
+
+def test_a_case_past_its_time_limit_is_recorded(tmp_path):
+    doc = _tiny(limits={"plan_time_s": 5, "case_time_s": 1.5})
+    doc["families"][0]["count"] = 1
+    t0 = time.monotonic()
+    s = run_sweep(
+        parse_sweep(doc), tmp_path / "out", diagnostics={"f0-flat-0000-littledog": "sleep"},
+        report=False, progress=False,
+    )  # fmt: skip
+    assert time.monotonic() - t0 < 20
+    assert [r["outcome"] for r in s.rows] == ["timeout", "timeout"]
+    assert "1.5 s" in s.rows[0]["reason"]
+
+
+def test_resume_after_ctrl_c_runs_only_the_missing_cases(tmp_path):
+    """The command line, interrupted once the first case is written: it stops cleanly (exit
+    130, the tables of what finished); a rerun finishes only the missing cases."""
+    doc = _tiny()
+    doc["families"][0]["count"] = 2
+    spec = tmp_path / "sweep.json"
+    spec.write_text(json.dumps(doc))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "app.cli", "sweep", str(spec), "-o", str(out)],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    first = out / "cases" / "f0-flat-0000-littledog" / "result.json"
+    end = time.monotonic() + 120
+    while not first.exists() and time.monotonic() < end and proc.poll() is None:
+        time.sleep(0.1)
+    assert first.exists(), proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    _o, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    with open(out / "results.csv") as f:
+        assert [r["case_id"] for r in csv.DictReader(f)] == ["f0-flat-0000-littledog"] * 2
+    assert not (out / "cases" / "f0-flat-0001-littledog" / "result.json").exists()
+    mtime = first.stat().st_mtime_ns
+    s = run_sweep(parse_sweep(doc), out, report=False, progress=False)
+    assert (s.ran, s.skipped, len(s.rows)) == (1, 1, 4)
+    assert first.stat().st_mtime_ns == mtime  # the finished case was not run again
+
+
+def test_cli_sweep_of_a_finished_folder(local_run, tmp_path, capsys):
+    out, s = local_run
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    spec = tmp_path / "sweep.json"
+    spec.write_text(json.dumps(TINY))
+    assert main(["sweep", str(spec), "-o", str(copy), "--workers", "2"]) == 0
+    assert "3 cases (0 run now, 3 already done)" in capsys.readouterr().out
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps(_tiny(seed=2)))
+    assert main(["sweep", str(other), "-o", str(copy)]) == 2  # another sweep's folder
+    assert "outdir" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"robots": ["dog"]}, "robots"),
+        ({"motions": ["cwc", "walk"]}, "motions[1]"),
+        ({"families": [{"family": "gaps", "params": {"width": 0.1}}]}, "families[0].params"),
+        ({"families": [{"family": "gaps", "params": {"gap": [0.3, 0.1]}}]}, "families[0].params"),
+        ({"families": [{"family": "stairs", "params": {"rise": 0.5}}]}, "families[0].params"),
+        ({"families": [{"family": "lava"}]}, "families[0].family"),
+        ({"families": [{"family": "flat", "count": 0}]}, "families[0].count"),
+        ({"families": [{"family": "flat", "push": 2.0}]}, "families[0].push"),
+        ({"scenarios": [{"scenario": "nowhere.json"}]}, "scenarios[0].scenario"),
+        ({"limits": {"case_time_s": -1}}, "limits.case_time_s"),
+        ({"check": {"trials": 1, "settings": {"slip": 1}}}, "check.settings.slip"),
+        ({"seed": 1.5}, "seed"),
+        ({"colour": "red"}, "colour"),
+    ],
+)
+def test_bad_documents_are_refused_naming_the_field(change, field, tmp_path, capsys):
+    doc = _tiny() | change
+    with pytest.raises(ScenarioError) as e:
+        expand(parse_sweep(doc), tmp_path)
+    assert e.value.field == field, e.value
+    spec = tmp_path / "bad.json"
+    spec.write_text(json.dumps(doc))
+    assert main(["sweep", str(spec), "-o", str(tmp_path / "o")]) == 2
+    assert field in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_cases_are_reproducible_and_scenarios_repeat_with_perturbations():
+    doc = _tiny(robots=["littledog", "go2"])
+    doc["scenarios"] = [{"scenario": "flat-hexapod", "count": 2, "mu_scale": [0.5, 0.9],
+                         "push": [0.01, 0.05]}]  # fmt: skip
+    a, b = expand(parse_sweep(doc)), expand(parse_sweep(doc))
+    assert [c.scenario for c in a] == [c.scenario for c in b]
+    assert [c.id for c in a][:2] == ["f0-flat-0000-littledog", "f0-flat-0000-go2"]
+    assert a[0].params == a[1].params and a[1].scenario["goal"]["xy"][0] == pytest.approx(
+        2 * a[0].scenario["goal"]["xy"][0])  # fmt: skip
+    reps = [c for c in a if c.source == "flat-hexapod"]
+    assert len(reps) == 2 and reps[0].robot == "hexapod"
+    assert 0.5 <= reps[0].mu_scale <= 0.9 and 0.01 <= reps[0].push <= 0.05
+    assert reps[0].scenario["friction"] == pytest.approx(reps[0].mu_scale)
+    assert reps[0].mu_scale != reps[1].mu_scale
+    changed = expand(parse_sweep(doc | {"seed": 2}))
+    assert changed[0].params != a[0].params
+
+
+def test_the_published_schema_is_the_models():
+    assert json.loads((SCHEMA_DIR / "sweep.schema.json").read_text()) == schema()
+
+
+def _family_params(name: str):
+    fam = FAMILIES[name]
+    return st.fixed_dictionaries(
+        {
+            k: (
+                st.integers(int(p.lo), int(p.hi)).map(float)
+                if p.integer
+                else st.floats(p.lo, p.hi, allow_nan=False)
+            )  # fmt: skip
+            for k, p in fam.params.items()
+        }
+    )
+
+
+_case = st.sampled_from(sorted(FAMILIES)).flatmap(
+    lambda f: st.tuples(
+        st.just(f),
+        _family_params(f),
+        st.sampled_from(["littledog", "hexapod", "go2"]),
+        st.integers(0, 2**31 - 1),
+    )  # fmt: skip
+)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_case)
+def test_generated_terrains_are_valid_scenarios(case):
+    """Every family, any parameters in range, any robot: a scenario the planner accepts, with
+    the start and goal stances on the terrain (the planner's own pre-flight check)."""
+    from app.io import parse_scenario
+    from app.jobs import preflight_plan
+
+    family, params, robot, seed = case
+    doc = scenario_for(family, params, robot, seed, name="h")
+    preflight_plan(parse_scenario(doc))
+    again = scenario_for(family, params, robot, seed, name="h")
+    assert again == doc  # seeded
+
+
+@pytest.mark.slow
+def test_ray_gives_the_local_rows(local_run, tmp_path):
+    """The same sweep on a local Ray instance (2 CPUs): the same rows for the same seed; the
+    case whose worker dies once is retried by Ray and finishes."""
+    ray = pytest.importorskip("ray")
+    out, local = local_run
+    marker = tmp_path / "died-once"
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    t0 = time.monotonic()
+    s = run_sweep(
+        parse_sweep(TINY), tmp_path / "ray", engine="ray", workers=2, report=False,
+        progress=False, diagnostics={CRASH: f"abort_once:{marker}"},
+    )  # fmt: skip
+    assert time.monotonic() - t0 < 90
+    assert not ray.is_initialized()  # the instance it started is shut down
+    assert marker.exists()  # the first attempt died
+    assert {r["engine"] for r in s.rows} == {"ray"}
+    keep = [i for i, r in enumerate(local.rows) if r["case_id"] != CRASH]
+    assert _same([s.rows[i] for i in keep]) == _same([local.rows[i] for i in keep])
+    retried = [r for r in s.rows if r["case_id"] == CRASH]
+    assert [r["outcome"] for r in retried] != ["crashed", "crashed"]
+    assert all(r["plan_status"] in ("optimal", "feasible") for r in retried)
