@@ -311,8 +311,13 @@ def preflight_plan(scenario: Any) -> None:
 
 
 def preflight_check(plan: Any) -> None:
-    """Raise :class:`ScenarioError` for a plan the MuJoCo check cannot load: its ``robot`` must
-    be the scenario's, a built-in one, with the legs the plan lists."""
+    """Raise :class:`ScenarioError` for a plan document the MuJoCo check cannot follow, naming
+    the field: its ``robot`` must be the scenario's with the legs the plan lists; footsteps
+    as the contract has them (every leg's initial stance at phase 0, each leg's phases
+    strictly increasing, regions of the scenario); a motion and a ZMP baseline with one entry
+    per knot, at least two knots at increasing times, contacts of the plan's legs."""
+    import math
+
     import robots
 
     if plan.robot != plan.scenario.robot:
@@ -322,9 +327,56 @@ def preflight_check(plan: Any) -> None:
     legs = list(robots.load(plan.robot).leg_names)
     if list(plan.legs) != legs:
         raise ScenarioError("legs", f"{plan.robot} has the legs {legs}, not {list(plan.legs)}")
+    last: dict[str, int] = {}
+    n_regions = len(plan.scenario.regions)
     for i, f in enumerate(plan.footsteps):
         if f.leg not in legs:
             raise ScenarioError(f"footsteps[{i}].leg", f"{f.leg!r} is not a leg of {plan.robot}")
+        if not 0 <= f.region < n_regions:
+            raise ScenarioError(
+                f"footsteps[{i}].region", f"{f.region} is not one of the {n_regions} regions"
+            )
+        if f.phase <= last.get(f.leg, -1) or (f.leg not in last and f.phase != 0):
+            raise ScenarioError(
+                f"footsteps[{i}].phase",
+                f"{f.leg}'s steps must start at phase 0 and their phases strictly increase",
+            )
+        last[f.leg] = f.phase
+    if plan.footsteps and set(last) != set(legs):
+        missing = [leg for leg in legs if leg not in last]
+        raise ScenarioError("footsteps", f"no initial stance (phase 0) for {', '.join(missing)}")
+    for name, part, per_knot in (
+        ("motion", plan.motion, ("com", "com_velocity", "com_acceleration", "angular_momentum",
+                                 "angular_momentum_rate", "angular_momentum_bound",
+                                 "cwc_margin", "contacts", "phase_of_knot")),
+        ("zmp", plan.zmp, ("com", "com_acceleration", "zmp", "cwc_margin")),
+    ):  # fmt: skip
+        if part is None:
+            continue
+        t = list(part.t)
+        if len(t) < 2 or any(b <= a for a, b in zip(t, t[1:])):
+            raise ScenarioError(f"{name}.t", "at least two knot times, increasing")
+        for key in per_knot:
+            values = getattr(part, key)
+            if values is not None and len(values) != len(t):
+                raise ScenarioError(
+                    f"{name}.{key}", f"{len(values)} entries for {len(t)} knots ({name}.t)"
+                )
+    if plan.motion is not None:
+        if not plan.motion.mass > 0:
+            raise ScenarioError("motion.mass", "must be > 0")
+        zmp_t, motion_t = (plan.zmp.t if plan.zmp is not None else None), plan.motion.t
+        if zmp_t is not None and (
+            len(zmp_t) != len(motion_t)
+            or not all(math.isclose(a, b, abs_tol=1e-9) for a, b in zip(zmp_t, motion_t))
+        ):
+            raise ScenarioError("zmp.t", "the ZMP baseline must use the motion's knots")
+        for k, cs in enumerate(plan.motion.contacts):
+            for j, c in enumerate(cs):
+                if c.leg not in legs:
+                    raise ScenarioError(
+                        f"motion.contacts[{k}][{j}].leg", f"{c.leg!r} is not a leg of {plan.robot}"
+                    )
 
 
 @dataclass

@@ -278,6 +278,83 @@ def test_plan_then_check_over_http(client):
     assert isinstance(check["ok"], bool) and isinstance(check["fell"], bool)
 
 
+def _plan_doc() -> dict:
+    """A consistent plan document (the initial stance, a two-knot motion and ZMP baseline)."""
+    legs = ["LF", "RF", "LH", "RH"]
+    t = [0.0, 0.1]
+    knots = [[0.0, 0.0, 0.2], [0.0, 0.0, 0.2]]
+    return {
+        "format": "legstudio.plan/1", "status": "optimal", "robot": "littledog", "legs": legs,
+        "scenario": flat(),
+        "footsteps": [{"leg": leg, "position": [0.0, 0.0, 0.0], "yaw": 0.0, "region": 0,
+                       "phase": 0} for leg in legs],
+        "motion": {"mass": 2.75, "t": t, "com": knots, "com_velocity": knots,
+                   "com_acceleration": knots, "angular_momentum": knots, "cwc_margin": [0, 0],
+                   "contacts": [[], []]},
+        "zmp": {"t": t, "com": knots, "com_acceleration": knots, "zmp": knots,
+                "cwc_margin": [0, 0]},
+    }  # fmt: skip
+
+
+def _plan_with(path: list, value) -> dict:
+    doc = _plan_doc()
+    node = doc
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return doc
+
+
+@pytest.mark.skipif(not check_available(), reason="the MuJoCo check is not in this build")
+@pytest.mark.parametrize(
+    "doc, field",
+    [
+        (_plan_with(["motion", "t"], [0.0]), "motion.t"),  # one knot
+        (_plan_with(["motion", "t"], [0.1, 0.0]), "motion.t"),  # decreasing
+        (_plan_with(["motion", "com"], [[0.0, 0.0, 0.2]]), "motion.com"),  # a knot short
+        (
+            _plan_with(
+                ["motion", "contacts"],
+                [
+                    [
+                        {
+                            "leg": "L9",
+                            "position": [0, 0, 0],
+                            "normal": [0, 0, 1],
+                            "mu": 1.0,
+                            "force": [0, 0, 9],
+                        }
+                    ],
+                    [],
+                ],
+            ),
+            "motion.contacts[0][0].leg",
+        ),  # fmt: skip
+        (_plan_with(["motion", "mass"], 0.0), "motion.mass"),
+        (_plan_with(["zmp", "t"], [0.0, 0.2]), "zmp.t"),  # other knots than the motion's
+        (_plan_with(["zmp", "zmp"], []), "zmp.zmp"),
+        (_plan_with(["footsteps", 0, "region"], 7), "footsteps[0].region"),
+        (_plan_with(["footsteps", 0, "phase"], 1), "footsteps[0].phase"),  # no initial stance
+        (_plan_with(["footsteps", 3, "leg"], "LF"), "footsteps[3].phase"),  # LF twice at 0
+        (_plan_with(["footsteps"], _plan_doc()["footsteps"][:3]), "footsteps"),  # RH missing
+    ],
+)
+def test_an_inconsistent_plan_for_check_gets_422_naming_the_field(client, runner, doc, field):
+    """Plan documents the MuJoCo check cannot follow (were 500s: the simulator's ValueError)
+    are refused before any job, naming the field; the consistent one passes."""
+    from app.jobs import preflight_check
+    from planner.plan import Plan
+
+    preflight_check(Plan.model_validate(_plan_doc()))
+    jobs_before = len(runner.list())
+    r = client.post("/check", json=doc)
+    assert r.status_code == 422, r.text
+    assert _fields(r) == [field]
+    r = client.post("/jobs", json={"kind": "check", "document": doc})
+    assert r.status_code == 422 and _fields(r) == [f"document.{field}"], r.text
+    assert len(runner.list()) == jobs_before
+
+
 def test_a_request_document_is_validated_once(client, runner, monkeypatch):
     """POST /jobs and POST /plan validate the scenario once in the server (FastAPI's parse;
     the runner takes the model, its worker gets it pickled): the region-overlap check, which
