@@ -7,6 +7,7 @@ a case plans and checks both motions in ~4 s.
 
 from __future__ import annotations
 
+import base64
 import csv
 import json
 import os
@@ -102,7 +103,12 @@ def test_report_opens_offline(local_run):
     text = (out / "report.html").read_text()
     assert not re.search(r"https?://", text), "the report links off the page"
     assert not re.search(r"<(script|link)\b", text)
-    assert text.count("data:image/png;base64,") >= 4
+    images = re.findall(r'src="data:([^;"]+);base64,([^"]+)"', text)
+    assert len(images) >= 4
+    for mime, data in images:  # the embedded figures are PNGs that name no address either
+        raw = base64.b64decode(data)
+        assert mime == "image/png" and raw.startswith(b"\x89PNG")
+        assert b"http" not in raw
     assert CRASH in text and "legstudio studio" in text  # the failed case, how to open it
 
 
