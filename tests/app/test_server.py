@@ -631,11 +631,12 @@ def _number(x) -> bool:
 
 def reach_the_solver(body):
     """The fuzz hook on a generated scenario (POST /plan, or a plan job's ``document``): cap the
-    horizon and the time limits, make the first region a flat convex polygon (the convex hull
-    of what was generated) and put the start and goal stances on it, so that generated
-    scenarios get past validation to the planner and end in seconds. Everything else (robot,
-    yaws, friction, costs, motion and solver settings, other regions) stays as generated;
-    bodies that are not objects are left alone (negative cases)."""
+    horizon and the time limits, make each region a horizontal convex polygon (the convex hull
+    of what was generated, at the height of its first vertex; the first at z = 0) and put the
+    start and goal stances on the first, so that generated scenarios get past validation to
+    the planner and end in seconds. Everything else (robot, yaws, friction, costs, motion and
+    solver settings, the regions' sizes and heights) stays as generated; bodies that are not
+    objects are left alone (negative cases)."""
     scenario = body
     if isinstance(body, dict) and body.get("kind") == "plan" and "document" in body:
         body["time_limit_s"] = FUZZ_JOB_S
@@ -657,9 +658,11 @@ def reach_the_solver(body):
         for region in scenario["regions"]:
             if _number(region.get("mu")):
                 region["mu"] = max(region["mu"], FUZZ_MIN_MU)
-        first = scenario["regions"][0]
-        hull = _hull([(float(p[0]), float(p[1])) for p in first["vertices"]])
-        first["vertices"] = [[x, y, 0.0] for x, y in hull]
+        for i, region in enumerate(scenario["regions"]):  # horizontal convex polygons
+            z = 0.0 if i == 0 else float(region["vertices"][0][2])
+            pts = _hull([(float(p[0]), float(p[1])) for p in region["vertices"]])
+            region["vertices"] = [[x, y, z] for x, y in pts]
+        hull = [(p[0], p[1]) for p in scenario["regions"][0]["vertices"]]
         cx = sum(x for x, _ in hull) / len(hull)
         cy = sum(y for _, y in hull) / len(hull)
         start = scenario["start"] if isinstance(scenario.get("start"), dict) else {}
