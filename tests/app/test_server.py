@@ -163,7 +163,7 @@ def _with(path: list, value) -> dict:
     ],
 )
 def test_invalid_scenarios_get_422_naming_the_field(client, runner, doc, field):
-    jobs_before = len(runner.list())
+    jobs_before = {j.id for j in runner.list()}
     r = client.post("/plan", json=doc)
     assert r.status_code == 422, r.text
     assert field in _fields(r)
@@ -172,7 +172,7 @@ def test_invalid_scenarios_get_422_naming_the_field(client, runner, doc, field):
     r = client.post("/jobs", json={"kind": "plan", "document": doc})
     assert r.status_code == 422, r.text
     assert f"document.{field}" in _fields(r)
-    assert len(runner.list()) == jobs_before  # refused before any job was made
+    assert {j.id for j in runner.list()} <= jobs_before  # refused before any job was made
 
 
 def test_a_scenario_error_in_the_worker_is_a_422_too(client, monkeypatch):
@@ -346,13 +346,13 @@ def test_an_inconsistent_plan_for_check_gets_422_naming_the_field(client, runner
     from planner.plan import Plan
 
     preflight_check(Plan.model_validate(_plan_doc()))
-    jobs_before = len(runner.list())
+    jobs_before = {j.id for j in runner.list()}
     r = client.post("/check", json=doc)
     assert r.status_code == 422, r.text
     assert _fields(r) == [field]
     r = client.post("/jobs", json={"kind": "check", "document": doc})
     assert r.status_code == 422 and _fields(r) == [f"document.{field}"], r.text
-    assert len(runner.list()) == jobs_before
+    assert {j.id for j in runner.list()} <= jobs_before  # no job made
 
 
 def test_a_request_document_is_validated_once(client, runner, monkeypatch):
