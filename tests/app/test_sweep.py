@@ -37,8 +37,11 @@ TINY = {
     "name": "tiny",
     "seed": 1,
     "robots": ["littledog"],
-    "families": [{"family": "flat", "count": 3, "params": {"goal_x": [0.1, 0.2]}}],
+    "families": [
+        {"family": "flat", "count": 3, "params": {"goal_x": [0.1, 0.2]}, "push": [0.0, 0.02]}
+    ],
     "motions": ["cwc", "zmp"],
+    "check": {"trials": 1, "push_velocity": 0.02},
     "max_footsteps": 8,
     "limits": {"plan_time_s": 5, "case_time_s": 60},
 }
@@ -75,6 +78,8 @@ def test_local_sweep_rows_and_files(local_run):
         assert r["outcome"] in ("ok", "failed") and r["plan_status"] in ("optimal", "feasible")
         assert r["footstep_solve_s"] > 0 and r["sim_time_s"] > 0 and r["steps"] > 0
         assert r["min_cwc_margin"] is not None and r["engine"] == "local"
+        assert r["trials"] == 1 and r["trials_passed"] in (0, 1) and r["trials_fell"] in (0, 1)
+        assert 0.0 <= r["push"] <= 0.02
         assert 0.1 <= r["p_goal_x"] <= 0.2 and r["difficulty"] == r["p_goal_x"]
         d = out / "cases" / r["case_id"]
         for name in ("scenario.json", "plan.json", f"check-{r['motion']}.json", "result.json"):
