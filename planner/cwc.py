@@ -306,7 +306,7 @@ def compute_cwc(positions, normals, mus, n_edges: int) -> Cwc:
     key = (
         tuple(np.round(rel, 9).ravel().tolist()),
         tuple(np.round(N, 9).ravel().tolist()),
-        tuple(round(m, 9) for m in mus),
+        tuple(float(f"{m:.9g}") for m in mus),  # 9 significant digits (not decimals: μ > 0)
         int(n_edges),
         length,
     )

@@ -595,10 +595,6 @@ CHECKS = [
 FUZZ_STEPS = 8  # max_footsteps
 FUZZ_SOLVER_S = 2.0  # solver.time_limit_s
 FUZZ_JOB_S = 10.0  # POST /jobs time_limit_s
-#: known planner bug, kept out of the fuzz until fixed: planner/cwc.py's cone cache key rounds
-#: mu to 9 decimals, so a mu below 5e-10 becomes 0 and friction_cone_edges raises (a 500);
-#: test_tiny_friction_is_not_a_server_error shows it
-FUZZ_MIN_MU = 1e-3
 
 
 def _hull(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -652,12 +648,7 @@ def reach_the_solver(body):
     if isinstance(solver, dict):
         t = solver.get("time_limit_s")
         solver["time_limit_s"] = min(t, FUZZ_SOLVER_S) if _number(t) and t > 0 else FUZZ_SOLVER_S
-    if _number(scenario.get("friction")):
-        scenario["friction"] = max(scenario["friction"], FUZZ_MIN_MU)
     try:
-        for region in scenario["regions"]:
-            if _number(region.get("mu")):
-                region["mu"] = max(region["mu"], FUZZ_MIN_MU)
         for i, region in enumerate(scenario["regions"]):  # horizontal convex polygons
             z = 0.0 if i == 0 else float(region["vertices"][0][2])
             pts = _hull([(float(p[0]), float(p[1])) for p in region["vertices"]])
@@ -751,12 +742,9 @@ def test_fuzz_generated_scenarios_reach_the_solver_without_server_errors():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner bug: planner/cwc.py's cone cache key rounds mu to 9 decimals (0 below "
-    "5e-10), friction_cone_edges then raises ValueError in stage 2",
-)
 def test_tiny_friction_is_not_a_server_error(client):
+    """μ = 1e-10 is valid (μ > 0): planner/cwc.py's cone cache once rounded it to 0 (9
+    decimals) and stage 2 raised, a 500."""
     doc = _with(["friction"], 1e-10)
     doc["max_footsteps"] = 8
     doc["solver"] = {"time_limit_s": 2.0}

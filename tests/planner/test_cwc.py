@@ -139,7 +139,9 @@ def test_facets_match_the_generated_cone(stance, seed):
     assert np.max(An @ W) <= 1e-7 * scale
     for a in An:
         tight = np.abs(a @ W) <= 1e-7 * scale
-        assert np.linalg.matrix_rank(W[:, tight], tol=1e-7 * scale) == C.rank - 1
+        # the rank of the facet's generators with a tolerance well below the tightness test's:
+        # a generator 1e-7 off a facet is on it, and may itself contribute a 1e-7 direction
+        assert np.linalg.matrix_rank(W[:, tight], tol=1e-10 * scale) == C.rank - 1
     rng = np.random.default_rng(seed)
     for _ in range(10):
         inside = W @ rng.exponential(size=W.shape[1])
