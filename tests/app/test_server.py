@@ -275,7 +275,9 @@ def test_plan_then_check_over_http(client):
     assert r.status_code == 200, r.text
     check = r.json()
     assert check["format"] == "legstudio.check/1"
-    assert isinstance(check["ok"], bool) and isinstance(check["fell"], bool)
+    # the built-in flat walk passes the check (docs/check.md: slip 13 %, foothold 18 %)
+    assert check["ok"] is True and check["fell"] is False, check["reason"]
+    assert (check["robot"], check["motion"]) == ("littledog", "cwc")
 
 
 def _plan_doc() -> dict:
