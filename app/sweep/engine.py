@@ -350,7 +350,13 @@ def _hms(s: float) -> str:
 KILL_GRACE_S = 0.5
 #: what the local engine's fork server imports once more than the job runner's (the planner
 #: and the check), so a case's worker starts without seconds of imports
-PRELOAD = ["app.sweep.engine", "planner.pipeline", "planner.footsteps", "sim.check"]
+PRELOAD = [
+    "app.sweep.engine",
+    "planner.pipeline",
+    "planner.footsteps",
+    "sim.check",
+    "app.sweep.warm",
+]
 
 
 def _case_main(case: Case, sweep: str, conn: mpc.Connection) -> None:
@@ -384,7 +390,12 @@ def run_local(
     Ctrl+C (KeyboardInterrupt) stops every worker, then propagates."""
     from app.jobs import PRELOAD as JOB_PRELOAD
     from app.jobs import _context, _exit_reason, _main_module_importable
+    from app.sweep.warm import WARM_ENV
 
+    cases = list(cases)
+    robot_ids = sorted({c.robot for c in cases})
+    if robot_ids and not os.environ.get(WARM_ENV):  # read once, when the fork server starts
+        os.environ[WARM_ENV] = ",".join(robot_ids)
     ctx = _context()
     if ctx.get_start_method() == "forkserver":
         with contextlib.suppress(Exception):

@@ -1,7 +1,7 @@
 """legstudio sweep (issue 13): the document, the terrain families, the local and Ray engines,
 resuming, crashes and time-outs, the tables and the report.
 
-The sweeps are tiny (flat ground, a goal 10-20 cm ahead, 8 footsteps, stage 1 limited to 5 s):
+The sweeps are tiny (flat ground, a goal 10-20 cm ahead, 8 footsteps, stage 1 solved in ~1-3 s):
 a case plans and checks both motions in ~4 s.
 """
 
@@ -43,7 +43,9 @@ TINY = {
     "motions": ["cwc", "zmp"],
     "check": {"trials": 1, "push_velocity": 0.02},
     "max_footsteps": 8,
-    "limits": {"plan_time_s": 5, "case_time_s": 60},
+    # stage 1 solves these in ~1-3 s; a limit that binds (a loaded machine) would make the
+    # plans depend on the speed of the run, and the engines' rows differ
+    "limits": {"plan_time_s": 30, "case_time_s": 120},
 }
 CRASH = "f0-flat-0001-littledog"
 
@@ -118,7 +120,7 @@ def test_report_opens_offline(local_run):
 
 
 def test_a_case_past_its_time_limit_is_recorded(tmp_path):
-    doc = _tiny(limits={"plan_time_s": 5, "case_time_s": 1.5})
+    doc = _tiny(limits={"plan_time_s": 30, "case_time_s": 1.5})
     doc["families"][0]["count"] = 1
     t0 = time.monotonic()
     s = run_sweep(
