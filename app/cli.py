@@ -105,6 +105,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from app.sweep.engine import run_sweep
     from app.sweep.spec import load_sweep
 
+    if args.address and args.engine != "ray":
+        from planner.errors import ScenarioError
+
+        raise ScenarioError("--address", "joins a Ray cluster: give --engine ray too")
     spec = load_sweep(args.spec)
     workers = args.workers or 1
     s = run_sweep(spec, args.output, engine=args.engine, workers=workers,
@@ -201,7 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("-o", "--output", required=True, help="OUTDIR (a rerun resumes it)")
     sw.add_argument("--engine", choices=("local", "ray"), default="local")
     sw.add_argument("--address", default=None, help="Ray cluster to join (auto, ray://H:10001)")
-    sw.add_argument("--workers", type=_positive_int, default=None, help="cases at once (default 1)")
+    sw.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="cases at once (default 1; a cluster runs one per CPU)",
+    )
     sw.set_defaults(func=_cmd_sweep)
     sj = sub.add_parser("schemas", help="write the JSON schemas of the documents")
     sj.add_argument("--dir")

@@ -174,6 +174,8 @@ def test_cli_sweep_of_a_finished_folder(local_run, tmp_path, capsys):
     other.write_text(json.dumps(_tiny(seed=2)))
     assert main(["sweep", str(other), "-o", str(copy)]) == 2  # another sweep's folder
     assert "outdir" in capsys.readouterr().err
+    assert main(["sweep", str(spec), "-o", str(copy), "--address", "auto"]) == 2
+    assert "--address" in capsys.readouterr().err  # a cluster address without --engine ray
 
 
 @pytest.mark.parametrize(
