@@ -49,6 +49,15 @@ NOTE_CHARS = 320
 CONE_HEIGHT = 0.035
 FOOTHOLD_RADIUS = 0.012
 
+#: the Play/Pause button while paused (False) and while playing (True): label and icon
+PLAY_BUTTON = {
+    False: ("Play", viser.Icon.PLAYER_PLAY),
+    True: ("Pause", viser.Icon.PLAYER_PAUSE),
+}
+
+#: scene nodes that are editing tools, not part of the plan (hidden in the replay)
+EDIT_NODES = ("/start", "/goal", "/drawing/vertices", "/drawing/edges")
+
 LAYERS = (
     "terrain",
     "footholds",
@@ -100,6 +109,8 @@ class Studio:
         self._sim_t = np.zeros(0)
         self.job_started = 0.0
         self.selected: int | None = None
+        #: the last uploaded scenario (its dropdown entry, the document), while it is loaded
+        self._uploaded: tuple[str, dict] | None = None
         self.drawing: list[list[float]] | None = None
         self.draw_plane: tuple[np.ndarray, float] | None = None
         self.layers = {name: True for name in LAYERS}
@@ -311,8 +322,14 @@ class Studio:
             cl.camera.position = tuple(pos)
 
     # ===================================================================== scenario edits
-    def _set_scenario(self, doc: dict, client=None, *, what: str = "edit") -> bool:
-        """Validate and adopt a new scenario; refuse with a notification naming the field."""
+    def _set_scenario(
+        self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
+    ) -> bool:
+        """Validate and adopt a new scenario; refuse with a notification naming the field.
+
+        ``new_document`` (a built-in picked, a file uploaded): nothing of the old one stays,
+        no selection (panel, Delete, gizmos), no drawing in progress, no plan; all redrawn.
+        """
         try:
             new = _json_dict(parse_scenario(doc))
         except ScenarioError as e:
@@ -322,8 +339,15 @@ class Studio:
             robot_changed = new["robot"] != self.scenario["robot"]
             self.scenario = new
             self.revision += 1
+            if new_document:
+                if self.drawing is not None:
+                    self._stop_drawing()
+                self._select(None)
+                self._redraw_all()
+                self._sync_settings_gui()
+                return True
             if self.selected is not None and self.selected >= len(new["regions"]):
-                self.selected = None
+                self._select(None)
             self._draw_terrain()
             self._draw_start_goal()
             if robot_changed or self.plan is None:
@@ -337,12 +361,31 @@ class Studio:
         if ev.client is None:
             return
         name = self.gui_scenario.value
-        if self._set_scenario(builtin.load(name), ev.client, what="load"):
-            with self._lock:
-                self._clear_plan()
-                self._pose_robot_at_start()
-                self._update_status()
-            self._frame_camera()
+        if self._uploaded is not None and name == self._uploaded[0]:
+            doc = self._uploaded[1]  # the uploaded file again, as it was uploaded
+        else:
+            doc, self._uploaded = builtin.load(name), None
+        self.load_document(doc, ev.client, what="load")
+
+    def load_document(self, doc: dict, client=None, *, what: str = "load") -> bool:
+        """Adopt a whole new scenario (built-in or uploaded): the old selection, drawing,
+        plan and check go, the scene is redrawn, the camera frames the new terrain."""
+        with self._lock:
+            if not self._set_scenario(doc, client, what=what, new_document=True):
+                return False
+            self._sync_scenario_dropdown()
+        self._frame_camera()
+        return True
+
+    def _sync_scenario_dropdown(self) -> None:
+        """The dropdown names what is loaded: a built-in, or the uploaded file's entry."""
+        names = tuple(builtin.names())
+        options = names if self._uploaded is None else (self._uploaded[0], *names)
+        if tuple(self.gui_scenario.options) != options:
+            self.gui_scenario.options = options
+        want = self._uploaded[0] if self._uploaded is not None else self._builtin_name()
+        if self.gui_scenario.value != want:
+            self.gui_scenario.value = want  # a server-side set: _on_pick_scenario ignores it
 
     def _on_upload(self, ev) -> None:
         f = self.gui_upload.value
@@ -351,23 +394,18 @@ class Studio:
         except (UnicodeDecodeError, json.JSONDecodeError) as e:
             self._notify(ev.client, "Upload refused", f"{f.name} is not JSON: {e}")
             return
-        if self._set_scenario(doc, ev.client, what="upload"):
-            with self._lock:
-                self._clear_plan()
-                self._pose_robot_at_start()
-                self._update_status()
-            self._notify(
-                None,
-                "Scenario loaded",
-                f"{f.name}: {self.scenario['name']}",
-                color="green",
-                seconds=4,
-            )
-            self._frame_camera()
+        with self._lock:
+            previous, self._uploaded = self._uploaded, (f"uploaded: {f.name}", doc)
+            if not self.load_document(doc, ev.client, what="upload"):
+                self._uploaded = previous
+                return
+        self._notify(
+            None, "Scenario loaded", f"{f.name}: {self.scenario['name']}", "green", seconds=4
+        )
 
     def _on_download_scenario(self, ev) -> None:
         body = json.dumps(self.scenario, indent=1).encode()
-        ev.client.send_file_download(f"{self.scenario['name']}.json", body)
+        _download(ev.client, f"{self.scenario['name']}.json", body)
 
     def _on_download_plan(self, ev) -> None:
         if self.plan is None:
@@ -378,8 +416,10 @@ class Studio:
                 "yellow",
             )
             return
-        ev.client.send_file_download(
-            f"{self.scenario['name']}.plan.json", json.dumps(self.plan, indent=1).encode()
+        _download(
+            ev.client,
+            f"{self.scenario['name']}.plan.json",
+            json.dumps(self.plan, indent=1).encode(),
         )
 
     def _on_download_replay(self, ev) -> None:
@@ -388,8 +428,16 @@ class Studio:
                 ev.client, "No plan", "Press Plan first; a replay needs a planned motion.", "yellow"
             )
             return
-        html = self.replay_html()
-        ev.client.send_file_download(f"{self.scenario['name']}.replay.html", html.encode())
+        # a replay takes a few seconds to record: say so at once, the download follows
+        note = ev.client.add_notification(
+            "Making the replay …", "the download starts when it is ready", loading=True
+        )
+        try:
+            html = self.replay_html()
+            _download(ev.client, f"{self.scenario['name']}.replay.html", html.encode())
+        finally:
+            if note is not None:
+                note.remove()
 
     def _on_settings(self, ev) -> None:
         if ev.client is None:
@@ -787,8 +835,11 @@ class Studio:
     def _clear_plan(self) -> None:
         self.plan = None
         self.timeline = None
+        self._poses = None
+        self.plan_interim = False
         self.t = 0.0
-        self.playing = False
+        self._set_playing(False)
+        self._sync_time_slider()
         self.server.scene.remove_by_name("/plan")
         self.server.scene.remove_by_name("/sim")
         self.check, self._sim_urdf = None, None
@@ -1111,11 +1162,28 @@ class Studio:
             if self.timeline is None:
                 self._notify(ev.client, "Nothing to play", "Press Plan first.", "yellow", 4)
                 return
-            self.playing = not self.playing
-            if self.playing and self.t >= self.timeline.duration - 1e-6:
+            if not self.playing and self.t >= self.timeline.duration - 1e-6:
                 self.t = 0.0
-            self.gui_play.label = "Pause" if self.playing else "Play"
-            self.gui_play.icon = viser.Icon.PLAYER_PAUSE if self.playing else viser.Icon.PLAYER_PLAY
+            self._set_playing(not self.playing)
+
+    def _set_playing(self, playing: bool) -> None:
+        """Play or pause; the button's label and icon always say what a click does."""
+        self.playing = playing
+        label, icon = PLAY_BUTTON[playing]
+        if self.gui_play.label != label:
+            self.gui_play.label = label
+        if self.gui_play.icon != icon:
+            self.gui_play.icon = icon
+
+    def _sync_time_slider(self) -> None:
+        """The slider spans the shown plan (0 .. its duration); without one it is disabled."""
+        tl = self.timeline
+        top = max(round(tl.duration, 2), 0.01) if tl is not None else 1.0
+        self._quiet_set(self.gui_time, round(min(self.t, top), 2))
+        if self.gui_time.max != top:
+            self.gui_time.max = top
+        if self.gui_time.disabled != (tl is None):
+            self.gui_time.disabled = tl is None
 
     def _play_loop(self) -> None:
         last = time.monotonic()
@@ -1135,7 +1203,8 @@ class Studio:
                 self.set_time(t)
             except Exception:
                 log.exception("playback")
-                self.playing = False
+                with self._lock:
+                    self._set_playing(False)
 
     def _on_layer(self, ev, name: str) -> None:
         with self._lock:
@@ -1343,9 +1412,8 @@ class Studio:
             self.check, self._sim_urdf = None, None
             self.timeline = Timeline(plan, self._robot_model())
             self._poses = None
-            self.playing = False
-            self.gui_play.label = "Play"
-            self.gui_time.max = max(round(self.timeline.duration, 2), 0.01)
+            self._set_playing(False)
+            self._sync_time_slider()
             self._draw_plan()
             self._start_reference_poses(self.timeline)
             self.set_time(0.0)
@@ -1389,31 +1457,16 @@ class Studio:
         p = self.plan
         if p is None:
             self.gui_status.content = "No plan yet: press **Plan**."
+            if self.job_id is None:  # an empty bar under "No plan yet"
+                self.gui_progress.value = 0.0
+                self.gui_progress.animated = False
             return
-        st = p["stats"]
-        n = sum(1 for f in p["footsteps"] if f["phase"] > 0)
-        stale = (
-            " — *scenario edited since; press Plan*" if self.plan_revision != self.revision else ""
+        self.gui_status.content = plan_status(
+            p,
+            self.timeline.duration if self.timeline else 0.0,
+            stale=self.plan_revision != self.revision,
+            interim=self.plan_interim,
         )
-        gap = f", gap {st['gap']:.1%}" if st.get("gap") is not None else ""
-        margin = ""
-        duration = self.timeline.duration if self.timeline else 0.0
-        if p.get("motion"):
-            margin = f", min CWC margin {min(p['motion']['cwc_margin']):.3g}"
-        goal = st.get("goal_error_m")
-        off = f", **{goal:.2f} m from the goal**" if goal is not None and goal > 0.02 else ""
-        self.gui_status.content = (
-            f"**{p['status']}**, {n} steps in {duration:.1f} s{off}{margin}  \n"
-            f"{st.get('solver', '')}: footsteps {st['footstep_solve_s']:.2f} s{gap}, "
-            f"motion {st['motion_solve_s']:.2f} s{stale}"
-        )
-        if self.plan_interim:
-            self.gui_status.content = (
-                f"**first plan** ({st.get('first_solution_s') or 0.0:.2f} s), {n} steps{off}; "
-                "the MIQPs are improving it …"
-            )
-        elif p.get("message"):
-            self.gui_status.content += f"  \n*{p['message'][:300]}*"
         c = self.check
         if c is not None:
             verdict = "**passed**" if c.get("ok") else "**failed**"
@@ -1439,16 +1492,77 @@ class Studio:
             t_keep, playing = self.t, self.playing
             self.playing = False
             ser = self.server.get_scene_serializer()
-            for t in np.arange(0.0, tl.duration + 1e-9, 1.0 / fps):
-                self.set_time(float(t))
-                ser.insert_sleep(1.0 / fps)
-            html = ser.as_html()
-            self.set_time(t_keep)
-            self.playing = playing
+            # the replay is for watching: the editing gizmos (start, goal, a selected region's
+            # handles, a polygon being drawn) are hidden in it, and shown again after
+            hidden = [
+                h
+                for name in EDIT_NODES
+                if (h := self.server.scene.get_handle_by_name(name)) is not None and h.visible
+            ]
+            hidden += [g for g in self._vertex_gizmos if g.visible]
+            try:
+                for h in hidden:
+                    h.visible = False
+                for t in np.arange(0.0, tl.duration + 1e-9, 1.0 / fps):
+                    self.set_time(float(t))
+                    ser.insert_sleep(1.0 / fps)
+                html = ser.as_html()
+            finally:
+                for h in hidden:
+                    h.visible = True
+                self.set_time(t_keep)
+                self.playing = playing
             return html
 
     def close(self) -> None:
         self._closed = True
+
+
+def _download(client, name: str, content: bytes) -> None:
+    """Save a file in the browser of the client who clicked: one click, no notice with a link
+    (viser's default, ``save_immediately=False``, shows a notice to click again)."""
+    client.send_file_download(name, content, save_immediately=True)
+
+
+def goal_note(goal_error_m: float | None) -> str:
+    """'final stance 9 cm from the goal' (mm under a centimetre); '' when not measured."""
+    if goal_error_m is None:
+        return ""
+    e = float(goal_error_m)
+    dist = f"{e * 100:.0f} cm" if e >= 0.01 else f"{e * 1000:.0f} mm"
+    return f"final stance {dist} from the goal"
+
+
+def plan_status(plan: dict, duration: float, *, stale: bool = False, interim: bool = False) -> str:
+    """The panel's status of a shown plan (markdown): its status, steps and goal error on the
+    first line (e.g. 'feasible, 84 steps in 21.0 s — final stance 9 cm from the goal'), its
+    message on the next, then the solver's times."""
+    st = plan["stats"]
+    n = sum(1 for f in plan["footsteps"] if f["phase"] > 0)
+    goal = goal_note(st.get("goal_error_m"))
+    goal = f" — {goal}" if goal else ""
+    if interim:
+        head = (
+            f"**first plan** ({st.get('first_solution_s') or 0.0:.2f} s), {n} steps{goal}; "
+            "the MIQPs are improving it …"
+        )
+    else:
+        head = f"**{plan['status']}**, {n} steps in {duration:.1f} s{goal}"
+    lines = [head]
+    if plan.get("message"):
+        msg = plan["message"]
+        lines.append(f"*{msg[:300] + (' …' if len(msg) > 300 else '')}*")
+    if not interim:
+        gap = f", gap {st['gap']:.1%}" if st.get("gap") is not None else ""
+        margin = ""
+        if plan.get("motion"):
+            margin = f", min CWC margin {min(plan['motion']['cwc_margin']):.3g}"
+        lines.append(
+            f"{st.get('solver', '')}: footsteps {st['footstep_solve_s']:.2f} s{gap}, "
+            f"motion {st['motion_solve_s']:.2f} s{margin}"
+            + (" — *scenario edited since; press Plan*" if stale else "")
+        )
+    return "  \n".join(lines)
 
 
 def _with_cursor(

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -173,10 +174,12 @@ class FakeInfo:
 class FakeRunner:
     """The JobRunner API (submit/get/cancel/wait) answering ``hand_plan`` of the payload.
 
-    ``gate`` (an Event) holds each job in ``running`` until set, to test a second Plan.
+    ``gate`` (an Event) holds each job in ``running`` until set, to test a second Plan;
+    ``edit_plan`` (plan -> plan), if set, changes each answered plan (a missed goal, ...).
     """
 
     gate: threading.Event | None = None
+    edit_plan: Callable[[dict], dict] | None = None
     delay_s: float = 0.05
     jobs: dict = field(default_factory=dict)
     payloads: list = field(default_factory=list)
@@ -198,7 +201,11 @@ class FakeRunner:
             time.sleep(self.delay_s)
             if info.state == "cancelled":
                 return
-            info.result = hand_check(payload) if kind == "check" else hand_plan(payload)
+            if kind == "check":
+                info.result = hand_check(payload)
+            else:
+                plan = hand_plan(payload)
+                info.result = self.edit_plan(plan) if self.edit_plan else plan
             info.state, info.progress, info.message = "done", 1.0, "done"
             if on_update:
                 on_update(info)

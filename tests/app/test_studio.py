@@ -320,3 +320,121 @@ def test_drawn_robot_takes_the_checks_reference_pose(studio):
     node = studio.server.scene.get_handle_by_name("/robot")
     np.testing.assert_allclose(node.position, base, atol=1e-9)
     np.testing.assert_allclose(node.wxyz, wxyz, atol=1e-9)
+
+
+def edit_nodes(st: Studio) -> list[str]:
+    return nodes(st, "/edit")
+
+
+def test_switching_scenario_leaves_no_selection_drawing_or_plan(studio):
+    from terrains import scenarios as builtin
+
+    studio.load_document(builtin.load("stepping_stones-littledog"))
+    studio._select(2)
+    studio.show_plan(hand_plan(studio.scenario))
+    assert "region **2**" in studio.gui_sel.content and not studio.gui_delete.disabled
+    assert edit_nodes(studio)
+    studio.load_document(builtin.load("flat-littledog"))
+    assert studio.selected is None and studio.gui_sel.content == "none"
+    assert studio.gui_delete.disabled and studio.gui_height.disabled
+    assert not edit_nodes(studio) and studio._vertex_gizmos == []
+    assert studio.plan is None and not nodes(studio, "/plan")
+    assert len(nodes(studio, "/terrain/region_")) == 1
+    assert studio.gui_scenario.value == "flat-littledog"
+    # a region 0 selected (an index the new scenario has too) does not survive either
+    studio._select(0)
+    studio.start_drawing()
+    studio.add_draw_vertex((0.1, 0.1, 0.0))
+    studio.load_document(builtin.load("gaps-littledog"))
+    assert studio.selected is None and not edit_nodes(studio)
+    assert studio.drawing is None and not nodes(studio, "/drawing")
+    assert not studio.gui_draw.disabled and studio.gui_finish.disabled
+    assert len(nodes(studio, "/terrain/region_")) == 5
+
+
+def test_upload_clears_the_selection_and_the_dropdown_names_the_file(studio):
+    import json
+
+    from viser._gui_handles import UploadedFile
+
+    studio._select(0)
+    doc = hand_plan("gaps-hexapod")["scenario"]
+    studio.gui_upload._impl.value = UploadedFile(name="mine.json", content=json.dumps(doc).encode())
+    studio._on_upload(Ev(FakeClient()))
+    assert studio.scenario["robot"] == "hexapod"
+    assert studio.selected is None and not edit_nodes(studio) and studio.gui_delete.disabled
+    assert studio.gui_scenario.value == "uploaded: mine.json"
+    assert studio.gui_scenario.options[0] == "uploaded: mine.json"
+    # picking a built-in drops the upload's entry
+    studio.gui_scenario.value = "flat-go2"
+    studio._on_pick_scenario(Ev(FakeClient()))
+    assert studio.scenario["robot"] == "go2" and studio.gui_scenario.value == "flat-go2"
+    assert "uploaded: mine.json" not in studio.gui_scenario.options
+
+
+def test_status_shows_the_goal_error_and_the_message():
+    from app.studio import goal_note, plan_status
+
+    plan = hand_plan("flat-littledog")
+    plan["status"], plan["message"] = "feasible", "final stance 0.09 m from the goal"
+    plan["stats"]["goal_error_m"] = 0.0912
+    n = sum(1 for f in plan["footsteps"] if f["phase"] > 0)
+    text = plan_status(plan, 12.0)
+    head, msg = text.split("  \n")[:2]
+    assert head == f"**feasible**, {n} steps in 12.0 s — final stance 9 cm from the goal"
+    assert msg == "*final stance 0.09 m from the goal*"
+    assert goal_note(0.004) == "final stance 4 mm from the goal" and goal_note(None) == ""
+    assert "from the goal" in plan_status(plan, 12.0, interim=True).split("  \n")[0]
+
+
+def test_status_panel_shows_the_goal_error_of_the_shown_plan(studio):
+    plan = hand_plan("flat-littledog")
+    plan["stats"]["goal_error_m"] = 0.09
+    studio.show_plan(plan)
+    first = studio.gui_status.content.split("  \n")[0]
+    assert "final stance 9 cm from the goal" in first
+    assert "*hand-built test plan*" in studio.gui_status.content
+
+
+def test_panel_follows_the_plan_slider_progress_and_play_button(studio):
+    import viser
+
+    studio.show_plan(hand_plan("flat-littledog", cycles=3))
+    long = studio.timeline.duration
+    assert studio.gui_time.max == pytest.approx(round(long, 2)) and not studio.gui_time.disabled
+    studio.show_plan(hand_plan("flat-littledog", cycles=1))
+    assert studio.gui_time.max == pytest.approx(round(studio.timeline.duration, 2))
+    assert studio.gui_time.max < long - 0.5
+    studio._on_play(Ev())
+    assert (studio.gui_play.label, studio.gui_play.icon) == ("Pause", viser.Icon.PLAYER_PAUSE)
+    studio._on_play(Ev())
+    assert (studio.gui_play.label, studio.gui_play.icon) == ("Play", viser.Icon.PLAYER_PLAY)
+    studio._on_play(Ev())
+    studio.show_plan(hand_plan("flat-littledog"))  # a new plan arrives paused, and says so
+    assert not studio.playing
+    assert (studio.gui_play.label, studio.gui_play.icon) == ("Play", viser.Icon.PLAYER_PLAY)
+    studio.gui_progress.value = 100.0  # as a finished job leaves it
+    studio._on_play(Ev())
+    studio.load_document(hand_plan("flat-go2")["scenario"])
+    assert studio.gui_status.content.startswith("No plan yet")
+    assert studio.gui_progress.value == 0.0
+    assert studio.gui_time.disabled and studio.gui_time.value == 0.0
+    assert (studio.gui_play.label, studio.gui_play.icon) == ("Play", viser.Icon.PLAYER_PLAY)
+
+
+def test_downloads_save_at_once_and_the_replay_hides_the_gizmos(studio):
+    calls = []
+
+    class Client(FakeClient):
+        def send_file_download(self, name, content, *a, **k):
+            calls.append((name, k.get("save_immediately", a[1] if len(a) > 1 else False)))
+
+    studio.show_plan(hand_plan("flat-littledog"))
+    studio._select(0)
+    for f in (studio._on_download_scenario, studio._on_download_plan, studio._on_download_replay):
+        f(Ev(Client()))
+    assert [c[1] for c in calls] == [True, True, True]
+    # the gizmos are back for the live clients after the replay is made
+    for name in ("/start", "/goal"):
+        assert studio.server.scene.get_handle_by_name(name).visible
+    assert all(g.visible for g in studio._vertex_gizmos)
