@@ -47,7 +47,8 @@ TINY = {
     # plans depend on the speed of the run, and the engines' rows differ
     "limits": {"plan_time_s": 30, "case_time_s": 120},
 }
-CRASH = "f0-flat-0001-littledog"
+CRASH = "f0-flat-0002-littledog"  # its worker aborts (SIGABRT)
+ONCE = "f0-flat-0001-littledog"  # on Ray, its first worker aborts
 
 
 def _tiny(**changes) -> dict:
@@ -271,8 +272,9 @@ def test_generated_terrains_are_valid_scenarios(case):
 
 @pytest.mark.slow
 def test_ray_gives_the_local_rows(local_run, tmp_path):
-    """The same sweep on a local Ray instance (2 CPUs): the same rows for the same seed; the
-    case whose worker dies once is retried by Ray and finishes."""
+    """The same sweep on a local Ray instance (2 CPUs): the same rows for the same seed; a case
+    whose worker dies once is retried by Ray and finishes with the local rows; a case whose
+    worker dies every time is recorded as crashed after Ray's retries."""
     ray = pytest.importorskip("ray")
     out, local = local_run
     marker = tmp_path / "died-once"
@@ -280,14 +282,15 @@ def test_ray_gives_the_local_rows(local_run, tmp_path):
     t0 = time.monotonic()
     s = run_sweep(
         parse_sweep(TINY), tmp_path / "ray", engine="ray", workers=2, report=False,
-        progress=False, diagnostics={CRASH: f"abort_once:{marker}"},
+        progress=False, diagnostics={ONCE: f"abort_once:{marker}", CRASH: "abort"},
     )  # fmt: skip
     assert time.monotonic() - t0 < 90
     assert not ray.is_initialized()  # the instance it started is shut down
     assert marker.exists()  # the first attempt died
     assert {r["engine"] for r in s.rows} == {"ray"}
     keep = [i for i, r in enumerate(local.rows) if r["case_id"] != CRASH]
+    assert [s.rows[i]["case_id"] for i in keep][-1] == ONCE  # the retried case compared too
     assert _same([s.rows[i] for i in keep]) == _same([local.rows[i] for i in keep])
-    retried = [r for r in s.rows if r["case_id"] == CRASH]
-    assert [r["outcome"] for r in retried] != ["crashed", "crashed"]
-    assert all(r["plan_status"] in ("optimal", "feasible") for r in retried)
+    crashed = [r for r in s.rows if r["case_id"] == CRASH]
+    assert [r["outcome"] for r in crashed] == ["crashed", "crashed"]
+    assert crashed[0]["attempts"] == 3 and "3 attempts" in crashed[0]["reason"]
