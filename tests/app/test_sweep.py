@@ -294,3 +294,20 @@ def test_ray_gives_the_local_rows(local_run, tmp_path):
     crashed = [r for r in s.rows if r["case_id"] == CRASH]
     assert [r["outcome"] for r in crashed] == ["crashed", "crashed"]
     assert crashed[0]["attempts"] == 3 and "3 attempts" in crashed[0]["reason"]
+
+
+@pytest.mark.slow
+def test_ray_records_a_case_past_its_time_limit(tmp_path):
+    """On Ray a case past ``case_time_s`` is cancelled and recorded; the sweep ends."""
+    pytest.importorskip("ray")
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    doc = _tiny(limits={"plan_time_s": 30, "case_time_s": 2.0})
+    doc["families"][0]["count"] = 1
+    t0 = time.monotonic()
+    s = run_sweep(
+        parse_sweep(doc), tmp_path / "ray", engine="ray", workers=1, report=False,
+        progress=False, diagnostics={"f0-flat-0000-littledog": "sleep"},
+    )  # fmt: skip
+    assert time.monotonic() - t0 < 60
+    assert [r["outcome"] for r in s.rows] == ["timeout", "timeout"]
+    assert {r["engine"] for r in s.rows} == {"ray"} and "2 s" in s.rows[0]["reason"]
