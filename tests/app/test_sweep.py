@@ -154,6 +154,7 @@ def test_resume_after_ctrl_c_runs_only_the_missing_cases(tmp_path):
     _o, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
     assert "interrupted" in err
+    assert re.search(r"1/2 cases .*, ETA \d+m\d\ds", err), err  # the progress line on stderr
     with open(out / "results.csv") as f:
         assert [r["case_id"] for r in csv.DictReader(f)] == ["f0-flat-0000-littledog"] * 2
     assert not (out / "cases" / "f0-flat-0001-littledog" / "result.json").exists()
