@@ -111,10 +111,9 @@ def stances(draw):
     P = np.array(pts) + np.array([draw(st.floats(-2, 2)), draw(st.floats(-2, 2)), 0.0])
     if np.min([np.linalg.norm(P[i] - P[j]) for i in range(n) for j in range(i)]) < 0.02:
         P[:, 0] += np.arange(n) * 0.05  # keep feet apart
-    tilts = draw(
-        st.lists(st.tuples(st.floats(-0.4, 0.4), st.floats(-0.4, 0.4)), min_size=n, max_size=n)
-    )
-    assume(all(t == 0.0 or abs(t) > 1e-3 for ab in tilts for t in ab))  # see below
+    # a tilt is 0 or at least 1e-3 rad (nearly parallel normals: see below)
+    tilt = st.one_of(st.just(0.0), st.floats(1e-3, 0.4), st.floats(-0.4, -1e-3))
+    tilts = draw(st.lists(st.tuples(tilt, tilt), min_size=n, max_size=n))
     N = np.array([[np.sin(a), np.sin(b), 1.0] for a, b in tilts])
     N /= np.linalg.norm(N, axis=1, keepdims=True)
     mus = draw(st.lists(st.floats(0.3, 1.2), min_size=n, max_size=n))
