@@ -153,9 +153,14 @@ def with_robot_enum(schema: dict) -> dict:
 
 def schemas() -> dict[str, dict]:
     """JSON schemas of the published documents, by file name."""
+    from app.sweep.spec import schema as sweep_schema
+    from sim.document import CheckResult
+
     return {
         "scenario.schema.json": with_robot_enum(Scenario.model_json_schema()),
         "plan.schema.json": with_robot_enum(Plan.model_json_schema()),
+        "check.schema.json": CheckResult.model_json_schema(),
+        "sweep.schema.json": sweep_schema(),
     }
 
 
