@@ -56,7 +56,7 @@ PLAY_BUTTON = {
 }
 
 #: scene nodes that are editing tools, not part of the plan (hidden in the replay)
-EDIT_NODES = ("/start", "/goal", "/drawing/vertices", "/drawing/edges")
+EDIT_NODES = ("/start", "/goal", "/edit", "/drawing")  # /edit: a selected region's handles
 
 LAYERS = (
     "terrain",
@@ -614,6 +614,8 @@ class Studio:
             h.disabled = not editable
         if not editable:
             self.gui_sel.content = "none"
+            for h in (self.gui_height, self.gui_tilt_x, self.gui_tilt_y, self.gui_mu):
+                self._quiet_set(h, 0.0)  # no values of a region that is not selected
             return
         r = self.scenario["regions"][index]
         pose = geo.region_pose(r["vertices"])
@@ -1170,10 +1172,11 @@ class Studio:
         """Play or pause; the button's label and icon always say what a click does."""
         self.playing = playing
         label, icon = PLAY_BUTTON[playing]
-        if self.gui_play.label != label:
-            self.gui_play.label = label
-        if self.gui_play.icon != icon:
-            self.gui_play.icon = icon
+        with self.server.atomic():  # one update: never a pause icon beside "Play"
+            if self.gui_play.icon != icon:
+                self.gui_play.icon = icon
+            if self.gui_play.label != label:
+                self.gui_play.label = label
 
     def _sync_time_slider(self) -> None:
         """The slider spans the shown plan (0 .. its duration); without one it is disabled."""
@@ -1342,6 +1345,7 @@ class Studio:
                 self.gui_status.content = f"{what} failed: {info.error}"
                 self._notify(None, f"{what} failed", f"{info.error}", "red", None)
                 return
+            self.gui_progress.value = 100.0  # done: a full bar (emptied when the plan goes)
             if kind == "plan":
                 self.show_plan(info.result, revision)
             else:
@@ -1499,7 +1503,6 @@ class Studio:
                 for name in EDIT_NODES
                 if (h := self.server.scene.get_handle_by_name(name)) is not None and h.visible
             ]
-            hidden += [g for g in self._vertex_gizmos if g.visible]
             try:
                 for h in hidden:
                     h.visible = False

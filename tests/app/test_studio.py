@@ -337,6 +337,7 @@ def test_switching_scenario_leaves_no_selection_drawing_or_plan(studio):
     studio.load_document(builtin.load("flat-littledog"))
     assert studio.selected is None and studio.gui_sel.content == "none"
     assert studio.gui_delete.disabled and studio.gui_height.disabled
+    assert studio.gui_height.value == 0.0 and studio.gui_tilt_x.value == 0.0
     assert not edit_nodes(studio) and studio._vertex_gizmos == []
     assert studio.plan is None and not nodes(studio, "/plan")
     assert len(nodes(studio, "/terrain/region_")) == 1

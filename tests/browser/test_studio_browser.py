@@ -200,3 +200,186 @@ def test_replay_file_opens_without_the_server(browser, studio, tmp_path):
     wait_nodes(page, "/plan/com", "/plan/footholds/LF", "/robot")
     shot(page, "10_replay_offline.png")
     page.close()
+
+
+# ----------------------------------------------------------------- panel state (issue 12)
+def pick_scenario(page, name: str) -> None:
+    """Choose ``name`` in the Scenario dropdown as a user does (open it, click the option)."""
+    box = page.get_by_label("Built-in", exact=True)
+    box.click()
+    page.get_by_role("option", name=name, exact=True).click()
+
+
+def edit_nodes(page) -> list[str]:
+    return [n for n in page.evaluate(NODES) if n.startswith("/edit")]
+
+
+def panel_text(page) -> str:
+    return page.locator("body").inner_text()
+
+
+def test_scenario_switch_leaves_no_selection_or_gizmo_behind(browser, studio):
+    page = open_page(browser, studio)
+    with studio._lock:  # a region selected, as a click on it does (test_studio covers clicks)
+        studio._select(2)
+    page.get_by_text("region 2, 4 corners").first.wait_for(timeout=WAIT_MS)
+    wait_nodes(page, "/edit/move", "/edit/vertex_0")
+    delete = page.get_by_role("button", name="Delete region", exact=True)
+    assert delete.is_enabled()
+    pick_scenario(page, "flat-littledog")
+    page.wait_for_function(
+        f"() => ({NODES})().filter(k => k.startsWith('/terrain/region_')).length === 1",
+        timeout=WAIT_MS,
+    )
+    page.wait_for_function(f"() => !({NODES})().some(k => k.startsWith('/edit'))", timeout=WAIT_MS)
+    page.get_by_text("region 2, 4 corners").wait_for(state="detached", timeout=WAIT_MS)
+    assert delete.is_disabled()
+    assert studio.scenario["name"] == "flat-littledog" and studio.selected is None
+    names = page.evaluate(NODES)
+    assert "/robot" in names and "/start" in names and "/goal" in names
+    assert page.get_by_label("Built-in", exact=True).input_value() == "flat-littledog"
+    shot(page, "11_scenario_switched.png")
+    page.close()
+
+
+def test_a_plan_missing_its_goal_shows_the_goal_error_and_message(browser, studio):
+    def missed(plan: dict) -> dict:
+        plan["status"], plan["message"] = "feasible", "the final stance is 0.09 m from the goal"
+        plan["stats"]["goal_error_m"] = 0.09
+        return plan
+
+    studio.runner.edit_plan = missed
+    page = open_page(browser, studio)
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF")
+    n = sum(1 for f in studio.plan["footsteps"] if f["phase"] > 0)
+    page.get_by_text(
+        f"feasible, {n} steps in {studio.timeline.duration:.1f} s — final stance 9 cm from the goal"
+    ).first.wait_for(timeout=WAIT_MS)
+    page.get_by_text("the final stance is 0.09 m from the goal").first.wait_for(timeout=WAIT_MS)
+    shot(page, "12_goal_missed_status.png")
+    page.close()
+
+
+def button_icon(page, label: str) -> str:
+    """The class of the icon drawn on the button named ``label`` (tabler icon name)."""
+    button = page.get_by_role("button", name=label, exact=True)
+    return button.locator("svg").first.get_attribute("class") or ""
+
+
+def time_slider_max(page) -> float:
+    label = page.locator("label", has_text="Time [s]").first
+    uuid = label.get_attribute("for")
+    return float(page.locator(f"[id='{uuid}'] [role=slider]").get_attribute("aria-valuemax"))
+
+
+def progress_value(page) -> float:
+    return float(page.get_by_role("progressbar").first.get_attribute("aria-valuenow") or "nan")
+
+
+def test_panel_follows_the_plan_slider_progress_play_button_and_upload(browser, studio, tmp_path):
+    import json
+
+    page = open_page(browser, studio)
+    studio.runner.edit_plan = lambda p: hand_plan_cycles(p, 3)
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF")
+    long = round(studio.timeline.duration, 2)
+    page.wait_for_function(
+        "(m) => [...document.querySelectorAll('[role=slider]')]"
+        ".some(s => Math.abs(+s.getAttribute('aria-valuemax') - m) < 1e-6)",
+        arg=long,
+        timeout=WAIT_MS,
+    )
+    assert time_slider_max(page) == pytest.approx(long)
+    studio.runner.edit_plan = lambda p: hand_plan_cycles(p, 1)
+    click_button(page, "Plan")
+    short = None
+    end = time.monotonic() + WAIT_MS / 1000
+    while time.monotonic() < end:
+        if studio.timeline is not None and round(studio.timeline.duration, 2) < long:
+            short = round(studio.timeline.duration, 2)
+            break
+        time.sleep(0.05)
+    assert short is not None
+    page.wait_for_function(
+        "(m) => [...document.querySelectorAll('[role=slider]')]"
+        ".some(s => Math.abs(+s.getAttribute('aria-valuemax') - m) < 1e-6)",
+        arg=short,
+        timeout=WAIT_MS,
+    )
+    assert time_slider_max(page) == pytest.approx(short)
+    # Play then Pause: the label and the icon agree each time
+    click_button(page, "Play")
+    page.get_by_role("button", name="Pause", exact=True).wait_for(timeout=WAIT_MS)
+    assert "player-pause" in button_icon(page, "Pause")
+    click_button(page, "Pause")
+    page.get_by_role("button", name="Play", exact=True).wait_for(timeout=WAIT_MS)
+    assert "player-play" in button_icon(page, "Play")
+    assert progress_value(page) == pytest.approx(100.0)
+    # a switch: "No plan yet" under an empty bar
+    pick_scenario(page, "flat-littledog")
+    page.get_by_text("No plan yet").first.wait_for(timeout=WAIT_MS)
+    page.wait_for_function(
+        "() => +document.querySelector('[role=progressbar]').getAttribute('aria-valuenow') === 0",
+        timeout=WAIT_MS,
+    )
+    # an upload: the dropdown names the file, not the built-in it replaced
+    doc = dict(studio.scenario, name="my-walk")
+    path = tmp_path / "my_walk.json"
+    path.write_text(json.dumps(doc))
+    page.locator("input[type=file]").first.set_input_files(str(path))
+    page.get_by_text("Scenario loaded").first.wait_for(timeout=WAIT_MS)
+    box = page.get_by_label("Built-in", exact=True)
+    page.wait_for_function(
+        "(id) => document.getElementById(id).value === 'uploaded: my_walk.json'",
+        arg=box.get_attribute("id"),
+        timeout=WAIT_MS,
+    )
+    assert box.input_value() == "uploaded: my_walk.json"
+    shot(page, "13_uploaded_no_plan.png")
+    page.close()
+
+
+def hand_plan_cycles(plan: dict, cycles: int) -> dict:
+    from tests.app.studio_fixtures import hand_plan
+
+    return hand_plan(plan["scenario"], cycles=cycles)
+
+
+def test_downloads_are_single_clicks_and_the_replay_has_no_gizmos(browser, studio, tmp_path):
+    page = open_page(browser, studio)
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF")
+    with studio._lock:  # a selected region: its gizmos are in the live scene
+        studio._select(2)
+    wait_nodes(page, "/edit/move")
+    page.get_by_text("Download", exact=True).first.click()  # open the folder
+    files = {}
+    for label in ("Scenario (.json)", "Plan (.json)", "Replay (.html)"):
+        with page.expect_download(timeout=WAIT_MS) as dl:
+            click_button(page, label)
+        d = dl.value
+        target = tmp_path / d.suggested_filename
+        d.save_as(str(target))
+        files[label] = target
+    assert files["Scenario (.json)"].name == "stepping_stones-littledog.json"
+    assert files["Plan (.json)"].name == "stepping_stones-littledog.plan.json"
+    assert "window.__VISER_EMBED_DATA__" in files["Replay (.html)"].read_text()
+    # no notice holding a second download button
+    assert page.get_by_role("button", name="stepping_stones-littledog.json").count() == 0
+    # the live scene keeps its gizmos; the replay shows none
+    names = page.evaluate(NODES)
+    assert "/start" in names and "/edit/move" in names
+    replay = browser.new_page(viewport={"width": 1200, "height": 800})
+    replay.goto(files["Replay (.html)"].as_uri())
+    wait_nodes(replay, "/plan/com", "/plan/footholds/LF", "/robot")
+    shown = replay.evaluate(
+        "() => Object.entries(window.__viserSceneTree.getState())"
+        ".filter(([k, v]) => v && v.effectiveVisibility !== false).map(([k]) => k)"
+    )
+    gizmos = [n for n in shown if (n + "/").split("/")[1] in ("start", "goal", "edit", "drawing")]
+    assert gizmos == [], gizmos
+    shot(replay, "14_replay_without_gizmos.png")
+    replay.close()
+    page.close()
