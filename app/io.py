@@ -7,7 +7,7 @@ import os
 import stat
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
@@ -15,6 +15,8 @@ from planner.errors import ScenarioError
 from planner.plan import Plan
 from planner.scenario import Scenario
 from terrains import scenarios as builtin
+
+M = TypeVar("M", bound=BaseModel)
 
 SCHEMA_DIR = Path(__file__).resolve().parent.parent / "static" / "schemas"
 
@@ -38,14 +40,20 @@ def scenario_error(e: ValidationError) -> ScenarioError:
     return ScenarioError(field_path(tuple(err["loc"])), msg + more)
 
 
-def parse_scenario(doc: Any) -> Scenario:
-    """Validate a scenario from a dict or JSON text; raises :class:`ScenarioError`."""
+def parse_document(model: type[M], doc: Any) -> M:
+    """Validate a ``model`` document from a dict or JSON text; :class:`ScenarioError` names the
+    field and the reason."""
     try:
         if isinstance(doc, str | bytes):
-            return Scenario.model_validate_json(doc)
-        return Scenario.model_validate(doc)
+            return model.model_validate_json(doc)
+        return model.model_validate(doc)
     except ValidationError as e:
         raise scenario_error(e) from None
+
+
+def parse_scenario(doc: Any) -> Scenario:
+    """Validate a scenario from a dict or JSON text; raises :class:`ScenarioError`."""
+    return parse_document(Scenario, doc)
 
 
 def load_scenario(path_or_name: str | os.PathLike) -> Scenario:

@@ -21,7 +21,6 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    ValidationError,
     ValidationInfo,
     field_validator,
     model_validator,
@@ -329,14 +328,9 @@ def _validate(doc: dict, where: str, parse) -> None:
 
 def parse_sweep(doc: Any) -> Sweep:
     """Validate a sweep from a dict or JSON text; :class:`ScenarioError` names the field."""
-    from app.io import scenario_error
+    from app.io import parse_document
 
-    try:
-        if isinstance(doc, str | bytes):
-            return Sweep.model_validate_json(doc)
-        return Sweep.model_validate(doc)
-    except ValidationError as e:
-        raise scenario_error(e) from None
+    return parse_document(Sweep, doc)
 
 
 def load_sweep(path: str | os.PathLike) -> Sweep:
