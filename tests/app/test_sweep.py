@@ -143,6 +143,9 @@ def test_resume_after_ctrl_c_runs_only_the_missing_cases(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "app.cli", "sweep", str(spec), "-o", str(out), "--workers", "1"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        # as from a terminal: in the full suite the CLI once ran on through its SIGINT (an
+        # ignored signal is inherited: something earlier in the worker process may ignore it)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     ids = [f"f0-flat-{i:04d}-littledog" for i in range(3)]
     first = out / "cases" / ids[0] / "result.json"
