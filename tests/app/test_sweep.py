@@ -143,8 +143,8 @@ def test_resume_after_ctrl_c_runs_only_the_missing_cases(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "app.cli", "sweep", str(spec), "-o", str(out), "--workers", "1"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        # as from a terminal: in the full suite the CLI once ran on through its SIGINT (an
-        # ignored signal is inherited: something earlier in the worker process may ignore it)
+        # as from a terminal: a suite started in the background (`make test &`) runs with SIGINT
+        # ignored, which every child inherits, and the CLI then ran on through the SIGINT
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     ids = [f"f0-flat-{i:04d}-littledog" for i in range(3)]
