@@ -264,22 +264,22 @@ def expand(spec: Sweep, base_dir: str | os.PathLike = ".") -> list[Case]:
                 diff = FAMILIES[f.family].difficulty
                 out.append(
                     Case(
-                        f"{case}-{robot}",
-                        case,
-                        f.family,
-                        robot,
-                        k,
-                        seed,
-                        full,
-                        diff,
-                        full[diff],
-                        push,
-                        mu_scale,
-                        doc,
-                        list(spec.motions),
-                        check,
-                        spec.limits.case_time_s,
-                    )  # fmt: skip
+                        id=f"{case}-{robot}",
+                        case=case,
+                        source=f.family,
+                        robot=robot,
+                        index=k,
+                        seed=seed,
+                        params=full,
+                        difficulty_name=diff,
+                        difficulty=full[diff],
+                        push=push,
+                        mu_scale=mu_scale,
+                        scenario=doc,
+                        motions=list(spec.motions),
+                        check=check,
+                        time_limit_s=spec.limits.case_time_s,
+                    )
                 )
     for i, s in enumerate(spec.scenarios):
         try:
@@ -299,22 +299,22 @@ def expand(spec: Sweep, base_dir: str | os.PathLike = ".") -> list[Case]:
             robot = str(doc.get("robot", ""))
             out.append(
                 Case(
-                    f"{case}-{robot}",
-                    case,
-                    stem,
-                    robot,
-                    k,
-                    seed,
-                    {},
-                    "push",
-                    push,
-                    push,
-                    mu_scale,
-                    doc,
-                    list(spec.motions),
-                    check,
-                    spec.limits.case_time_s,
-                )  # fmt: skip
+                    id=f"{case}-{robot}",
+                    case=case,
+                    source=stem,
+                    robot=robot,
+                    index=k,
+                    seed=seed,
+                    params={},
+                    difficulty_name="push",
+                    difficulty=push,
+                    push=push,
+                    mu_scale=mu_scale,
+                    scenario=doc,
+                    motions=list(spec.motions),
+                    check=check,
+                    time_limit_s=spec.limits.case_time_s,
+                )
             )
     return out
 
