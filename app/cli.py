@@ -7,10 +7,11 @@ one-line reason on stderr when the input was invalid.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
-from planner.errors import LegstudioError
+from planner.errors import LegstudioError, ScenarioError
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -106,8 +107,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from app.sweep.spec import load_sweep
 
     if args.address and args.engine != "ray":
-        from planner.errors import ScenarioError
-
         raise ScenarioError("--address", "joins a Ray cluster: give --engine ray too")
     spec = load_sweep(args.spec)
     workers = args.workers or 1
@@ -123,6 +122,71 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         + f"; {s.outdir / 'results.csv'}, {s.outdir / 'report.html'}"
     )
     return 0
+
+
+def _cmd_terrain(args: argparse.Namespace) -> int:
+    from app.io import parse_scenario, save_document
+    from app.jobs import preflight_plan
+    from terrains.convert import scenario_from_surface
+    from terrains.heightmap import TerrainError
+
+    out = Path(args.output)
+    extra = {} if args.min_height is None else {"min_height": args.min_height}
+    try:
+        conv = scenario_from_surface(
+            args.file,
+            robot=args.robot,
+            start=args.start,
+            goal=args.goal,
+            resolution=args.resolution,
+            origin=args.origin,
+            z_scale=args.z_scale,
+            friction=args.friction,
+            max_footsteps=args.max_footsteps,
+            relative_to=out.parent,
+            **extra,
+        )
+    except TerrainError as e:
+        raise ScenarioError(e.field, e.reason) from None
+    scenario = parse_scenario(conv.document)
+    preflight_plan(scenario)  # start and goal stand on the regions (names the one that does not)
+    save_document(out, scenario)
+    seg, hm = conv.segmentation, conv.heightmap
+    area = sum(r.area_xy for r in seg.regions)
+    print(
+        f"{out}: {len(seg.regions)} regions ({area:.2f} m^2) from {len(seg.patches)} planar "
+        f"patches of a {hm.shape[1]} x {hm.shape[0]} grid at {1000 * hm.resolution:g} mm, "
+        f"{scenario.max_footsteps} footsteps, segmented in {sum(seg.timings.values()):.2f} s"
+        + (f"; dropped {seg.dropped['sliver']} slivers" if seg.dropped.get("sliver") else "")
+        + (f", {seg.dropped['limit']} beyond 200 regions" if seg.dropped.get("limit") else "")
+    )
+    return 0
+
+
+def _floats(n: int, what: str):
+    """An argparse type: ``n`` comma-separated finite numbers (``what`` names them)."""
+
+    def parse(text: str) -> tuple[float, ...]:
+        parts = text.split(",")
+        try:
+            vals = tuple(float(v) for v in parts)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if len(vals) != n or not all(math.isfinite(v) for v in vals):
+            raise argparse.ArgumentTypeError(f"expected {what} (finite numbers), got {text!r}")
+        return vals
+
+    return parse
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return v
 
 
 def _push_speed(text: str) -> float:
@@ -143,6 +207,12 @@ def _positive_int(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
     return n
+
+
+def robots_ids() -> list[str]:
+    import robots
+
+    return list(robots.available())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -185,7 +255,11 @@ def build_parser() -> argparse.ArgumentParser:
     ss.add_argument("--port", type=int, default=8080)
     ss.add_argument("--api-port", type=int, default=8000)
     ss.add_argument("--host", default="127.0.0.1")
-    ss.add_argument("--scenario", default="stepping_stones-littledog")
+    ss.add_argument(
+        "--scenario",
+        default="stepping_stones-littledog",
+        help="a built-in scenario name or a SCENARIO.json file (e.g. a sweep's failed case)",
+    )
     ss.set_defaults(func=_cmd_studio)
 
     sv = sub.add_parser("serve", help="the REST API alone")
@@ -212,6 +286,43 @@ def build_parser() -> argparse.ArgumentParser:
         help="cases at once (default 1; a cluster runs one per CPU)",
     )
     sw.set_defaults(func=_cmd_sweep)
+    st = sub.add_parser(
+        "terrain", help="a heightmap or mesh as a scenario of convex regions (docs/terrain.md)"
+    )
+    st.add_argument("file", help="heightmap .npy / 16-bit .png (H[iy, ix]) or mesh .stl/.obj/.ply")
+    st.add_argument("-o", "--output", required=True, help="SCENARIO.json to write")
+    st.add_argument("--robot", required=True, choices=robots_ids(), help="built-in robot id")
+    st.add_argument("--start", required=True, type=_floats(3, "X,Y,YAW"), help="X,Y,YAW [m, rad]")
+    st.add_argument("--goal", required=True, type=_floats(3, "X,Y,YAW"), help="X,Y,YAW [m, rad]")
+    st.add_argument(
+        "--resolution",
+        type=_positive_float,
+        default=None,
+        help="cell size [m] (required for a heightmap; a mesh's raster cell, default 0.01)",
+    )
+    st.add_argument(
+        "--origin",
+        type=_floats(2, "X,Y"),
+        default=None,
+        help="world X,Y of cell [0, 0] [m] (default 0,0; a mesh: its lower corner)",
+    )
+    st.add_argument(
+        "--z-scale", type=_positive_float, default=0.001, help="16-bit PNG: [m] per count"
+    )
+    st.add_argument("--friction", type=_positive_float, default=1.0, help="mu of the regions")
+    st.add_argument(
+        "--min-height",
+        type=float,
+        default=None,
+        help="surfaces below this are not steppable [m] (the floor under a course)",
+    )
+    st.add_argument(
+        "--max-footsteps",
+        type=_positive_int,
+        default=None,
+        help="horizon of stage 1 (default from the distance and the robot's reach)",
+    )
+    st.set_defaults(func=_cmd_terrain)
     sj = sub.add_parser("schemas", help="write the JSON schemas of the documents")
     sj.add_argument("--dir")
     sj.set_defaults(func=_cmd_schemas)

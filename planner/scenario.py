@@ -122,6 +122,22 @@ class SolverSettings(StrictModel):
     strategy: Literal["anytime", "exact"] = "anytime"
 
 
+class TerrainRef(StrictModel):
+    """The surface a scenario's regions were segmented from (``legstudio terrain``,
+    docs/terrain.md), so a plan can be checked on the real surface rather than on its
+    regions. Optional: a scenario of hand-drawn regions has none."""
+
+    # the terrain file, relative to the scenario file's folder (or absolute)
+    file: Annotated[str, Field(min_length=1, max_length=1000)]
+    kind: Literal["heightmap", "mesh"]
+    resolution: Annotated[float, Field(gt=0, le=10.0)]  # cell size of the heightmap [m]
+    origin: Point2  # world (x, y) of the centre of cell H[0, 0] [m]
+    z_scale: Annotated[float, Field(gt=0, le=1.0)] = 0.001  # 16-bit PNG: [m] per count
+    z_offset: Coord = 0.0  # 16-bit PNG: height of count 0 [m]
+    # SHA-256 of the file's bytes (hex): the surface segmented, or not
+    sha256: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")] | None = None
+
+
 class Scenario(StrictModel):
     """A planning request: robot, terrain, start, goal, horizon, costs and settings."""
 
@@ -137,6 +153,8 @@ class Scenario(StrictModel):
     costs: Costs = Costs()
     motion: MotionSettings = MotionSettings()
     solver: SolverSettings = SolverSettings()
+    # the source surface of segmented regions; left out of the document when there is none
+    terrain: TerrainRef | None = Field(default=None, exclude_if=lambda v: v is None)
 
     @field_validator("regions")
     @classmethod

@@ -491,14 +491,12 @@ def convex_pieces(poly, tol: float) -> list:
 
     if poly.is_empty or poly.area <= 0:
         return []
-    step = 0.25 * tol
+    grown = poly.buffer(1.001 * tol, quad_segs=4)
 
     def fits(g) -> bool:
-        """The hull of ``g`` lies within ``tol`` of ``poly``: its boundary, sampled every
-        quarter ``tol``, is nowhere farther than ``tol`` from ``poly``."""
-        ring = shapely.segmentize(g.convex_hull.exterior, step)
-        pts = shapely.points(shapely.get_coordinates(ring))
-        return float(np.max(shapely.distance(pts, poly))) <= tol
+        """The hull of ``g`` lies within ``tol`` of ``poly`` (inside ``poly`` grown by ``tol``:
+        no notch deeper than ``tol``, no hole of ``poly`` under it)."""
+        return bool(grown.contains(g.convex_hull))
 
     if fits(poly):
         return [poly.convex_hull]

@@ -80,8 +80,9 @@ def stairs(
     *, steps: int = 3, rise: float = 0.04, run: float = 0.25, landing: float = 0.4,
     width: float = 0.8, resolution: float = 0.01, noise: float = 0.0, seed: int = 0,
 ) -> Surface:  # fmt: skip
-    """A bottom landing from x = 0, ``steps`` treads of ``run`` rising ``rise`` each (vertical
-    risers), a top landing of ``landing`` (y in ±``width`` / 2)."""
+    """A bottom landing from x = 0, ``steps`` treads of ``run`` and a top landing of
+    ``landing``, each ``rise`` above the one before (vertical risers; the top landing at
+    ``(steps + 1) rise``), y in ±``width`` / 2."""
     x_end = 2 * landing + steps * run
     origin, X, Y = _grid((0.0, -0.5 * width, x_end, 0.5 * width), resolution)
     edges = [0.0, landing] + [landing + k * run for k in range(1, steps + 1)] + [x_end]

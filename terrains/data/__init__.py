@@ -1,0 +1,52 @@
+"""Bundled terrain examples: small heightmaps (``.npy``, float32 heights [m], ``H[iy, ix]``)
+made by ``python -m terrains.data`` from :mod:`terrains.surfaces` with fixed seeds (README.md
+beside this file). :data:`EXAMPLES` holds what ``legstudio terrain`` needs for each: the cell
+size, the origin, a start and goal for LittleDog and the floor limit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+DATA_DIR = Path(__file__).resolve().parent
+
+#: name -> file, resolution [m], origin [m], start and goal (x, y, yaw) [m, rad] for
+#: LittleDog, min_height [m] (None: every surface counts), max_footsteps (absent: the
+#: default), what it is
+EXAMPLES: dict[str, dict] = {
+    "stones_course": dict(
+        file="stones_course.npy",
+        resolution=0.01,
+        origin=(0.005, -0.445),
+        start=(0.2, 0.0, 0.0),
+        goal=(1.72, 0.0, 0.0),
+        min_height=-0.15,
+        max_footsteps=120,
+        description="a scanned-like stepping-stone course: 3 x 4 stones 22 cm wide, 6 cm "
+        "gaps, up to 3 cm high, turned slightly, 1.5 mm height noise and a few missing "
+        "cells (NaN), the floor 30 cm below",
+    ),
+    "stairs_landing": dict(
+        file="stairs_landing.npy",
+        resolution=0.01,
+        origin=(0.005, -0.345),
+        start=(0.2, 0.0, 0.0),
+        goal=(1.26, 0.0, 0.0),
+        min_height=None,
+        description="a landing, 3 treads of 22 cm and a top landing, each 3 cm up; noise 1.5 mm",
+    ),
+    "ramp_curb": dict(
+        file="ramp_curb.npy",
+        resolution=0.01,
+        origin=(0.005, -0.345),
+        start=(0.2, 0.0, 0.0),
+        goal=(1.1, -0.1, 0.0),
+        min_height=None,
+        description="a landing, a 0.15 rad ramp 50 cm long, a top landing with a 3 cm curb "
+        "10 cm wide along its left side; 1.5 mm noise",
+    ),
+}
+
+
+def path(name: str) -> Path:
+    """The file of example ``name``."""
+    return DATA_DIR / EXAMPLES[name]["file"]
