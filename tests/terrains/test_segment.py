@@ -239,3 +239,15 @@ def test_for_robot_limits():
     assert math.tan(p.max_slope) == pytest.approx(0.4)
     assert p.min_width == pytest.approx(2 * go2.foot_radius)
     assert SegmentParams.for_robot(go2, plane_tol=0.02).plane_tol == 0.02
+
+
+def test_floor_around_the_stones_hides_nothing():
+    """Without a floor limit the floor between the stones is steppable too: its pieces go
+    around the stones (no piece of the floor under a stone: the scenario would refuse it)."""
+    surf = surfaces.stones(noise=NOISE)
+    seg = segment(surf.heightmap, SegmentParams.for_robot(LITTLEDOG))
+    floor = [r for r in seg.regions if abs(float(r.height_at(r.centroid[:2])) + 0.3) < 0.01]
+    assert floor and len(floor) < len(seg.regions)
+    for j in range(len(seg.regions)):
+        for i in range(j):
+            assert hidden_step(seg.regions[i], seg.regions[j]) <= 0.005
