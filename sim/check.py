@@ -14,14 +14,22 @@ or the ZMP baseline's CoM over the same footsteps and knots (``"zmp"``); MuJoCo 
   planned touch-down (no contact in the window: measured at the window's end, "missed");
 * **slip** -- per stance (the initial one included), from 20 ms after touch-down to the planned
   lift-off, the largest horizontal displacement of the foot by sliding: the integral of the
-  horizontal velocity of the sphere's material point at the contact (so a foot that rolls
-  on its sphere as the leg turns does not count as slipping);
+  horizontal velocity of the sphere's material point at the contact while the foot touches
+  the terrain (so a foot that rolls on its sphere as the leg turns does not count as
+  slipping, and neither does a foot in the air);
+* **re-landings** -- a stance foot that leaves the ground for at least :data:`RELAND_MIN_S`
+  within its measured stance and lands again has a new foothold: where it lands is measured
+  against the planned foothold like a touch-down (``CheckResult.relandings``) and counts in
+  the foothold error. (Before 2026-12-17 the flight was integrated as slip: a foot unloaded
+  when the other diagonal lands and moved ~2 cm through the air by its joint servo, which read
+  as a 2 cm slip at μ = 1 with every contact force inside its cone, docs/check.md.)
 * **reached_goal** -- the run completed the plan (a fall stops it 0.3 s later) and the final
   trunk x-y lies within ``goal_tolerance_m`` of the scenario goal, its yaw within
   ``goal_yaw_tolerance``.
 
 ``ok = reached_goal and not fell and max_foothold_error_m <= foothold_tolerance_m and
-max_slip_m <= slip_tolerance_m``; ``reason`` says which failed.
+max_slip_m <= slip_tolerance_m`` (the foothold error over touch-downs and re-landings);
+``reason`` says which failed.
 
 Recording format (``CheckResult.recording``), sampled at ``record_hz`` (30 Hz), plan time
 ``t`` (negative while settling before the plan starts); all lists share the length of ``t``:
@@ -62,6 +70,7 @@ __all__ = ["CheckResult", "CheckSettings", "Robustness", "check_plan", "check_ro
 TOUCHDOWN_WINDOW_START = 0.3  # fraction of the swing after which a contact counts as touch-down
 TOUCHDOWN_WINDOW_AFTER = 0.25  # [s] after the planned touch-down
 SLIP_SETTLE = 0.02  # [s] after touch-down before slip is measured
+RELAND_MIN_S = 0.01  # [s] a stance foot this long off the ground has a new foothold when it lands
 IK_NOTE = 0.005  # [m] reference IK error worth a note in the reason
 RATE_NOTE = 3.0  # [rad/s] trunk rate implied by the planned k_G worth a note
 
@@ -93,6 +102,11 @@ class _Monitor:
     slip_anchor: list[np.ndarray] = field(default_factory=list)
     slip_stance: list[int] = field(default_factory=list)
     slip: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: per leg: whether the foot has touched the ground in the measured stance, and since when
+    #: it is off it (None: on the ground)
+    slip_touched: list[bool] = field(default_factory=list)
+    slip_off_since: list[float | None] = field(default_factory=list)
+    relandings: list[Touchdown] = field(default_factory=list)
     max_com_error: float = 0.0
     model: mujoco.MjModel | None = None
 
@@ -101,6 +115,8 @@ class _Monitor:
         self.slip_anchor = [np.zeros(2) for _ in range(self.L)]
         self.slip_stance = [-1] * self.L
         self.slip = np.zeros(self.L)
+        self.slip_touched = [False] * self.L
+        self.slip_off_since = [None] * self.L
 
 
 def _foot_contacts(data: mujoco.MjData, is_terrain: np.ndarray, foot_of: np.ndarray, L: int):
@@ -246,7 +262,18 @@ def check_plan(
                 err = float(np.linalg.norm(data.subtree_com[scene.trunk_body] - table.com[k]))
                 mon.max_com_error = max(mon.max_com_error, err)
             _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot)
-            _slip_checks(mon, ref, slip_idx[k], ctrl_every * dt, data, foot_bodies, r_foot)
+            _slip_checks(
+                mon,
+                ref,
+                slip_idx[k],
+                ctrl_every * dt,
+                data,
+                foot_bodies,
+                r_foot,
+                feet_c,
+                t,
+                foot_xyz,
+            )
         if progress is not None and step % 500 == 0:
             progress(step / max(n_steps, 1), f"simulating t={t:.1f} s of {ref.t_end:.1f} s")
         if step % rec_every == 0:
@@ -277,7 +304,8 @@ def check_plan(
     end_base = table.base[table.index(ref.t_end)]
     completed = t_begin + sim_time >= ref.t_end
     reached = completed and goal_err <= tol_goal and yaw_err <= settings.goal_yaw_tolerance
-    max_fh = max((td.error_m for td in mon.touchdowns), default=0.0)
+    landings = mon.touchdowns + mon.relandings
+    max_fh = max((td.error_m for td in landings), default=0.0)
     max_slip = float(mon.slip.max()) if L else 0.0
     reasons = []
     if mon.fell:
@@ -291,12 +319,17 @@ def check_plan(
             f"the plan itself ends {float(np.linalg.norm(end_base[:2] - goal.xy)):.3f} m away)"
         )
     if max_fh > tol_fh:
-        worst = max(mon.touchdowns, key=lambda td: td.error_m)
-        reasons.append(
-            f"foothold error {max_fh:.3f} m > {tol_fh:.3f} m "
-            f"({worst.leg} at t={worst.t_planned:.2f} s"
-            + (", missed the touch-down)" if worst.t_actual is None else ")")
+        worst = max(landings, key=lambda td: td.error_m)
+        relanded = any(worst is x for x in mon.relandings)
+        where = (
+            f"t={worst.t_actual:.2f} s, landed again in its stance"
+            if relanded
+            else (
+                f"t={worst.t_planned:.2f} s"
+                + (", missed the touch-down" if worst.t_actual is None else "")
+            )
         )
+        reasons.append(f"foothold error {max_fh:.3f} m > {tol_fh:.3f} m ({worst.leg} at {where})")
     if max_slip > tol_slip:
         leg = ref.legs[int(np.argmax(mon.slip))]
         reasons.append(f"stance foot slipped {max_slip:.3f} m > {tol_slip:.3f} m ({leg})")
@@ -334,6 +367,7 @@ def check_plan(
         max_com_error_m=mon.max_com_error,
         max_ik_error_m=table.ik_error,
         touchdowns=mon.touchdowns,
+        relandings=mon.relandings,
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,
@@ -495,9 +529,12 @@ def slip_stance_index(ref, t_ticks: np.ndarray) -> np.ndarray:
     return out
 
 
-def _slip_checks(mon, ref, idx_row, dt, data, foot_bodies, r_foot) -> None:
-    """Integrate the sliding of each stance foot: the horizontal velocity of the sphere's
-    material point at the contact (``v + w x (-r n)``, zero when it rolls without slipping)."""
+def _slip_checks(mon, ref, idx_row, dt, data, foot_bodies, r_foot, touching, t, foot_xyz
+                 ) -> None:  # fmt: skip
+    """Integrate the sliding of each stance foot that touches the terrain: the horizontal
+    velocity of the sphere's material point at the contact (``v + w x (-r n)``, zero when it
+    rolls without slipping). A stance foot back on the ground after :data:`RELAND_MIN_S` in the
+    air is a re-landing, measured against its planned foothold (module docstring)."""
     vel = np.zeros(6)
     for l in range(len(ref.legs)):
         idx = int(idx_row[l])
@@ -507,7 +544,24 @@ def _slip_checks(mon, ref, idx_row, dt, data, foot_bodies, r_foot) -> None:
         if mon.slip_stance[l] != idx:
             mon.slip_stance[l] = idx
             mon.slip_anchor[l] = np.zeros(2)
+            mon.slip_touched[l] = bool(touching[l])
+            mon.slip_off_since[l] = None if touching[l] else t
             continue
+        if not touching[l]:
+            if mon.slip_off_since[l] is None:
+                mon.slip_off_since[l] = t
+            continue
+        off = mon.slip_off_since[l]
+        mon.slip_off_since[l] = None
+        if not mon.slip_touched[l]:
+            mon.slip_touched[l] = True
+        elif off is not None and t - off >= RELAND_MIN_S - 1e-9:
+            st = ref.stances[l][idx]
+            p = foot_xyz[l] - r_foot * st.normal
+            mon.relandings.append(Touchdown(
+                leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0, t_actual=float(t),
+                planned=_r(st.point), actual=_r(p),
+                error_m=float(np.linalg.norm(p - st.point))))  # fmt: skip
         mujoco.mj_objectVelocity(mon.model, data, mujoco.mjtObj.mjOBJ_XBODY, foot_bodies[l], vel, 0)
         w, n = vel[:3], ref.stances[l][idx].normal
         # v_contact = v + w x (-r n), horizontal part

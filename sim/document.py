@@ -144,6 +144,9 @@ class CheckResult(BaseModel):
     max_com_error_m: float = 0.0  # largest CoM tracking error while the plan runs [m]
     max_ik_error_m: float = 0.0  # largest foot error of the reference IK (reach) [m]
     touchdowns: list[Touchdown] = []
+    #: stance feet that left the ground and landed again within their stance, measured like
+    #: touch-downs (``t_actual`` the landing; sim/check.py, "re-landings")
+    relandings: list[Touchdown] = []
     slip_per_leg_m: dict[str, float] = {}
     min_cwc_margin_planned: float | None = None
     tracked_plan: bool = False  # completed, no fall, trunk ends at the plan's end, feet in bounds

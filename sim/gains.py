@@ -60,8 +60,10 @@ CORRECTION_HZ = {"com": 10.0, "rot": 15.0}
 DAMPING_RATIO = 0.8
 
 #: joint PD (kp [N m/rad], kd [N m s/rad]) where the check uses its own instead of the robot
-#: description's actuator gains
-JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.3), "go2": (60.0, 4.0)}
+#: description's actuator gains. LittleDog's damping 0.6 (was 0.3, 2026-12-17): a landing
+#: foot hits harder at 0.3 and throws the standing diagonal off the ground; LittleDog's
+#: stones walk passes from 8/8 pushed starts at 0.6 against 4/8 at 0.3 (docs/check.md)
+JOINT_GAINS: dict[str, tuple[float, float]] = {"littledog": (20.0, 0.6), "go2": (60.0, 4.0)}
 
 #: foot-placement cap per robot [m] (about 3/4 of the reach box half-width)
 STEP_MAX = {"littledog": 0.05, "hexapod": 0.03, "go2": 0.09}

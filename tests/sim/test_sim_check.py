@@ -206,3 +206,47 @@ def test_terrain_attitude_is_the_plane_of_the_feet():
     R = pin.exp3(phi[-1])
     n = R @ [0.0, 0.0, 1.0]
     np.testing.assert_allclose(n, np.array([-0.1, 0.0, 1.0]) / np.hypot(0.1, 1.0), atol=1e-12)
+
+
+def test_slip_is_sliding_in_contact_and_a_flight_in_stance_is_a_relanding():
+    """A foot that moves through the air during its stance does not slide (slip 0); landing
+    again is measured against its planned foothold. A foot that slides on the ground slips."""
+    from types import SimpleNamespace
+
+    import mujoco
+
+    from sim.check import _Monitor, _slip_checks
+
+    m = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body name='foot'><freejoint/>"
+        "<geom type='sphere' size='0.01'/></body></worldbody></mujoco>"
+    )
+    d = mujoco.MjData(m)
+    stance = SimpleNamespace(normal=np.array([0.0, 0.0, 1.0]), point=np.zeros(3), footstep=3,
+                             t0=0.0)  # fmt: skip
+    ref = SimpleNamespace(legs=["LF"], stances=[[stance]])
+    mon = _Monitor(1)
+    mon.model = m
+    dt, body = 0.01, [1]
+
+    def run(touching: bool, vx: float, n: int, t0: float) -> None:
+        d.qvel[:] = 0.0
+        d.qvel[0] = vx  # free joint: linear velocity first (world)
+        for i in range(n):
+            t = t0 + i * dt
+            d.qpos[0] += vx * dt
+            mujoco.mj_forward(m, d)
+            feet = np.array([[d.qpos[0], 0.0, 0.01]])
+            _slip_checks(mon, ref, np.array([0]), dt, d, body, 0.01, np.array([touching]), t,
+                         feet)  # fmt: skip
+
+    run(True, 0.0, 3, 0.0)  # standing
+    run(False, 1.0, 2, 0.03)  # 2 cm through the air in 20 ms
+    assert mon.slip[0] == pytest.approx(0.0)
+    run(True, 0.0, 2, 0.05)  # lands again
+    assert len(mon.relandings) == 1
+    assert mon.relandings[0].error_m == pytest.approx(0.02, abs=1e-6)
+    assert mon.relandings[0].footstep == 3
+    run(True, 0.5, 3, 0.07)  # slides 1.5 cm on the ground
+    assert mon.slip[0] == pytest.approx(0.015, abs=1e-6)
+    assert len(mon.relandings) == 1
