@@ -22,6 +22,7 @@ import math
 import os
 import threading
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -86,7 +87,11 @@ class Studio:
     """
 
     def __init__(
-        self, server: viser.ViserServer, runner, scenario: str | dict = "stepping_stones-littledog"
+        self,
+        server: viser.ViserServer,
+        runner,
+        scenario: str | dict = "stepping_stones-littledog",
+        label: str | None = None,
     ):
         self.server = server
         self.runner = runner
@@ -111,6 +116,8 @@ class Studio:
         self.selected: int | None = None
         #: the last uploaded scenario (its dropdown entry, the document), while it is loaded
         self._uploaded: tuple[str, dict] | None = None
+        if label is not None and isinstance(scenario, dict):
+            self._uploaded = (label, doc)  # a file opened from the command line
         self.drawing: list[list[float]] | None = None
         self.draw_plane: tuple[np.ndarray, float] | None = None
         self.layers = {name: True for name in LAYERS}
@@ -149,8 +156,11 @@ class Studio:
         gui = self.server.gui
         self.gui_title = gui.add_markdown("**legstudio** — footstep, gait and CWC motion planning")
         with gui.add_folder("Scenario"):
+            first = () if self._uploaded is None else (self._uploaded[0],)
             self.gui_scenario = gui.add_dropdown(
-                "Built-in", builtin.names(), initial_value=self._builtin_name()
+                "Built-in",
+                (*first, *builtin.names()),
+                initial_value=first[0] if first else self._builtin_name(),
             )
             self.gui_upload = gui.add_upload_button(
                 "Upload scenario", icon=viser.Icon.UPLOAD, mime_type=".json,application/json"
@@ -1622,18 +1632,30 @@ def run_studio(
 ):
     """Start the studio and the REST API on ``api_port`` (one job runner); print the address.
 
+    ``scenario`` is a built-in name or a scenario file (e.g. a sweep's failed case): a file is
+    validated first (``ScenarioError`` names the field) and listed in the scenario dropdown as
+    ``file: NAME``.
+
     With ``block=False`` returns ``(server, studio, runner)`` for tests and embedding.
     """
+    doc: str | dict = scenario
+    label = None
+    if scenario not in builtin.names():
+        from app.io import load_scenario
+
+        doc = _json_dict(load_scenario(scenario))  # a file (or a ScenarioError naming it)
+        label = f"file: {Path(scenario).name}"
     if runner is None:
         from app.jobs import JobRunner
         from app.warm import WARM_ENV
 
         # the runner's fork server compiles this scenario's stage-1 problems before the first
         # job (app/warm.py): replans after moving start or goal then compile nothing
-        os.environ.setdefault(WARM_ENV, scenario)
+        if label is None:
+            os.environ.setdefault(WARM_ENV, scenario)
         runner = JobRunner(max_workers=2)
     server = viser.ViserServer(host=host, port=port, verbose=False)
-    studio = Studio(server, runner, scenario)
+    studio = Studio(server, runner, doc, label=label)
     api_note, api = "", None
     if api_port is not None:
         from app import server as rest

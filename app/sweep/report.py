@@ -149,7 +149,7 @@ def _table(rows: list[dict], outdir: Path) -> str:
         d = f"cases/{r['case_id']}"
         cmds = [f"legstudio check {d}/plan.json --motion {r['motion']}"] if r.get(
             "plan_status") else []  # fmt: skip
-        cmds.append(f"legstudio studio, then Upload scenario {d}/scenario.json")
+        cmds.append(f"legstudio studio --scenario {d}/scenario.json")
         body.append(
             "<tr>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in (
                 r["case_id"], r["robot"], r["motion"], r["outcome"],

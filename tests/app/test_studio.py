@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import socket
 import threading
 import time
@@ -439,3 +440,34 @@ def test_downloads_save_at_once_and_the_replay_hides_the_gizmos(studio):
     for name in ("/start", "/goal"):
         assert studio.server.scene.get_handle_by_name(name).visible
     assert all(g.visible for g in studio._vertex_gizmos)
+
+
+def test_studio_opens_a_scenario_file_and_names_it_in_the_dropdown(tmp_path):
+    """``legstudio studio --scenario FILE`` (a sweep's failed case): the file's scenario is
+    loaded and the dropdown names it; a bad file is refused with the field, before serving."""
+    from app.studio import run_studio
+    from planner.errors import ScenarioError
+    from terrains import scenarios
+
+    doc = scenarios.load("flat-littledog")
+    doc["name"] = "case-0007"
+    doc["goal"]["xy"] = [0.3, 0.0]
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps(doc))
+    started = run_studio(port=free_port(), api_port=None, scenario=str(path), block=False,
+                         runner=FakeRunner())  # fmt: skip
+    assert started is not None
+    server, st, _ = started
+    try:
+        assert st.scenario["name"] == "case-0007"
+        assert st.scenario["goal"]["xy"] == [0.3, 0.0]
+        assert st.gui_scenario.value == "file: scenario.json"
+        assert st.gui_scenario.options[0] == "file: scenario.json"
+    finally:
+        st.close()
+        server.stop()
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(dict(doc, friction=-1.0)))
+    with pytest.raises(ScenarioError, match="friction"):
+        run_studio(port=free_port(), api_port=None, scenario=str(bad), block=False,
+                   runner=FakeRunner())  # fmt: skip
