@@ -125,31 +125,24 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_terrain(args: argparse.Namespace) -> int:
-    from app.io import parse_scenario, save_document
-    from app.jobs import preflight_plan
-    from terrains.convert import scenario_from_surface
-    from terrains.heightmap import TerrainError
+    from app.io import save_document
+    from app.terrain import terrain_scenario
 
     out = Path(args.output)
-    extra = {} if args.min_height is None else {"min_height": args.min_height}
-    try:
-        conv = scenario_from_surface(
-            args.file,
-            robot=args.robot,
-            start=args.start,
-            goal=args.goal,
-            resolution=args.resolution,
-            origin=args.origin,
-            z_scale=args.z_scale,
-            friction=args.friction,
-            max_footsteps=args.max_footsteps,
-            relative_to=out.parent,
-            **extra,
-        )
-    except TerrainError as e:
-        raise ScenarioError(e.field, e.reason) from None
-    scenario = parse_scenario(conv.document)
-    preflight_plan(scenario)  # start and goal stand on the regions (names the one that does not)
+    extra: dict = {} if args.min_height is None else {"min_height": args.min_height}
+    scenario, conv = terrain_scenario(
+        args.file,
+        robot=args.robot,
+        start=args.start,
+        goal=args.goal,
+        resolution=args.resolution,
+        origin=args.origin,
+        z_scale=args.z_scale,
+        friction=args.friction,
+        max_footsteps=args.max_footsteps,
+        relative_to=out.parent,
+        **extra,
+    )
     save_document(out, scenario)
     seg, hm = conv.segmentation, conv.heightmap
     area = sum(r.area_xy for r in seg.regions)

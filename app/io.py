@@ -154,7 +154,9 @@ def with_robot_enum(schema: dict) -> dict:
     defs = [schema, *schema.get("$defs", {}).values()]
     defs += list(schema.get("components", {}).get("schemas", {}).values())
     for d in defs:
-        if d.get("title") in ("Scenario", "Plan") and "robot" in d.get("properties", {}):
+        if d.get("title") in ("Scenario", "Plan", "TerrainRequest") and "robot" in d.get(
+            "properties", {}
+        ):
             d["properties"]["robot"]["enum"] = ids
     return schema
 

@@ -16,6 +16,8 @@ from here: no network needed):
   ``If-None-Match`` polls answer 304 while nothing changed), ``GET /jobs/{id}/result`` (the
   plan / check document of a done job; 409 before), ``DELETE /jobs/{id}`` (cancel: the worker
   process is stopped).
+* ``POST /terrain`` — a heightmap or mesh file (base64, with the ``legstudio terrain``
+  options) → a scenario document of its steppable convex regions (docs/terrain.md).
 * ``GET /scenarios``, ``GET /scenarios/{name}`` — the built-in scenarios.
 * ``GET /robots`` — the built-in robots (id, title, legs, mass).
 * ``GET /health`` — liveness and the job counts.
@@ -60,7 +62,7 @@ from fastapi.openapi.docs import (
 )
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 import robots
@@ -75,7 +77,7 @@ from app.jobs import (
 )
 from planner.errors import ScenarioError
 from planner.plan import Plan
-from planner.scenario import Scenario
+from planner.scenario import Pose2, Scenario
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -155,6 +157,86 @@ class CheckJob(ApiModel):
 
 
 JobRequest = Annotated[PlanJob | CheckJob, Field(discriminator="kind")]
+
+
+class TerrainRequest(ApiModel):
+    """``POST /terrain``: a terrain file (base64) and what ``legstudio terrain`` takes
+    (docs/terrain.md). ``filename``'s suffix says the kind: ``.npy`` / ``.png`` heightmaps
+    (``resolution`` required), ``.stl`` / ``.obj`` / ``.ply`` meshes."""
+
+    filename: Annotated[str, Field(min_length=1, max_length=200)]  # its suffix: the kind
+    data: Annotated[str, Field(max_length=2 * MAX_BODY_BYTES)]  # the file's bytes, base64
+    robot: str
+    start: Pose2
+    goal: Pose2
+    resolution: Annotated[float, Field(ge=0.001, le=10.0)] | None = None  # [m]
+    origin: Annotated[list[Annotated[float, Field(ge=-1e3, le=1e3)]],
+                      Field(min_length=2, max_length=2)] | None = None  # [m]  # fmt: skip
+    z_scale: Annotated[float, Field(gt=0, le=1.0)] = 0.001  # 16-bit PNG [m per count]
+    friction: Annotated[float, Field(gt=0, le=10.0)] = 1.0
+    min_height: Annotated[float, Field(ge=-1e3, le=1e3)] | None = None  # [m]
+    max_footsteps: Annotated[int, Field(ge=1, le=240)] | None = None
+
+    @field_validator("robot")
+    @classmethod
+    def _known_robot(cls, v: str) -> str:
+        if v not in robots.available():
+            raise ValueError(
+                f"unknown robot {v!r}; built-in robots are {', '.join(robots.available())}"
+            )
+        return v
+
+
+def terrain_from_request(req: TerrainRequest) -> Scenario:
+    """The scenario of a ``POST /terrain`` body: the bytes decoded into a temporary file named
+    like ``filename``, converted by :func:`app.terrain.terrain_scenario`; every failure a
+    :class:`ScenarioError` naming the body's field (``data`` for the file's content)."""
+    import base64
+    import binascii
+    import tempfile
+    from pathlib import Path
+
+    from app.terrain import terrain_scenario
+
+    try:
+        raw = base64.b64decode(req.data, validate=True)
+    except (binascii.Error, ValueError):
+        raise ScenarioError("data", "not base64 (the terrain file's bytes)") from None
+    from terrains.heightmap import HEIGHTMAP_SUFFIXES, MESH_SUFFIXES
+
+    suffix = Path(req.filename).suffix.lower()
+    if suffix not in HEIGHTMAP_SUFFIXES + MESH_SUFFIXES:
+        raise ScenarioError(
+            "filename",
+            f"unknown kind of file {suffix or '(no suffix)'!r}; heightmaps "
+            f"{', '.join(HEIGHTMAP_SUFFIXES)}, meshes {', '.join(MESH_SUFFIXES)}",
+        )
+    extra: dict[str, Any] = {} if req.min_height is None else {"min_height": req.min_height}
+    with tempfile.TemporaryDirectory(prefix="legstudio-terrain-") as tmp:
+        f = Path(tmp) / f"terrain{suffix}"  # the bytes under a name of ours, its kind kept
+        f.write_bytes(raw)
+        try:
+            scenario, _ = terrain_scenario(
+                f,
+                robot=req.robot,
+                start=(req.start.xy[0], req.start.xy[1], req.start.yaw),
+                goal=(req.goal.xy[0], req.goal.xy[1], req.goal.yaw),
+                resolution=req.resolution,
+                origin=tuple(req.origin) if req.origin is not None else None,
+                z_scale=req.z_scale,
+                friction=req.friction,
+                max_footsteps=req.max_footsteps,
+                name=Path(req.filename).stem[:100] + f"-{req.robot}",
+                relative_to=Path(tmp),
+                **extra,
+            )
+        except ScenarioError as e:
+            field = {"file": "data", "surface": "data"}.get(e.field, e.field)
+            raise ScenarioError(field, e.reason.replace(f.name, req.filename)) from None
+    if scenario.terrain is not None:  # the file as the client named it
+        scenario.terrain = scenario.terrain.model_copy(update={"file": req.filename})
+        scenario.description = scenario.description.replace(f.name, req.filename)[:4000]
+    return scenario
 
 
 class ScenarioSummary(BaseModel):
@@ -633,6 +715,20 @@ def create_app(
         except KeyError:
             raise _no_job(job_id) from None
         return _view(info)
+
+    @app.post(
+        "/terrain",
+        response_model=Scenario,
+        responses=ERRORS,
+        summary="A heightmap or mesh as a scenario of convex regions",
+    )
+    async def post_terrain(request: Annotated[TerrainRequest, Body()]) -> Any:
+        """A terrain file (base64 ``data``, kind from ``filename``) → the scenario document of
+        its steppable convex regions (``legstudio terrain``, docs/terrain.md). A file that
+        cannot be read, a surface with no steppable area, a start or goal off the regions:
+        422 naming ``data``, ``resolution``, ``origin``, ``start`` or ``goal``."""
+        scenario = await anyio.to_thread.run_sync(terrain_from_request, request)
+        return scenario
 
     @app.get("/scenarios", response_model=list[ScenarioSummary], summary="Built-in scenarios")
     async def list_scenarios() -> list[ScenarioSummary]:

@@ -31,6 +31,10 @@ MESH_RESOLUTION = 0.01
 PNG_Z_SCALE = 0.001
 #: a heightmap or raster larger than this many cells is refused (memory, time)
 MAX_CELLS = 4_000_000
+#: cells finer than this are refused [m] (a terrain, not a part; windows stay small)
+MIN_RESOLUTION = 0.001
+#: cells coarser than this are refused [m]
+MAX_RESOLUTION = 10.0
 #: heights beyond this magnitude are refused as nonsense [m]
 HEIGHT_LIMIT = 1000.0
 
@@ -65,10 +69,7 @@ class HeightMap:
             raise TerrainError("file", f"a heightmap must be a 2-D array, got shape {H.shape}")
         if H.size > MAX_CELLS:
             raise TerrainError("file", f"{H.size} cells is more than the {MAX_CELLS} accepted")
-        if not (math.isfinite(self.resolution) and self.resolution > 0):
-            raise TerrainError(
-                "resolution", f"must be a positive cell size [m], got {self.resolution}"
-            )
+        _check_resolution(self.resolution)
         if not all(math.isfinite(float(o)) for o in self.origin):
             raise TerrainError("origin", f"must be two finite numbers [m], got {self.origin}")
         if np.any(np.abs(H[np.isfinite(H)]) > HEIGHT_LIMIT) or np.any(np.isinf(H)):
@@ -126,8 +127,7 @@ def rasterise_mesh(
 
     One ray per cell centre, straight down from above the mesh; the first hit is the height
     (trimesh's ray casting, Embree when installed). Cells whose ray misses are NaN."""
-    if not (math.isfinite(resolution) and resolution > 0):
-        raise TerrainError("resolution", f"must be a positive cell size [m], got {resolution}")
+    _check_resolution(resolution)
     if len(mesh.faces) == 0:
         raise TerrainError("file", "the mesh has no triangles")
     lo, hi = np.asarray(mesh.bounds[0], dtype=float), np.asarray(mesh.bounds[1], dtype=float)
@@ -181,14 +181,26 @@ def load_heightmap(
         )
     if not p.is_file():
         raise TerrainError("file", f"no file {str(p)!r}")
-    if resolution is not None and not (math.isfinite(resolution) and resolution > 0):
-        raise TerrainError("resolution", f"must be a positive cell size [m], got {resolution}")
+    if resolution is not None:
+        _check_resolution(resolution)
     if suffix in MESH_SUFFIXES:
         return rasterise_mesh(_read_mesh(p), resolution or MESH_RESOLUTION, origin)
     if resolution is None:
         raise TerrainError("resolution", f"{p.name} is a heightmap: give its cell size [m]")
     H = _read_npy(p) if suffix == ".npy" else _read_png(p) * z_scale + z_offset
     return HeightMap(H, resolution, origin if origin is not None else (0.0, 0.0))
+
+
+def _check_resolution(resolution: float) -> None:
+    """Raise :class:`TerrainError` unless ``resolution`` is a cell size within
+    [:data:`MIN_RESOLUTION`, :data:`MAX_RESOLUTION`] [m]."""
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise TerrainError("resolution", f"must be a positive cell size [m], got {resolution}")
+    if not MIN_RESOLUTION <= resolution <= MAX_RESOLUTION:
+        raise TerrainError(
+            "resolution",
+            f"{resolution:g} m is outside [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}] m per cell",
+        )
 
 
 def _read_npy(p: Path) -> np.ndarray:
@@ -216,7 +228,9 @@ def _read_png(p: Path) -> np.ndarray:
                     "file", f"{p.name} is a {mode} image; a heightmap PNG is 16-bit greyscale"
                 )
             A = np.asarray(im, dtype=float)
-    except (OSError, UnidentifiedImageError) as e:
+    except TerrainError:
+        raise
+    except (OSError, UnidentifiedImageError, ValueError, Image.DecompressionBombError) as e:
         raise TerrainError("file", f"cannot read {p.name} as a PNG image: {e}") from None
     if A.ndim != 2:
         raise TerrainError("file", f"{p.name} is not a greyscale image")

@@ -124,3 +124,11 @@ def test_mesh_raster_too_fine(tmp_path):
 
     with pytest.raises(TerrainError, match="resolution"):
         rasterise_mesh(trimesh.creation.box(extents=[10, 10, 1]), 0.001)
+
+
+def test_resolution_bounds(tmp_path):
+    f = tmp_path / "h.npy"
+    np.save(f, np.zeros((3, 3)))
+    for bad in (5e-324, 1e-4, 11.0):
+        with pytest.raises(TerrainError, match="outside"):
+            load_heightmap(f, bad)
