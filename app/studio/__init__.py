@@ -1,0 +1,156 @@
+"""The planning studio in the browser (viser 1.1.1): edit terrain, plan, watch the robot walk.
+
+``legstudio studio`` runs :func:`run_studio`: a viser server on ``port`` and the REST API on
+``api_port`` in one process, sharing one :class:`app.jobs.JobRunner`, so a long solve never
+blocks either. The state lives in one :class:`Studio` per server (not per browser tab): every
+client sees the same scenario, plan, playback time and job; the scene and the panel are the
+server's, so all tabs stay consistent. All state changes go through ``Studio._lock``.
+
+The geometry, colours and playback are pure functions in :mod:`app.studio_scene` and
+:mod:`app.studio_timeline`; the drawn robot takes the MuJoCo check's reference pose
+(:func:`app.studio_timeline.reference_poses`, computed in the background when a plan arrives)
+and, until it is there, the check's leg IK (:class:`robots.ik.LegIK`) of the played feet;
+this module only wires them to viser.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+import viser
+
+from app.io import parse_scenario
+from app.studio.base import StudioBase, json_dict
+from app.studio.jobs import JobsMixin
+from app.studio.layers import FOOTHOLD_RADIUS, LAYERS, LayersMixin
+from app.studio.panel import NOTE_CHARS, PanelMixin
+from app.studio.playback import (
+    CONE_HEIGHT,
+    FORCE_LENGTH_PER_WEIGHT,
+    FPS,
+    PLAY_BUTTON,
+    PlaybackMixin,
+)
+from app.studio.plots import PLOT_HZ, PlotsMixin, _with_cursor
+from app.studio.replay import EDIT_NODES, ReplayMixin
+from app.studio.robot import RobotMixin
+from app.studio.scenario_io import ScenarioMixin, _download
+from app.studio.server import run_studio
+from app.studio.status import _advice, goal_note, plan_status
+from app.studio.terrain_edit import TerrainEditMixin
+from app.studio.view import ViewMixin
+from app.studio_timeline import ReferencePoses, Timeline
+from terrains import scenarios as builtin
+
+__all__ = [
+    "CONE_HEIGHT",
+    "EDIT_NODES",
+    "FOOTHOLD_RADIUS",
+    "FORCE_LENGTH_PER_WEIGHT",
+    "FPS",
+    "LAYERS",
+    "NOTE_CHARS",
+    "PLAY_BUTTON",
+    "PLOT_HZ",
+    "Studio",
+    "_advice",
+    "_download",
+    "_with_cursor",
+    "goal_note",
+    "plan_status",
+    "run_studio",
+]
+
+
+class Studio(
+    PanelMixin,
+    ScenarioMixin,
+    TerrainEditMixin,
+    LayersMixin,
+    RobotMixin,
+    PlotsMixin,
+    PlaybackMixin,
+    JobsMixin,
+    ReplayMixin,
+    ViewMixin,
+    StudioBase,
+):
+    """One studio per viser server: the shared state and its scene/panel.
+
+    Args:
+        server: the viser server to draw into.
+        runner: a job runner with ``submit(kind, payload, on_update=) -> id``, ``get(id)``,
+            ``cancel(id)`` (see :mod:`app.jobs`).
+        scenario: a built-in scenario name or a scenario document.
+        label: the scenario dropdown's entry for a document opened from a file.
+    """
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        runner,
+        scenario: str | dict = "stepping_stones-littledog",
+        label: str | None = None,
+    ):
+        self.server = server
+        self.runner = runner
+        self._lock = threading.RLock()
+        doc = builtin.load(scenario) if isinstance(scenario, str) else scenario
+        self.scenario: dict = json_dict(parse_scenario(doc))
+        self.plan: dict | None = None
+        self.plan_scenario: dict | None = None  # the scenario the shown plan was made for
+        self.timeline: Timeline | None = None
+        self.t = 0.0
+        self.playing = False
+        self.speed = 1.0
+        self.job_id: str | None = None
+        self.job_kind = "plan"
+        self._early_update = None  # a progress report that came before submit() returned
+        self._interim_shown: str | None = None  # the job whose first plan is drawn
+        self.plan_interim = False  # the plan drawn is a first plan still being improved
+        self.check: dict | None = None  # the MuJoCo check of the shown plan
+        self._sim_urdf = None
+        self._sim_t = np.zeros(0)
+        self.job_started = 0.0
+        self.selected: int | None = None
+        #: the last uploaded scenario (its dropdown entry, the document), while it is loaded
+        self._uploaded: tuple[str, dict] | None = None
+        if label is not None and isinstance(scenario, dict):
+            self._uploaded = (label, doc)  # a file opened from the command line
+        self.drawing: list[list[float]] | None = None
+        self.draw_plane: tuple[np.ndarray, float] | None = None
+        self.layers = {name: True for name in LAYERS}
+        self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
+        self._ik = None
+        self._ik_robot = None
+        #: the check's reference pose along the current plan (computed in the background)
+        self._poses: ReferencePoses | None = None
+        self._urdf = None
+        self._urdf_robot = None
+        self._region_nodes: list[Any] = []
+        self._vertex_gizmos: list[Any] = []
+        self._last_plot = 0.0
+        self._plots_dirty = False
+        self._closed = False
+        self.revision = 0  # bumped on every scenario edit
+        self.plan_revision = -1  # the scenario revision the shown plan was made for
+        self.scene_version = 0  # bumped every time the plan layers are redrawn
+        self.jobs_handled = 0  # plan jobs whose outcome has been shown
+
+        server.scene.set_up_direction("+z")
+        pos, look = self._camera_view()
+        server.initial_camera.position = tuple(pos)
+        server.initial_camera.look_at = tuple(look)
+        server.initial_camera.up = (0.0, 0.0, 1.0)
+        server.gui.configure_theme(control_width="medium", dark_mode=False)
+        self._build_gui()
+        server.scene.on_click()(self._on_scene_click)
+        with self._lock:
+            self._redraw_all()
+        self._player = threading.Thread(target=self._play_loop, name="studio-playback", daemon=True)
+        self._player.start()
+
+    def close(self) -> None:
+        self._closed = True

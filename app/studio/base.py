@@ -1,0 +1,158 @@
+"""What the studio's parts share: the state of one :class:`app.studio.Studio` (typed here,
+set in its ``__init__``) and the methods one part calls on another.
+
+The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``plots``,
+``playback``, ``jobs``, ``replay``) are mixins of :class:`app.studio.Studio`; each owns the
+methods of one concern. The per-browser view (layers shown, camera) is a separate object per
+client, :class:`app.studio.view.ClientView`.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import viser
+
+if TYPE_CHECKING:
+    from app.studio_timeline import ReferencePoses, Timeline
+    from terrains.region import ConvexRegion
+
+
+def json_dict(doc: Any) -> dict:
+    """A pydantic document as its JSON dict (a dict passes through)."""
+    return json.loads(doc.model_dump_json()) if hasattr(doc, "model_dump_json") else doc
+
+
+class StudioBase:
+    """The shared state of a studio (all of it changed under ``_lock``)."""
+
+    server: viser.ViserServer
+    runner: Any  # app.jobs.JobRunner or a test's fake: submit / get / cancel
+    _lock: threading.RLock
+    # ----- the document
+    scenario: dict  # the scenario document (validated JSON dict)
+    revision: int  # bumped on every scenario edit
+    _uploaded: tuple[str, dict] | None  # the uploaded file's dropdown entry and document
+    # ----- the shown plan and check
+    plan: dict | None
+    plan_revision: int  # the scenario revision the shown plan was made for
+    plan_interim: bool  # the plan drawn is a first plan still being improved
+    timeline: Timeline | None
+    check: dict | None  # the MuJoCo check of the shown plan
+    scene_version: int  # bumped every time the plan layers are redrawn
+    # ----- jobs
+    job_id: str | None
+    job_kind: str  # "plan" or "check"
+    job_started: float  # [s] time.monotonic() at submit
+    jobs_handled: int  # jobs whose outcome has been shown
+    _early_update: Any
+    _interim_shown: str | None
+    # ----- playback
+    t: float  # [s] playback time
+    playing: bool
+    speed: float  # playback speed (1 = real time)
+    _closed: bool
+    # ----- terrain editing
+    selected: int | None  # the selected region's index
+    drawing: list[list[float]] | None  # the vertices [m] of a region being drawn
+    draw_plane: tuple[np.ndarray, float] | None  # (normal, offset) of the drawn region
+    _vertex_gizmos: list[Any]
+    _region_nodes: list[Any]
+    _suppress: bool = False  # a server-side widget set: its on_update does nothing
+    # ----- robots and plots
+    layers: dict[str, bool]  # the layers shown to a new browser (and in a replay)
+    notices: list[tuple[str, str]]  # the last notifications (title, body)
+    _ik: Any
+    _ik_robot: Any
+    _urdf: Any
+    _urdf_robot: str | None
+    _poses: ReferencePoses | None
+    _sim_urdf: Any
+    _sim_t: np.ndarray  # [s] the check recording's times
+    _plot_data: dict
+    _last_plot: float
+    _plots_dirty: bool
+    # ----- the panel's widgets (server-wide: every browser sees the same document)
+    gui_title: Any
+    gui_scenario: Any
+    gui_upload: Any
+    gui_dl_scenario: Any
+    gui_dl_plan: Any
+    gui_dl_replay: Any
+    gui_plan: Any
+    gui_cancel: Any
+    gui_check: Any
+    gui_progress: Any
+    gui_status: Any
+    gui_play: Any
+    gui_time: Any
+    gui_speed: Any
+    gui_pose_note: Any
+    gui_draw: Any
+    gui_finish: Any
+    gui_abort: Any
+    gui_draw_info: Any
+    gui_sel: Any
+    gui_height: Any
+    gui_tilt_x: Any
+    gui_tilt_y: Any
+    gui_mu: Any
+    gui_delete: Any
+    gui_robot: Any
+    gui_friction: Any
+    gui_horizon: Any
+    gui_costs: dict[str, Any]
+    gui_solver: Any
+    gui_time_limit: Any
+    gui_gap: Any
+    gui_motion_on: Any
+    gui_swing: Any
+    gui_dt: Any
+    gui_layers: dict[str, Any]
+    gui_plot_gait: Any
+    gui_plot_margin: Any
+    gui_plot_k: Any
+
+    if TYPE_CHECKING:  # what one part calls on another (defined in the part named)
+
+        def _notify(  # panel
+            self, client, title: str, body: str, color: str = "red", seconds: float | None = 12.0
+        ) -> None: ...
+        def _quiet_set(self, handle, value) -> None: ...  # panel
+        def _builtin_name(self) -> str: ...  # panel
+        def _sync_settings_gui(self) -> None: ...  # panel
+        def _set_scenario(  # scenario_io
+            self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
+        ) -> bool: ...
+        def region_objects(self) -> list[ConvexRegion]: ...  # terrain_edit
+        def _select(self, index: int | None) -> None: ...  # terrain_edit
+        def _stop_drawing(self) -> None: ...  # terrain_edit
+        def _on_region_click(self, ev, index: int) -> None: ...  # terrain_edit
+        def _on_start_goal(self, ev, which: str) -> None: ...  # terrain_edit
+        def _redraw_all(self) -> None: ...  # layers
+        def _draw_terrain(self) -> None: ...  # layers
+        def _draw_start_goal(self) -> None: ...  # layers
+        def _ground_z(self, xy) -> float: ...  # layers
+        def _clear_plan(self) -> None: ...  # layers
+        def _draw_plan(self) -> None: ...  # layers
+        def _robot_model(self) -> Any: ...  # robot
+        def _ensure_robot(self, robot) -> None: ...  # robot
+        def _load_urdf(self, robot) -> Any: ...  # robot
+        def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None: ...
+        def _pose_robot_reference(self, t: float) -> bool: ...  # robot
+        def _pose_robot_at_start(self) -> None: ...  # robot
+        def _pose_sim(self, t: float) -> None: ...  # robot
+        def _start_reference_poses(self, tl: Timeline) -> None: ...  # robot
+        def _draw_plots(self) -> None: ...  # plots
+        def _update_plots(self, force: bool = False) -> None: ...  # plots
+        def set_time(self, t: float) -> None: ...  # playback
+        def _set_playing(self, playing: bool) -> None: ...  # playback
+        def _sync_time_slider(self) -> None: ...  # playback
+        def _update_status(self) -> None: ...  # jobs
+        def request_check(self, client=None) -> str | None: ...  # jobs
+        def replay_html(self, fps: float = 20.0) -> str: ...  # replay
+        def _frame_camera(self, client=None) -> None: ...  # view
+        def _camera_view(self) -> tuple[np.ndarray, np.ndarray]: ...  # view

@@ -1,0 +1,215 @@
+"""The scene layers of the document: terrain, start/goal and the plan's drawings."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from app import studio_scene as geo
+from app.studio.base import StudioBase
+from robots.frames import yaw_quat_wxyz
+
+log = logging.getLogger(__name__)
+
+#: radius of the foothold discs [m]
+FOOTHOLD_RADIUS = 0.012
+
+LAYERS = (
+    "terrain",
+    "footholds",
+    "step order",
+    "swing arcs",
+    "robot",
+    "CoM path",
+    "ZMP baseline",
+    "cones & forces",
+    "MuJoCo check",
+)
+
+
+class LayersMixin(StudioBase):
+    """The scene layers of the document: terrain, start/goal and the plan's drawings."""
+
+    # ===================================================================== drawing
+    def _redraw_all(self) -> None:
+        self._draw_terrain()
+        self._draw_start_goal()
+        self._clear_plan()
+        self._pose_robot_at_start()
+        self._update_status()
+
+    def _draw_terrain(self) -> None:
+        scene = self.server.scene
+        with self.server.atomic():
+            scene.remove_by_name("/terrain")
+            self._region_nodes = []
+            for i, r in enumerate(self.scenario["regions"]):
+                mu = r["mu"] if r.get("mu") is not None else self.scenario["friction"]
+                verts, faces = geo.region_mesh(r["vertices"])
+                h = scene.add_mesh_simple(
+                    f"/terrain/region_{i}",
+                    verts,
+                    faces,
+                    color=geo.mu_color(mu),
+                    flat_shading=True,
+                    visible=self.layers["terrain"],
+                )
+                h.on_click(lambda ev, i=i: self._on_region_click(ev, i))
+                scene.add_line_segments(
+                    f"/terrain/outline_{i}",
+                    geo.polygon_segments(r["vertices"]),
+                    (40, 40, 40),
+                    thickness=0.003,
+                    visible=self.layers["terrain"],
+                )
+                self._region_nodes.append(h)
+            scene.add_grid(
+                "/terrain/grid",
+                width=6.0,
+                height=6.0,
+                position=(0.0, 0.0, -0.031),
+                cell_size=0.1,
+                cell_color=(228, 228, 228),
+                section_size=1.0,
+                section_color=(175, 175, 175),
+                plane="xy",
+            )
+            if self.selected is not None:
+                self._select(self.selected)
+
+    def _draw_start_goal(self) -> None:
+        scene = self.server.scene
+        for which, color in (("start", (30, 144, 255)), ("goal", (220, 40, 40))):
+            pose = self.scenario[which]
+            z = self._ground_z(pose["xy"]) + 0.01
+            g = scene.add_transform_controls(
+                f"/{which}",
+                scale=0.22,
+                active_axes=(True, True, False),
+                disable_axes=False,
+                position=(pose["xy"][0], pose["xy"][1], z),
+                wxyz=yaw_quat_wxyz(pose["yaw"]),
+                depth_test=False,
+            )
+            scene.add_arrows(
+                f"/{which}/heading",
+                np.array([[[0, 0, 0.0], [0.18, 0, 0.0]]]),
+                color,
+                shaft_radius=0.008,
+                head_radius=0.02,
+                head_length=0.04,
+            )
+            scene.add_label(f"/{which}/label", which, position=(0, 0, 0.06))
+            g.on_update(lambda ev, which=which: self._on_start_goal(ev, which))
+
+    def _ground_z(self, xy) -> float:
+        zs = [
+            float(r.height_at(np.asarray(xy))) for r in self.region_objects() if r.contains_xy(xy)
+        ]
+        return max(zs) if zs else 0.0
+
+    def _clear_plan(self) -> None:
+        self.plan = None
+        self.timeline = None
+        self._poses = None
+        self.plan_interim = False
+        self.t = 0.0
+        self._set_playing(False)
+        self._sync_time_slider()
+        self.server.scene.remove_by_name("/plan")
+        self.server.scene.remove_by_name("/sim")
+        self.check, self._sim_urdf = None, None
+        for p in (self.gui_plot_gait, self.gui_plot_margin, self.gui_plot_k):
+            p.visible = False
+
+    # ----------------------------------------------------------------- plan layers
+    def _draw_plan(self) -> None:
+        plan, tl, scene = self.plan, self.timeline, self.server.scene
+        assert plan is not None and tl is not None
+        robot = self._robot_model()
+        self._ensure_robot(robot)
+        with self.server.atomic():
+            scene.remove_by_name("/plan")
+            lv = self.layers
+            steps = plan["footsteps"]
+            disc_v, disc_f = geo.disc_mesh(FOOTHOLD_RADIUS, 0.004)
+            for i, leg in enumerate(tl.legs):
+                pts = np.array([s["position"] for s in steps if s["leg"] == leg], float)
+                if len(pts):
+                    scene.add_batched_meshes_simple(
+                        f"/plan/footholds/{leg}",
+                        disc_v,
+                        disc_f,
+                        batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(pts), 1)),
+                        batched_positions=pts + [0, 0, 0.002],
+                        batched_colors=geo.leg_color(i),
+                        visible=lv["footholds"],
+                    )
+            order = 0
+            for s in steps:
+                if s["phase"] == 0:
+                    continue
+                order += 1
+                p = np.asarray(s["position"]) + [0, 0, 0.012]
+                scene.add_label(
+                    f"/plan/order/step_{order}",
+                    str(order),
+                    position=tuple(p),
+                    font_screen_scale=0.7,
+                    visible=lv["step order"],
+                )
+            for i in range(len(tl.legs)):
+                segs = [geo.polyline_segments(tl.swing_path(sw)) for sw in tl.swings if sw.leg == i]
+                if segs:
+                    scene.add_line_segments(
+                        f"/plan/swings/{tl.legs[i]}",
+                        np.concatenate(segs),
+                        geo.leg_color(i),
+                        thickness=0.004,
+                        visible=lv["swing arcs"],
+                    )
+            if tl.com is not None:
+                scene.add_line_segments(
+                    "/plan/com",
+                    geo.polyline_segments(tl.com),
+                    (255, 200, 0),
+                    thickness=0.007,
+                    visible=lv["CoM path"],
+                )
+            if tl.zmp_com is not None and tl.zmp_path is not None:
+                scene.add_line_segments(
+                    "/plan/zmp/com",
+                    geo.polyline_segments(tl.zmp_com),
+                    (130, 130, 130),
+                    thickness=0.005,
+                    visible=lv["ZMP baseline"],
+                )
+                scene.add_line_segments(
+                    "/plan/zmp/zmp",
+                    geo.polyline_segments(tl.zmp_path + [0, 0, 0.002]),
+                    (200, 0, 200),
+                    thickness=0.004,
+                    visible=lv["ZMP baseline"],
+                )
+        self._draw_plots()
+
+    def _on_layer(self, ev, name: str) -> None:
+        with self._lock:
+            self.layers[name] = bool(self.gui_layers[name].value)
+            prefixes = {
+                "terrain": ["/terrain/region_", "/terrain/outline_"],
+                "footholds": ["/plan/footholds/"],
+                "step order": ["/plan/order/"],
+                "swing arcs": ["/plan/swings/"],
+                "robot": ["/robot"],
+                "CoM path": ["/plan/com", "/plan/now/com"],
+                "ZMP baseline": ["/plan/zmp/"],
+                "cones & forces": ["/plan/now/cones", "/plan/now/forces"],
+                "MuJoCo check": ["/sim"],
+            }[name]
+            for node_name in self.server.scene._handle_from_node_name:  # noqa: SLF001 (pinned viser)
+                if any(node_name.startswith(p) for p in prefixes):
+                    h = self.server.scene.get_handle_by_name(node_name)
+                    if h is not None:
+                        h.visible = self.layers[name]

@@ -1,0 +1,211 @@
+"""The control panel: its widgets (shared by every browser) and notifications."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import viser
+
+import robots
+from app.studio.base import StudioBase
+from app.studio.layers import LAYERS
+from terrains import scenarios as builtin
+
+log = logging.getLogger(__name__)
+
+#: notifications longer than this are cut (at a word)
+NOTE_CHARS = 320
+
+
+class PanelMixin(StudioBase):
+    """The control panel: its widgets (shared by every browser) and notifications."""
+
+    # ===================================================================== panel
+    def _build_gui(self) -> None:
+        gui = self.server.gui
+        self.gui_title = gui.add_markdown("**legstudio** — footstep, gait and CWC motion planning")
+        with gui.add_folder("Scenario"):
+            first = () if self._uploaded is None else (self._uploaded[0],)
+            self.gui_scenario = gui.add_dropdown(
+                "Built-in",
+                (*first, *builtin.names()),
+                initial_value=first[0] if first else self._builtin_name(),
+            )
+            self.gui_upload = gui.add_upload_button(
+                "Upload scenario", icon=viser.Icon.UPLOAD, mime_type=".json,application/json"
+            )
+            with gui.add_folder("Download", expand_by_default=False):
+                self.gui_dl_scenario = gui.add_button("Scenario (.json)", icon=viser.Icon.DOWNLOAD)
+                self.gui_dl_plan = gui.add_button("Plan (.json)", icon=viser.Icon.DOWNLOAD)
+                self.gui_dl_replay = gui.add_button("Replay (.html)", icon=viser.Icon.DOWNLOAD)
+        with gui.add_folder("Plan"):
+            self.gui_plan = gui.add_button("Plan", icon=viser.Icon.ROUTE, color="green")
+            self.gui_cancel = gui.add_button(
+                "Cancel", icon=viser.Icon.X, color="red", disabled=True
+            )
+            self.gui_check = gui.add_button("Check in MuJoCo", icon=viser.Icon.PHYSOTHERAPIST)
+            self.gui_progress = gui.add_progress_bar(0.0, animated=False)
+            self.gui_status = gui.add_markdown("No plan yet: press **Plan**.")
+        with gui.add_folder("Playback"):
+            self.gui_play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+            self.gui_time = gui.add_slider(
+                "Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0
+            )
+            self.gui_speed = gui.add_dropdown(
+                "Speed", ("0.25x", "0.5x", "1x", "2x", "4x"), initial_value="1x"
+            )
+            self.gui_pose_note = gui.add_markdown("")
+        with gui.add_folder("Terrain"):
+            self.gui_draw = gui.add_button("Draw region", icon=viser.Icon.POLYGON)
+            self.gui_finish = gui.add_button("Finish region", icon=viser.Icon.CHECK, disabled=True)
+            self.gui_abort = gui.add_button("Discard drawing", icon=viser.Icon.TRASH, disabled=True)
+            self.gui_draw_info = gui.add_markdown("Click a region to select it.")
+            with gui.add_folder("Selected region"):
+                self.gui_sel = gui.add_markdown("none")
+                self.gui_height = gui.add_number("Height [m]", 0.0, step=0.005, disabled=True)
+                self.gui_tilt_x = gui.add_slider(
+                    "Tilt about y [deg]", -40.0, 40.0, 0.5, 0.0, disabled=True
+                )
+                self.gui_tilt_y = gui.add_slider(
+                    "Tilt about x [deg]", -40.0, 40.0, 0.5, 0.0, disabled=True
+                )
+                self.gui_mu = gui.add_number(
+                    "mu (0 = scenario's)", 0.0, min=0.0, max=10.0, step=0.05, disabled=True
+                )
+                self.gui_delete = gui.add_button(
+                    "Delete region", icon=viser.Icon.TRASH, color="red", disabled=True
+                )
+        with gui.add_folder("Robot & settings", expand_by_default=False):
+            s = self.scenario
+            self.gui_robot = gui.add_dropdown("Robot", robots.available(), initial_value=s["robot"])
+            self.gui_friction = gui.add_number(
+                "Friction mu", s["friction"], min=0.01, max=10.0, step=0.05
+            )
+            self.gui_horizon = gui.add_slider("Max footsteps", 1, 240, 1, s["max_footsteps"])
+            with gui.add_folder("Costs", expand_by_default=False):
+                self.gui_costs = {
+                    k: gui.add_number(k, float(v), min=0.0, step=0.01)
+                    for k, v in s["costs"].items()
+                    if k != "roughness_threshold"
+                }
+            with gui.add_folder("Solver", expand_by_default=False):
+                self.gui_solver = gui.add_dropdown(
+                    "Solver",
+                    ("auto", "scip", "gurobi", "mosek", "highs"),
+                    initial_value=s["solver"]["name"],
+                )
+                self.gui_time_limit = gui.add_number(
+                    "Time limit [s]", s["solver"]["time_limit_s"], min=0.1, max=3600.0
+                )
+                self.gui_gap = gui.add_number(
+                    "MIP gap", s["solver"]["mip_gap"], min=0.0, max=1.0, step=1e-4
+                )
+            with gui.add_folder("Motion", expand_by_default=False):
+                self.gui_motion_on = gui.add_checkbox(
+                    "Plan the CoM motion (stage 2)", s["motion"]["enabled"]
+                )
+                self.gui_swing = gui.add_number(
+                    "Swing duration [s]", s["motion"]["swing_duration"], min=0.1, max=3.0, step=0.05
+                )
+                self.gui_dt = gui.add_number(
+                    "Knot spacing [s]", s["motion"]["dt"], min=0.02, max=0.5, step=0.01
+                )
+        with gui.add_folder("Layers", expand_by_default=False):
+            self.gui_layers = {name: gui.add_checkbox(name, True) for name in LAYERS}
+        with gui.add_folder("Plots"):
+            self.gui_plot_gait = self._empty_plot("Gait: contact (high) / swing (low)")
+            self.gui_plot_margin = self._empty_plot("CWC margin")
+            self.gui_plot_k = self._empty_plot("|k_G|_1 [N m s]")
+
+        self.gui_scenario.on_update(self._on_pick_scenario)
+        self.gui_upload.on_upload(self._on_upload)
+        self.gui_dl_scenario.on_click(self._on_download_scenario)
+        self.gui_dl_plan.on_click(self._on_download_plan)
+        self.gui_dl_replay.on_click(self._on_download_replay)
+        self.gui_plan.on_click(self._on_plan)
+        self.gui_cancel.on_click(self._on_cancel)
+        self.gui_check.on_click(lambda ev: self.request_check(ev.client))
+        self.gui_play.on_click(self._on_play)
+        self.gui_time.on_update(self._on_time)
+        self.gui_speed.on_update(self._on_speed)
+        self.gui_draw.on_click(self._on_draw)
+        self.gui_finish.on_click(self._on_finish)
+        self.gui_abort.on_click(self._on_abort)
+        self.gui_height.on_update(self._on_region_pose)
+        self.gui_tilt_x.on_update(self._on_region_pose)
+        self.gui_tilt_y.on_update(self._on_region_pose)
+        self.gui_mu.on_update(self._on_region_mu)
+        self.gui_delete.on_click(self._on_delete)
+        for h in (
+            self.gui_robot,
+            self.gui_friction,
+            self.gui_horizon,
+            self.gui_solver,
+            self.gui_time_limit,
+            self.gui_gap,
+            self.gui_motion_on,
+            self.gui_swing,
+            self.gui_dt,
+            *self.gui_costs.values(),
+        ):
+            h.on_update(self._on_settings)
+        for name, h in self.gui_layers.items():
+            h.on_update(lambda ev, name=name: self._on_layer(ev, name))
+
+    def _empty_plot(self, title: str):
+        return self.server.gui.add_uplot(
+            (np.zeros(2), np.zeros(2)),
+            ({"label": "t [s]"}, {"label": "-"}),
+            title=title,
+            aspect=2.0,
+            scales={"x": {"time": False}, "cursor": {"range": (0.0, 1.0)}},
+            visible=False,
+        )
+
+    def _builtin_name(self) -> str:
+        n = self.scenario.get("name", "")
+        return n if n in builtin.names() else builtin.names()[0]
+
+    # ===================================================================== notifications
+    def _notify(
+        self, client, title: str, body: str, color: str = "red", seconds: float | None = 12.0
+    ) -> None:
+        targets = [client] if client is not None else list(self.server.get_clients().values())
+        if len(body) > NOTE_CHARS:  # the panel's status keeps the whole text where it matters
+            body = body[: NOTE_CHARS - 1].rsplit(" ", 1)[0] + " …"
+        for c in targets:
+            try:
+                c.add_notification(title, body, color=color, auto_close_seconds=seconds)
+            except Exception:  # a client that just left
+                log.debug("notification to a closed client", exc_info=True)
+        self.notices.append((title, body))
+        del self.notices[:-50]
+        log.info("%s: %s", title, body)
+
+    def _sync_settings_gui(self) -> None:
+        s = self.scenario
+        pairs = [
+            (self.gui_robot, s["robot"]),
+            (self.gui_friction, s["friction"]),
+            (self.gui_horizon, s["max_footsteps"]),
+            (self.gui_solver, s["solver"]["name"]),
+            (self.gui_time_limit, s["solver"]["time_limit_s"]),
+            (self.gui_gap, s["solver"]["mip_gap"]),
+            (self.gui_motion_on, s["motion"]["enabled"]),
+            (self.gui_swing, s["motion"]["swing_duration"]),
+            (self.gui_dt, s["motion"]["dt"]),
+        ]
+        pairs += [(h, s["costs"][k]) for k, h in self.gui_costs.items()]
+        for h, v in pairs:
+            if h.value != v:
+                h.value = v
+
+    def _quiet_set(self, handle, value) -> None:
+        self._suppress = True
+        try:
+            handle.value = value
+        finally:
+            self._suppress = False
+
+    _suppress = False

@@ -1,0 +1,174 @@
+"""Scenario documents in and out: pick a built-in, upload, download, settings."""
+
+from __future__ import annotations
+
+import copy
+import json
+import logging
+
+import numpy as np
+
+import robots
+from app.io import parse_scenario
+from app.studio.base import StudioBase, json_dict
+from planner.errors import ScenarioError
+from terrains import scenarios as builtin
+
+log = logging.getLogger(__name__)
+
+
+class ScenarioMixin(StudioBase):
+    """Scenario documents in and out: pick a built-in, upload, download, settings."""
+
+    # ===================================================================== scenario edits
+    def _set_scenario(
+        self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
+    ) -> bool:
+        """Validate and adopt a new scenario; refuse with a notification naming the field.
+
+        ``new_document`` (a built-in picked, a file uploaded): nothing of the old one stays,
+        no selection (panel, Delete, gizmos), no drawing in progress, no plan; all redrawn.
+        """
+        try:
+            new = json_dict(parse_scenario(doc))
+        except ScenarioError as e:
+            self._notify(client, f"Scenario {what} refused", f"{e.field}: {e.reason}")
+            return False
+        with self._lock:
+            robot_changed = new["robot"] != self.scenario["robot"]
+            self.scenario = new
+            self.revision += 1
+            if new_document:
+                if self.drawing is not None:
+                    self._stop_drawing()
+                self._select(None)
+                self._redraw_all()
+                self._sync_settings_gui()
+                return True
+            if self.selected is not None and self.selected >= len(new["regions"]):
+                self._select(None)
+            self._draw_terrain()
+            self._draw_start_goal()
+            if robot_changed or self.plan is None:
+                self._clear_plan()
+                self._pose_robot_at_start()
+            self._sync_settings_gui()
+            self._update_status()
+        return True
+
+    def _on_pick_scenario(self, ev) -> None:
+        if ev.client is None:
+            return
+        name = self.gui_scenario.value
+        if self._uploaded is not None and name == self._uploaded[0]:
+            doc = self._uploaded[1]  # the uploaded file again, as it was uploaded
+        else:
+            doc, self._uploaded = builtin.load(name), None
+        self.load_document(doc, ev.client, what="load")
+
+    def load_document(self, doc: dict, client=None, *, what: str = "load") -> bool:
+        """Adopt a whole new scenario (built-in or uploaded): the old selection, drawing,
+        plan and check go, the scene is redrawn, the camera frames the new terrain."""
+        with self._lock:
+            if not self._set_scenario(doc, client, what=what, new_document=True):
+                return False
+            self._sync_scenario_dropdown()
+        self._frame_camera()
+        return True
+
+    def _sync_scenario_dropdown(self) -> None:
+        """The dropdown names what is loaded: a built-in, or the uploaded file's entry."""
+        names = tuple(builtin.names())
+        options = names if self._uploaded is None else (self._uploaded[0], *names)
+        if tuple(self.gui_scenario.options) != options:
+            self.gui_scenario.options = options
+        want = self._uploaded[0] if self._uploaded is not None else self._builtin_name()
+        if self.gui_scenario.value != want:
+            self.gui_scenario.value = want  # a server-side set: _on_pick_scenario ignores it
+
+    def _on_upload(self, ev) -> None:
+        f = self.gui_upload.value
+        try:
+            doc = json.loads(f.content.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            self._notify(ev.client, "Upload refused", f"{f.name} is not JSON: {e}")
+            return
+        with self._lock:
+            previous, self._uploaded = self._uploaded, (f"uploaded: {f.name}", doc)
+            if not self.load_document(doc, ev.client, what="upload"):
+                self._uploaded = previous
+                return
+        self._notify(
+            None, "Scenario loaded", f"{f.name}: {self.scenario['name']}", "green", seconds=4
+        )
+
+    def _on_download_scenario(self, ev) -> None:
+        body = json.dumps(self.scenario, indent=1).encode()
+        _download(ev.client, f"{self.scenario['name']}.json", body)
+
+    def _on_download_plan(self, ev) -> None:
+        if self.plan is None:
+            self._notify(
+                ev.client,
+                "No plan",
+                "Press Plan first; there is no plan to download yet.",
+                "yellow",
+            )
+            return
+        _download(
+            ev.client,
+            f"{self.scenario['name']}.plan.json",
+            json.dumps(self.plan, indent=1).encode(),
+        )
+
+    def _on_download_replay(self, ev) -> None:
+        if self.timeline is None:
+            self._notify(
+                ev.client, "No plan", "Press Plan first; a replay needs a planned motion.", "yellow"
+            )
+            return
+        # a replay takes a few seconds to record: say so at once, the download follows
+        note = ev.client.add_notification(
+            "Making the replay …", "the download starts when it is ready", loading=True
+        )
+        try:
+            html = self.replay_html()
+            _download(ev.client, f"{self.scenario['name']}.replay.html", html.encode())
+        finally:
+            if note is not None:
+                note.remove()
+
+    def _on_settings(self, ev) -> None:
+        if ev.client is None:
+            return
+        s = copy.deepcopy(self.scenario)
+        s["robot"] = self.gui_robot.value
+        s["friction"] = float(self.gui_friction.value)
+        s["max_footsteps"] = int(self.gui_horizon.value)
+        for k, h in self.gui_costs.items():
+            s["costs"][k] = float(h.value)
+        s["solver"].update(
+            name=self.gui_solver.value,
+            time_limit_s=float(self.gui_time_limit.value),
+            mip_gap=float(self.gui_gap.value),
+        )
+        swing = float(self.gui_swing.value)
+        if s["robot"] != self.scenario["robot"] and np.isclose(
+            swing, robots.load(self.scenario["robot"]).swing_duration
+        ):
+            swing = robots.load(s["robot"]).swing_duration  # the new robot's default swing
+        s["motion"].update(
+            enabled=bool(self.gui_motion_on.value),
+            swing_duration=swing,
+            dt=float(self.gui_dt.value),
+        )
+        if not self._set_scenario(s, ev.client, what="setting"):
+            self._sync_settings_gui()
+        elif swing != float(self.gui_swing.value):
+            self.gui_swing.value = swing
+
+
+def _download(client, name: str, content: bytes) -> None:
+    """Save a file in the browser of the client who clicked: one click, no notice with a link
+    (viser's default, ``save_immediately=False``, shows a notice to click again)."""
+    client.send_file_download(name, content, save_immediately=True)
