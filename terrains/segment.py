@@ -481,6 +481,21 @@ def mask_polygon(hm: HeightMap, mask: np.ndarray):
     return shapely.union_all(boxes, grid_size=res * 1e-3)
 
 
+def patch_polygon(hm: HeightMap, patch: Patch, params: SegmentParams):
+    """Where a foot centre may stand on ``patch``, seen from above (a shapely geometry [m],
+    None when nothing is left): its cells opened with a square of ``2 OPEN_RADIUS_CELLS + 1``
+    (no one-cell spur or ragged border cell; only removes cells), as a polygon, inset by the
+    foot radius and a quarter cell (mitre joins: a rectangle stays a rectangle). A convex
+    piece's hull may then cross the notches of a slanted edge's cell staircase by up to
+    ``convex_tol`` (a cell) beyond that."""
+    cells = ndimage.binary_opening(patch.mask, structure=_square(OPEN_RADIUS_CELLS))
+    if not cells.any():
+        return None
+    poly = mask_polygon(hm, np.asarray(cells, dtype=bool))
+    inset = poly.buffer(-(params.foot_radius + 0.25 * hm.resolution), join_style="mitre")
+    return None if inset.is_empty else inset
+
+
 def convex_pieces(poly, tol: float) -> list:
     """Convex polygons covering most of the shapely polygon ``poly``, each within ``tol`` [m]
     of it: ``poly``'s hull when the hull lies within ``tol`` of it, else the triangles of its
@@ -567,20 +582,14 @@ def segment(hm: HeightMap, params: SegmentParams | None = None, *, mu: float = 1
     for k, pa in enumerate(patches):
         labels[pa.mask] = k
     tol = hm.resolution if p.convex_tol is None else p.convex_tol
-    square = _square(OPEN_RADIUS_CELLS)
     regions: list[tuple[float, ConvexRegion, int]] = []
     dropped = {"sliver": 0, "invalid": 0, "limit": 0}
     for k, pa in enumerate(patches):
         if pa.slope > p.max_slope:
             continue
-        # opening: no thin spur or ragged cell on the border (only removes cells)
-        cells = ndimage.binary_opening(pa.mask, structure=square)
-        if not cells.any():
+        inset = patch_polygon(hm, pa, p)
+        if inset is None:
             continue
-        poly = mask_polygon(hm, cells)
-        # inset by the foot radius and a quarter cell; a piece's hull may cross the notches of
-        # a slanted edge's cell staircase by up to ``tol`` (a cell) beyond that
-        inset = poly.buffer(-(p.foot_radius + 0.25 * hm.resolution), join_style="mitre")
         for part in shapely.get_parts(inset):
             for piece in convex_pieces(part, tol):
                 if piece.area < p.min_area:
