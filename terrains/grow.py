@@ -30,6 +30,7 @@ from terrains.segment import (
     SegmentParams,
     _region_of,
     convex_pieces,
+    crease_cells,
     patch_polygon,
     segment,
 )
@@ -107,7 +108,8 @@ def grow_region(
     if not (0 <= ix < nx and 0 <= iy < ny) or seg.labels[iy, ix] < 0:
         raise TerrainError("seed", f"({seed[0]:.3f}, {seed[1]:.3f}) is not on a steppable patch")
     patch = seg.patches[int(seg.labels[iy, ix])]
-    area = patch_polygon(hm, patch, p)
+    k = int(seg.labels[iy, ix])
+    area = patch_polygon(hm, patch, p, crease_cells(hm, seg.patches, seg.labels, k, p))
     import shapely
 
     if area is None or not area.buffer(1e-9).contains(shapely.Point(seed)):

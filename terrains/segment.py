@@ -481,18 +481,49 @@ def mask_polygon(hm: HeightMap, mask: np.ndarray):
     return shapely.union_all(boxes, grid_size=res * 1e-3)
 
 
-def patch_polygon(hm: HeightMap, patch: Patch, params: SegmentParams):
+def crease_cells(
+    hm: HeightMap, patches: list[Patch], labels: np.ndarray, k: int, params: SegmentParams
+) -> np.ndarray:
+    """Cells of other patches next to patch ``k`` across a crease: neighbours (8-connected)
+    where the two planes agree within ``plane_tol / 2``, so the surface goes on (a ramp off a
+    landing), unlike a riser. A foot may stand up to such an edge: no inset there."""
+    pa = patches[k]
+    ring = np.asarray(ndimage.binary_dilation(pa.mask, structure=_square(1)), dtype=bool)
+    ring &= ~pa.mask & (labels >= 0)
+    out = np.zeros(pa.mask.shape, dtype=bool)
+    if not ring.any():
+        return out
+    X, Y = hm.cell_xy()
+    for j in np.unique(labels[ring]):
+        cells = ring & (labels == j)
+        a, b, c = pa.plane
+        aj, bj, cj = patches[int(j)].plane
+        dz = np.abs((a - aj) * X[cells] + (b - bj) * Y[cells] + (c - cj))
+        hit = np.zeros_like(out)
+        hit[cells] = dz <= 0.5 * params.plane_tol
+        out |= hit
+    return out
+
+
+def patch_polygon(hm: HeightMap, patch: Patch, params: SegmentParams, creases=None):
     """Where a foot centre may stand on ``patch``, seen from above (a shapely geometry [m],
     None when nothing is left): its cells opened with a square of ``2 OPEN_RADIUS_CELLS + 1``
     (no one-cell spur or ragged border cell; only removes cells), as a polygon, inset by the
-    foot radius and a quarter cell (mitre joins: a rectangle stays a rectangle). A convex
-    piece's hull may then cross the notches of a slanted edge's cell staircase by up to
-    ``convex_tol`` (a cell) beyond that."""
+    foot radius and a quarter cell (mitre joins: a rectangle stays a rectangle) from every
+    edge but those along ``creases`` (cells of :func:`crease_cells`). A convex piece's hull
+    may then cross the notches of a slanted edge's cell staircase by up to ``convex_tol`` (a
+    cell) beyond that."""
     cells = ndimage.binary_opening(patch.mask, structure=_square(OPEN_RADIUS_CELLS))
     if not cells.any():
         return None
     poly = mask_polygon(hm, np.asarray(cells, dtype=bool))
-    inset = poly.buffer(-(params.foot_radius + 0.25 * hm.resolution), join_style="mitre")
+    r = params.foot_radius + 0.25 * hm.resolution
+    if creases is None or not np.any(creases):
+        inset = poly.buffer(-r, join_style="mitre")
+    else:
+        soft = mask_polygon(hm, creases).buffer(0.5 * hm.resolution, join_style="mitre")
+        hard = poly.boundary.difference(soft)
+        inset = poly.difference(hard.buffer(r, join_style="mitre", cap_style="square"))
     return None if inset.is_empty else inset
 
 
@@ -587,7 +618,7 @@ def segment(hm: HeightMap, params: SegmentParams | None = None, *, mu: float = 1
     for k, pa in enumerate(patches):
         if pa.slope > p.max_slope:
             continue
-        inset = patch_polygon(hm, pa, p)
+        inset = patch_polygon(hm, pa, p, crease_cells(hm, patches, labels, k, p))
         if inset is None:
             continue
         for part in shapely.get_parts(inset):
