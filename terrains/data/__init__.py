@@ -11,7 +11,7 @@ DATA_DIR = Path(__file__).resolve().parent
 
 #: name -> file, resolution [m], origin [m], start and goal (x, y, yaw) [m, rad] for
 #: LittleDog, min_height [m] (None: every surface counts), max_footsteps (absent: the
-#: default), what it is
+#: default of terrains.convert.default_footsteps), what it is
 EXAMPLES: dict[str, dict] = {
     "stones_course": dict(
         file="stones_course.npy",
@@ -20,7 +20,6 @@ EXAMPLES: dict[str, dict] = {
         start=(0.2, 0.0, 0.0),
         goal=(1.72, 0.0, 0.0),
         min_height=-0.15,
-        max_footsteps=120,
         description="a scanned-like stepping-stone course: 3 x 4 stones 22 cm wide, 6 cm "
         "gaps, up to 3 cm high, turned slightly, 1.5 mm height noise and a few missing "
         "cells (NaN), the floor 30 cm below",
