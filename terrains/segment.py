@@ -194,7 +194,9 @@ def local_planes(hm: HeightMap, window: float) -> dict[str, np.ndarray]:
     H = hm.heights
     ny, nx = H.shape
     valid = np.isfinite(H)
-    Z = np.where(valid, H, 0.0)
+    # heights about their median (a terrain at 300 m altitude keeps its mm in the moments)
+    z0 = float(np.median(H[valid])) if valid.any() else 0.0
+    Z = np.where(valid, H - z0, 0.0)
     # local coordinates in cells (exact small integers: no cancellation in the moments)
     iy, ix = np.mgrid[0:ny, 0:nx].astype(float)
     ix -= 0.5 * nx
@@ -225,7 +227,7 @@ def local_planes(hm: HeightMap, window: float) -> dict[str, np.ndarray]:
     out = {
         "slope": np.arctan(np.hypot(gx_m, gy_m)),
         "roughness": np.sqrt(res_var),
-        "z_hat": z_hat,
+        "z_hat": z_hat + z0,
         "gx": gx_m,
         "gy": gy_m,
     }

@@ -251,3 +251,16 @@ def test_floor_around_the_stones_hides_nothing():
     for j in range(len(seg.regions)):
         for i in range(j):
             assert hidden_step(seg.regions[i], seg.regions[j]) <= 0.005
+
+
+def test_high_altitude_surface():
+    """The same stairs 300 m up: the same regions, 300 m higher (no precision lost)."""
+    surf = surfaces.stairs(noise=NOISE, seed=2)
+    hm = surf.heightmap
+    high = HeightMap(hm.heights + 300.0, hm.resolution, hm.origin)
+    p = params_for(surf)
+    a, b = segment(hm, p), segment(high, p)
+    assert len(a.regions) == len(b.regions)
+    for ra, rb in zip(a.regions, b.regions):
+        assert np.allclose(ra.vertices[:, :2], rb.vertices[:, :2], atol=1e-9)
+        assert np.allclose(ra.vertices[:, 2] + 300.0, rb.vertices[:, 2], atol=1e-6)
