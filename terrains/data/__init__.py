@@ -16,11 +16,11 @@ EXAMPLES: dict[str, dict] = {
     "stones_course": dict(
         file="stones_course.npy",
         resolution=0.01,
-        origin=(0.005, -0.445),
+        origin=(0.005, -0.45),
         start=(0.2, 0.0, 0.0),
-        goal=(1.72, 0.0, 0.0),
+        goal=(1.5, 0.0, 0.0),
         min_height=-0.15,
-        description="a scanned-like stepping-stone course: 3 x 4 stones 22 cm wide, 6 cm "
+        description="a scanned-like stepping-stone course: 3 x 3 stones 25 cm wide, 4 cm "
         "gaps, up to 3 cm high, turned slightly, 1.5 mm height noise and a few missing "
         "cells (NaN), the floor 30 cm below",
     ),

@@ -13,7 +13,7 @@ from terrains.surfaces import Surface
 def build(name: str) -> Surface:
     """The surface of example ``name`` (seeded)."""
     if name == "stones_course":
-        s = surfaces.stones(rows=3, cols=4, stone=0.22, gap=0.06, height=0.03, yaw=0.05,
+        s = surfaces.stones(rows=3, cols=3, stone=0.25, gap=0.04, height=0.03, yaw=0.05,
                             pad=0.4, floor=-0.3, noise=0.0015, seed=16)  # fmt: skip
         H = s.heightmap.heights.copy()
         rng = np.random.default_rng(17)
