@@ -11,7 +11,8 @@ DATA_DIR = Path(__file__).resolve().parent
 
 #: name -> file, resolution [m], origin [m], start and goal (x, y, yaw) [m, rad] for
 #: LittleDog, min_height [m] (None: every surface counts), max_footsteps (absent: the
-#: default of terrains.convert.default_footsteps), what it is
+#: default of terrains.convert.default_footsteps), what it is; ``go2``: its start and goal
+#: where go2's stance fits (the stone course is too small for it)
 EXAMPLES: dict[str, dict] = {
     "stones_course": dict(
         file="stones_course.npy",
@@ -30,6 +31,7 @@ EXAMPLES: dict[str, dict] = {
         origin=(0.005, -0.345),
         start=(0.2, 0.0, 0.0),
         goal=(1.26, 0.0, 0.0),
+        go2=dict(start=(0.26, 0.0, 0.0), goal=(1.2, 0.0, 0.0)),
         min_height=None,
         description="a landing, 3 treads of 22 cm and a top landing, each 3 cm up; noise 1.5 mm",
     ),
@@ -39,6 +41,7 @@ EXAMPLES: dict[str, dict] = {
         origin=(0.005, -0.345),
         start=(0.2, 0.0, 0.0),
         goal=(1.1, -0.1, 0.0),
+        go2=dict(start=(0.26, 0.0, 0.0), goal=(1.08, -0.12, 0.0)),
         min_height=None,
         description="a landing, a 0.15 rad ramp 50 cm long, a top landing with a 3 cm curb "
         "10 cm wide along its left side; 1.5 mm noise",

@@ -1,6 +1,6 @@
 """The bundled terrain examples (terrains/data/): the committed files are what the seeded
-script makes, each converts to a valid LittleDog scenario whose start and goal stand on its
-regions, and stage 1 plans footsteps on the stairs."""
+script makes, each converts to a valid LittleDog scenario (go2 where its stance fits) whose
+start and goal stand on its regions, and stage 1 plans footsteps on the stairs."""
 
 from __future__ import annotations
 
@@ -15,14 +15,15 @@ from terrains.data import EXAMPLES, path
 from terrains.data.__main__ import build
 
 
-def convert(name: str, tmp_path=None):
+def convert(name: str, tmp_path=None, robot: str = "littledog"):
     ex = EXAMPLES[name]
+    poses = ex if robot == "littledog" else ex[robot]
     extra = {} if ex["min_height"] is None else {"min_height": ex["min_height"]}
     return scenario_from_surface(
         path(name),
-        robot="littledog",
-        start=ex["start"],
-        goal=ex["goal"],
+        robot=robot,
+        start=poses["start"],
+        goal=poses["goal"],
         resolution=ex["resolution"],
         origin=ex["origin"],
         max_footsteps=ex.get("max_footsteps"),
@@ -38,13 +39,17 @@ def test_files_are_generated(name):
     assert np.array_equal(H, build(name).heightmap.heights.astype(np.float32), equal_nan=True)
 
 
-@pytest.mark.parametrize("name", sorted(EXAMPLES))
-def test_example_converts_to_a_scenario(name, tmp_path):
-    conv = convert(name, tmp_path)
+CASES = [(n, "littledog") for n in sorted(EXAMPLES)]
+CASES += [(n, "go2") for n in sorted(EXAMPLES) if "go2" in EXAMPLES[n]]
+
+
+@pytest.mark.parametrize("name, robot_id", CASES)
+def test_example_converts_to_a_scenario(name, robot_id, tmp_path):
+    conv = convert(name, tmp_path, robot_id)
     scenario = parse_scenario(conv.document)
     assert scenario.terrain is not None and scenario.terrain.kind == "heightmap"
     assert len(scenario.regions) >= 4
-    robot = robots.load("littledog")
+    robot = robots.load(robot_id)
     regions = scenario.region_objects()
     for field in ("start", "goal"):
         pose = getattr(scenario, field)
