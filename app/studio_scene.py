@@ -306,3 +306,40 @@ def fit_yaw(feet_W: np.ndarray, feet_B: np.ndarray) -> tuple[float, np.ndarray]:
     H = (A - ca).T @ (B - cb)
     yaw = math.atan2(H[0, 1] - H[1, 0], H[0, 0] + H[1, 1])
     return yaw, cb - rot2(yaw) @ ca
+
+
+# ------------------------------------------------------------------------------ labels, camera
+
+
+def thin_labels(points, min_dist: float) -> list[int]:
+    """Indices of the labels to draw at ``points`` (N×3) [m], in order: a label closer than
+    ``min_dist`` [m] in x, y to one already kept is left out, so numbers never pile up on
+    each other (a foot's footholds on one stone, four feet at a stop). The first and last are
+    always kept (where the walk starts and ends)."""
+    P = np.asarray(points, float).reshape(-1, 3)[:, :2]
+    if len(P) == 0:
+        return []
+    kept = [0] if len(P) == 1 else [0, len(P) - 1]
+    for k in range(1, len(P) - 1):
+        if np.min(np.linalg.norm(P[kept] - P[k], axis=1)) >= min_dist:
+            kept.append(k)
+    return sorted(kept)
+
+
+def camera_view(
+    points, view: str = "oblique", *, margin: float = 0.25, min_span: float = 0.6
+) -> tuple[np.ndarray, np.ndarray]:
+    """(position, look_at) [m] of a camera that frames ``points`` (N×3) with ``margin`` [m]
+    around them: ``"oblique"`` from behind-left and above (the walk runs across the view),
+    ``"top"`` straight down (+x to the right, +y up the screen). Spans under ``min_span`` [m]
+    are framed as ``min_span`` (a robot standing still stays robot-sized)."""
+    P = np.asarray(points, float).reshape(-1, 3)
+    lo, hi = P.min(axis=0) - margin, P.max(axis=0) + margin
+    c = (lo + hi) / 2
+    c[2] = float(P[:, 2].min()) if len(P) else 0.0
+    span = float(max(hi[0] - lo[0], hi[1] - lo[1], min_span))
+    if view == "top":  # a hair off vertical: the orbit controls need a horizontal direction
+        return c + np.array([0.0, -1e-3 * span, 1.15 * span]), c
+    if view != "oblique":
+        raise ValueError(f"unknown camera view {view!r}")
+    return c + span * np.array([-0.3, -0.55, 0.42]), c

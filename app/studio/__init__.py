@@ -121,7 +121,8 @@ class Studio(
             self._uploaded = (label, doc)  # a file opened from the command line
         self.drawing: list[list[float]] | None = None
         self.draw_plane: tuple[np.ndarray, float] | None = None
-        self.layers = {name: True for name in LAYERS}
+        self.layers = {name: True for name in LAYERS}  # a new browser's layers, the replay's
+        self.views = {}  # each connected browser's own view (app/studio/view.py)
         self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
         self._ik = None
         self._ik_robot = None
@@ -146,7 +147,11 @@ class Studio(
         server.initial_camera.up = (0.0, 0.0, 1.0)
         server.gui.configure_theme(control_width="medium", dark_mode=False)
         self._build_gui()
-        server.scene.on_click()(self._on_scene_click)
+        self._wire_scenario()
+        self._wire_terrain()
+        self._wire_playback()
+        self._wire_jobs()
+        self._start_views(self._view_order)  # a View folder per browser
         with self._lock:
             self._redraw_all()
         self._player = threading.Thread(target=self._play_loop, name="studio-playback", daemon=True)

@@ -64,6 +64,7 @@ class StudioBase:
     _suppress: bool = False  # a server-side widget set: its on_update does nothing
     # ----- robots and plots
     layers: dict[str, bool]  # the layers shown to a new browser (and in a replay)
+    views: dict[int, Any]  # each browser's own view (app.studio.view.ClientView) by client id
     notices: list[tuple[str, str]]  # the last notifications (title, body)
     _ik: Any
     _ik_robot: Any
@@ -75,6 +76,7 @@ class StudioBase:
     _plot_data: dict
     _last_plot: float
     _plots_dirty: bool
+    _view_order: float  # where each browser's View folder sits in the panel
     # ----- the panel's widgets (server-wide: every browser sees the same document)
     gui_title: Any
     gui_scenario: Any
@@ -111,7 +113,6 @@ class StudioBase:
     gui_motion_on: Any
     gui_swing: Any
     gui_dt: Any
-    gui_layers: dict[str, Any]
     gui_plot_gait: Any
     gui_plot_margin: Any
     gui_plot_k: Any
@@ -153,6 +154,11 @@ class StudioBase:
         def _sync_time_slider(self) -> None: ...  # playback
         def _update_status(self) -> None: ...  # jobs
         def request_check(self, client=None) -> str | None: ...  # jobs
-        def replay_html(self, fps: float = 20.0) -> str: ...  # replay
+        def replay_html(  # replay
+            self, fps: float = 20.0, layers: dict[str, bool] | None = None
+        ) -> str: ...
         def _frame_camera(self, client=None) -> None: ...  # view
         def _camera_view(self) -> tuple[np.ndarray, np.ndarray]: ...  # view
+        def _update_views(self) -> None: ...  # view
+        def _follow_robot(self, base) -> None: ...  # view
+        def robot_base(self) -> np.ndarray | None: ...  # view

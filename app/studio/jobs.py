@@ -10,6 +10,7 @@ import time
 import numpy as np
 
 from app.studio.base import StudioBase
+from app.studio.layers import SIM_COLOR
 from app.studio.status import _advice, plan_status
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError
@@ -19,6 +20,11 @@ log = logging.getLogger(__name__)
 
 class JobsMixin(StudioBase):
     """Plan and check jobs: submit, progress, cancel, and showing their results."""
+
+    def _wire_jobs(self) -> None:
+        self.gui_plan.on_click(self._on_plan)
+        self.gui_cancel.on_click(self._on_cancel)
+        self.gui_check.on_click(lambda ev: self.request_check(ev.client))
 
     # ===================================================================== planning
     def _on_plan(self, ev) -> None:
@@ -162,7 +168,7 @@ class JobsMixin(StudioBase):
                     self.server,
                     self._load_urdf(robot),
                     root_node_name="/sim",
-                    mesh_color_override=(255, 140, 0, 0.6),
+                    mesh_color_override=(*SIM_COLOR, 0.6),
                 )
                 self._sim_t = np.asarray(rec["t"], float)
             verdict = "passed" if check.get("ok") else "failed"

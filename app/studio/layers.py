@@ -27,6 +27,30 @@ LAYERS = (
     "MuJoCo check",
 )
 
+#: each layer's scene nodes: the roots of subtrees (a group frame, or a node alone). Hiding a
+#: root hides its subtree; a browser hides a layer for itself with a client-scoped frame of
+#: the same name (app/studio/view.py), which shadows the shared node for that browser only.
+LAYER_ROOTS: dict[str, tuple[str, ...]] = {
+    "terrain": ("/terrain",),
+    "footholds": ("/plan/footholds",),
+    "step order": ("/plan/order",),
+    "swing arcs": ("/plan/swings",),
+    "robot": ("/robot",),
+    "CoM path": ("/plan/com", "/plan/now/com"),
+    "ZMP baseline": ("/plan/zmp",),
+    "cones & forces": ("/plan/now/cones", "/plan/now/forces"),
+    "MuJoCo check": ("/sim",),
+}
+#: line and marker colours (RGB), named in the legend (app/studio/view.py)
+COM_COLOR = (255, 200, 0)  # the planned CoM path and the CoM now
+ZMP_COM_COLOR = (130, 130, 130)  # the ZMP baseline's CoM path
+ZMP_COLOR = (200, 0, 200)  # the ZMP baseline's ZMP path
+CONE_COLOR = (90, 200, 255)  # friction cones at the contacts now
+SIM_COLOR = (255, 140, 0)  # the MuJoCo check's simulated robot
+START_COLOR, GOAL_COLOR = (30, 144, 255), (220, 40, 40)
+#: step numbers closer than this to a shown one are left out (they would overlap) [m]
+LABEL_SPACING = 0.07
+
 
 class LayersMixin(StudioBase):
     """The scene layers of the document: terrain, start/goal and the plan's drawings."""
@@ -43,6 +67,7 @@ class LayersMixin(StudioBase):
         scene = self.server.scene
         with self.server.atomic():
             scene.remove_by_name("/terrain")
+            scene.add_frame("/terrain", show_axes=False, visible=self.layers["terrain"])
             self._region_nodes = []
             for i, r in enumerate(self.scenario["regions"]):
                 mu = r["mu"] if r.get("mu") is not None else self.scenario["friction"]
@@ -53,7 +78,6 @@ class LayersMixin(StudioBase):
                     faces,
                     color=geo.mu_color(mu),
                     flat_shading=True,
-                    visible=self.layers["terrain"],
                 )
                 h.on_click(lambda ev, i=i: self._on_region_click(ev, i))
                 scene.add_line_segments(
@@ -61,11 +85,10 @@ class LayersMixin(StudioBase):
                     geo.polygon_segments(r["vertices"]),
                     (40, 40, 40),
                     thickness=0.003,
-                    visible=self.layers["terrain"],
                 )
                 self._region_nodes.append(h)
             scene.add_grid(
-                "/terrain/grid",
+                "/grid",  # not a layer: the ground reference stays
                 width=6.0,
                 height=6.0,
                 position=(0.0, 0.0, -0.031),
@@ -80,7 +103,7 @@ class LayersMixin(StudioBase):
 
     def _draw_start_goal(self) -> None:
         scene = self.server.scene
-        for which, color in (("start", (30, 144, 255)), ("goal", (220, 40, 40))):
+        for which, color in (("start", START_COLOR), ("goal", GOAL_COLOR)):
             pose = self.scenario[which]
             z = self._ground_z(pose["xy"]) + 0.01
             g = scene.add_transform_controls(
@@ -132,6 +155,9 @@ class LayersMixin(StudioBase):
         with self.server.atomic():
             scene.remove_by_name("/plan")
             lv = self.layers
+            for name in ("footholds", "step order", "swing arcs", "ZMP baseline"):
+                for root in LAYER_ROOTS[name]:
+                    scene.add_frame(root, show_axes=False, visible=lv[name])
             steps = plan["footsteps"]
             disc_v, disc_f = geo.disc_mesh(FOOTHOLD_RADIUS, 0.004)
             for i, leg in enumerate(tl.legs):
@@ -144,20 +170,14 @@ class LayersMixin(StudioBase):
                         batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(pts), 1)),
                         batched_positions=pts + [0, 0, 0.002],
                         batched_colors=geo.leg_color(i),
-                        visible=lv["footholds"],
                     )
-            order = 0
-            for s in steps:
-                if s["phase"] == 0:
-                    continue
-                order += 1
-                p = np.asarray(s["position"]) + [0, 0, 0.012]
+            moved = np.array([s["position"] for s in steps if s["phase"] > 0], float)
+            for k in geo.thin_labels(moved, LABEL_SPACING):  # step k + 1: numbered from 1
                 scene.add_label(
-                    f"/plan/order/step_{order}",
-                    str(order),
-                    position=tuple(p),
+                    f"/plan/order/step_{k + 1}",
+                    str(k + 1),
+                    position=tuple(moved[k] + [0, 0, 0.012]),
                     font_screen_scale=0.7,
-                    visible=lv["step order"],
                 )
             for i in range(len(tl.legs)):
                 segs = [geo.polyline_segments(tl.swing_path(sw)) for sw in tl.swings if sw.leg == i]
@@ -167,13 +187,12 @@ class LayersMixin(StudioBase):
                         np.concatenate(segs),
                         geo.leg_color(i),
                         thickness=0.004,
-                        visible=lv["swing arcs"],
                     )
             if tl.com is not None:
                 scene.add_line_segments(
                     "/plan/com",
                     geo.polyline_segments(tl.com),
-                    (255, 200, 0),
+                    COM_COLOR,
                     thickness=0.007,
                     visible=lv["CoM path"],
                 )
@@ -181,35 +200,23 @@ class LayersMixin(StudioBase):
                 scene.add_line_segments(
                     "/plan/zmp/com",
                     geo.polyline_segments(tl.zmp_com),
-                    (130, 130, 130),
+                    ZMP_COM_COLOR,
                     thickness=0.005,
-                    visible=lv["ZMP baseline"],
                 )
                 scene.add_line_segments(
                     "/plan/zmp/zmp",
                     geo.polyline_segments(tl.zmp_path + [0, 0, 0.002]),
-                    (200, 0, 200),
+                    ZMP_COLOR,
                     thickness=0.004,
-                    visible=lv["ZMP baseline"],
                 )
         self._draw_plots()
 
-    def _on_layer(self, ev, name: str) -> None:
+    def set_layer(self, name: str, on: bool) -> None:
+        """Show or hide a layer for every browser that has not chosen for itself, and in the
+        replay (a browser's own choice is its :class:`app.studio.view.ClientView`)."""
         with self._lock:
-            self.layers[name] = bool(self.gui_layers[name].value)
-            prefixes = {
-                "terrain": ["/terrain/region_", "/terrain/outline_"],
-                "footholds": ["/plan/footholds/"],
-                "step order": ["/plan/order/"],
-                "swing arcs": ["/plan/swings/"],
-                "robot": ["/robot"],
-                "CoM path": ["/plan/com", "/plan/now/com"],
-                "ZMP baseline": ["/plan/zmp/"],
-                "cones & forces": ["/plan/now/cones", "/plan/now/forces"],
-                "MuJoCo check": ["/sim"],
-            }[name]
-            for node_name in self.server.scene._handle_from_node_name:  # noqa: SLF001 (pinned viser)
-                if any(node_name.startswith(p) for p in prefixes):
-                    h = self.server.scene.get_handle_by_name(node_name)
-                    if h is not None:
-                        h.visible = self.layers[name]
+            self.layers[name] = bool(on)
+            for root in LAYER_ROOTS[name]:
+                h = self.server.scene.get_handle_by_name(root)
+                if h is not None:
+                    h.visible = self.layers[name]

@@ -9,7 +9,6 @@ import viser
 
 import robots
 from app.studio.base import StudioBase
-from app.studio.layers import LAYERS
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -23,6 +22,7 @@ class PanelMixin(StudioBase):
 
     # ===================================================================== panel
     def _build_gui(self) -> None:
+        """The shared panel's widgets; each part wires its own (``_wire_*``)."""
         gui = self.server.gui
         self.gui_title = gui.add_markdown("**legstudio** — footstep, gait and CWC motion planning")
         with gui.add_folder("Scenario"):
@@ -111,47 +111,11 @@ class PanelMixin(StudioBase):
                 self.gui_dt = gui.add_number(
                     "Knot spacing [s]", s["motion"]["dt"], min=0.02, max=0.5, step=0.01
                 )
-        with gui.add_folder("Layers", expand_by_default=False):
-            self.gui_layers = {name: gui.add_checkbox(name, True) for name in LAYERS}
-        with gui.add_folder("Plots"):
+        with gui.add_folder("Plots") as plots:
             self.gui_plot_gait = self._empty_plot("Gait: contact (high) / swing (low)")
             self.gui_plot_margin = self._empty_plot("CWC margin")
             self.gui_plot_k = self._empty_plot("|k_G|_1 [N m s]")
-
-        self.gui_scenario.on_update(self._on_pick_scenario)
-        self.gui_upload.on_upload(self._on_upload)
-        self.gui_dl_scenario.on_click(self._on_download_scenario)
-        self.gui_dl_plan.on_click(self._on_download_plan)
-        self.gui_dl_replay.on_click(self._on_download_replay)
-        self.gui_plan.on_click(self._on_plan)
-        self.gui_cancel.on_click(self._on_cancel)
-        self.gui_check.on_click(lambda ev: self.request_check(ev.client))
-        self.gui_play.on_click(self._on_play)
-        self.gui_time.on_update(self._on_time)
-        self.gui_speed.on_update(self._on_speed)
-        self.gui_draw.on_click(self._on_draw)
-        self.gui_finish.on_click(self._on_finish)
-        self.gui_abort.on_click(self._on_abort)
-        self.gui_height.on_update(self._on_region_pose)
-        self.gui_tilt_x.on_update(self._on_region_pose)
-        self.gui_tilt_y.on_update(self._on_region_pose)
-        self.gui_mu.on_update(self._on_region_mu)
-        self.gui_delete.on_click(self._on_delete)
-        for h in (
-            self.gui_robot,
-            self.gui_friction,
-            self.gui_horizon,
-            self.gui_solver,
-            self.gui_time_limit,
-            self.gui_gap,
-            self.gui_motion_on,
-            self.gui_swing,
-            self.gui_dt,
-            *self.gui_costs.values(),
-        ):
-            h.on_update(self._on_settings)
-        for name, h in self.gui_layers.items():
-            h.on_update(lambda ev, name=name: self._on_layer(ev, name))
+        self._view_order = plots.order - 0.5  # each browser's View folder (app/studio/view.py)
 
     def _empty_plot(self, title: str):
         return self.server.gui.add_uplot(

@@ -10,6 +10,7 @@ import viser
 
 from app import studio_scene as geo
 from app.studio.base import StudioBase
+from app.studio.layers import COM_COLOR, CONE_COLOR
 
 log = logging.getLogger(__name__)
 
@@ -28,6 +29,11 @@ PLAY_BUTTON = {
 
 class PlaybackMixin(StudioBase):
     """Playback: the time slider, play/pause, speed, and the scene at one time."""
+
+    def _wire_playback(self) -> None:
+        self.gui_play.on_click(self._on_play)
+        self.gui_time.on_update(self._on_time)
+        self.gui_speed.on_update(self._on_speed)
 
     # ----------------------------------------------------------------- time
     def set_time(self, t: float) -> None:
@@ -51,7 +57,7 @@ class PlaybackMixin(StudioBase):
                     scene.add_icosphere(
                         "/plan/now/com",
                         0.015,
-                        (255, 200, 0),
+                        COM_COLOR,
                         position=tuple(com),
                         visible=lv["CoM path"],
                     )
@@ -61,7 +67,7 @@ class PlaybackMixin(StudioBase):
                         "/plan/now/cones",
                         v,
                         f,
-                        color=(90, 200, 255),
+                        color=CONE_COLOR,
                         opacity=0.35,
                         side="double",
                         visible=lv["cones & forces"],
@@ -94,6 +100,7 @@ class PlaybackMixin(StudioBase):
                 if self.gui_time.value != round(self.t, 2):
                     self._quiet_set(self.gui_time, round(self.t, 2))
             self._update_plots()
+            self._follow_robot(self.robot_base())  # the browsers that follow the robot
 
     def _on_time(self, ev) -> None:
         if ev.client is None or self._suppress:

@@ -32,6 +32,7 @@ class RobotMixin(StudioBase):
         self.server.scene.remove_by_name("/robot")  # the whole subtree, URDF links included
         self.server.scene.add_frame("/robot", show_axes=False, visible=self.layers["robot"])
         self._urdf_robot = robot.id
+        self._update_views()  # the legend names this robot's legs
         self._ik = None
         try:
             if robot.urdf_path is None:

@@ -20,6 +20,26 @@ log = logging.getLogger(__name__)
 class ScenarioMixin(StudioBase):
     """Scenario documents in and out: pick a built-in, upload, download, settings."""
 
+    def _wire_scenario(self) -> None:
+        self.gui_scenario.on_update(self._on_pick_scenario)
+        self.gui_upload.on_upload(self._on_upload)
+        self.gui_dl_scenario.on_click(self._on_download_scenario)
+        self.gui_dl_plan.on_click(self._on_download_plan)
+        self.gui_dl_replay.on_click(self._on_download_replay)
+        for h in (
+            self.gui_robot,
+            self.gui_friction,
+            self.gui_horizon,
+            self.gui_solver,
+            self.gui_time_limit,
+            self.gui_gap,
+            self.gui_motion_on,
+            self.gui_swing,
+            self.gui_dt,
+            *self.gui_costs.values(),
+        ):
+            h.on_update(self._on_settings)
+
     # ===================================================================== scenario edits
     def _set_scenario(
         self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
@@ -132,7 +152,8 @@ class ScenarioMixin(StudioBase):
             "Making the replay …", "the download starts when it is ready", loading=True
         )
         try:
-            html = self.replay_html()
+            view = self.views.get(ev.client.client_id) if hasattr(ev.client, "client_id") else None
+            html = self.replay_html(layers=None if view is None else view.layers)
             _download(ev.client, f"{self.scenario['name']}.replay.html", html.encode())
         finally:
             if note is not None:

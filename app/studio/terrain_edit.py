@@ -19,6 +19,17 @@ log = logging.getLogger(__name__)
 class TerrainEditMixin(StudioBase):
     """Terrain editing: draw a region, select, drag, tilt, set μ, delete; start and goal."""
 
+    def _wire_terrain(self) -> None:
+        self.gui_draw.on_click(self._on_draw)
+        self.gui_finish.on_click(self._on_finish)
+        self.gui_abort.on_click(self._on_abort)
+        self.gui_height.on_update(self._on_region_pose)
+        self.gui_tilt_x.on_update(self._on_region_pose)
+        self.gui_tilt_y.on_update(self._on_region_pose)
+        self.gui_mu.on_update(self._on_region_mu)
+        self.gui_delete.on_click(self._on_delete)
+        self.server.scene.on_click()(self._on_scene_click)
+
     # ===================================================================== terrain editing
     def region_objects(self) -> list[ConvexRegion]:
         mu0 = self.scenario["friction"]

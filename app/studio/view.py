@@ -1,33 +1,226 @@
-"""The camera: framing the terrain, per browser (client.camera)."""
+"""Each browser's own view: the layers it shows, its camera presets and the legend.
+
+The document (scenario, plan, playback time, job) is shared by every browser; what one viewer
+chooses to look at is not. A :class:`ClientView` per connected client holds that choice in
+viser's per-client API: its panel folder is ``client.gui`` (another browser does not see its
+checkboxes move), a hidden layer is a client-scoped frame in ``client.scene`` with the name of
+the layer's root (viser draws a client's own node in place of the shared one of that name, for
+that client only, so the shared subtree under it is hidden there), and the presets move
+``client.camera``.
+"""
 
 from __future__ import annotations
 
 import logging
+import time
+from typing import Any
 
 import numpy as np
+import viser
 
+from app import studio_scene as geo
 from app.studio.base import StudioBase
+from app.studio.layers import (
+    COM_COLOR,
+    CONE_COLOR,
+    GOAL_COLOR,
+    LAYER_ROOTS,
+    LAYERS,
+    SIM_COLOR,
+    START_COLOR,
+    ZMP_COLOR,
+    ZMP_COM_COLOR,
+)
 
 log = logging.getLogger(__name__)
 
+#: how often a following camera is moved while the robot walks [Hz]
+FOLLOW_HZ = 10.0
+#: μ values shown on the legend's colour scale
+MU_TICKS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2)
+
+
+def _chip(rgb, mark: str = "■") -> str:
+    return '<span style="color:rgb({},{},{})">{}</span>'.format(*rgb, mark)
+
+
+def legend_markdown(legs: tuple[str, ...] | list[str]) -> str:
+    """The legend (markdown): every line and marker colour of the scene, and the μ scale."""
+    feet = " ".join(f"{_chip(geo.leg_color(i), '●')} {leg}" for i, leg in enumerate(legs))
+    mu = " ".join(f"{_chip(geo.mu_color(m))}{m:g}" for m in MU_TICKS)
+    rows = [
+        f"{_chip(COM_COLOR, '━')} CoM path (plan), {_chip(COM_COLOR, '●')} CoM now",
+        f"{_chip(ZMP_COM_COLOR, '━')} ZMP baseline CoM, {_chip(ZMP_COLOR, '━')} its ZMP",
+        f"footholds and swing arcs by leg: {feet}",
+        "numbers: step order (one left out where it would cover another)",
+        f"{_chip(CONE_COLOR, '▲')} friction cones, arrows: contact forces (leg colour)",
+        f"{_chip(SIM_COLOR)} MuJoCo check (simulated robot)",
+        f"{_chip(START_COLOR, '➜')} start, {_chip(GOAL_COLOR, '➜')} goal",
+        f"terrain friction μ: {mu}",
+    ]
+    return "  \n".join(rows)
+
+
+class ClientView:
+    """One browser's view choices (its panel folder, hidden layers, camera).
+
+    Args:
+        studio: the studio (for the scene's extent, the robot and the default layers).
+        client: the viser client handle of the browser.
+        order: the folder's place in the panel (between the shared folders).
+    """
+
+    def __init__(self, studio: ViewMixin, client: viser.ClientHandle, order: float):
+        self.studio, self.client = studio, client
+        self.layers = dict(studio.layers)  # this browser's layer choice (name -> shown)
+        self._shadows: dict[str, list[Any]] = {}  # a hidden layer's client-scoped frames
+        self.following = False
+        self._last_follow = 0.0
+        gui = client.gui
+        with gui.add_folder("View", order=order):
+            self.gui_frame = gui.add_button("Frame the walk", icon=viser.Icon.FOCUS_CENTERED)
+            self.gui_top = gui.add_button("Top view", icon=viser.Icon.MAP_2)
+            self.gui_follow = gui.add_checkbox("Follow the robot", False)
+            with gui.add_folder("Layers", expand_by_default=False):
+                self.gui_layers = {
+                    name: gui.add_checkbox(name, self.layers[name]) for name in LAYERS
+                }
+            with gui.add_folder("Legend", expand_by_default=False):
+                self.gui_legend = gui.add_markdown(legend_markdown(studio.legs()))
+        self.gui_frame.on_click(lambda _: self.frame("oblique"))
+        self.gui_top.on_click(lambda _: self.frame("top"))
+        self.gui_follow.on_update(lambda _: self._on_follow())
+        for name, h in self.gui_layers.items():
+            h.on_update(lambda _, name=name, h=h: self.set_layer(name, bool(h.value)))
+        for name, on in self.layers.items():
+            if not on:
+                self._hide(name)
+
+    # ----------------------------------------------------------------- layers
+    def set_layer(self, name: str, on: bool) -> None:
+        """Show or hide layer ``name`` in this browser only."""
+        self.layers[name] = on
+        if on:
+            for h in self._shadows.pop(name, []):
+                h.remove()  # the shared node of that name is drawn again, as it is now
+        elif name not in self._shadows:
+            self._hide(name)
+        if self.gui_layers[name].value != on:
+            self.gui_layers[name].value = on
+
+    def _hide(self, name: str) -> None:
+        self._shadows[name] = [
+            self.client.scene.add_frame(root, show_axes=False, visible=False)
+            for root in LAYER_ROOTS[name]
+        ]
+
+    # ----------------------------------------------------------------- camera
+    def frame(self, view: str = "oblique") -> None:
+        """Point this browser's camera at the walk (``"oblique"``) or straight down (``"top"``)."""
+        pos, look = geo.camera_view(self.studio.walk_points(), view)
+        cam = self.client.camera
+        cam.up_direction = (0.0, 0.0, 1.0)
+        cam.position = tuple(pos)  # position first: setting it carries look_at along
+        cam.look_at = tuple(look)
+
+    def _on_follow(self) -> None:
+        self.following = bool(self.gui_follow.value)
+        if self.following:
+            self._last_follow = 0.0
+            self.follow(self.studio.robot_base())
+
+    def follow(self, base: np.ndarray | None) -> None:
+        """Keep the robot's trunk ``base`` [m] at the centre of the view, from where the user
+        put the camera (at most :data:`FOLLOW_HZ` moves a second)."""
+        now = time.monotonic()
+        if not self.following or base is None or now - self._last_follow < 1.0 / FOLLOW_HZ:
+            return
+        self._last_follow = now
+        cam = self.client.camera
+        try:
+            offset = np.asarray(cam.position) - np.asarray(cam.look_at)
+        except AssertionError:  # the browser has not reported its camera yet
+            return
+        base = np.asarray(base, float)
+        cam.position = tuple(base + offset)  # carries look_at along
+        cam.look_at = tuple(base)
+
+    def set_legend(self, legs) -> None:
+        text = legend_markdown(legs)
+        if self.gui_legend.content != text:
+            self.gui_legend.content = text
+
 
 class ViewMixin(StudioBase):
-    """The camera: framing the terrain, per browser (client.camera)."""
+    """The views of the connected browsers (:class:`ClientView`), and the shared initial
+    camera (the walk framed from behind-left, above)."""
+
+    views: dict[int, ClientView]  # by client id
+
+    def _start_views(self, order: float) -> None:
+        self._view_order = order
+        self.server.on_client_connect(self._on_connect)
+        self.server.on_client_disconnect(self._on_disconnect)
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            try:
+                self.views[client.client_id] = ClientView(self, client, self._view_order)
+            except Exception:  # a browser that left while its folder was being made
+                log.debug("view of a closed client", exc_info=True)
+
+    def _on_disconnect(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self.views.pop(client.client_id, None)
+
+    def legs(self) -> tuple[str, ...]:
+        """The shown robot's leg names (contract order)."""
+        return tuple(leg.name for leg in self._robot_model().legs)
+
+    def walk_points(self) -> np.ndarray:
+        """Points [m] a camera should frame: the plan's footholds, or start and goal."""
+        pts = [
+            [*self.scenario[w]["xy"], self._ground_z(self.scenario[w]["xy"])]
+            for w in ("start", "goal")
+        ]
+        if self.plan is not None:
+            pts += [f["position"] for f in self.plan["footsteps"]]
+        return np.asarray(pts, float)
+
+    def robot_base(self) -> np.ndarray | None:
+        """The drawn robot's trunk position [m] now."""
+        node = self.server.scene.get_handle_by_name("/robot")
+        return None if node is None else np.asarray(node.position, float)
 
     def _camera_view(self) -> tuple[np.ndarray, np.ndarray]:
-        """(position, look_at) framing the whole terrain from behind-left, above."""
-        V = np.array([v for r in self.scenario["regions"] for v in r["vertices"]], float)
-        lo, hi = V.min(axis=0), V.max(axis=0)
-        c = (lo + hi) / 2
-        span = float(max(hi[0] - lo[0], hi[1] - lo[1], 0.5))
-        return np.array([c[0] - 0.3 * span, c[1] - 0.55 * span, c[2] + 0.42 * span]), c
+        """(position, look_at) framing the walk (start and goal, the plan's footholds)."""
+        return geo.camera_view(self.walk_points(), "oblique")
 
     def _frame_camera(self, client=None) -> None:
+        """The initial camera frames the walk; every browser's camera (or ``client``'s) too."""
         pos, look = self._camera_view()
         self.server.initial_camera.position = tuple(pos)
         self.server.initial_camera.look_at = tuple(look)
-        targets = [client] if client is not None else list(self.server.get_clients().values())
-        for cl in targets:
-            cl.camera.up_direction = (0.0, 0.0, 1.0)
-            cl.camera.look_at = tuple(look)
-            cl.camera.position = tuple(pos)
+        views = list(self.views.values())
+        for v in views if client is None else [v for v in views if v.client is client]:
+            try:
+                v.frame("oblique")
+            except Exception:  # a client that just left
+                log.debug("camera of a closed client", exc_info=True)
+
+    def _update_views(self) -> None:
+        """After a robot change: the legend names the new robot's legs."""
+        legs = self.legs()
+        for v in list(self.views.values()):
+            try:
+                v.set_legend(legs)
+            except Exception:
+                log.debug("legend of a closed client", exc_info=True)
+
+    def _follow_robot(self, base) -> None:
+        for v in list(self.views.values()):
+            if v.following:
+                try:
+                    v.follow(base)
+                except Exception:
+                    log.debug("camera of a closed client", exc_info=True)

@@ -242,12 +242,15 @@ def test_region_drag_and_goal_gizmo_edit_the_scenario(studio):
 
 
 def test_layer_toggle_hides_its_nodes(studio):
+    # the server-wide default (new browsers, the replay); a browser's own toggle is its
+    # ClientView's (tests/browser: two browsers keep their own layers)
     studio.show_plan(hand_plan("flat-littledog"))
-    studio.gui_layers["footholds"]._impl.value = False
-    studio._on_layer(None, "footholds")
-    for n in nodes(studio, "/plan/footholds/"):
-        assert not studio.server.scene.get_handle_by_name(n).visible
+    studio.set_layer("footholds", False)
+    assert not studio.server.scene.get_handle_by_name("/plan/footholds").visible  # the group
+    assert nodes(studio, "/plan/footholds/")
     assert studio.server.scene.get_handle_by_name("/plan/com").visible
+    studio.show_plan(hand_plan("flat-littledog", step=0.05))  # a redraw keeps the choice
+    assert not studio.server.scene.get_handle_by_name("/plan/footholds").visible
 
 
 @pytest.mark.parametrize("robot_id", ["littledog", "hexapod", "go2"])
@@ -471,3 +474,18 @@ def test_studio_opens_a_scenario_file_and_names_it_in_the_dropdown(tmp_path):
     with pytest.raises(ScenarioError, match="friction"):
         run_studio(port=free_port(), api_port=None, scenario=str(bad), block=False,
                    runner=FakeRunner())  # fmt: skip
+
+
+def test_legend_names_every_line_colour_and_the_mu_scale():
+    from app import studio_scene as geo
+    from app.studio import layers
+    from app.studio.view import MU_TICKS, legend_markdown
+
+    text = legend_markdown(["LF", "RF", "LH", "RH"])
+    for rgb in (layers.COM_COLOR, layers.ZMP_COM_COLOR, layers.ZMP_COLOR, layers.SIM_COLOR):
+        assert "rgb({},{},{})".format(*rgb) in text
+    for i, leg in enumerate(["LF", "RF", "LH", "RH"]):
+        assert "rgb({},{},{})".format(*geo.leg_color(i)) in text and leg in text
+    for mu in MU_TICKS:
+        assert "rgb({},{},{})".format(*geo.mu_color(mu)) in text
+    assert "CoM path" in text and "ZMP" in text and "MuJoCo" in text

@@ -151,3 +151,29 @@ def test_disc_mesh_is_closed_and_flat():
             key = tuple(sorted((int(a), int(b))))
             edges[key] = edges.get(key, 0) + 1
     assert set(edges.values()) == {2}
+
+
+def test_thin_labels_keeps_first_and_last_and_no_two_closer_than_the_spacing():
+    rng = np.random.default_rng(3)
+    pts = np.c_[rng.uniform(0, 0.5, (80, 2)), np.zeros(80)]
+    kept = geo.thin_labels(pts, 0.07)
+    assert kept[0] == 0 and kept[-1] == 79 and kept == sorted(kept)
+    P = pts[kept[:-1], :2]  # the last is kept even when it lands near another
+    d = np.linalg.norm(P[:, None] - P[None], axis=2) + np.eye(len(P))
+    assert d.min() >= 0.07
+    # every left-out label is near a shown one (nothing is dropped for no reason)
+    out = [k for k in range(80) if k not in kept]
+    assert all(np.linalg.norm(pts[kept, :2] - pts[k, :2], axis=1).min() < 0.07 for k in out)
+    assert geo.thin_labels(np.zeros((0, 3)), 0.07) == []
+
+
+def test_camera_views_look_at_the_walk():
+    pts = np.array([[0.0, 0.0, 0.1], [2.0, 1.0, 0.1]])
+    pos, look = geo.camera_view(pts, "oblique")
+    np.testing.assert_allclose(look, [1.0, 0.5, 0.1])
+    assert pos[0] < look[0] and pos[1] < look[1] and pos[2] > look[2] + 1.0  # behind-left, above
+    pos, look = geo.camera_view(pts, "top")
+    d = (pos - look) / np.linalg.norm(pos - look)
+    assert d[2] > 0.999  # straight down, a hair off vertical
+    small = geo.camera_view(np.zeros((1, 3)), "oblique")
+    assert np.linalg.norm(small[0] - small[1]) > 0.3  # a robot standing still stays in view

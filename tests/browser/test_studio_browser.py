@@ -14,6 +14,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.app.studio_fixtures import FakeRunner
@@ -383,3 +384,67 @@ def test_downloads_are_single_clicks_and_the_replay_has_no_gizmos(browser, studi
     shot(replay, "14_replay_without_gizmos.png")
     replay.close()
     page.close()
+
+
+def effective(page, name: str):
+    """The node's visibility as the page draws it (parents included); None if not there."""
+    return page.evaluate(
+        "(n) => { const v = window.__viserSceneTree.getState()[n];"
+        " return v ? v.effectiveVisibility !== false : null; }",
+        name,
+    )
+
+
+def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
+    from tests.app.studio_fixtures import hand_plan
+
+    studio.show_plan(hand_plan(studio.scenario))
+    a = open_page(browser, studio)
+    b = open_page(browser, studio)
+    for page in (a, b):
+        wait_nodes(page, "/plan/footholds/LF", "/plan/order/step_1")
+    end = time.monotonic() + WAIT_MS / 1000
+    while len(studio.views) < 2 and time.monotonic() < end:
+        time.sleep(0.05)
+    assert len(studio.views) == 2
+    a.get_by_text("Layers", exact=True).first.click()  # open a's folder
+    a.get_by_label("footholds", exact=True).click()
+    a.wait_for_function(
+        "() => { const v = window.__viserSceneTree.getState()['/plan/footholds/LF'];"
+        " return v && v.effectiveVisibility === false; }",
+        timeout=WAIT_MS,
+    )
+    assert effective(b, "/plan/footholds/LF") is True  # b still shows them
+    assert effective(a, "/plan/com") is True  # a hides that layer only
+    b.get_by_text("Layers", exact=True).first.click()
+    assert b.get_by_label("footholds", exact=True).is_checked()  # b's checkbox did not move
+    assert not a.get_by_label("footholds", exact=True).is_checked()
+    # a redraw of the plan keeps each browser's choice
+    studio.show_plan(hand_plan(studio.scenario, step=0.05))
+    a.wait_for_function(
+        "() => { const v = window.__viserSceneTree.getState()['/plan/footholds/LF'];"
+        " return v && v.effectiveVisibility === false; }",
+        timeout=WAIT_MS,
+    )
+    assert effective(b, "/plan/footholds/LF") is True
+    # camera presets move one browser's camera
+    views = list(studio.views.values())
+    before = [np.asarray(v.client.camera.position) for v in views]
+    click_button(a, "Top view")
+
+    def looks_down(v) -> bool:
+        d = np.asarray(v.client.camera.position) - np.asarray(v.client.camera.look_at)
+        return d[2] / np.linalg.norm(d) > 0.99
+
+    end = time.monotonic() + WAIT_MS / 1000
+    while not any(looks_down(v) for v in views) and time.monotonic() < end:
+        time.sleep(0.05)
+    down = [looks_down(v) for v in views]
+    assert sum(down) == 1, down
+    other = views[down.index(False)]
+    np.testing.assert_allclose(other.client.camera.position, before[down.index(False)])
+    a.get_by_text("Legend", exact=True).first.click()
+    a.get_by_text("CoM path (plan)").first.wait_for(timeout=WAIT_MS)
+    shot(a, "15_own_layers_top_view_legend.png")
+    a.close()
+    b.close()
