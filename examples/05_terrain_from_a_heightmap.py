@@ -22,7 +22,7 @@ from terrains.data import EXAMPLES, path
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("example", nargs="?", default="stairs_landing", choices=sorted(EXAMPLES))
     ap.add_argument("-o", "--output", default="terrain.json", help="scenario file to write")
     ap.add_argument("--plan", action="store_true", help="then plan footsteps (stage 1)")

@@ -67,6 +67,7 @@ def test_heightmap_to_scenario(client):
 def test_mesh_to_scenario(client):
     surf = surfaces.stairs(steps=3, rise=0.03, run=0.22, landing=0.4, width=0.7)
     stl = surf.heightmap.to_mesh().export(file_type="stl")
+    assert isinstance(stl, bytes)
     r = client.post("/terrain", json=body(stl, "stairs.stl", resolution=None, origin=None))
     assert r.status_code == 200, r.text
     assert r.json()["terrain"]["kind"] == "mesh" and len(r.json()["regions"]) == 5
