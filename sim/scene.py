@@ -119,10 +119,40 @@ def add_terrain(
     return names, "floor", floor_z
 
 
-def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = None) -> Scene:
+def add_surface(spec: mujoco.MjSpec, regions: list[ConvexRegion], surface, mu: float):
+    """The height field ``surface`` (:func:`sim.hfield.add_heightfield`) and the catch floor
+    :data:`FLOOR_DROP` below its lowest point (and the regions'); returns the geom names as
+    :func:`add_terrain` does."""
+    from sim.hfield import add_heightfield  # (it imports this module's contact settings)
+
+    name = add_heightfield(spec, surface, mu)
+    h = surface.heights
+    floor_z = float(np.nanmin(h)) - FLOOR_DROP
+    if regions:
+        floor_z = min(floor_z, min(float(np.min(r.vertices[:, 2])) for r in regions) - FLOOR_DROP)
+    f = spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 0.05],
+        pos=[0, 0, floor_z],
+        rgba=[0.25, 0.27, 0.3, 1.0],
+    )
+    f.friction = [mu, 0.005, 0.0001]
+    f.priority = 1
+    f.solref, f.solimp = CONTACT_SOLREF, CONTACT_SOLIMP
+    f.contype, f.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
+    return [name], "floor", floor_z
+
+
+def build_scene(
+    scenario: Scenario, robot: RobotModel, gains: Gains | None = None, *, surface=None
+) -> Scene:
     """Compile the scenario's terrain and ``robot`` standing at the start pose.
 
     ``gains`` (joint PD of the position actuators) default to :func:`sim.gains.gains_for`.
+    ``surface`` (a :class:`terrains.heightmap.HeightMap`, e.g. the source of a segmented
+    scenario, ``Scenario.terrain``): the terrain is that height field instead of the region
+    prisms (:func:`sim.hfield.add_heightfield`; ``region_geoms`` then holds its one geom).
     """
     gains = gains or gains_for(robot)
     spec, names = robot_spec(robot, gains.kp, gains.kd)
@@ -130,7 +160,10 @@ def build_scene(scenario: Scenario, robot: RobotModel, gains: Gains | None = Non
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     regions = scenario.region_objects()
-    region_names, floor_name, floor_z = add_terrain(spec, regions, scenario.start.xy)
+    if surface is None:
+        region_names, floor_name, floor_z = add_terrain(spec, regions, scenario.start.xy)
+    else:
+        region_names, floor_name, floor_z = add_surface(spec, regions, surface, scenario.friction)
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
     model = spec.compile()
