@@ -12,18 +12,23 @@ The method (docs/terrain.md has the parameters, their units and what is weak):
    straddles a riser or the edge of a gap is rough, so these cells are not.
 3. **Planar patches.** Neighbouring steppable cells are joined when their smoothed heights
    and normals agree; each connected component gets a least-squares plane and is split
-   (along its longest axis) until the smoothed surface is within ``plane_tol`` of it. A patch
-   then grows back over the cells near its border whose own height lies within ``plane_tol``
-   of its plane: the band the windows excluded, up to the true edge of the surface.
-4. **Convex pieces.** Each patch's cells become a polygon (the union of their squares,
-   shapely), inset by the foot radius (the foot centre stays that far from every edge);
-   a nearly convex polygon is taken as its convex hull, any other is triangulated
-   (constrained Delaunay, shapely) and the triangles merged greedily while the merge stays
-   convex (Hertel–Mehlhorn style). Slivers (narrower than ``min_width``, smaller than
+   until the smoothed surface is within ``plane_tol`` of it: by its local gradients (2-means,
+   a majority filter, then each cell to the nearest plane: the cut follows a crease) or, on a
+   curved surface, along its longest axis. A patch then grows back over the cells near its
+   border that no other piece holds and whose own height lies within ``plane_tol`` of its
+   plane: the band the windows excluded, up to the true edge of the surface.
+4. **Convex pieces.** Each patch's cells (opened: no one-cell spur) become a polygon (the
+   union of their squares, shapely), inset by the foot radius (the foot centre stays that far
+   from every edge) except along a crease, where the neighbouring patch's plane meets this
+   one's and the surface goes on (:func:`crease_cells`); a polygon whose hull lies within
+   ``convex_tol`` of it is taken as its hull, any other is triangulated (constrained
+   Delaunay, shapely) and the triangles merged greedily while the merge's hull stays within
+   ``convex_tol`` (Hertel–Mehlhorn style). Slivers (narrower than ``min_width``, smaller than
    ``min_area``) are dropped.
 5. **Regions.** Every piece becomes a :class:`terrains.region.ConvexRegion` on its patch's
-   plane. Pieces of different patches never overlap (patches are disjoint and each piece
-   lies inside its own patch inset), so the scenario validator's hidden-surface rule holds.
+   plane. Pieces of patches across a riser never overlap (patches are disjoint and each piece
+   lies inside its own patch inset); across a crease they may touch where the two planes meet,
+   so the scenario validator's hidden-surface rule (5 mm) holds.
 
 Pure: arrays in, regions out; lengths in metres, angles in radians.
 """
