@@ -1,16 +1,19 @@
 """The planning studio in the browser (viser 1.1.1): edit terrain, plan, watch the robot walk.
 
-``legstudio studio`` runs :func:`run_studio`: a viser server on ``port`` and the REST API on
-``api_port`` in one process, sharing one :class:`app.jobs.JobRunner`, so a long solve never
-blocks either. The state lives in one :class:`Studio` per server (not per browser tab): every
-client sees the same scenario, plan, playback time and job; the scene and the panel are the
-server's, so all tabs stay consistent. All state changes go through ``Studio._lock``.
+``legstudio studio`` runs :func:`run_studio` (:mod:`app.studio.server`): a viser server on
+``port`` and the REST API on ``api_port`` in one process, sharing one
+:class:`app.jobs.JobRunner`, so a long solve never blocks either. The document lives in one
+:class:`Studio` per server: every browser sees the same scenario, plan, playback time and job
+in the shared scene and panel. What a browser chooses to look at (layers, camera, the legend)
+is its own :class:`app.studio.view.ClientView`. All state changes go through ``Studio._lock``.
 
-The geometry, colours and playback are pure functions in :mod:`app.studio_scene` and
-:mod:`app.studio_timeline`; the drawn robot takes the MuJoCo check's reference pose
-(:func:`app.studio_timeline.reference_poses`, computed in the background when a plan arrives)
-and, until it is there, the check's leg IK (:class:`robots.ik.LegIK`) of the played feet;
-this module only wires them to viser.
+:class:`Studio` is a façade over one part per concern (docs/studio.md): ``panel``,
+``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``plots``, ``playback``, ``jobs``,
+``replay``, ``view``. The geometry, colours and playback are pure functions in
+:mod:`app.studio_scene` and :mod:`app.studio_timeline`; the drawn robot takes the MuJoCo
+check's reference pose (:func:`app.studio_timeline.reference_poses`, computed in the
+background when a plan arrives) and, until it is there, the check's leg IK
+(:class:`robots.ik.LegIK`) of the played feet; the parts only wire them to viser.
 """
 
 from __future__ import annotations

@@ -76,7 +76,7 @@ class RobotMixin(StudioBase):
     def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None:
         node = self.server.scene.get_handle_by_name("/robot")
         if node is not None:
-            node.position = tuple(float(v) for v in base)
+            node.position = (float(base[0]), float(base[1]), float(base[2]))
             node.wxyz = yaw_quat_wxyz(yaw)
         if self._urdf is not None and self._ik is not None:
             feet_B = (np.asarray(feet, float) - base) @ rot_z(yaw)  # R^T (p - b)
@@ -103,7 +103,7 @@ class RobotMixin(StudioBase):
         if poses.joint_names != tuple(self._urdf.get_actuated_joint_names()):
             return False
         base, wxyz, q = poses.at(t)
-        node.position = tuple(float(v) for v in base)
+        node.position = (float(base[0]), float(base[1]), float(base[2]))
         node.wxyz = wxyz
         note = (
             f"Model pose: the check's reference leaves a foot {poses.ik_error * 1000:.0f} mm "

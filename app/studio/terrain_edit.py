@@ -199,7 +199,9 @@ class TerrainEditMixin(StudioBase):
                 return  # the scene-level click adds the vertex
             self._select(index)
 
-    def _edit_region(self, index: int, vertices, client, *, mu="keep") -> bool:
+    def _edit_region(
+        self, index: int, vertices, client, *, mu: float | str | None = "keep"
+    ) -> bool:
         """Replace region ``index``'s vertices (and μ); a refused edit puts the gizmos back."""
         s = copy.deepcopy(self.scenario)
         s["regions"][index]["vertices"] = vertices
@@ -286,7 +288,7 @@ class TerrainEditMixin(StudioBase):
             p = ev.target.position
             s[which] = {
                 "xy": [round(float(p[0]), 4), round(float(p[1]), 4)],
-                "yaw": round(wrap_angle(geo.wxyz_yaw(ev.target.wxyz)), 4),
+                "yaw": round(float(wrap_angle(geo.wxyz_yaw(ev.target.wxyz))), 4),
             }
             if not self._set_scenario(s, ev.client, what=which):
                 self._draw_start_goal()
