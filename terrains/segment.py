@@ -100,15 +100,19 @@ class SegmentParams:
     def for_robot(cls, robot, friction: float = 1.0, **overrides) -> SegmentParams:
         """Limits for ``robot`` (a :class:`robots.model.RobotModel`): the foot radius from its
         description; roughness at most half the foot radius (a spherical foot bridges bumps
-        smaller than that); the slope with half the friction cone's tangent (``tan(slope) <=
-        mu / 2``; robots/ has no slope limit); pieces at least a foot diameter wide and
-        four wide in area. ``overrides`` replace any field."""
+        smaller than that) and at most half ``plane_tol`` (a wider window straddling a riser
+        must stay rough: go2's 9 cm window let cells 1-4 cells off a 4 cm riser through at
+        its 11.5 mm, and their thin patches ate the treads' edges); the slope with half the
+        friction cone's tangent (``tan(slope) <= mu / 2``; robots/ has no slope limit); pieces
+        at least a foot diameter wide and four wide in area. ``overrides`` replace any
+        field."""
         r = float(robot.foot_radius)
+        plane_tol = float(overrides.get("plane_tol", 0.01))
         base = dict(
             max_slope=math.atan(0.5 * friction),
-            max_roughness=max(0.003, 0.5 * r),
+            max_roughness=max(0.003, min(0.5 * r, 0.5 * plane_tol)),
             window=max(0.05, 4 * r),
-            plane_tol=0.01,
+            plane_tol=plane_tol,
             foot_radius=r,
             min_width=2 * r,
             min_area=(4 * r) ** 2,

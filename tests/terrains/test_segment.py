@@ -238,6 +238,7 @@ def test_for_robot_limits():
     assert p.foot_radius == pytest.approx(go2.foot_radius)
     assert math.tan(p.max_slope) == pytest.approx(0.4)
     assert p.min_width == pytest.approx(2 * go2.foot_radius)
+    assert p.max_roughness == pytest.approx(0.005)  # half plane_tol, under half its foot radius
     assert SegmentParams.for_robot(go2, plane_tol=0.02).plane_tol == 0.02
 
 
@@ -264,3 +265,15 @@ def test_high_altitude_surface():
     for ra, rb in zip(a.regions, b.regions):
         assert np.allclose(ra.vertices[:, :2], rb.vertices[:, :2], atol=1e-9)
         assert np.allclose(ra.vertices[:, 2] + 300.0, rb.vertices[:, 2], atol=1e-6)
+
+
+@pytest.mark.parametrize("noise", [0.0, NOISE], ids=["clean", "noisy"])
+def test_go2_stairs(noise):
+    """go2's limits (foot radius 2.3 cm, a 9 cm window) on go2-sized stairs: one region per
+    tread, the checks of the synthetic surfaces."""
+    surf = surfaces.stairs(steps=3, rise=0.04, run=0.35, landing=0.7, width=0.9, noise=noise)
+    p = SegmentParams.for_robot(robots.load("go2"))
+    seg = segment(surf.heightmap, p)
+    assert len(seg.regions) == 5
+    got = check_against_truth(surf, seg, p)
+    assert got["coverage"] >= COVERAGE and got["worst_plane"] <= PLANE_TOL, got
