@@ -7,6 +7,7 @@ goal checked, saved, and with ``--plan`` stage 1 plans footsteps on it. This is 
 ``legstudio terrain FILE -o SCENARIO.json ...`` and ``POST /terrain`` do.
 
     python examples/05_terrain_from_a_heightmap.py                    # the stairs, LittleDog
+    python examples/05_terrain_from_a_heightmap.py stairs_go2 --plan  # go2-sized stairs
     python examples/05_terrain_from_a_heightmap.py ramp_curb -o ramp.json --plan
 """
 
@@ -32,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     extra = {} if ex["min_height"] is None else {"min_height": ex["min_height"]}
     scenario, conv = terrain_scenario(
         path(args.example),
-        robot="littledog",
+        robot=ex.get("robot", "littledog"),
         start=ex["start"],
         goal=ex["goal"],
         resolution=ex["resolution"],

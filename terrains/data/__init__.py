@@ -10,9 +10,9 @@ from pathlib import Path
 DATA_DIR = Path(__file__).resolve().parent
 
 #: name -> file, resolution [m], origin [m], start and goal (x, y, yaw) [m, rad] for
-#: LittleDog, min_height [m] (None: every surface counts), max_footsteps (absent: the
-#: default of terrains.convert.default_footsteps), what it is; ``go2``: its start and goal
-#: where go2's stance fits (the stone course is too small for it)
+#: ``robot`` (absent: LittleDog), min_height [m] (None: every surface counts), max_footsteps
+#: (absent: the default of terrains.convert.default_footsteps), what it is; ``go2``: go2's
+#: start and goal on a LittleDog course where its stance converts
 EXAMPLES: dict[str, dict] = {
     "stones_course": dict(
         file="stones_course.npy",
@@ -45,6 +45,17 @@ EXAMPLES: dict[str, dict] = {
         min_height=None,
         description="a landing, a 0.15 rad ramp 50 cm long, a top landing with a 3 cm curb "
         "10 cm wide along its left side; 1.5 mm noise",
+    ),
+    "stairs_go2": dict(
+        file="stairs_go2.npy",
+        resolution=0.01,
+        origin=(0.005, -0.445),
+        robot="go2",
+        start=(0.35, 0.0, 0.0),
+        goal=(2.1, 0.0, 0.0),
+        min_height=None,
+        description="go2-sized stairs: a 70 cm landing, 3 treads of 35 cm and a top landing, "
+        "each 4 cm up; noise 1.5 mm",
     ),
 }
 

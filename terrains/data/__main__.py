@@ -23,6 +23,9 @@ def build(name: str) -> Surface:
     if name == "stairs_landing":
         return surfaces.stairs(steps=3, rise=0.03, run=0.22, landing=0.4, width=0.7,
                                noise=0.0015, seed=16)  # fmt: skip
+    if name == "stairs_go2":
+        return surfaces.stairs(steps=3, rise=0.04, run=0.35, landing=0.7, width=0.9,
+                               noise=0.0015, seed=16)  # fmt: skip
     if name == "ramp_curb":
         return surfaces.ramp(angle=0.15, length=0.5, landing=0.4, width=0.7, curb=0.03,
                              curb_width=0.1, noise=0.0015, seed=16)  # fmt: skip

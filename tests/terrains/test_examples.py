@@ -1,6 +1,7 @@
 """The bundled terrain examples (terrains/data/): the committed files are what the seeded
-script makes, each converts to a valid LittleDog scenario (go2 where its stance fits) whose
-start and goal stand on its regions, and stage 1 plans footsteps on the stairs."""
+script makes, each converts to a valid scenario for its robot (LittleDog, or go2; go2 on a
+LittleDog course where its stance fits) whose start and goal stand on its regions, and stage 1
+plans footsteps on the stairs."""
 
 from __future__ import annotations
 
@@ -15,9 +16,10 @@ from terrains.data import EXAMPLES, path
 from terrains.data.__main__ import build
 
 
-def convert(name: str, tmp_path=None, robot: str = "littledog"):
+def convert(name: str, tmp_path=None, robot: str | None = None):
     ex = EXAMPLES[name]
-    poses = ex if robot == "littledog" else ex[robot]
+    robot = robot or ex.get("robot", "littledog")
+    poses = ex if robot == ex.get("robot", "littledog") else ex[robot]
     extra = {} if ex["min_height"] is None else {"min_height": ex["min_height"]}
     return scenario_from_surface(
         path(name),
@@ -39,7 +41,7 @@ def test_files_are_generated(name):
     assert np.array_equal(H, build(name).heightmap.heights.astype(np.float32), equal_nan=True)
 
 
-CASES = [(n, "littledog") for n in sorted(EXAMPLES)]
+CASES = [(n, EXAMPLES[n].get("robot", "littledog")) for n in sorted(EXAMPLES)]
 CASES += [(n, "go2") for n in sorted(EXAMPLES) if "go2" in EXAMPLES[n]]
 
 
