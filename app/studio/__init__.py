@@ -36,7 +36,7 @@ from app.studio.playback import (
     PLAY_BUTTON,
     PlaybackMixin,
 )
-from app.studio.plots import PLOT_HZ, PlotsMixin, _with_cursor
+from app.studio.plots import PLOT_HZ, Plots, _with_cursor
 from app.studio.replay import EDIT_NODES, ReplayMixin
 from app.studio.robot import RobotMixin
 from app.studio.scenario_io import ScenarioMixin, _download
@@ -57,6 +57,7 @@ __all__ = [
     "NOTE_CHARS",
     "PLAY_BUTTON",
     "PLOT_HZ",
+    "Plots",
     "Studio",
     "_advice",
     "_download",
@@ -73,7 +74,6 @@ class Studio(
     TerrainEditMixin,
     LayersMixin,
     RobotMixin,
-    PlotsMixin,
     PlaybackMixin,
     JobsMixin,
     ReplayMixin,
@@ -135,8 +135,6 @@ class Studio(
         self._urdf_robot = None
         self._region_nodes: list[Any] = []
         self._vertex_gizmos: list[Any] = []
-        self._last_plot = 0.0
-        self._plots_dirty = False
         self._closed = False
         self.revision = 0  # bumped on every scenario edit
         self.plan_revision = -1  # the scenario revision the shown plan was made for

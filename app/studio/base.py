@@ -1,10 +1,11 @@
 """What the studio's parts share: the state of one :class:`app.studio.Studio` (typed here,
 set in its ``__init__``) and the methods one part calls on another.
 
-The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``plots``,
-``playback``, ``jobs``, ``replay``) are mixins of :class:`app.studio.Studio`; each owns the
-methods of one concern. The per-browser view (layers shown, camera) is a separate object per
-client, :class:`app.studio.view.ClientView`.
+The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``playback``,
+``jobs``, ``replay``, ``view``) are mixins of :class:`app.studio.Studio`; each owns the methods
+of one concern. Two are objects of their own, their state separable from the rest: the plots
+(:class:`app.studio.plots.Plots`: widgets, series, refresh timing) and each browser's view
+(:class:`app.studio.view.ClientView`: layers shown, camera, legend).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 import viser
 
 if TYPE_CHECKING:
+    from app.studio.plots import Plots
     from app.studio_timeline import ReferencePoses, Timeline
     from terrains.region import ConvexRegion
 
@@ -73,9 +75,7 @@ class StudioBase:
     _poses: ReferencePoses | None
     _sim_urdf: Any
     _sim_t: np.ndarray  # [s] the check recording's times
-    _plot_data: dict
-    _last_plot: float
-    _plots_dirty: bool
+    plots: Plots  # the panel's plots (app/studio/plots.py)
     _view_order: float  # where each browser's View folder sits in the panel
     # ----- the panel's widgets (server-wide: every browser sees the same document)
     gui_title: Any
@@ -147,8 +147,6 @@ class StudioBase:
         def _pose_robot_at_start(self) -> None: ...  # robot
         def _pose_sim(self, t: float) -> None: ...  # robot
         def _start_reference_poses(self, tl: Timeline) -> None: ...  # robot
-        def _draw_plots(self) -> None: ...  # plots
-        def _update_plots(self, force: bool = False) -> None: ...  # plots
         def set_time(self, t: float) -> None: ...  # playback
         def _set_playing(self, playing: bool) -> None: ...  # playback
         def _sync_time_slider(self) -> None: ...  # playback

@@ -143,8 +143,7 @@ class LayersMixin(StudioBase):
         self.server.scene.remove_by_name("/plan")
         self.server.scene.remove_by_name("/sim")
         self.check, self._sim_urdf = None, None
-        for p in (self.gui_plot_gait, self.gui_plot_margin, self.gui_plot_k):
-            p.visible = False
+        self.plots.hide()
 
     # ----------------------------------------------------------------- plan layers
     def _draw_plan(self) -> None:
@@ -209,7 +208,7 @@ class LayersMixin(StudioBase):
                     ZMP_COLOR,
                     thickness=0.004,
                 )
-        self._draw_plots()
+        self.plots.show(tl, self.t)
 
     def set_layer(self, name: str, on: bool) -> None:
         """Show or hide a layer for every browser that has not chosen for itself, and in the

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import logging
 
-import numpy as np
 import viser
 
 import robots
 from app.studio.base import StudioBase
+from app.studio.plots import Plots
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -112,20 +112,10 @@ class PanelMixin(StudioBase):
                     "Knot spacing [s]", s["motion"]["dt"], min=0.02, max=0.5, step=0.01
                 )
         with gui.add_folder("Plots") as plots:
-            self.gui_plot_gait = self._empty_plot("Gait: contact (high) / swing (low)")
-            self.gui_plot_margin = self._empty_plot("CWC margin")
-            self.gui_plot_k = self._empty_plot("|k_G|_1 [N m s]")
+            self.plots = Plots(gui)
+        self.gui_plot_gait, self.gui_plot_margin = self.plots.gait, self.plots.margin
+        self.gui_plot_k = self.plots.k
         self._view_order = plots.order - 0.5  # each browser's View folder (app/studio/view.py)
-
-    def _empty_plot(self, title: str):
-        return self.server.gui.add_uplot(
-            (np.zeros(2), np.zeros(2)),
-            ({"label": "t [s]"}, {"label": "-"}),
-            title=title,
-            aspect=2.0,
-            scales={"x": {"time": False}, "cursor": {"range": (0.0, 1.0)}},
-            visible=False,
-        )
 
     def _builtin_name(self) -> str:
         n = self.scenario.get("name", "")

@@ -99,7 +99,7 @@ class PlaybackMixin(StudioBase):
                         scene.remove_by_name("/plan/now/forces")
                 if self.gui_time.value != round(self.t, 2):
                     self._quiet_set(self.gui_time, round(self.t, 2))
-            self._update_plots()
+            self.plots.update(self.t)
             self._follow_robot(self.robot_base())  # the browsers that follow the robot
 
     def _on_time(self, ev) -> None:
@@ -145,9 +145,9 @@ class PlaybackMixin(StudioBase):
             time.sleep(1.0 / FPS)
             now = time.monotonic()
             dt, last = now - last, now
-            if self._plots_dirty and self.timeline is not None:
+            if self.plots.dirty and self.timeline is not None:
                 with self._lock:
-                    self._update_plots()
+                    self.plots.update(self.t)
             if not self.playing or self.timeline is None:
                 continue
             try:

@@ -1,27 +1,53 @@
-"""The panel's plots (gait, CWC margin, |k_G|₁) with a cursor at the playback time."""
+"""The panel's plots (gait, CWC margin, |k_G|₁) with a cursor at the playback time.
+
+:class:`Plots` owns its widgets, the plotted series and when the cursor was last sent; the
+studio hands it the shown plan's timeline and the playback time.
+"""
 
 from __future__ import annotations
 
-import logging
 import time
+from typing import Any
 
 import numpy as np
+import viser
 
 from app import studio_scene as geo
-from app.studio.base import StudioBase
-
-log = logging.getLogger(__name__)
+from app.studio_timeline import Timeline
 
 #: plot-cursor refresh rate while playing [Hz]
 PLOT_HZ = 5.0
 
 
-class PlotsMixin(StudioBase):
-    """The panel's plots (gait, CWC margin, |k_G|₁) with a cursor at the playback time."""
+class Plots:
+    """The three plots of the shown plan, in the panel folder open when it is made.
 
-    def _draw_plots(self) -> None:
-        tl = self.timeline
-        assert tl is not None
+    Args:
+        gui: the (shared) panel to add the plots to.
+    """
+
+    def __init__(self, gui: viser.GuiApi):
+        self._gui = gui
+        self.gait = self._empty("Gait: contact (high) / swing (low)")
+        self.margin = self._empty("CWC margin")
+        self.k = self._empty("|k_G|_1 [N m s]")
+        #: plot key -> (t [s], rows, uPlot series) of the shown plan
+        self._data: dict[str, tuple[np.ndarray, list[Any], list[Any]]] = {}
+        self._last = 0.0  # [s] time.monotonic() when the cursor was last sent
+        self.dirty = False  # a cursor move waits to be sent (the playback thread sends it)
+
+    def _empty(self, title: str):
+        return self._gui.add_uplot(
+            (np.zeros(2), np.zeros(2)),
+            ({"label": "t [s]"}, {"label": "-"}),
+            title=title,
+            aspect=2.0,
+            scales={"x": {"time": False}, "cursor": {"range": (0.0, 1.0)}},
+            visible=False,
+        )
+
+    def show(self, tl: Timeline, t_now: float) -> None:
+        """Plot timeline ``tl`` with the cursor at ``t_now`` [s]."""
         t = tl.t
         series = [{"label": "t [s]"}] + [
             {
@@ -31,9 +57,7 @@ class PlotsMixin(StudioBase):
             }
             for i, leg in enumerate(tl.legs)
         ]
-        self._plot_data = {
-            "gait": (t, tl.gait_rows(), series),
-        }
+        self._data = {"gait": (t, tl.gait_rows(), series)}
         if tl.margin is not None:
             rows = [tl.margin]
             ser = [
@@ -43,7 +67,7 @@ class PlotsMixin(StudioBase):
             if tl.zmp_margin is not None and len(tl.zmp_margin) == len(t):
                 rows.append(tl.zmp_margin)
                 ser.append({"label": "ZMP baseline", "stroke": "rgb(200,0,200)", "width": 2})
-            self._plot_data["margin"] = (t, rows, ser)
+            self._data["margin"] = (t, rows, ser)
             rows = [tl.k_l1]
             ser = [
                 {"label": "t [s]"},
@@ -54,24 +78,30 @@ class PlotsMixin(StudioBase):
                 ser.append(
                     {"label": "bound s", "stroke": "rgb(120,120,120)", "width": 1, "dash": [4, 4]}
                 )
-            self._plot_data["k"] = (t, rows, ser)
-        self._update_plots(force=True)
+            self._data["k"] = (t, rows, ser)
+        self.update(t_now, force=True)
 
-    def _update_plots(self, force: bool = False) -> None:
+    def hide(self) -> None:
+        """No plan: no plots."""
+        self._data, self.dirty = {}, False
+        for h in (self.gait, self.margin, self.k):
+            h.visible = False
+
+    def update(self, t_now: float, force: bool = False) -> None:
+        """Move the cursor to ``t_now`` [s], at most :data:`PLOT_HZ` times a second unless
+        ``force`` (a later call, or the playback thread, sends a skipped move)."""
         now = time.monotonic()
-        if not force and now - self._last_plot < 1.0 / PLOT_HZ:
-            self._plots_dirty = True  # the playback thread sends it a moment later
+        if not force and now - self._last < 1.0 / PLOT_HZ:
+            self.dirty = True
             return
-        self._last_plot = now
-        self._plots_dirty = False
-        handles = {"gait": self.gui_plot_gait, "margin": self.gui_plot_margin, "k": self.gui_plot_k}
-        data = getattr(self, "_plot_data", {})
-        for key, h in handles.items():
-            if key not in data:
+        self._last = now
+        self.dirty = False
+        for key, h in (("gait", self.gait), ("margin", self.margin), ("k", self.k)):
+            if key not in self._data:
                 h.visible = False
                 continue
-            t, rows, series = data[key]
-            x, ys = _with_cursor(t, rows, self.t)
+            t, rows, series = self._data[key]
+            x, ys = _with_cursor(t, rows, t_now)
             h.series = tuple(series) + (
                 {"label": "now", "stroke": "rgb(0,0,0)", "width": 1.5, "scale": "cursor"},
             )
