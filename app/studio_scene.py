@@ -327,19 +327,31 @@ def thin_labels(points, min_dist: float) -> list[int]:
 
 
 def camera_view(
-    points, view: str = "oblique", *, margin: float = 0.25, min_span: float = 0.6
+    points,
+    view: str = "oblique",
+    *,
+    margin: float = 0.25,
+    min_span: float = 0.6,
+    panel_shift: float = 0.12,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(position, look_at) [m] of a camera that frames ``points`` (N×3) with ``margin`` [m]
     around them: ``"oblique"`` from behind-left and above (the walk runs across the view),
     ``"top"`` straight down (+x to the right, +y up the screen). Spans under ``min_span`` [m]
-    are framed as ``min_span`` (a robot standing still stays robot-sized)."""
+    are framed as ``min_span`` (a robot standing still stays robot-sized). The camera is moved
+    ``panel_shift`` × span to its right, so the walk sits left of the centre, clear of the
+    control panel on the right of the page."""
     P = np.asarray(points, float).reshape(-1, 3)
     lo, hi = P.min(axis=0) - margin, P.max(axis=0) + margin
     c = (lo + hi) / 2
     c[2] = float(P[:, 2].min()) if len(P) else 0.0
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], min_span))
     if view == "top":  # a hair off vertical: the orbit controls need a horizontal direction
-        return c + np.array([0.0, -1e-3 * span, 1.15 * span]), c
-    if view != "oblique":
+        offset = np.array([0.0, -1e-3 * span, 1.15 * span])
+    elif view == "oblique":
+        offset = span * np.array([-0.3, -0.55, 0.42])
+    else:
         raise ValueError(f"unknown camera view {view!r}")
-    return c + span * np.array([-0.3, -0.55, 0.42]), c
+    right = np.cross(-offset, [0.0, 0.0, 1.0])  # the view direction × up: screen right
+    right[2] = 0.0
+    look = c + panel_shift * span * right / np.linalg.norm(right)
+    return look + offset, look

@@ -169,11 +169,16 @@ def test_thin_labels_keeps_first_and_last_and_no_two_closer_than_the_spacing():
 
 def test_camera_views_look_at_the_walk():
     pts = np.array([[0.0, 0.0, 0.1], [2.0, 1.0, 0.1]])
-    pos, look = geo.camera_view(pts, "oblique")
+    pos, look = geo.camera_view(pts, "oblique", panel_shift=0.0)
     np.testing.assert_allclose(look, [1.0, 0.5, 0.1])
     assert pos[0] < look[0] and pos[1] < look[1] and pos[2] > look[2] + 1.0  # behind-left, above
     pos, look = geo.camera_view(pts, "top")
     d = (pos - look) / np.linalg.norm(pos - look)
     assert d[2] > 0.999  # straight down, a hair off vertical
+    assert look[0] > 1.0 and look[1] == pytest.approx(0.5)  # shifted right: the walk sits left
+    shifted, _ = geo.camera_view(pts, "oblique")
+    ahead = look - pos  # the shift is sideways, the distance kept
+    assert np.linalg.norm(shifted - geo.camera_view(pts, "oblique", panel_shift=0.0)[0]) > 0.1
+    assert np.linalg.norm(ahead) > 1.0
     small = geo.camera_view(np.zeros((1, 3)), "oblique")
     assert np.linalg.norm(small[0] - small[1]) > 0.3  # a robot standing still stays in view
