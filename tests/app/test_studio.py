@@ -489,3 +489,58 @@ def test_legend_names_every_line_colour_and_the_mu_scale():
     for mu in MU_TICKS:
         assert "rgb({},{},{})".format(*geo.mu_color(mu)) in text
     assert "CoM path" in text and "ZMP" in text and "MuJoCo" in text
+
+
+class FakeNode:
+    def __init__(self, name, visible):
+        self.name, self.visible, self.removed = name, visible, False
+
+    def remove(self):
+        self.removed = True
+
+
+class FakeScene:
+    """A client's own scene (client.scene): records the frames it is given."""
+
+    def __init__(self):
+        self.frames: list[FakeNode] = []
+
+    def add_frame(self, name, show_axes=True, visible=True):
+        self.frames.append(FakeNode(name, visible))
+        return self.frames[-1]
+
+
+class FakeCamera:
+    def __init__(self):
+        self.position, self.look_at, self.up_direction = (0.0, -1.0, 1.0), (0.0, 0.0, 0.0), None
+
+
+def test_a_browsers_view_hides_layers_for_itself_and_moves_its_own_camera(studio):
+    """ClientView on a stand-in client (the browser test runs two real ones)."""
+    from types import SimpleNamespace
+
+    from app.studio.view import ClientView
+
+    studio.show_plan(hand_plan("flat-littledog"))
+    client = SimpleNamespace(gui=studio.server.gui, scene=FakeScene(), camera=FakeCamera())
+    view = ClientView(studio, client, order=1000.0)
+    view.set_layer("footholds", False)
+    (frame,) = client.scene.frames
+    assert (frame.name, frame.visible) == ("/plan/footholds", False)  # shadows the shared group
+    assert studio.server.scene.get_handle_by_name("/plan/footholds").visible  # shared: untouched
+    assert studio.layers["footholds"]
+    view.set_layer("CoM path", False)
+    assert {f.name for f in client.scene.frames[1:]} == {"/plan/com", "/plan/now/com"}
+    view.set_layer("footholds", True)
+    assert frame.removed and view.gui_layers["footholds"].value
+    # follow: the trunk at the centre, the user's viewing offset kept; at most FOLLOW_HZ moves
+    view.gui_follow.value = True
+    view._on_follow()
+    base = np.asarray(studio.robot_base())
+    np.testing.assert_allclose(client.camera.look_at, base)
+    np.testing.assert_allclose(client.camera.position, base + [0.0, -1.0, 1.0])
+    view.follow(base + [1.0, 0.0, 0.0])  # too soon after the last move
+    np.testing.assert_allclose(client.camera.look_at, base)
+    view.frame("top")
+    d = np.asarray(client.camera.position) - np.asarray(client.camera.look_at)
+    assert d[2] / np.linalg.norm(d) > 0.99
