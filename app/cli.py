@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -35,6 +36,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     result = plan(scenario, progress=progress, motion=not args.no_motion, on_first=first)
     out = Path(args.output) if args.output else Path(f"{scenario.name}.plan.json")
+    _rebase_terrain(result, Path(args.scenario), out)
     save_document(out, result)
     if args.fingerprint:
         from app.io import atomic_write_text
@@ -53,15 +55,34 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rebase_terrain(result, scenario_path: Path, out: Path) -> None:
+    """A document's ``terrain.file`` is relative to the document's own folder: the plan
+    written to ``out`` gets its scenario's surface path relative to ``out``'s folder."""
+    ref = result.scenario.terrain
+    if ref is None or Path(ref.file).is_absolute() or not scenario_path.is_file():
+        return
+    src = (scenario_path.parent / ref.file).resolve()
+    try:
+        ref.file = os.path.relpath(src, out.parent.resolve())
+    except ValueError:  # another drive
+        ref.file = str(src)
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from app.io import load_plan, save_document
-    from sim.check import check_plan
+    from sim.check import check_plan, load_surface
 
     plan_doc = load_plan(args.plan)
-    result = check_plan(plan_doc, motion=args.motion)
+    surface, note = None, "regions"
+    if args.surface == "auto":
+        surface, note = load_surface(plan_doc, Path(args.plan).parent, Path.cwd())
+        if surface is None and note != "regions":
+            print(f"  {note}; checking on the regions' prisms", file=sys.stderr)
+    result = check_plan(plan_doc, motion=args.motion, surface=surface, surface_note=note)
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
     save_document(out, result)
-    print(f"{out}: ok={result.ok} reached_goal={result.reached_goal} fell={result.fell}")
+    print(f"{out}: ok={result.ok} reached_goal={result.reached_goal} fell={result.fell} "
+          f"(on {result.surface})")  # fmt: skip
     if result.reason:
         print(f"  {result.reason}")
     if args.trials:
@@ -232,6 +253,13 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("-o", "--output", help="check file to write (default PLAN.check.json)")
     sc.add_argument(
         "--motion", choices=("cwc", "zmp"), default="cwc", help="stage 2 or the ZMP baseline"
+    )
+    sc.add_argument(
+        "--surface",
+        choices=("auto", "regions"),
+        default="auto",
+        help="auto: on the scenario's source surface (legstudio terrain) when it has one and "
+        "the file is found next to the plan or here; regions: on the regions' prisms",
     )
     sc.add_argument(
         "--trials",

@@ -47,9 +47,11 @@ Numbers are rounded to 0.1 mm / 1e-4 rad to keep the document compact.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -64,6 +66,7 @@ from sim.document import CheckResult, CheckSettings, Recording, Threshold, Touch
 from sim.gains import Gains, gains_for
 from sim.reference import MotionReference
 from sim.scene import Scene, build_scene
+from terrains.heightmap import HeightMap, TerrainError, load_heightmap
 
 __all__ = ["CheckResult", "CheckSettings", "Robustness", "check_plan", "check_robustness"]
 
@@ -156,9 +159,35 @@ class _Prepared:
     table: ControlTable
 
 
-def _prepare(plan: Plan, robot: RobotModel, settings: CheckSettings, motion: str) -> _Prepared:
+def load_surface(plan: Plan, *folders: str | Path) -> tuple[HeightMap | None, str]:
+    """The source surface of a plan's scenario (``Scenario.terrain``, made by
+    ``legstudio terrain``) as a height field, and what was checked on: ``(surface, "heightmap
+    FILE")``, or ``(None, "regions")`` when the scenario refers to none, or ``(None, "regions:
+    WHY")`` when its file is not found in any of ``folders`` (relative paths are tried against
+    each in turn; absolute ones as they are) or is not the file segmented (its SHA-256)."""
+    ref = plan.scenario.terrain
+    if ref is None:
+        return None, "regions"
+    name = Path(ref.file)
+    candidates = [name] if name.is_absolute() else [Path(f) / name for f in folders]
+    found = next((p for p in candidates if p.is_file()), None)
+    if found is None:
+        return None, f"regions: the terrain file {ref.file!r} was not found"
+    data = found.read_bytes()
+    if ref.sha256 is not None and hashlib.sha256(data).hexdigest() != ref.sha256:
+        return None, f"regions: {found} is not the surface the regions were made from (sha256)"
+    try:
+        hm = load_heightmap(found, ref.resolution, tuple(ref.origin), z_scale=ref.z_scale,
+                            z_offset=ref.z_offset)  # fmt: skip
+    except TerrainError as e:
+        return None, f"regions: {e}"
+    return hm, f"{ref.kind} {found}"
+
+
+def _prepare(plan: Plan, robot: RobotModel, settings: CheckSettings, motion: str,
+             surface: HeightMap | None = None) -> _Prepared:  # fmt: skip
     gains = gains_for(robot)
-    scene = build_scene(plan.scenario, robot, gains)
+    scene = build_scene(plan.scenario, robot, gains, surface=surface)
     ref = MotionReference(plan, robot, motion)
     dt = scene.model.opt.timestep
     t_begin = ref.t_start - settings.settle_s
@@ -175,6 +204,9 @@ def check_plan(
     motion: str = "cwc",
     progress: Callable[[float, str], None] | None = None,
     _prepared: _Prepared | None = None,
+    *,
+    surface: HeightMap | None = None,
+    surface_note: str = "regions",
 ) -> CheckResult:
     """Run ``plan`` through MuJoCo physics and measure the verdict (see the module docstring).
 
@@ -184,6 +216,10 @@ def check_plan(
         motion: ``"cwc"`` to track the stage-2 motion, ``"zmp"`` the ZMP baseline's.
         progress: optional callback ``(fraction done, message)``, called about every half
             simulated second.
+        surface: the terrain as a height field instead of the regions' prisms (the scenario's
+            source surface, :func:`load_surface`), so a region that misrepresents the surface
+            shows as a failed touch-down; ``surface_note`` says what was checked on
+            (``CheckResult.surface``).
 
     Returns:
         The check document. A plan without a motion (infeasible, or stage 2 not run) gives
@@ -205,7 +241,8 @@ def check_plan(
     tol_goal = float(settings.goal_tolerance_m or 0.0)
     tol_fh = float(settings.foothold_tolerance_m or 0.0)
     tol_slip = float(settings.slip_tolerance_m or 0.0)
-    prep = _prepared if _prepared is not None else _prepare(plan, robot, settings, motion)
+    prep = _prepared if _prepared is not None else _prepare(plan, robot, settings, motion,
+                                                             surface)  # fmt: skip
     gains, scene, ref, table = prep.gains, prep.scene, prep.ref, prep.table
     m = scene.model
     dt = m.opt.timestep
@@ -368,6 +405,9 @@ def check_plan(
         max_ik_error_m=table.ik_error,
         touchdowns=mon.touchdowns,
         relandings=mon.relandings,
+        surface=surface_note
+        if surface is not None or surface_note.startswith("regions")
+        else "regions",  # fmt: skip
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,

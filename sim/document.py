@@ -147,6 +147,10 @@ class CheckResult(BaseModel):
     #: stance feet that left the ground and landed again within their stance, measured like
     #: touch-downs (``t_actual`` the landing; sim/check.py, "re-landings")
     relandings: list[Touchdown] = []
+    #: what the terrain was: "regions" (the regions' prisms), "heightmap FILE" / "mesh FILE"
+    #: (the scenario's source surface as a height field), or "regions: WHY" when the
+    #: scenario refers to a surface that was not found
+    surface: str = "regions"
     slip_per_leg_m: dict[str, float] = {}
     min_cwc_margin_planned: float | None = None
     tracked_plan: bool = False  # completed, no fall, trunk ends at the plan's end, feet in bounds
