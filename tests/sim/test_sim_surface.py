@@ -33,6 +33,9 @@ def stairs(tmp_path_factory):
             "--start", xy(ex["start"]), "--goal", xy(ex["goal"]),
             "--resolution", str(ex["resolution"]), "--origin", xy(ex["origin"])]  # fmt: skip
     assert main(args) == 0
+    doc = json.loads(scn.read_text())
+    doc["solver"] = {"time_limit_s": 300.0}  # optimal whatever the load (not a time-out incumbent)
+    scn.write_text(json.dumps(doc))
     plan_path = root / "plans" / "stairs.plan.json"
     assert main(["plan", str(scn), "-o", str(plan_path), "-q"]) == 0
     return root, plan_path
