@@ -160,15 +160,45 @@ def _table(rows: list[dict], outdir: Path) -> str:
     return f"<table>{head}{''.join(body)}</table>{more}"
 
 
+def plan_reaches_goal(row: dict) -> bool:
+    """The plan itself ends within the check's default goal tolerance of the goal
+    (``GOAL_FRACTION`` x the robot's nominal trunk height): a physics verdict on a plan that
+    stops short says nothing of the motion."""
+    import robots
+    from sim.document import GOAL_FRACTION
+
+    err = row.get("plan_goal_error_m")
+    if err is None or row.get("plan_status") not in ("optimal", "feasible"):
+        return False
+    return float(err) <= GOAL_FRACTION * robots.load(row["robot"]).nominal_height
+
+
+def summary_cells(rows: list[dict]) -> list[dict]:
+    """Per (source, robot, motion): rows, passed, the plans that reach the goal and how many
+    of those pass and fall (the motion's own success rate), as dicts."""
+    out = []
+    for (src, robot, motion), rs in sorted(_series(rows).items()):
+        at_goal = [r for r in rs if plan_reaches_goal(r)]
+        out.append({
+            "source": src, "robot": robot, "motion": motion, "rows": len(rs),
+            "ok": sum(r["outcome"] == OK for r in rs), "at_goal": len(at_goal),
+            "ok_at_goal": sum(r["outcome"] == OK for r in at_goal),
+            "fell_at_goal": sum(bool(r.get("fell")) for r in at_goal),
+        })  # fmt: skip
+    return out
+
+
 def _summary(rows: list[dict]) -> str:
-    cells: dict[tuple[str, str, str], list[dict]] = _series(rows)
     out = ["<table><tr><th>source</th><th>robot</th><th>motion</th><th>rows</th>"
-           "<th>ok</th><th>success</th></tr>"]  # fmt: skip
-    for (src, robot, motion), rs in sorted(cells.items()):
-        n_ok = sum(r["outcome"] == OK for r in rs)
+           "<th>ok</th><th>success</th><th>plans at the goal</th><th>ok of those</th>"
+           "<th>fell of those</th></tr>"]  # fmt: skip
+    for c in summary_cells(rows):
+        n, k = c["rows"], c["at_goal"]
+        rate = f"{c['ok_at_goal']} ({100 * c['ok_at_goal'] / k:.0f} %)" if k else "–"
         out.append(
-            f"<tr><td>{html.escape(src)}</td><td>{robot}</td><td>{motion}</td><td>{len(rs)}</td>"
-            f"<td>{n_ok}</td><td>{100 * n_ok / len(rs):.0f} %</td></tr>"
+            f"<tr><td>{html.escape(c['source'])}</td><td>{c['robot']}</td><td>{c['motion']}</td>"
+            f"<td>{n}</td><td>{c['ok']}</td><td>{100 * c['ok'] / n:.0f} %</td><td>{k}</td>"
+            f"<td>{rate}</td><td>{c['fell_at_goal'] if k else '–'}</td></tr>"
         )
     return "".join(out) + "</table>"
 

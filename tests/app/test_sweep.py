@@ -313,3 +313,28 @@ def test_ray_records_a_case_past_its_time_limit(tmp_path):
     )  # fmt: skip
     assert [r["outcome"] for r in s.rows] == ["timeout", "timeout"]
     assert {r["engine"] for r in s.rows} == {"ray"} and "2 s" in s.rows[0]["reason"]
+
+
+def test_summary_counts_the_motions_success_over_plans_that_reach_the_goal():
+    """A physics verdict on a plan that stops short of the goal says nothing of the motion:
+    the report's summary gives the success rate over the plans that reach it too."""
+    from app.sweep.report import plan_reaches_goal, summary_cells
+
+    def row(motion, outcome, err, fell=False, status="optimal"):
+        return {"source": "rough", "robot": "littledog", "motion": motion, "outcome": outcome,
+                "plan_goal_error_m": err, "plan_status": status, "fell": fell,
+                "difficulty": 0.5}  # fmt: skip
+
+    rows = [
+        row("cwc", "ok", 0.01),
+        row("cwc", "failed", 0.5),
+        row("zmp", "failed", 0.01, True),
+        row("zmp", "failed", 0.5),
+        row("zmp", "no_plan", None, status="infeasible"),
+    ]
+    assert [plan_reaches_goal(r) for r in rows] == [True, False, True, False, False]
+    cells = {c["motion"]: c for c in summary_cells(rows)}
+    assert cells["cwc"] == {"source": "rough", "robot": "littledog", "motion": "cwc", "rows": 2,
+                            "ok": 1, "at_goal": 1, "ok_at_goal": 1, "fell_at_goal": 0}  # fmt: skip
+    assert cells["zmp"]["rows"] == 3 and cells["zmp"]["at_goal"] == 1
+    assert cells["zmp"]["ok_at_goal"] == 0 and cells["zmp"]["fell_at_goal"] == 1
