@@ -38,13 +38,13 @@ from app.studio.playback import (
 )
 from app.studio.plots import PLOT_HZ, Plots, _with_cursor
 from app.studio.replay import EDIT_NODES, ReplayMixin
-from app.studio.robot import RobotMixin
+from app.studio.robot import DrawnRobot, RobotMixin
 from app.studio.scenario_io import ScenarioMixin, _download
 from app.studio.server import run_studio
 from app.studio.status import _advice, goal_note, plan_status
 from app.studio.terrain_edit import TerrainEditMixin
 from app.studio.view import ViewMixin
-from app.studio_timeline import ReferencePoses, Timeline
+from app.studio_timeline import Timeline
 from terrains import scenarios as builtin
 
 __all__ = [
@@ -114,8 +114,6 @@ class Studio(
         self._interim_shown: str | None = None  # the job whose first plan is drawn
         self.plan_interim = False  # the plan drawn is a first plan still being improved
         self.check: dict | None = None  # the MuJoCo check of the shown plan
-        self._sim_urdf = None
-        self._sim_t = np.zeros(0)
         self.job_started = 0.0
         self.selected: int | None = None
         #: the last uploaded scenario (its dropdown entry, the document), while it is loaded
@@ -126,13 +124,8 @@ class Studio(
         self.draw_plane: tuple[np.ndarray, float] | None = None
         self.layers = {name: True for name in LAYERS}  # a new browser's layers, the replay's
         self.views = {}  # each connected browser's own view (app/studio/view.py)
+        self.drawn = DrawnRobot(server)  # the plan's and the check's robots (app/studio/robot.py)
         self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
-        self._ik = None
-        self._ik_robot = None
-        #: the check's reference pose along the current plan (computed in the background)
-        self._poses: ReferencePoses | None = None
-        self._urdf = None
-        self._urdf_robot = None
         self._region_nodes: list[Any] = []
         self._vertex_gizmos: list[Any] = []
         self._closed = False

@@ -3,9 +3,11 @@ set in its ``__init__``) and the methods one part calls on another.
 
 The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``playback``,
 ``jobs``, ``replay``, ``view``) are mixins of :class:`app.studio.Studio`; each owns the methods
-of one concern. Two are objects of their own, their state separable from the rest: the plots
-(:class:`app.studio.plots.Plots`: widgets, series, refresh timing) and each browser's view
-(:class:`app.studio.view.ClientView`: layers shown, camera, legend).
+of one concern. Three are objects of their own, their state separable from the rest: the
+plots (:class:`app.studio.plots.Plots`: widgets, series, refresh timing), the drawn robots
+(:class:`app.studio.robot.DrawnRobot`: models, leg IK, reference poses, the check's
+recording) and each browser's view (:class:`app.studio.view.ClientView`: layers shown,
+camera, legend).
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ import viser
 
 if TYPE_CHECKING:
     from app.studio.plots import Plots
-    from app.studio_timeline import ReferencePoses, Timeline
+    from app.studio.robot import DrawnRobot
+    from app.studio_timeline import Timeline
     from terrains.region import ConvexRegion
 
 
@@ -68,13 +71,7 @@ class StudioBase:
     layers: dict[str, bool]  # the layers shown to a new browser (and in a replay)
     views: dict[int, Any]  # each browser's own view (app.studio.view.ClientView) by client id
     notices: list[tuple[str, str]]  # the last notifications (title, body)
-    _ik: Any
-    _ik_robot: Any
-    _urdf: Any
-    _urdf_robot: str | None
-    _poses: ReferencePoses | None
-    _sim_urdf: Any
-    _sim_t: np.ndarray  # [s] the check recording's times
+    drawn: DrawnRobot  # the plan's and the check's robots (app/studio/robot.py)
     plots: Plots  # the panel's plots (app/studio/plots.py)
     _view_order: float  # where each browser's View folder sits in the panel
     # ----- the panel's widgets (server-wide: every browser sees the same document)
@@ -141,7 +138,6 @@ class StudioBase:
         def _draw_plan(self) -> None: ...  # layers
         def _robot_model(self) -> Any: ...  # robot
         def _ensure_robot(self, robot) -> None: ...  # robot
-        def _load_urdf(self, robot) -> Any: ...  # robot
         def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None: ...
         def _pose_robot_reference(self, t: float) -> bool: ...  # robot
         def _pose_robot_at_start(self) -> None: ...  # robot

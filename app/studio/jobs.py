@@ -7,10 +7,7 @@ import logging
 import threading
 import time
 
-import numpy as np
-
 from app.studio.base import StudioBase
-from app.studio.layers import SIM_COLOR
 from app.studio.status import _advice, plan_status
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError
@@ -155,22 +152,7 @@ class JobsMixin(StudioBase):
                 return
             self.check = check
             rec = check.get("recording") or {}
-            self.server.scene.remove_by_name("/sim")
-            self._sim_urdf = None
-            robot = self._robot_model()
-            if rec.get("t") and robot.urdf_path is not None:
-                from viser.extras import ViserUrdf
-
-                self.server.scene.add_frame(
-                    "/sim", show_axes=False, visible=self.layers["MuJoCo check"]
-                )
-                self._sim_urdf = ViserUrdf(
-                    self.server,
-                    self._load_urdf(robot),
-                    root_node_name="/sim",
-                    mesh_color_override=(*SIM_COLOR, 0.6),
-                )
-                self._sim_t = np.asarray(rec["t"], float)
+            self.drawn.show_sim(self._robot_model(), rec, self.layers["MuJoCo check"])
             verdict = "passed" if check.get("ok") else "failed"
             why = check.get("reason") or ""
             body = (
@@ -196,10 +178,10 @@ class JobsMixin(StudioBase):
                 return
             self.plan = plan
             self.plan_revision = self.revision if revision is None else revision
-            self.server.scene.remove_by_name("/sim")  # a check belongs to the plan it ran
-            self.check, self._sim_urdf = None, None
+            self.drawn.clear_sim()  # a check belongs to the plan it ran
+            self.check = None
             self.timeline = Timeline(plan, self._robot_model())
-            self._poses = None
+            self.drawn.poses = None
             self._set_playing(False)
             self._sync_time_slider()
             self._draw_plan()

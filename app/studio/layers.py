@@ -135,14 +135,14 @@ class LayersMixin(StudioBase):
     def _clear_plan(self) -> None:
         self.plan = None
         self.timeline = None
-        self._poses = None
+        self.drawn.poses = None
         self.plan_interim = False
         self.t = 0.0
         self._set_playing(False)
         self._sync_time_slider()
         self.server.scene.remove_by_name("/plan")
-        self.server.scene.remove_by_name("/sim")
-        self.check, self._sim_urdf = None, None
+        self.drawn.clear_sim()
+        self.check = None
         self.plots.hide()
 
     # ----------------------------------------------------------------- plan layers
