@@ -5,8 +5,9 @@ default 8, each planned and MuJoCo-checked with the CWC motion) run four times i
 folders: the local engine with 1 and 2 worker processes, and a local Ray instance with 1 and 2
 CPUs. Reported: wall time of the sweep, cases per minute, the mean wall time of one case in its
 worker (``case_wall_s``, the same work on every engine), and Ray's overhead per case against the
-local engine at the same worker count (``(wall_ray - wall_local) / cases``; Ray's start-up is
-measured on its own and kept out of it).
+local engine at the same worker count, less the start-up of the local Ray instance (measured
+on its own): ``(wall_ray - wall_local - startup) / cases``. Negative means Ray's kept worker
+processes cost less than the local engine's one process per case.
 
 The estimate of a 10,000-case study on a 32-core cluster scales the mean case time of the
 committed baseline study (docs/studies/, real terrains) if it exists, else this bench's:
@@ -89,23 +90,25 @@ def run() -> str:
         f"`legstudio sweep` over {n} flat LittleDog walks of 0.3-0.4 m (plan + MuJoCo check of "
         "the CWC motion each; `bench/sweep.py`). `case` is the mean wall time of one case in "
         "its worker; Ray's overhead per case is its wall time minus the local engine's at the "
-        "same worker count, over the cases (start-up kept apart).\n",
+        "same worker count less Ray's start-up, over the cases (negative: Ray's kept worker "
+        "processes cost less than the local engine's process per case).\n",
         "| engine | workers | sweep wall [s] | cases / min | case [s] | passed "
         "| overhead / case [s] |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
+    startup = r["ray"]["startup_s"]
     for key in ("local-1", "local-2", "ray-1", "ray-2"):
         e, w = key.split("-")
         x = r[key]
         over = "–"
         if e == "ray":
-            over = f"{(x['wall_s'] - r[f'local-{w}']['wall_s']) / n:.2f}"
+            over = f"{(x['wall_s'] - r[f'local-{w}']['wall_s'] - startup) / n:.2f}"
         lines.append(
             f"| {e} | {w} | {x['wall_s']:.1f} | {x['cases_per_min']:.1f} | {x['case_s']:.1f} "
             f"| {x['ok']:.0f}/{n} | {over} |"
         )
     lines.append(f"\nA local Ray instance starts and stops in {r['ray']['startup_s']:.1f} s.\n")
-    over2 = max(0.0, (r["ray-2"]["wall_s"] - r["local-2"]["wall_s"]) / n)
+    over2 = max(0.0, (r["ray-2"]["wall_s"] - r["local-2"]["wall_s"] - startup) / n)
     base = baseline_case_s()
     case_s = base if base is not None else r["local-1"]["case_s"]
     where = (
