@@ -77,7 +77,7 @@ from app.jobs import (
 )
 from planner.errors import ScenarioError
 from planner.plan import Plan
-from planner.scenario import Pose2, Scenario
+from planner.scenario import Pose2, Scenario, known_robot
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -180,11 +180,7 @@ class TerrainRequest(ApiModel):
     @field_validator("robot")
     @classmethod
     def _known_robot(cls, v: str) -> str:
-        if v not in robots.available():
-            raise ValueError(
-                f"unknown robot {v!r}; built-in robots are {', '.join(robots.available())}"
-            )
-        return v
+        return known_robot(v)
 
 
 def terrain_from_request(req: TerrainRequest) -> Scenario:

@@ -122,6 +122,16 @@ class SolverSettings(StrictModel):
     strategy: Literal["anytime", "exact"] = "anytime"
 
 
+def known_robot(robot_id: str) -> str:
+    """``robot_id`` if it names a built-in robot, else ValueError listing them (the one check of
+    every document's ``robot`` field)."""
+    if robot_id not in robots.available():
+        raise ValueError(
+            f"unknown robot {robot_id!r}; built-in robots are {', '.join(robots.available())}"
+        )
+    return robot_id
+
+
 class TerrainRef(StrictModel):
     """The surface a scenario's regions were segmented from (``legstudio terrain``,
     docs/terrain.md), so a plan can be checked on the real surface rather than on its
@@ -177,11 +187,7 @@ class Scenario(StrictModel):
     @field_validator("robot")
     @classmethod
     def _known_robot(cls, v: str) -> str:
-        if v not in robots.available():
-            raise ValueError(
-                f"unknown robot {v!r}; built-in robots are {', '.join(robots.available())}"
-            )
-        return v
+        return known_robot(v)
 
     @model_validator(mode="after")
     def _robot_swing_duration(self) -> Scenario:

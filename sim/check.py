@@ -405,9 +405,7 @@ def check_plan(
         max_ik_error_m=table.ik_error,
         touchdowns=mon.touchdowns,
         relandings=mon.relandings,
-        surface=surface_note
-        if surface is not None or surface_note.startswith("regions")
-        else "regions",  # fmt: skip
+        surface=surface_note,
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,

@@ -104,19 +104,24 @@ def add_terrain(
     under_start = terrain_height(regions, start_xy) is not None
     zmin = min(float(np.min(r.vertices[:, 2])) for r in regions)
     floor_z = zmin - FLOOR_DROP if under_start else 0.0
-    mu_floor = float(np.mean([r.mu for r in regions]))
+    add_floor(spec, floor_z, float(np.mean([r.mu for r in regions])))
+    return names, "floor", floor_z
+
+
+def add_floor(spec: mujoco.MjSpec, z: float, mu: float) -> None:
+    """The catch floor ``"floor"``: a plane at height ``z`` [m] with friction ``mu`` and the
+    terrain's contact settings."""
     f = spec.worldbody.add_geom(
         name="floor",
         type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[0, 0, 0.05],
-        pos=[0, 0, floor_z],
+        pos=[0, 0, z],
         rgba=[0.25, 0.27, 0.3, 1.0],
     )
-    f.friction = [mu_floor, 0.005, 0.0001]
+    f.friction = [mu, 0.005, 0.0001]
     f.priority = 1
     f.solref, f.solimp = CONTACT_SOLREF, CONTACT_SOLIMP
     f.contype, f.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
-    return names, "floor", floor_z
 
 
 def add_surface(spec: mujoco.MjSpec, regions: list[ConvexRegion], surface, mu: float):
@@ -130,17 +135,7 @@ def add_surface(spec: mujoco.MjSpec, regions: list[ConvexRegion], surface, mu: f
     floor_z = float(np.nanmin(h)) - FLOOR_DROP
     if regions:
         floor_z = min(floor_z, min(float(np.min(r.vertices[:, 2])) for r in regions) - FLOOR_DROP)
-    f = spec.worldbody.add_geom(
-        name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0, 0, 0.05],
-        pos=[0, 0, floor_z],
-        rgba=[0.25, 0.27, 0.3, 1.0],
-    )
-    f.friction = [mu, 0.005, 0.0001]
-    f.priority = 1
-    f.solref, f.solimp = CONTACT_SOLREF, CONTACT_SOLIMP
-    f.contype, f.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
+    add_floor(spec, floor_z, mu)
     return [name], "floor", floor_z
 
 
