@@ -325,11 +325,8 @@ def check_plan(
         while mon.next_stance[l] < len(ref.stances[l]):
             st = ref.stances[l][mon.next_stance[l]]
             if st.t0 > t_begin + sim_time:
-                foot = data.site_xpos[scene.foot_sites[l]] - r_foot * st.normal
-                mon.touchdowns.append(Touchdown(
-                    leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0, t_actual=None,
-                    planned=_r(st.point), actual=_r(foot),
-                    error_m=float(np.linalg.norm(foot - st.point))))  # fmt: skip
+                foot = data.site_xpos[scene.foot_sites[l]]
+                mon.touchdowns.append(_landing(ref.legs[l], st, None, foot, r_foot))
             mon.next_stance[l] += 1
 
     R = data.xmat[scene.trunk_body].reshape(3, 3)
@@ -534,6 +531,16 @@ def _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt
         mon.fall_time = t
 
 
+def _landing(leg: str, st, t_actual: float | None, foot: np.ndarray, r_foot: float) -> Touchdown:
+    """Where leg ``leg``'s foot (sphere centre ``foot`` [m]) stands against stance ``st``'s
+    planned foothold: its contact point, the sphere centre less ``r_foot`` along the planned
+    normal (``t_actual`` None: missed)."""
+    p = foot - r_foot * st.normal
+    return Touchdown(leg=leg, footstep=st.footstep, t_planned=st.t0, t_actual=t_actual,
+                     planned=_r(st.point), actual=_r(p),
+                     error_m=float(np.linalg.norm(p - st.point)))  # fmt: skip
+
+
 def _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot) -> None:
     for l in range(len(ref.legs)):
         k = mon.next_stance[l]
@@ -545,11 +552,8 @@ def _touchdown_checks(mon, ref, t, feet_c, foot_xyz, r_foot) -> None:
         w1 = st.t0 + TOUCHDOWN_WINDOW_AFTER
         hit = w0 <= t and feet_c[l]
         if hit or t > w1:
-            p = foot_xyz[l] - r_foot * st.normal
-            mon.touchdowns.append(Touchdown(
-                leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0,
-                t_actual=float(t) if hit else None, planned=_r(st.point), actual=_r(p),
-                error_m=float(np.linalg.norm(p - st.point))))  # fmt: skip
+            t_hit = float(t) if hit else None
+            mon.touchdowns.append(_landing(ref.legs[l], st, t_hit, foot_xyz[l], r_foot))
             mon.next_stance[l] += 1
 
 
@@ -595,11 +599,7 @@ def _slip_checks(mon, ref, idx_row, dt, data, foot_bodies, r_foot, touching, t, 
             mon.slip_touched[l] = True
         elif off is not None and t - off >= RELAND_MIN_S - 1e-9:
             st = ref.stances[l][idx]
-            p = foot_xyz[l] - r_foot * st.normal
-            mon.relandings.append(Touchdown(
-                leg=ref.legs[l], footstep=st.footstep, t_planned=st.t0, t_actual=float(t),
-                planned=_r(st.point), actual=_r(p),
-                error_m=float(np.linalg.norm(p - st.point))))  # fmt: skip
+            mon.relandings.append(_landing(ref.legs[l], st, float(t), foot_xyz[l], r_foot))
         mujoco.mj_objectVelocity(mon.model, data, mujoco.mjtObj.mjOBJ_XBODY, foot_bodies[l], vel, 0)
         w, n = vel[:3], ref.stances[l][idx].normal
         # v_contact = v + w x (-r n), horizontal part
