@@ -8,10 +8,10 @@ in the shared scene and panel. What a browser chooses to look at (layers, camera
 is its own :class:`app.studio.view.ClientView`. All state changes go through ``Studio._lock``.
 
 :class:`Studio` is a façade over one part per concern (docs/studio.md): ``panel``,
-``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``plots``, ``playback``, ``jobs``,
-``replay``, ``view``. The geometry, colours and playback are pure functions in
-:mod:`app.studio_scene` and :mod:`app.studio_timeline`; the drawn robot takes the MuJoCo
-check's reference pose (:func:`app.studio_timeline.reference_poses`, computed in the
+``scenario_io``, ``terrain_edit``, ``terrain_file``, ``layers``, ``robot``, ``plots``,
+``playback``, ``jobs``, ``replay``, ``view``. The geometry, colours and playback are pure
+functions in :mod:`app.studio_scene` and :mod:`app.studio_timeline`; the drawn robot takes the
+MuJoCo check's reference pose (:func:`app.studio_timeline.reference_poses`, computed in the
 background when a plan arrives) and, until it is there, the check's leg IK
 (:class:`robots.ik.LegIK`) of the played feet; the parts only wire them to viser.
 """
@@ -43,6 +43,7 @@ from app.studio.scenario_io import ScenarioMixin, _download
 from app.studio.server import run_studio
 from app.studio.status import _advice, goal_note, plan_status
 from app.studio.terrain_edit import TerrainEditMixin
+from app.studio.terrain_file import TerrainFileMixin
 from app.studio.view import ViewMixin
 from app.studio_timeline import Timeline
 from terrains import scenarios as builtin
@@ -72,6 +73,7 @@ class Studio(
     PanelMixin,
     ScenarioMixin,
     TerrainEditMixin,
+    TerrainFileMixin,
     LayersMixin,
     RobotMixin,
     PlaybackMixin,
@@ -122,6 +124,9 @@ class Studio(
             self._uploaded = (label, doc)  # a file opened from the command line
         self.drawing: list[list[float]] | None = None
         self.draw_plane: tuple[np.ndarray, float] | None = None
+        self.surface = None  # an uploaded terrain file's source (app/studio/terrain_file.py)
+        self.growing = False
+        self._surface_drawn = None
         self.layers = {name: True for name in LAYERS}  # a new browser's layers, the replay's
         self.views = {}  # each connected browser's own view (app/studio/view.py)
         self.drawn = DrawnRobot(server)  # the plan's and the check's robots (app/studio/robot.py)
@@ -143,6 +148,7 @@ class Studio(
         self._build_gui()
         self._wire_scenario()
         self._wire_terrain()
+        self._wire_terrain_file()
         self._wire_playback()
         self._wire_jobs()
         self._start_views(self._view_order)  # a View folder per browser

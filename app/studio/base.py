@@ -1,13 +1,13 @@
 """What the studio's parts share: the state of one :class:`app.studio.Studio` (typed here,
 set in its ``__init__``) and the methods one part calls on another.
 
-The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``layers``, ``robot``, ``playback``,
-``jobs``, ``replay``, ``view``) are mixins of :class:`app.studio.Studio`; each owns the methods
-of one concern. Three are objects of their own, their state separable from the rest: the
-plots (:class:`app.studio.plots.Plots`: widgets, series, refresh timing), the drawn robots
-(:class:`app.studio.robot.DrawnRobot`: models, leg IK, reference poses, the check's
-recording) and each browser's view (:class:`app.studio.view.ClientView`: layers shown,
-camera, legend).
+The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``terrain_file``, ``layers``,
+``robot``, ``playback``, ``jobs``, ``replay``, ``view``) are mixins of
+:class:`app.studio.Studio`; each owns the methods of one concern. Three are objects of their
+own, their state separable from the rest: the plots (:class:`app.studio.plots.Plots`: widgets,
+series, refresh timing), the drawn robots (:class:`app.studio.robot.DrawnRobot`: models, leg
+IK, reference poses, the check's recording) and each browser's view
+(:class:`app.studio.view.ClientView`: layers shown, camera, legend).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import viser
 if TYPE_CHECKING:
     from app.studio.plots import Plots
     from app.studio.robot import DrawnRobot
+    from app.studio.surface import TerrainSource
     from app.studio_timeline import Timeline
     from terrains.region import ConvexRegion
 
@@ -66,6 +67,10 @@ class StudioBase:
     draw_plane: tuple[np.ndarray, float] | None  # (normal, offset) of the drawn region
     _vertex_gizmos: list[Any]
     _region_nodes: list[Any]
+    # ----- terrain from a file (app/studio/terrain_file.py)
+    surface: TerrainSource | None  # the uploaded terrain file the scenario refers to
+    growing: bool  # a click on the surface grows a region
+    _surface_drawn: tuple[str, str] | None  # the (sha256, name) of the surface drawn
     _suppress: bool = False  # a server-side widget set: its on_update does nothing
     # ----- robots and plots
     layers: dict[str, bool]  # the layers shown to a new browser (and in a replay)
@@ -100,6 +105,15 @@ class StudioBase:
     gui_tilt_y: Any
     gui_mu: Any
     gui_delete: Any
+    gui_tf_resolution: Any
+    gui_tf_origin: Any
+    gui_tf_min_height: Any
+    gui_tf_z_scale: Any
+    gui_tf_upload: Any
+    gui_grow: Any
+    gui_grow_stop: Any
+    gui_tf_info: Any
+    gui_dl_terrain: Any
     gui_robot: Any
     gui_friction: Any
     gui_horizon: Any
@@ -130,6 +144,11 @@ class StudioBase:
         def _stop_drawing(self) -> None: ...  # terrain_edit
         def _on_region_click(self, ev, index: int) -> None: ...  # terrain_edit
         def _on_start_goal(self, ev, which: str) -> None: ...  # terrain_edit
+        def _build_terrain_file_gui(self, gui) -> None: ...  # terrain_file
+        def _sync_surface(self) -> None: ...  # terrain_file
+        def slope_coloured(self) -> bool: ...  # terrain_file
+        def stop_growing(self) -> None: ...  # terrain_file
+        def load_document(self, doc: dict, client=None, *, what: str = "load") -> bool: ...
         def _redraw_all(self) -> None: ...  # layers
         def _draw_terrain(self) -> None: ...  # layers
         def _draw_start_goal(self) -> None: ...  # layers

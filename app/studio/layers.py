@@ -8,6 +8,7 @@ import numpy as np
 
 from app import studio_scene as geo
 from app.studio.base import StudioBase
+from app.studio.surface import region_slope, slope_color
 from robots.frames import yaw_quat_wxyz
 
 log = logging.getLogger(__name__)
@@ -17,6 +18,7 @@ FOOTHOLD_RADIUS = 0.012
 
 LAYERS = (
     "terrain",
+    "source surface",
     "footholds",
     "step order",
     "swing arcs",
@@ -32,6 +34,7 @@ LAYERS = (
 #: the same name (app/studio/view.py), which shadows the shared node for that browser only.
 LAYER_ROOTS: dict[str, tuple[str, ...]] = {
     "terrain": ("/terrain",),
+    "source surface": ("/surface",),  # a terrain file's surface (app/studio/terrain_file.py)
     "footholds": ("/plan/footholds",),
     "step order": ("/plan/order",),
     "swing arcs": ("/plan/swings",),
@@ -57,6 +60,7 @@ class LayersMixin(StudioBase):
 
     # ===================================================================== drawing
     def _redraw_all(self) -> None:
+        self._sync_surface()  # a terrain file's surface: kept, dropped or drawn
         self._draw_terrain()
         self._draw_start_goal()
         self._clear_plan()
@@ -69,14 +73,16 @@ class LayersMixin(StudioBase):
             scene.remove_by_name("/terrain")
             scene.add_frame("/terrain", show_axes=False, visible=self.layers["terrain"])
             self._region_nodes = []
+            by_slope = self.slope_coloured()  # over a terrain file's surface: by slope
             for i, r in enumerate(self.scenario["regions"]):
                 mu = r["mu"] if r.get("mu") is not None else self.scenario["friction"]
                 verts, faces = geo.region_mesh(r["vertices"])
+                color = slope_color(region_slope(r["vertices"])) if by_slope else geo.mu_color(mu)
                 h = scene.add_mesh_simple(
                     f"/terrain/region_{i}",
                     verts,
                     faces,
-                    color=geo.mu_color(mu),
+                    color=color,
                     flat_shading=True,
                 )
                 h.on_click(lambda ev, i=i: self._on_region_click(ev, i))

@@ -61,6 +61,7 @@ class PanelMixin(StudioBase):
             self.gui_finish = gui.add_button("Finish region", icon=viser.Icon.CHECK, disabled=True)
             self.gui_abort = gui.add_button("Discard drawing", icon=viser.Icon.TRASH, disabled=True)
             self.gui_draw_info = gui.add_markdown("Click a region to select it.")
+            self._build_terrain_file_gui(gui)  # upload a heightmap or mesh, grow regions
             with gui.add_folder("Selected region"):
                 self.gui_sel = gui.add_markdown("none")
                 self.gui_height = gui.add_number("Height [m]", 0.0, step=0.005, disabled=True)

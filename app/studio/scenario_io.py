@@ -125,6 +125,17 @@ class ScenarioMixin(StudioBase):
     def _on_download_scenario(self, ev) -> None:
         body = json.dumps(self.scenario, indent=1).encode()
         _download(ev.client, f"{self.scenario['name']}.json", body)
+        ref = self.scenario.get("terrain")
+        if ref is not None:  # the check finds the surface next to the scenario file
+            self._notify(
+                ev.client,
+                "Keep the terrain file with it",
+                f"{ref['file']} must sit next to {self.scenario['name']}.json (the same "
+                "folder): legstudio check finds the surface there (sha256 checked), else it "
+                "checks on the regions.",
+                "blue",
+                seconds=10,
+            )
 
     def _on_download_plan(self, ev) -> None:
         if self.plan is None:

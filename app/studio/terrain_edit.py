@@ -195,8 +195,8 @@ class TerrainEditMixin(StudioBase):
 
     def _on_region_click(self, ev, index: int) -> None:
         with self._lock:
-            if self.drawing is not None:
-                return  # the scene-level click adds the vertex
+            if self.drawing is not None or self.growing:
+                return  # the scene-level click adds the vertex or grows a region
             self._select(index)
 
     def _edit_region(

@@ -12,6 +12,7 @@ that client only, so the shared subtree under it is hidden there), and the prese
 from __future__ import annotations
 
 import logging
+import math
 import time
 from typing import Any
 
@@ -31,6 +32,7 @@ from app.studio.layers import (
     ZMP_COLOR,
     ZMP_COM_COLOR,
 )
+from app.studio.surface import SLOPE_TICKS, SURFACE_COLOR, slope_color
 
 log = logging.getLogger(__name__)
 
@@ -44,10 +46,17 @@ def _chip(rgb, mark: str = "■") -> str:
     return '<span style="color:rgb({},{},{})">{}</span>'.format(*rgb, mark)
 
 
-def legend_markdown(legs: tuple[str, ...] | list[str]) -> str:
-    """The legend (markdown): every line and marker colour of the scene, and the μ scale."""
+def legend_markdown(legs: tuple[str, ...] | list[str], by_slope: bool = False) -> str:
+    """The legend (markdown): every line and marker colour of the scene, and the regions'
+    colour scale: μ, or the slope when ``by_slope`` (over a terrain file's grey surface)."""
     feet = " ".join(f"{_chip(geo.leg_color(i), '●')} {leg}" for i, leg in enumerate(legs))
-    mu = " ".join(f"{_chip(geo.mu_color(m))}{m:g}" for m in MU_TICKS)
+    if by_slope:
+        ticks = " ".join(f"{_chip(slope_color(math.radians(d)))}{d}°" for d in SLOPE_TICKS)
+        scale = f"regions coloured by slope: {ticks}; {_chip(SURFACE_COLOR)} the file's surface"
+    else:
+        scale = "terrain friction μ: " + " ".join(
+            f"{_chip(geo.mu_color(m))}{m:g}" for m in MU_TICKS
+        )
     rows = [
         f"{_chip(COM_COLOR, '━')} CoM path (plan), {_chip(COM_COLOR, '●')} CoM now",
         f"{_chip(ZMP_COM_COLOR, '━')} ZMP baseline CoM, {_chip(ZMP_COLOR, '━')} its ZMP",
@@ -56,7 +65,7 @@ def legend_markdown(legs: tuple[str, ...] | list[str]) -> str:
         f"{_chip(CONE_COLOR, '▲')} friction cones, arrows: contact forces (leg colour)",
         f"{_chip(SIM_COLOR)} MuJoCo check (simulated robot)",
         f"{_chip(START_COLOR, '➜')} start, {_chip(GOAL_COLOR, '➜')} goal",
-        f"terrain friction μ: {mu}",
+        scale,
     ]
     return "  \n".join(rows)
 
@@ -86,7 +95,9 @@ class ClientView:
                     name: gui.add_checkbox(name, self.layers[name]) for name in LAYERS
                 }
             with gui.add_folder("Legend", expand_by_default=False):
-                self.gui_legend = gui.add_markdown(legend_markdown(studio.legs()))
+                self.gui_legend = gui.add_markdown(
+                    legend_markdown(studio.legs(), studio.slope_coloured())
+                )
         self.gui_frame.on_click(lambda _: self.frame("oblique"))
         self.gui_top.on_click(lambda _: self.frame("top"))
         self.gui_follow.on_update(lambda _: self._on_follow())
@@ -145,8 +156,8 @@ class ClientView:
         cam.position = tuple(base + offset)  # carries look_at along
         cam.look_at = tuple(base)
 
-    def set_legend(self, legs) -> None:
-        text = legend_markdown(legs)
+    def set_legend(self, legs, by_slope: bool = False) -> None:
+        text = legend_markdown(legs, by_slope)
         if self.gui_legend.content != text:
             self.gui_legend.content = text
 
@@ -209,11 +220,12 @@ class ViewMixin(StudioBase):
                 log.debug("camera of a closed client", exc_info=True)
 
     def _update_views(self) -> None:
-        """After a robot change: the legend names the new robot's legs."""
-        legs = self.legs()
+        """After a robot or terrain file change: the legend names the new robot's legs and
+        the regions' colour scale."""
+        legs, by_slope = self.legs(), self.slope_coloured()
         for v in list(self.views.values()):
             try:
-                v.set_legend(legs)
+                v.set_legend(legs, by_slope)
             except Exception:
                 log.debug("legend of a closed client", exc_info=True)
 
