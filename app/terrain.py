@@ -25,6 +25,9 @@ from planner.scenario import Scenario
 POSE_MARGIN = 0.015
 #: the spacing of the candidate trunk positions of :func:`default_poses` [m]
 POSE_STEP = 0.02
+#: a default start or goal sits this much further in than the first stance that fits, when
+#: the stance fits there too (not on the very edge of a landing) [m]
+POSE_INSET = 0.06
 
 
 def default_poses(robot, regions, bounds) -> tuple[tuple[float, float, float], ...]:
@@ -32,7 +35,8 @@ def default_poses(robot, regions, bounds) -> tuple[tuple[float, float, float], .
     ``bounds = (x_min, y_min, x_max, y_max)`` [m], along its longer side: the first trunk
     position from either end (on a :data:`POSE_STEP` grid, nearest the middle line first)
     whose nominal stance (``robot``, a :class:`robots.model.RobotModel`) has every foot at
-    least :data:`POSE_MARGIN` inside a region, heading along that side. Raises
+    least :data:`POSE_MARGIN` inside a region, moved up to :data:`POSE_INSET` further in
+    while the stance still fits, heading along that side. Raises
     :class:`ScenarioError` (``start``) when no position holds the stance."""
     x0, y0, x1, y1 = (float(v) for v in bounds)
     along_x = x1 - x0 >= y1 - y0
@@ -61,12 +65,21 @@ def default_poses(robot, regions, bounds) -> tuple[tuple[float, float, float], .
             "by hand or grow larger regions",
         )
 
+    fits = ok.any(axis=1)
+    inset = int(round(POSE_INSET / POSE_STEP))
+    first, last = int(rows[0]), int(rows[-1])
+    for _ in range(inset):  # further in, while the stance fits and the ends stay apart
+        if first + 1 < last and fits[first + 1]:
+            first += 1
+        if last - 1 > first and fits[last - 1]:
+            last -= 1
+
     def pose(i: int) -> tuple[float, float, float]:
         j = int(np.argmax(ok[i]))  # nearest the middle line
         x, y = trunk[i, j]
         return (round(float(x), 4), round(float(y), 4), yaw)
 
-    return pose(int(rows[0])), pose(int(rows[-1]))
+    return pose(first), pose(last)
 
 
 def _stands(robot, regions, pose: dict) -> bool:

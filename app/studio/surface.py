@@ -35,7 +35,7 @@ DISPLAY_CELLS = 250_000
 #: the surface's colour (RGB) and how far below its heights it is drawn [m], so the regions'
 #: tops (fitted planes through the noisy heights) lie over it
 SURFACE_COLOR = (165, 165, 165)
-SURFACE_DROP = 0.004
+SURFACE_DROP = 0.008
 #: a grown region overlapping an existing one by more than this, seen from above, is refused
 #: [m^2] (pieces of one surface touch along their edges)
 MIN_OVERLAP = 1e-4
