@@ -65,7 +65,7 @@ def default_poses(robot, regions, bounds) -> tuple[tuple[float, float, float], .
             "by hand or grow larger regions",
         )
 
-    fits = ok.any(axis=1)
+    fits = np.asarray(ok.any(axis=1), dtype=bool)
     inset = int(round(POSE_INSET / POSE_STEP))
     first, last = int(rows[0]), int(rows[-1])
     for _ in range(inset):  # further in, while the stance fits and the ends stay apart
@@ -95,10 +95,11 @@ def _stands(robot, regions, pose: dict) -> bool:
 
 
 def replace_off_poses(doc: dict, regions, bounds, *, keep_horizon: bool = False) -> list[str]:
-    """Replace the start and / or goal of the scenario document ``doc`` whose stance is off
-    ``regions`` by :func:`default_poses` over ``bounds``; the horizon follows
-    (:func:`terrains.convert.default_footsteps`) unless ``keep_horizon``. Returns the names
-    replaced (``[]``, ``["goal"]``, ...)."""
+    """Replace the start and goal of the scenario document ``doc`` by :func:`default_poses`
+    over ``bounds`` when either stance is off ``regions`` (both: a start kept from another
+    terrain with a goal placed on this one would be a walk nobody asked for); the horizon
+    follows (:func:`terrains.convert.default_footsteps`) unless ``keep_horizon``. Returns the
+    names of the poses that were off (``[]``, ``["goal"]``, ...)."""
     import robots
     from terrains.convert import default_footsteps
 
@@ -107,8 +108,7 @@ def replace_off_poses(doc: dict, regions, bounds, *, keep_horizon: bool = False)
     if not off:
         return []
     for which, (x, y, yaw) in zip(("start", "goal"), default_poses(robot, regions, bounds)):
-        if which in off:
-            doc[which] = {"xy": [x, y], "yaw": yaw}
+        doc[which] = {"xy": [x, y], "yaw": yaw}
     if not keep_horizon:
         doc["max_footsteps"] = default_footsteps(robot, doc["start"]["xy"], doc["goal"]["xy"])
     return off

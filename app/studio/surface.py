@@ -31,7 +31,7 @@ SLOPE_TOP = math.radians(30.0)
 #: slopes shown on the legend's colour scale [deg]
 SLOPE_TICKS = (0, 5, 10, 15, 20, 25, 30)
 #: the surface is drawn with at most this many cells (every k-th cell of a larger map)
-DISPLAY_CELLS = 250_000
+DISPLAY_CELLS = 120_000
 #: the surface's colour (RGB) and how far below its heights it is drawn [m], so the regions'
 #: tops (fitted planes through the noisy heights) lie over it
 SURFACE_COLOR = (165, 165, 165)
@@ -160,7 +160,7 @@ def load_source(
 ) -> tuple[dict, TerrainSource]:
     """``(scenario document, source)`` of the terrain file ``name`` with bytes ``content``: its
     regions segmented for the ``current`` scenario's robot and friction, the current start and
-    goal kept where they stand on them (else placed at the surface's ends,
+    goal kept when both stand on them (else both placed at the surface's ends,
     :func:`app.terrain.default_poses`), ``terrain.file`` the file's own name (the scenario
     file's folder is where ``legstudio check`` looks for it). Raises :class:`ScenarioError`
     naming the field (``file``, ``resolution``, ``origin``, ``surface``, ``start``, ...)."""

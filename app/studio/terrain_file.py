@@ -130,7 +130,7 @@ class TerrainFileMixin(StudioBase):
             None,
             "Terrain loaded",
             f"{source.filename}: {len(doc['regions'])} regions in {seconds:.1f} s"
-            + (f"; {' and '.join(moved)} placed on the surface" if moved else "")
+            + ("; start and goal placed at its ends" if moved else "; start and goal kept")
             + f". Keep {source.filename} next to the scenario file you download.",
             "green",
             seconds=8,

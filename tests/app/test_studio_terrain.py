@@ -13,6 +13,7 @@ import pytest
 
 from app.studio import Studio
 from app.studio.surface import (
+    DISPLAY_CELLS,
     SURFACE_DROP,
     TerrainOptions,
     display_mesh,
@@ -78,7 +79,7 @@ def test_uploaded_heightmap_becomes_the_scenario_with_its_terrain_reference(stud
     assert stands(studio, "start") and stands(studio, "goal")
     assert sc["start"]["xy"][0] < 0.3 and sc["goal"]["xy"][0] > 1.4
     assert studio.notices[-1][0] == "Terrain loaded"
-    assert "start and goal placed" in studio.notices[-1][1]
+    assert "start and goal placed at its ends" in studio.notices[-1][1]
     assert "next to the scenario file" in studio.notices[-1][1]
     # the grey surface under the regions (a layer), regions coloured by slope
     assert "/surface/mesh" in nodes(studio, "/surface")
@@ -103,7 +104,15 @@ def test_start_and_goal_are_kept_when_they_stand_on_the_new_terrain(studio):
     assert upload_stones(studio)
     assert studio.scenario["start"]["xy"] == [0.2, 0.0]
     assert studio.scenario["goal"]["xy"] == [1.5, 0.0]
-    assert "placed" not in studio.notices[-1][1]
+    assert "start and goal kept" in studio.notices[-1][1]
+    # a goal that stands with a start that does not: both placed (one walk, on this terrain)
+    s = json.loads(json.dumps(studio.scenario))
+    s["start"] = {"xy": [5.0, 5.0], "yaw": 0.0}  # off the course
+    s["goal"] = {"xy": [0.25, 0.0], "yaw": 0.0}  # on the start pad
+    studio.load_document(s)
+    assert not stands(studio, "start") and stands(studio, "goal")
+    assert upload_stones(studio)
+    assert studio.scenario["start"]["xy"][0] < 0.3 and studio.scenario["goal"]["xy"][0] > 1.4
 
 
 def test_a_mesh_upload_is_rasterised_at_the_cell_size(studio):
@@ -275,7 +284,7 @@ def test_a_click_ray_meets_the_drawn_surface_and_large_maps_are_thinned():
     assert hit is not None and hit == pytest.approx([0.25, 0.2, 0.2])
     assert pick_surface(mesh, (5.0, 5.0, 1.0), (0.0, 0.0, -1.0)) is None
     big = display_mesh(HeightMap(np.zeros((1000, 1000)), 0.01))
-    assert len(big.vertices) <= 250_000
+    assert len(big.vertices) <= DISPLAY_CELLS
     assert SURFACE_DROP > 0
 
 
