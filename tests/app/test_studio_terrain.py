@@ -306,3 +306,32 @@ def test_default_poses_stand_at_the_two_ends_of_the_regions():
     with pytest.raises(ScenarioError) as e:
         default_poses(robot, [ConvexRegion.from_vertices(np.array(pad) * 0.1, 1.0)], (0, 0, 1, 1))
     assert e.value.field == "start"
+
+
+def test_a_16_bit_png_takes_its_height_per_count(studio):
+    import io
+
+    from PIL import Image
+
+    H = np.load(data.path("stairs_landing"))
+    counts = np.round((H - np.nanmin(H)) / 0.0005).astype(np.uint16)  # 0.5 mm per count
+    buf = io.BytesIO()
+    Image.fromarray(counts).save(buf, format="PNG")
+    studio.gui_tf_origin.value = "0.005,-0.345"
+    studio.gui_tf_z_scale.value = 0.0005
+    assert studio.load_terrain_file("stairs.png", buf.getvalue())
+    ref = studio.scenario["terrain"]
+    assert ref["kind"] == "heightmap" and ref["z_scale"] == 0.0005
+    assert len(studio.scenario["regions"]) == 5  # the landing, 3 treads, the top
+    top = max(np.asarray(r["vertices"])[:, 2].max() for r in studio.scenario["regions"])
+    assert top == pytest.approx(0.12, abs=0.005)  # 4 rises of 3 cm
+
+
+def test_a_scenario_that_refers_to_the_same_bytes_keeps_the_surface(studio):
+    assert upload_stones(studio)
+    doc = json.loads(json.dumps(studio.scenario))
+    assert studio.load_document(doc)  # e.g. the downloaded scenario uploaded again
+    assert studio.surface is not None and nodes(studio, "/surface/mesh")
+    other = dict(doc, terrain=dict(doc["terrain"], sha256="0" * 64))  # another file's
+    assert studio.load_document(other)
+    assert studio.surface is None and not nodes(studio, "/surface")
