@@ -110,6 +110,7 @@ class StudioBase:
     gui_tf_min_height: Any
     gui_tf_z_scale: Any
     gui_tf_upload: Any
+    gui_resegment: Any
     gui_grow: Any
     gui_grow_stop: Any
     gui_tf_info: Any

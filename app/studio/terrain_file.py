@@ -66,6 +66,12 @@ class TerrainFileMixin(StudioBase):
                 icon=viser.Icon.UPLOAD,
                 mime_type=",".join(HEIGHTMAP_SUFFIXES + MESH_SUFFIXES),
             )
+            self.gui_resegment = gui.add_button(
+                "Segment again",
+                icon=viser.Icon.REFRESH,
+                disabled=True,
+                hint="the file held, with the fields above and the scenario's robot now",
+            )
             self.gui_grow = gui.add_button(
                 "Grow region (click)", icon=viser.Icon.POINTER, disabled=True
             )
@@ -77,6 +83,7 @@ class TerrainFileMixin(StudioBase):
 
     def _wire_terrain_file(self) -> None:
         self.gui_tf_upload.on_upload(self._on_terrain_upload)
+        self.gui_resegment.on_click(self._on_resegment)
         self.gui_grow.on_click(lambda ev: self.start_growing())
         self.gui_grow_stop.on_click(lambda ev: self.stop_growing())
         self.gui_dl_terrain.on_click(self._on_download_terrain_file)
@@ -137,6 +144,11 @@ class TerrainFileMixin(StudioBase):
         )
         return True
 
+    def _on_resegment(self, ev) -> None:
+        src = self.surface
+        if src is not None:  # as uploaded again: the fields and the robot as they are now
+            self.load_terrain_file(src.filename, src.content, ev.client)
+
     def slope_coloured(self) -> bool:
         """Are the regions coloured by slope (a source surface is shown)?"""
         return self.surface is not None
@@ -179,6 +191,7 @@ class TerrainFileMixin(StudioBase):
             )
         self.gui_grow.disabled = src is None or self.growing
         self.gui_dl_terrain.disabled = src is None
+        self.gui_resegment.disabled = src is None
         self._update_views()  # the legends say how regions are coloured
 
     def _on_download_terrain_file(self, ev) -> None:

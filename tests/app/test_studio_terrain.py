@@ -308,6 +308,27 @@ def test_default_poses_stand_at_the_two_ends_of_the_regions():
     assert e.value.field == "start"
 
 
+def test_segment_again_takes_the_robot_now(studio):
+    import copy
+
+    def area() -> float:
+        return sum(r.area_xy for r in studio.region_objects())
+
+    assert upload_stones(studio)
+    assert not studio.gui_resegment.disabled
+    s = copy.deepcopy(studio.scenario)
+    s["robot"] = "go2"
+    before = area()
+    assert studio._set_scenario(s)  # the regions stay inset by LittleDog's 1 cm feet
+    assert area() == before
+    studio._on_resegment(Ev(FakeClient()))
+    assert studio.notices[-1][0] == "Terrain loaded", studio.notices[-1]
+    assert studio.scenario["robot"] == "go2" and studio.surface is not None
+    assert studio.surface.robot == "go2"
+    assert area() < 0.9 * before  # inset by go2's 2.3 cm feet
+    assert stands(studio, "start") and stands(studio, "goal")
+
+
 def test_a_16_bit_png_takes_its_height_per_count(studio):
     import io
 
