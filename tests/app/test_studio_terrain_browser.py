@@ -67,6 +67,7 @@ def test_an_uploaded_heightmap_shows_its_surface_and_regions(browser, studio):
 
     ex = data.EXAMPLES["stones_course"]
     page = open_page(browser, studio)
+    page.set_viewport_size({"width": 1400, "height": 1000})  # the terrain folder in the shot
     origin = "{},{}".format(*ex["origin"])
     text_input(page, "Origin X,Y [m]").fill(origin)
     text_input(page, "Min height [m]").fill(str(ex["min_height"]))
