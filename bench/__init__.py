@@ -12,7 +12,18 @@ import re
 
 import numerics  # noqa: F401  (first: pins the floating-point kernels before numpy loads)
 
-SECTIONS = ("footsteps", "anytime", "polish", "motion", "studio", "rest", "sim", "terrain", "sweep")
+SECTIONS = (
+    "footsteps",
+    "anytime",
+    "scip",
+    "polish",
+    "motion",
+    "studio",
+    "rest",
+    "sim",
+    "terrain",
+    "sweep",
+)
 
 
 def machine() -> str:

@@ -60,12 +60,36 @@ class FirstAnswer:
 
 class Point:
     """A solved point as the plan read-out sees a problem (``point.v.f.value`` ...), copied
-    out of the polish QP's variables: f, theta and the fixed binaries."""
+    out of the polish QP's variables: f, theta and the fixed binaries; :attr:`values` holds
+    every variable of the QP in creation order (the MIQP's start solution)."""
 
     def __init__(self, pp: PolishProblem) -> None:
         v = pp.v
         names = ("f", "theta", "t", "T", "H", "seg", "seg_cos", "dz_up", "dz_down")
         self.v = SimpleNamespace(**{k: _copy(getattr(v, k)) for k in names})
+        self.values = [(x.name(), x.shape, None if x.value is None else np.array(x.value))
+                       for x in _created(pp.problem)]  # fmt: skip
+
+    def start_for(self, problem) -> dict[int, np.ndarray]:
+        """This point as a start of ``problem`` (the chunk's MIQP, built by the same families
+        in the same order as the QP it was solved in): ``{variable id: value}``, binaries
+        rounded. Both problems create their variables in the same order (builder._families),
+        so they are matched by creation order, then checked by shape and (where named) name;
+        a mismatch stops the matching and SCIP completes the rest."""
+        out: dict[int, np.ndarray] = {}
+        for x, (name, shape, val) in zip(_created(problem), self.values):
+            named = not name.startswith("var")
+            if x.shape != shape or (named and x.name() != name):
+                break
+            if val is None:
+                continue
+            out[x.id] = np.round(val) if x.attributes.get("boolean") else val
+        return out
+
+
+def _created(problem) -> list:
+    """``problem``'s variables in creation order (cvxpy ids increase with creation)."""
+    return sorted(problem.variables(), key=lambda x: x.id)
 
 
 def _copy(x):

@@ -21,6 +21,7 @@ from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
+from planner.footsteps.scip import SOLVER
 from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import (
     Structure,
@@ -37,6 +38,9 @@ from robots.model import RobotModel
 from terrains.region import ConvexRegion
 
 Progress = Callable[[float, str], None]
+
+#: hand each chunk's first answer to SCIP as its start solution (:mod:`.scip`)
+WARM_START = True
 
 
 def _noop(_f: float, _m: str) -> None:
@@ -123,7 +127,6 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
     (by running pass 1) and the chunk MIQPs of every chunk length the walk uses. Replans that
     change only start or goal then compile nothing (app/warm.py does this in the job runner's
     fork server)."""
-    import cvxpy as cp
 
     from planner.footsteps.solver import CANON_BACKEND
 
@@ -136,7 +139,7 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
         _st, c = _chunk_problem(*here, walk.params)
         with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
             warnings.simplefilter("ignore", RuntimeWarning)
-            c.problem.get_problem_data(cp.SCIP, canon_backend=CANON_BACKEND)  # kept in c.problem
+            c.problem.get_problem_data(SOLVER, canon_backend=CANON_BACKEND)  # kept in c.problem
 
 
 def plan_footsteps(
@@ -412,7 +415,8 @@ class _Walk:
             out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
                                None, limit="timelimit")  # fmt: skip
         else:
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
+            start = fa.point.start_for(c.problem) if fa is not None and WARM_START else None
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=left, start=start)
         if out.status == "error" and "no incumbent" not in out.message and out.limit is None:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
@@ -423,6 +427,8 @@ class _Walk:
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
                                     f"{other} region form")  # fmt: skip
         wall = time.perf_counter() - t0
+        if not late and fa is not None and WARM_START:
+            log["start"] = SOLVER.start_stored  # the first answer was SCIP's start
         acc.build_t += c.build_time_s if c.solves == 0 else 0.0
         c.solves += 1
         acc.solve_t += wall

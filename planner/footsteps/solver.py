@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import cvxpy as cp
 
 from planner.errors import SolverUnavailableError
+from planner.footsteps.scip import SOLVER, search_params
 from planner.scenario import SolverSettings
 
 
@@ -60,9 +61,10 @@ def choose_solver(name: str) -> str:
 
 
 def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float | None = None,
-          scip_params: dict | None = None) -> SolveOutcome:  # fmt: skip
+          scip_params: dict | None = None, start: dict | None = None) -> SolveOutcome:  # fmt: skip
     """Solve the footstep MIQP ``problem`` with the scenario's solver (SCIP by default); never
-    raises on solver failure."""
+    raises on solver failure. ``start``: ``{variable id: value}``, a feasible point handed to
+    SCIP as its first incumbent (:mod:`.scip`; ignored by the other solvers)."""
     name = choose_solver(settings.name)
     limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
     t0 = time.perf_counter()
@@ -72,7 +74,7 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
             # the status and gap ourselves) and on NaN bounds of unset Parameters
             warnings.simplefilter("ignore", UserWarning)
             warnings.simplefilter("ignore", RuntimeWarning)
-            _call(problem, name, limit, settings, scip_params)
+            _call(problem, name, limit, settings, scip_params, start)
     except cp.error.SolverError as e:
         elapsed = time.perf_counter() - t0
         if elapsed >= 0.95 * limit:
@@ -133,7 +135,7 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
 
         pkg = importlib.metadata.version("PySCIPOpt")
         out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})"
-        out["params"] = {**SCIP_DETERMINISTIC, **SCIP_SAFE}
+        out["params"] = {**SCIP_DETERMINISTIC, **SCIP_SAFE, **search_params()}
     else:
         out["threads"] = settings.threads
     out["cvxpy"] = importlib.metadata.version("cvxpy")
@@ -146,12 +148,13 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
 CANON_BACKEND = cp.CPP_CANON_BACKEND
 
 
-def _call(problem, name, limit, settings, scip_params) -> None:
+def _call(problem, name, limit, settings, scip_params, start) -> None:
     if name == "scip":
         params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE,
-                  **SCIP_DETERMINISTIC}  # fmt: skip
+                  **SCIP_DETERMINISTIC, **search_params()}  # fmt: skip
         params.update(scip_params or {})
-        problem.solve(solver=cp.SCIP, scip_params=params, canon_backend=CANON_BACKEND)
+        SOLVER.start = start
+        problem.solve(solver=SOLVER, scip_params=params, canon_backend=CANON_BACKEND)
     elif name == "gurobi":
         problem.solve(
             solver=cp.GUROBI,

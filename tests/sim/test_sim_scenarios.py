@@ -156,28 +156,20 @@ def test_planned_stepping_stone_walk_passes_and_withstands_pushes():
     assert rob.passed >= 3, rob.summary()
 
 
-TILTED_GO2_FALLS = pytest.mark.xfail(
-    strict=True,
-    reason="known defect (issue 14/17 notes, docs/check.md): since the stage-1 problem is "
-    "compiled once per walk (2026-12-17; an equivalent MIQP, SCIP breaks its ties otherwise) "
-    "stage 1 puts go2's RH foot 2 cm right of the centre line just past the second gap "
-    "(step 69, t = 21.8 s); RF then lands 10.6 cm off and the trunk tips over (46 deg at "
-    "22.9 s). Deterministic (pinned kernels), so strict",
-)
-
-
 @pytest.mark.parametrize(
     "name",
-    [
-        pytest.param("tilted_blocks-go2", marks=TILTED_GO2_FALLS),
-        "stepping_stones-go2",
-    ],
+    ["tilted_blocks-go2", "stepping_stones-go2"],
 )
 def test_planned_walk_over_blocks_and_stones_passes(name, record_property):
     """Stage 1 + stage 2 on go2's tilted blocks and stepping stones: the CWC motion walks in
     physics (measured 2026-12-14, 4 pushed starts each: 4/4; go2's stones need stage 2's
     reach bound, leg-length cones and jerk weight, its one-knot stances the controller's
-    touch-down depth). ZMP recorded, not required. Margin: 90 % of every threshold."""
+    touch-down depth). ZMP recorded, not required. Margin: 90 % of every threshold.
+
+    tilted_blocks-go2 was a strict xfail from the morning of 2026-12-17 (stage 1 put RH 2 cm
+    right of the centre line past the second gap, RF landed 10.6 cm off, the trunk tipped
+    over) until SCIP started from the first answer with separation off (issue 11): stage 1's
+    tie breaks changed, and the walk passes again."""
     _planned_walk_passes(name, record_property, fraction=0.9)
 
 

@@ -13,6 +13,7 @@ import robots
 from planner.footsteps import FootstepParams
 from planner.footsteps.builder import compiled, set_parameters
 from planner.footsteps.plan import edge_margin
+from planner.footsteps.scip import precise_params
 from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import Structure, build_structure, project_stance
 from planner.footsteps.variables import Variables
@@ -87,7 +88,8 @@ def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
     """The MIQP of ``sc``'s whole horizon as one chunk, the way plan_footsteps builds its
     first exact chunk (start and goal stances projected on the regions, the regions inset by
     the edge margin, the builder's compiled problem with its Parameters set), solved by the
-    scenario's solver. Fails the test unless the solver proves an optimum."""
+    scenario's solver (SCIP's default separation, no polish: the families' own optimum).
+    Fails the test unless the solver proves an optimum."""
     params = params or FootstepParams()
     robot = robots.load(sc.robot)
     regions = sc.region_objects()
@@ -99,6 +101,7 @@ def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
                          sc.max_footsteps, params)  # fmt: skip
     c = compiled(st, sc.costs)
     set_parameters(c, st, sc.costs)
-    out = solve_miqp(c.problem, sc.solver)
+    # SCIP's default separation: the tests read the MIQP's own point (scip.precise_params)
+    out = solve_miqp(c.problem, sc.solver, scip_params=precise_params())
     assert out.status == "optimal", out.message
     return Chunk(st, c.v, out)

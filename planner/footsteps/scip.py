@@ -1,0 +1,122 @@
+"""SCIP behind cvxpy, with a start solution (issue 11).
+
+cvxpy's SCIP interface compiles the footstep MIQP once per structure (its Parameters are
+re-applied between solves) but cannot hand SCIP a start solution. :class:`StartedSCIP` is the
+same interface under its own name (cvxpy's custom-solver hook) that adds one: the first
+answer of the chunk (:mod:`.first`), given to SCIP as a *partial* solution of the original
+variables (footholds, yaws, binaries, ...; cvxpy's auxiliary epigraph variables are left for
+SCIP's ``completesol`` heuristic to fill in). SCIP then starts with a primal bound: nodes whose
+bound exceeds the first answer's objective are pruned from the first LP on, and a chunk whose
+first answer is already optimal only has to prove it.
+
+The model SCIP receives is otherwise cvxpy's own (same rows, same order), so without a start
+this is exactly ``solver=cp.SCIP``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from cvxpy.reductions.solvers.conic_solvers.scip_conif import SCIP
+
+#: cvxpy's name for the custom solver (must differ from every built-in solver's name)
+NAME = "LEGSTUDIO_SCIP"
+
+
+class StartedSCIP(SCIP):
+    """cvxpy's SCIP interface plus an optional start solution (:attr:`start`)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        #: ``{cvxpy variable id: value array}`` for the next solve (then cleared), or None
+        self.start: dict[int, np.ndarray] | None = None
+        #: whether SCIP stored the last solve's start (None: no start given). A partial start
+        #: is checked only when ``completesol`` runs: a start that does not fit is dropped
+        #: there, and the search goes on without it
+        self.start_stored: bool | None = None
+
+    def name(self) -> str:
+        return NAME
+
+    def solve_via_data(self, data: dict[str, Any], warm_start: bool, verbose: bool,
+                       solver_opts: dict[str, Any], solver_cache: dict | None = None):  # fmt: skip
+        from pyscipopt.scip import Model
+
+        model = Model()
+        model.redirectOutput()
+        A, b, c, dims = self._define_data(data)
+        variables = self._create_variables(model, data, c)
+        constraints = self._add_constraints(model, variables, A, b, dims)
+        self._set_params(model, verbose, solver_opts, data, dims)
+        start, self.start = self.start, None
+        self.start_stored = None
+        if start:
+            self.start_stored = _add_start(model, variables, data["param_prob"], start)
+        return self._solve(model, variables, constraints, data, dims)
+
+
+def _add_start(model, variables: list, param_prob, start: dict[int, np.ndarray]) -> bool:
+    """Give SCIP ``start`` (values by cvxpy variable id) as a partial solution."""
+    cols = param_prob.var_id_to_col
+    sol = model.createPartialSol()
+    for var_id, value in start.items():
+        col = cols.get(var_id)
+        if col is None:  # eliminated by cvxpy (zero-sized): nothing to set
+            continue
+        flat = np.ravel(np.asarray(value, dtype=float), order="F")  # cvxpy's column order
+        for j, x in enumerate(flat):
+            if np.isfinite(x):
+                model.setSolVal(sol, variables[col + j], float(x))
+    return bool(model.addSol(sol))
+
+
+def search_params() -> dict:
+    """SCIP's search settings for the footstep MIQP: separation off and fast heuristics (SCIP's
+    own ``setSeparating(OFF)`` / ``setHeuristics(FAST)`` emphasis settings, as parameters),
+    except the ``completesol`` heuristic, which turns the start into an incumbent.
+
+    Why (measured on the built-ins' chunks, BENCHMARKS.md "SCIP settings"): almost every chunk
+    closes at SCIP's root node; the time goes into cutting planes at the root (and in the
+    sub-SCIPs of the ``components`` presolver) that do not move the dual bound of these
+    problems, whose binaries SCIP's presolve fixes nearly all. The nonlinear (epigraph)
+    constraints are still enforced, by cuts at infeasible LP points."""
+    global _SEARCH
+    if _SEARCH is None:
+        from pyscipopt import Model
+        from pyscipopt.scip import PY_SCIP_PARAMSETTING as SCIP_PARAMSETTING
+
+        def changed(apply) -> dict:
+            m = Model()
+            before = m.getParams()
+            apply(m)
+            after = m.getParams()
+            return {k: v for k, v in after.items() if before[k] != v}
+
+        out = changed(lambda m: m.setSeparating(SCIP_PARAMSETTING.OFF))
+        out.update(changed(lambda m: m.setHeuristics(SCIP_PARAMSETTING.FAST)))
+        out.pop("heuristics/completesol/freq", None)
+        _SEARCH = dict(sorted(out.items()))
+    return dict(_SEARCH)
+
+
+_SEARCH: dict | None = None
+
+
+def precise_params() -> dict:
+    """:func:`search_params`' parameters at SCIP's defaults, for callers that read the MIQP's
+    own point rather than its polish (:mod:`.polish`): the known-answer tests of the formulation.
+
+    Without separation the quadratic costs' epigraphs ``e ≥ x²`` are cut only where an LP point
+    violates them by more than SCIP's feasibility tolerance (1e-6), which lets a cost's argument
+    be off its optimum by up to ~0.5 mm where ``x ≈ 0``; the planner re-solves every chunk's
+    continuous part with Clarabel (the polish), so its footholds do not see this."""
+    from pyscipopt import Model
+
+    m = Model()
+    return {k: m.getParam(k) for k in search_params()}
+
+
+#: the one instance (cvxpy caches the compiled problem per solver object: a new instance per
+#: solve would recompile every time)
+SOLVER = StartedSCIP()

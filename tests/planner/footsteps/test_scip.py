@@ -1,0 +1,73 @@
+"""planner/footsteps/scip.py: the first answer as SCIP's start solution."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import robots
+from planner.footsteps import FootstepParams
+from planner.footsteps.builder import compiled, compiled_polish, set_parameters
+from planner.footsteps.first import first_answer
+from planner.footsteps.plan import edge_margin
+from planner.footsteps.scip import SOLVER, precise_params, search_params
+from planner.footsteps.solver import solve_miqp
+from planner.footsteps.structure import build_structure, project_stance
+from tests.planner.footsteps.footstep_cases import builtin
+
+
+def _chunk(name: str, steps: int):
+    """The first chunk of built-in ``name`` as plan_footsteps builds it, with its first answer."""
+    sc = builtin(name, steps=steps)
+    robot = robots.load(sc.robot)
+    regions = sc.region_objects()
+    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
+    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
+    inset = [r.inset(edge_margin(robot)) for r in regions]
+    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw, steps,
+                         FootstepParams())  # fmt: skip
+    pp = compiled_polish(st, sc.costs)
+    fa = first_answer(st, pp, sc.costs.roughness_threshold)
+    assert fa is not None
+    c = compiled(st, sc.costs)
+    set_parameters(c, st, sc.costs)
+    return sc, c, fa
+
+
+@pytest.mark.parametrize("name", ["stepping_stones-littledog", "flat-hexapod"])
+def test_the_first_answer_is_accepted_as_start_and_bounds_the_optimum(name):
+    robot = robots.load(name.split("-")[-1])
+    sc, c, fa = _chunk(name, 2 * robot.n_legs)
+    start = fa.point.start_for(c.problem)
+    # every variable the families create has its value (matched by creation order)
+    assert {x.id for x in c.problem.variables()} == set(start)
+    for x in c.problem.variables():
+        if x.attributes.get("boolean"):
+            assert set(np.unique(start[x.id])) <= {0.0, 1.0}
+    out = solve_miqp(c.problem, sc.solver, start=start)
+    assert SOLVER.start_stored is True
+    assert out.status == "optimal"
+    assert out.objective is not None
+    # the first answer is feasible: the optimum is no worse (to the gap and SCIP's tolerance)
+    assert out.objective <= fa.objective + sc.solver.mip_gap * abs(fa.objective) + 1e-6
+    assert SOLVER.start is None  # one start per solve
+
+
+def test_a_start_that_does_not_fit_is_dropped_not_fatal():
+    sc, c, fa = _chunk("flat-littledog", 4)
+    f = next(x for x in c.problem.variables() if x.name() == "f")
+    out = solve_miqp(c.problem, sc.solver, start={f.id: np.full(f.shape, 50.0)})  # off-reach
+    assert SOLVER.start_stored is True  # stored; completesol finds it infeasible and drops it
+    assert out.status == "optimal"
+    assert out.objective is not None
+    assert out.objective <= fa.objective + sc.solver.mip_gap * abs(fa.objective) + 1e-6
+
+
+def test_precise_params_are_the_search_params_at_scip_defaults():
+    fast, precise = search_params(), precise_params()
+    assert fast.keys() == precise.keys()
+    assert (
+        fast["constraints/nonlinear/sepafreq"] == -1
+        and precise["constraints/nonlinear/sepafreq"] > 0
+    )
+    assert "heuristics/completesol/freq" not in fast  # the start needs it
