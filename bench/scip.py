@@ -36,7 +36,7 @@ from planner.scenario import Scenario
 from terrains import scenarios
 name, fast, start = sys.argv[1], sys.argv[2] == "1", sys.argv[3] == "1"
 if not fast:
-    S._SEARCH = {}
+    S._EMPHASIS = ({}, {})
 P.WARM_START = start
 sc = Scenario.model_validate(scenarios.load(name))
 t0 = time.perf_counter()

@@ -21,7 +21,7 @@ from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
-from planner.footsteps.scip import SOLVER
+from planner.footsteps.scip import SOLVER, precise_params
 from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import (
     Structure,
@@ -41,6 +41,14 @@ Progress = Callable[[float, str], None]
 
 #: hand each chunk's first answer to SCIP as its start solution (:mod:`.scip`)
 WARM_START = True
+
+#: SCIP's fast search (separation off, :func:`.scip.search_params`) gets at least this long,
+#: or a quarter of the chunk's time; stopped there with an incumbent, the chunk goes on with
+#: SCIP's default separation from that incumbent (:func:`_precise`). Measured 2026-12-17: chunk
+#: 10 of tilted_blocks-hexapod branches (6,400 nodes) and stalls at gap 4.2e-3 after 112 s
+#: without separation; with SCIP's defaults it closes in 14 s (61 nodes). The built-ins' other
+#: chunks close in under 10 s, so 30 s keeps their search (and fingerprints) as it is [s]
+FAST_SEARCH_S = 30.0
 
 
 def _noop(_f: float, _m: str) -> None:
@@ -416,7 +424,11 @@ class _Walk:
                                None, limit="timelimit")  # fmt: skip
         else:
             start = fa.point.start_for(c.problem) if fa is not None and WARM_START else None
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=left, start=start)
+            fast = min(left, max(FAST_SEARCH_S, 0.25 * left))
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=fast, start=start)
+            rest = left - (time.perf_counter() - t0)
+            if out.status == "feasible" and out.limit == "timelimit" and rest > 1.0:
+                out, log["precise"] = _precise(c, out, rest, sc.solver)
         if out.status == "error" and "no incumbent" not in out.message and out.limit is None:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
@@ -511,6 +523,30 @@ class _Walk:
         log["polish"] = polish_log
         log["chosen"] = "miqp"
         return acc.add(chosen, st, robot)
+
+
+def _precise(c, out: SolveOutcome, rest: float, settings) -> tuple[SolveOutcome, dict]:
+    """The fast search stopped at its limit with an incumbent (a chunk that branches): SCIP's
+    default separation (:func:`.scip.precise_params`) from that incumbent, for the ``rest`` of
+    the chunk's time; the better of the two outcomes, the variables holding its point."""
+    variables = c.problem.variables()
+    incumbent = {x.id: np.array(x.value) for x in variables if x.value is not None}
+    again = solve_miqp(c.problem, settings, time_limit_s=rest, scip_params=precise_params(),
+                       start=incumbent)  # fmt: skip
+    log = {"status": again.status, "solve_s": round(again.solve_time_s, 4), "gap": again.gap}
+    # a proven optimum is the answer (within its gap of the incumbent, which it may exceed by
+    # SCIP's tolerances); another stalled search only if it found a better point
+    better = again.status == "optimal" or (
+        again.status == "feasible"
+        and again.objective is not None
+        and (out.objective is None or again.objective < out.objective)
+    )
+    if better:
+        return again, log
+    for x in variables:  # the fast search's incumbent stays the chunk's point
+        if x.id in incumbent:
+            x.value = incumbent[x.id]
+    return out, log
 
 
 def _stopped_by(limits: list[str]) -> str | None:

@@ -81,31 +81,16 @@ def search_params() -> dict:
     sub-SCIPs of the ``components`` presolver) that do not move the dual bound of these
     problems, whose binaries SCIP's presolve fixes nearly all. The nonlinear (epigraph)
     constraints are still enforced, by cuts at infeasible LP points."""
-    global _SEARCH
-    if _SEARCH is None:
-        from pyscipopt import Model
-        from pyscipopt.scip import PY_SCIP_PARAMSETTING as SCIP_PARAMSETTING
-
-        def changed(apply) -> dict:
-            m = Model()
-            before = m.getParams()
-            apply(m)
-            after = m.getParams()
-            return {k: v for k, v in after.items() if before[k] != v}
-
-        out = changed(lambda m: m.setSeparating(SCIP_PARAMSETTING.OFF))
-        out.update(changed(lambda m: m.setHeuristics(SCIP_PARAMSETTING.FAST)))
-        out.pop("heuristics/completesol/freq", None)
-        _SEARCH = dict(sorted(out.items()))
-    return dict(_SEARCH)
-
-
-_SEARCH: dict | None = None
+    separation, heuristics = _emphasis()
+    return dict(sorted({**separation, **heuristics}.items()))
 
 
 def precise_params() -> dict:
-    """:func:`search_params`' parameters at SCIP's defaults, for callers that read the MIQP's
-    own point rather than its polish (:mod:`.polish`): the known-answer tests of the formulation.
+    """:func:`search_params`' parameters at SCIP's defaults (separation on, default
+    heuristics; the solver adapter keeps the NLP heuristics off whatever is asked), for a chunk
+    whose fast search stalled (it branches: cuts pay there) and for callers that read the
+    MIQP's own point rather than its polish (:mod:`.polish`): the known-answer tests of the
+    formulation.
 
     Without separation the quadratic costs' epigraphs ``e ≥ x²`` are cut only where an LP point
     violates them by more than SCIP's feasibility tolerance (1e-6), which lets a cost's argument
@@ -115,6 +100,31 @@ def precise_params() -> dict:
 
     m = Model()
     return {k: m.getParam(k) for k in search_params()}
+
+
+def _emphasis() -> tuple[dict, dict]:
+    """The parameters SCIP's ``setSeparating(OFF)`` and ``setHeuristics(FAST)`` change (the
+    latter without ``completesol``), computed once from SCIP itself."""
+    global _EMPHASIS
+    if _EMPHASIS is None:
+        from pyscipopt import Model
+        from pyscipopt.scip import PY_SCIP_PARAMSETTING as SETTING
+
+        def changed(apply) -> dict:
+            m = Model()
+            before = m.getParams()
+            apply(m)
+            after = m.getParams()
+            return {k: v for k, v in after.items() if before[k] != v}
+
+        separation = changed(lambda m: m.setSeparating(SETTING.OFF))
+        heuristics = changed(lambda m: m.setHeuristics(SETTING.FAST))
+        heuristics.pop("heuristics/completesol/freq", None)
+        _EMPHASIS = (separation, heuristics)
+    return dict(_EMPHASIS[0]), dict(_EMPHASIS[1])
+
+
+_EMPHASIS: tuple[dict, dict] | None = None
 
 
 #: the one instance (cvxpy caches the compiled problem per solver object: a new instance per

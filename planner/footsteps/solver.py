@@ -148,11 +148,18 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
 CANON_BACKEND = cp.CPP_CANON_BACKEND
 
 
+def scip_params_for(limit: float, settings: SolverSettings, extra: dict | None = None) -> dict:
+    """SCIP's parameters for one solve: limits, search (:func:`.scip.search_params`), the
+    caller's ``extra``, and last, whatever the caller asked, :data:`SCIP_SAFE` and
+    :data:`SCIP_DETERMINISTIC`."""
+    params = {"limits/time": limit, "limits/gap": settings.mip_gap, **search_params()}
+    params.update(extra or {})
+    return {**params, **SCIP_SAFE, **SCIP_DETERMINISTIC}
+
+
 def _call(problem, name, limit, settings, scip_params, start) -> None:
     if name == "scip":
-        params = {"limits/time": limit, "limits/gap": settings.mip_gap, **SCIP_SAFE,
-                  **SCIP_DETERMINISTIC, **search_params()}  # fmt: skip
-        params.update(scip_params or {})
+        params = scip_params_for(limit, settings, scip_params)
         SOLVER.start = start
         problem.solve(solver=SOLVER, scip_params=params, canon_backend=CANON_BACKEND)
     elif name == "gurobi":

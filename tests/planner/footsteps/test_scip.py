@@ -13,6 +13,7 @@ from planner.footsteps.plan import edge_margin
 from planner.footsteps.scip import SOLVER, precise_params, search_params
 from planner.footsteps.solver import solve_miqp
 from planner.footsteps.structure import build_structure, project_stance
+from planner.scenario import SolverSettings
 from tests.planner.footsteps.footstep_cases import builtin
 
 
@@ -63,11 +64,38 @@ def test_a_start_that_does_not_fit_is_dropped_not_fatal():
     assert out.objective <= fa.objective + sc.solver.mip_gap * abs(fa.objective) + 1e-6
 
 
-def test_precise_params_are_the_search_params_at_scip_defaults():
+def test_precise_params_are_the_search_params_at_scip_defaults_without_nlp_heuristics():
+    """The NLP heuristics crash SCIP's process here (solver.SCIP_SAFE): a caller asking for
+    SCIP's defaults must not get them back (seen: "free(): invalid pointer" in a re-solve)."""
+    from planner.footsteps.solver import SCIP_SAFE, scip_params_for
+
     fast, precise = search_params(), precise_params()
     assert fast.keys() == precise.keys()
+    run = scip_params_for(60.0, SolverSettings(), precise)
+    assert all(run[k] == v for k, v in SCIP_SAFE.items())
     assert (
         fast["constraints/nonlinear/sepafreq"] == -1
         and precise["constraints/nonlinear/sepafreq"] > 0
     )
     assert "heuristics/completesol/freq" not in fast  # the start needs it
+
+
+def test_a_stalled_fast_search_goes_on_with_default_separation_from_its_incumbent():
+    """plan._precise: given the chunk's variables at an incumbent (here the first answer, as
+    if the fast search had stopped there at its limit), SCIP with its default separation
+    starts from it and returns the optimum (within the gap of the incumbent, here optimal
+    already)."""
+    from planner.footsteps.plan import _precise
+    from planner.footsteps.solver import SolveOutcome
+
+    sc, c, fa = _chunk("stepping_stones-littledog", 8)
+    start = fa.point.start_for(c.problem)
+    for x in c.problem.variables():
+        x.value = start[x.id]
+    stalled = SolveOutcome("feasible", "scip stopped (timelimit)", "scip", 0.05, 30.0,
+                           fa.objective, limit="timelimit")  # fmt: skip
+    out, log = _precise(c, stalled, 60.0, sc.solver)
+    assert out.status == "optimal" and log["status"] == "optimal", (out, log)
+    assert out.objective is not None
+    assert out.objective <= fa.objective + sc.solver.mip_gap * abs(fa.objective) + 1e-6
+    assert SOLVER.start_stored is True
