@@ -185,7 +185,9 @@ def test_planned_walk_over_tilted_blocks_littledog_reaches_the_goal_without_slid
     its tilted block and, thrown up when the other diagonal lands, lands again 3.4-3.5 cm off
     (tolerance 3.0 cm): 0/4 pushed starts pass, every one for that landing, with any joint
     damping from 0.3 to 1.0. Before slip was measured in contact the same flight read as a
-    1.9 cm slip (85 %) and the walk passed."""
+    1.9 cm slip (85 %) and the walk passed. Since SCIP starts from the first answers (evening
+    of 2026-12-17, another tie break of stage 1) the walk passes again (slip 71 %, foothold
+    49 %); the assertion stays this weak until the controller removes the cause (issue 14)."""
     p = _plan_builtin("tilted_blocks-littledog")
     r = check_plan(p, motion="cwc")
     assert r.reached_goal and not r.fell, r.reason
