@@ -135,7 +135,6 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
     (by running pass 1) and the chunk MIQPs of every chunk length the walk uses. Replans that
     change only start or goal then compile nothing (app/warm.py does this in the job runner's
     fork server)."""
-
     from planner.footsteps.solver import CANON_BACKEND
 
     walk, _, _ = _prepare(scenario, robot, regions, None, True, _noop)

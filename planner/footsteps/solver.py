@@ -135,7 +135,8 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
 
         pkg = importlib.metadata.version("PySCIPOpt")
         out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})"
-        out["params"] = {**SCIP_DETERMINISTIC, **SCIP_SAFE, **search_params()}
+        run = scip_params_for(settings.time_limit_s, settings)  # as _call sets them
+        out["params"] = {k: v for k, v in run.items() if not k.startswith("limits/")}
     else:
         out["threads"] = settings.threads
     out["cvxpy"] = importlib.metadata.version("cvxpy")

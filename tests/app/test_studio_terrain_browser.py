@@ -12,7 +12,6 @@ import pytest
 
 from tests.app.studio_fixtures import FakeRunner
 from tests.browser.test_studio_browser import (
-    ARGS,
     CHROMIUM,
     NODES,
     WAIT_MS,
@@ -27,15 +26,6 @@ pytestmark = [
     pytest.mark.browser,
     pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} not installed"),
 ]
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        yield b
-        b.close()
 
 
 @pytest.fixture
