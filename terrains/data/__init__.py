@@ -57,6 +57,30 @@ EXAMPLES: dict[str, dict] = {
         description="go2-sized stairs: a 70 cm landing, 3 treads of 35 cm and a top landing, "
         "each 4 cm up; noise 1.5 mm",
     ),
+    "stones_go2": dict(
+        file="stones_go2.npy",
+        resolution=0.01,
+        origin=(0.005, -0.35),
+        robot="go2",
+        start=(0.33, 0.0, 0.0),
+        goal=(1.95, 0.0, 0.0),
+        min_height=-0.15,
+        max_footsteps=84,
+        description="a go2-sized stepping-stone course: 2 x 3 stones 28 cm wide (one row "
+        "under each side's feet), 5 cm gaps, up to 4 cm high, turned slightly, 60 cm pads, "
+        "1.5 mm height noise and a few missing cells (NaN), the floor 30 cm below",
+    ),
+    "ramp_go2": dict(
+        file="ramp_go2.npy",
+        resolution=0.01,
+        origin=(0.005, -0.445),
+        robot="go2",
+        start=(0.35, 0.0, 0.0),
+        goal=(1.65, -0.1, 0.0),
+        min_height=None,
+        description="a go2-sized ramp: a 70 cm landing, a 0.15 rad ramp 60 cm long, a top "
+        "landing with a 4 cm curb 15 cm wide along its left side; noise 1.5 mm",
+    ),
 }
 
 
