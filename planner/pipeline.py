@@ -75,6 +75,8 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
             incumbents=_json_safe(x.get("incumbents", [])),
             goal_error_m=x.get("goal_error_m"),
             goal_yaw_error=x.get("goal_yaw_error"),
+            max_footsteps=x.get("max_footsteps"),
+            route=_json_safe(x.get("route")),
         )  # fmt: skip
 
     def first(fs) -> None:

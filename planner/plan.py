@@ -83,6 +83,11 @@ class Stats(Doc):
     incumbents: list[dict[str, Any]] = []  # {t [s], objective, gap} per plan found, in order
     goal_error_m: float | None = None  # [m] final stance centre to the goal stance centre
     goal_yaw_error: float | None = None  # [rad] |final yaw - goal yaw|
+    # the horizon used [steps]: scenario.max_footsteps, or the automatic one where it is null
+    max_footsteps: int | None = None
+    # the trunk's route over the regions (planner/footsteps/route.py): length_m, cycles,
+    # straight (goal in sight from the start), waypoints, resolution_m, build_s; null: none
+    route: dict[str, Any] | None = None
 
 
 class Plan(Doc):

@@ -159,7 +159,9 @@ class Scenario(StrictModel):
     friction: Annotated[float, Field(gt=0, le=10)] = 1.0
     start: Pose2
     goal: Pose2
-    max_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] = 24
+    # the horizon [steps]; null (the default): automatic, from the trunk's route over the
+    # regions (planner/footsteps/route.py; plan stats.max_footsteps says what was used)
+    max_footsteps: Annotated[int, Field(ge=1, le=MAX_FOOTSTEPS)] | None = None
     costs: Costs = Costs()
     motion: MotionSettings = MotionSettings()
     solver: SolverSettings = SolverSettings()

@@ -13,6 +13,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,18 +23,21 @@ from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
 from planner.footsteps.scip import SOLVER, precise_params
+from planner.footsteps.route import Route, plan_route
 from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import (
     Structure,
     build_structure,
+    point_region_distance,
     project_stance,
+    region_under,
     steps_lower_bound,
     walk_yaw_range,
 )
 from planner.plan import Footstep
 from planner.results import FootstepResult
-from planner.scenario import Scenario
-from robots.frames import wrap_angle
+from planner.scenario import MAX_FOOTSTEPS, Scenario
+from robots.frames import rot2, wrap_angle
 from robots.model import RobotModel
 from terrains.region import ConvexRegion
 
@@ -63,26 +67,45 @@ def edge_margin(robot: RobotModel) -> float:
     return float(robot.foot_radius + 0.1 * robot.nominal_height)
 
 
-def _chunk_problem(robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario, N, params,
-                   miqp: bool = True):  # fmt: skip
-    """One chunk's structure and its compiled MIQP with the parameters set (the first solve,
-    the retry with the other region form and the re-solve without trimming share it). Every
-    chunk of a walk uses the walk's yaw grid, so chunks of equal length share one problem.
-    ``miqp=False``: the structure only (first answers need the polish QP, not the MIQP)."""
-    yaw_range = walk_yaw_range(scenario.start.yaw, scenario.goal.yaw, params)
-    st = build_structure(
-        robot, regions, stance, stance_reg, yaw, goal, goal_reg, scenario.goal.yaw, N, params,
-        yaw_range,
-    )  # fmt: skip
-    if not miqp:
-        return st, None
-    c = compiled(st, scenario.costs)
-    set_parameters(c, st, scenario.costs)
-    return st, c
+@dataclass
+class _Chunk:
+    """What one chunk's problem is built from: the stance it starts from, where it aims (the
+    goal, or a route way point with trimming off, :mod:`.route`) and its length."""
+
+    robot: RobotModel
+    regions: list[ConvexRegion]
+    stance: np.ndarray  # (n, 3) [m]
+    stance_reg: list[int]
+    yaw: float  # [rad]
+    goal: np.ndarray  # (n, 3) the stance aimed at [m]
+    goal_reg: list[int]
+    goal_yaw: float  # [rad]
+    scenario: Scenario
+    N: int
+    yaw_range: tuple[float, float]  # the walk's yaw grid [rad]
+    final: bool = True  # aims at the scenario's goal (else a way point: no trimming)
+
+    def problem(self, params: FootstepParams, miqp: bool = True):
+        """The chunk's structure and its compiled MIQP with the parameters set (the first
+        solve, the retry with the other region form and the re-solve without trimming share
+        it). Every chunk of a walk uses the walk's yaw grid, so chunks of equal length share
+        one problem. ``miqp=False``: the structure only (first answers need the polish QP)."""
+        st = build_structure(
+            self.robot, self.regions, self.stance, self.stance_reg, self.yaw, self.goal,
+            self.goal_reg, self.goal_yaw, self.N, params, self.yaw_range,
+        )  # fmt: skip
+        if not self.final:
+            st.trim_from = st.N  # a way point is not where the walk ends
+        if not miqp:
+            return st, None
+        c = compiled(st, self.scenario.costs)
+        set_parameters(c, st, self.scenario.costs)
+        return st, c
 
 
 def _prepare(scenario, robot, regions, params, allow_partial, report):
-    """Project start and goal, inset the regions, bound the steps needed: the walk."""
+    """Project start and goal, inset the regions, find the trunk's route (:mod:`.route`),
+    size the horizon, bound the steps needed: the walk."""
     params = params or FootstepParams()
     start, start_reg = project_stance(
         robot, regions, scenario.start.xy, scenario.start.yaw, "start"
@@ -91,21 +114,53 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     # footholds keep off the region edges (the start stance is given, so it may lie nearer)
     margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
     regions = [r.inset(margin) for r in regions]
+    sy, gy = scenario.start.yaw, scenario.goal.yaw
+    probe = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
+                            robot.n_legs, params)  # fmt: skip
+    route = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
+    yaw_range = walk_yaw_range(sy, gy, params)
+    if route is not None:  # the yaws the route turns through, with the walk's margin
+        yaw_range = (min(yaw_range[0], float(route.yaw.min()) - params.yaw_margin),
+                     max(yaw_range[1], float(route.yaw.max()) + params.yaw_margin))  # fmt: skip
     N_total = scenario.max_footsteps
+    auto = N_total is None
+    if auto:
+        N_total = auto_horizon(robot, probe, route, scenario)
     full = build_structure(
-        robot, regions, start, start_reg, scenario.start.yaw, goal, goal_reg,
-        scenario.goal.yaw, N_total, params,
+        robot, regions, start, start_reg, sy, goal, goal_reg, gy, N_total, params, yaw_range,
     )  # fmt: skip
     need, why = steps_lower_bound(full)
+    if auto and need > N_total and N_total < MAX_FOOTSTEPS:
+        N_total = min(MAX_FOOTSTEPS, -(-need // robot.n_legs) * robot.n_legs + 2 * robot.n_legs)
+        full = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
+                               N_total, params, yaw_range)  # fmt: skip
     if need > N_total and not allow_partial:
+        what = "the automatic horizon (the most allowed)" if auto else "max_footsteps"
         raise InfeasibleError(
             "footsteps",
-            f"max_footsteps = {N_total} is too small to reach the goal: at least {need} steps "
+            f"{what} = {N_total} is too small to reach the goal: at least {need} steps "
             f"are needed ({why})",
         )
     walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
-                 _chunk_length(scenario, robot, N_total), report)  # fmt: skip
+                 _chunk_length(scenario, robot, N_total), report, N_total, route, yaw_range)
     return walk, need, full
+
+
+def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
+                 scenario: Scenario) -> int:  # fmt: skip
+    """The horizon of a scenario without ``max_footsteps`` (null: automatic) [steps]: the
+    route's gait cycles (:mod:`.route`, the lattice's estimate) with a quarter more and two
+    cycles spare, in whole cycles; without a route, the straight walk at the reach's stride.
+    Planning stops at the goal, so a horizon too long costs nothing but the bound; the
+    built-ins' hand-set horizons are 0.8-1.0 of this (measured 2026-12-17)."""
+    n = robot.n_legs
+    if route is not None:
+        cycles = route.cycles
+    else:
+        d = math.dist(scenario.start.xy, scenario.goal.xy)
+        turn = abs(scenario.goal.yaw - scenario.start.yaw) / probe.params.yaw_rate_max
+        cycles = d / max(probe.max_stride, 1e-3) + turn
+    return int(min(MAX_FOOTSTEPS, n * (math.ceil(1.25 * cycles) + 2)))
 
 
 def plan_first(
@@ -139,11 +194,10 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
 
     walk, _, _ = _prepare(scenario, robot, regions, None, True, _noop)
     walk.run(exact=False, deadline=math.inf)
-    N_total = scenario.max_footsteps
+    N_total = walk.N_total
     for N in sorted({walk.chunk, N_total % walk.chunk} - {0}):
-        here = (robot, walk.regions, walk.start, walk.start_reg, scenario.start.yaw, walk.goal,
-                walk.goal_reg, scenario, N)  # fmt: skip
-        _st, c = _chunk_problem(*here, walk.params)
+        spec = walk.chunk_spec(walk.start, walk.start_reg, scenario.start.yaw, N)
+        _st, c = spec.problem(walk.params)
         with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
             warnings.simplefilter("ignore", RuntimeWarning)
             c.problem.get_problem_data(SOLVER, canon_backend=CANON_BACKEND)  # kept in c.problem
@@ -310,7 +364,7 @@ class _Pass:
         msgs = list(self.messages)
         if dist > walk.params.goal_tolerance:
             msgs.append(f"the final stance is {dist:.3f} m from the goal (horizon "
-                        f"{walk.scenario.max_footsteps} steps)")  # fmt: skip
+                        f"{walk.N_total} steps)")  # fmt: skip
         centre = float(np.linalg.norm(self.stance[:, :2].mean(axis=0)
                                       - walk.goal[:, :2].mean(axis=0)))  # fmt: skip
         dyaw = wrap_angle(self.yaw - walk.scenario.goal.yaw)
@@ -337,6 +391,9 @@ class _Pass:
                 "strategy": walk.scenario.solver.strategy,
                 "footstep_solve_s": elapsed,
                 "incumbents": list(incumbents),
+                "max_footsteps": walk.N_total,
+                "horizon": "scenario" if walk.scenario.max_footsteps is not None else "auto",
+                "route": None if walk.route is None else walk.route.summary(),
                 **self.result_extras,
             },
         )
@@ -346,10 +403,28 @@ class _Walk:
     """The fixed data of one stage-1 run and the chunk loop over it (:meth:`run`)."""
 
     def __init__(self, robot, regions, start, start_reg, goal, goal_reg, scenario, params,
-                 chunk, report) -> None:  # fmt: skip
+                 chunk, report, N_total, route, yaw_range) -> None:  # fmt: skip
         self.robot, self.regions = robot, regions
         self.start, self.start_reg, self.goal, self.goal_reg = start, start_reg, goal, goal_reg
         self.scenario, self.params, self.chunk, self.report = scenario, params, chunk, report
+        self.N_total: int = N_total  # the horizon: max_footsteps or automatic [steps]
+        self.route: Route | None = route
+        self.yaw_range: tuple[float, float] = yaw_range
+
+    def chunk_spec(self, stance, stance_reg, yaw: float, N: int) -> _Chunk:
+        """The chunk of ``N`` steps from ``stance``: aimed at the goal where it is in sight of
+        the trunk, else at the farthest route point in sight (:meth:`.route.Route.target`)."""
+        sc = self.scenario
+        final, goal, goal_reg, goal_yaw = True, self.goal, self.goal_reg, float(sc.goal.yaw)
+        if self.route is not None:
+            nominal = np.array([leg.nominal_foot_B[:2] for leg in self.robot.legs])
+            base = stance[:, :2].mean(axis=0) - rot2(yaw) @ nominal.mean(axis=0)
+            xy, t_yaw, final = self.route.target(base, yaw)
+            if not final:
+                goal, goal_reg = stance_near(self.robot, self.regions, xy, t_yaw)
+                goal_yaw = t_yaw
+        return _Chunk(self.robot, self.regions, stance, list(stance_reg), yaw, goal,
+                      list(goal_reg), goal_yaw, sc, N, self.yaw_range, final)  # fmt: skip
 
     def run(self, *, exact: bool, deadline: float, fallback: bool = False) -> _Pass:
         """One pass over the walk: chunks of :attr:`chunk` steps, each from the previous
@@ -357,20 +432,21 @@ class _Walk:
         first answer kept where it fails if ``fallback``; otherwise first answers only (the
         pass stops, incomplete, at a chunk without one)."""
         robot, sc, params = self.robot, self.scenario, self.params
-        N_total = sc.max_footsteps
+        N_total = self.N_total
         acc = _Pass(self)
         chunk = self.chunk
         while acc.used < N_total:
             Nc = min(chunk, N_total - acc.used)
             k = acc.chunks + 1
-            here = (robot, self.regions, acc.stance, acc.stance_reg, acc.yaw, self.goal,
-                    self.goal_reg, sc, Nc)  # fmt: skip
-            st, c = _chunk_problem(*here, params, miqp=exact)
+            here = self.chunk_spec(acc.stance, acc.stance_reg, acc.yaw, Nc)
+            st, c = here.problem(params, miqp=exact)
             fa, pp = None, None
             if not exact or fallback:
                 pp = compiled_polish(st, sc.costs)
                 fa = first_answer(st, pp, sc.costs.roughness_threshold)
-            log: dict = {"steps": Nc, "first": None if fa is None else {
+            target = "goal" if here.final else [round(float(x), 4) for x in
+                                                 (*here.goal[:, :2].mean(axis=0), here.goal_yaw)]
+            log: dict = {"steps": Nc, "target": target, "first": None if fa is None else {
                 "objective": fa.objective, "solve_s": round(fa.solve_time_s, 4),
                 "stride_m": round(fa.stride_m, 4), "tries": fa.tries}}  # fmt: skip
             if not exact:
@@ -406,7 +482,7 @@ class _Walk:
     def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, fa):
         """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails."""
         sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
-        N_total, Nc = sc.max_footsteps, st.N
+        N_total, Nc = self.N_total, st.N
         # share the remaining budget among the remaining chunks (twice a fair share each, so
         # a hard chunk may take longer; a chunk that times out keeps its incumbent). The
         # limit depends on the time spent, but SCIP's search does not depend on its limit
@@ -432,7 +508,7 @@ class _Walk:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
-            st, c = _chunk_problem(*here, alt)
+            st, c = here.problem(alt)
             out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
             if out.status != "error":
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
@@ -498,7 +574,7 @@ class _Walk:
             # some legs stopped but the walk goes on in another chunk: chunks must be whole
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
-            st2, c2 = _chunk_problem(*here, alt)
+            st2, c2 = here.problem(alt)
             out2 = solve_miqp(c2.problem, sc.solver, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
@@ -546,6 +622,22 @@ def _precise(c, out: SolveOutcome, rest: float, settings) -> tuple[SolveOutcome,
         if x.id in incumbent:
             x.value = incumbent[x.id]
     return out, log
+
+
+def stance_near(robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float):
+    """The nominal stance of the trunk pose ``(xy, yaw)`` with each foot on the region under
+    it, or at the height of the nearest region where it is over a gap: a way point's stance,
+    which only the goal cost pulls toward (its feet need not stand)."""
+    feet = robot.nominal_stance_W(xy, yaw)
+    idx = []
+    for k in range(robot.n_legs):
+        r = region_under(regions, feet[k, :2])
+        if r is None:
+            r = min(range(len(regions)), key=lambda q: point_region_distance(feet[k, :2],
+                                                                           regions[q]))
+        feet[k, 2] = float(regions[r].height_at(feet[k, :2]))
+        idx.append(r)
+    return feet, idx
 
 
 def _stopped_by(limits: list[str]) -> str | None:
