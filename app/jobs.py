@@ -14,8 +14,10 @@ Job kinds:
 
 * ``"plan"``: payload = scenario document (dict) → result = plan document (dict,
   :class:`planner.plan.Plan` dumped in JSON mode).
-* ``"check"``: payload = plan document (dict) → result = check document (dict,
-  ``sim.check.check_plan``; format ``legstudio.check/1``).
+* ``"check"``: payload = plan document (dict), or a :class:`CheckRequest` (the plan and where
+  its scenario's source surface may be found) → result = check document (dict,
+  ``sim.check.check_plan``; format ``legstudio.check/1``; its ``surface`` says what the
+  terrain was: the regions' prisms or the source heightmap / mesh, ``sim.check.load_surface``).
 
 Payloads are validated in the caller's process by :meth:`JobRunner.submit`: an invalid document
 raises :class:`planner.errors.ScenarioError` naming the field at once (the REST API turns that
@@ -162,15 +164,32 @@ def run_plan(payload: Any, progress: Callable[[float, str], None] | None = None,
     return plan(scenario, progress=progress, on_first=first).model_dump(mode="json")
 
 
+@dataclass(frozen=True)
+class CheckRequest:
+    """A check job's payload: the plan, and where the check looks for its scenario's source
+    surface (``Scenario.terrain``): :func:`sim.check.load_surface` tries ``surface_folders``
+    in turn (``by_name``: the file's own name only, for a document from another machine).
+    Without folders, or when the file is not found there, the check runs on the regions'
+    prisms and its ``surface`` says why."""
+
+    plan: Any  # the plan document (dict) or a planner.plan.Plan
+    surface_folders: tuple[str, ...] = ()
+    by_name: bool = False
+
+
 def run_check(payload: Any, progress: Callable[[float, str], None] | None = None,
               interim: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
-    """Check a plan document in MuJoCo; the check document as a JSON-able dict (a check has
-    no interim result: ``interim`` is never called)."""
+    """Check a plan document (or a :class:`CheckRequest`) in MuJoCo, on the scenario's source
+    surface when it is found, as ``legstudio check --surface auto`` does; the check document
+    as a JSON-able dict (a check has no interim result: ``interim`` is never called)."""
     from planner.plan import Plan
-    from sim.check import check_plan
+    from sim.check import check_plan, load_surface
 
-    plan_doc = payload if isinstance(payload, Plan) else Plan.model_validate(payload)
-    return check_plan(plan_doc, progress=progress).model_dump(mode="json")
+    req = payload if isinstance(payload, CheckRequest) else CheckRequest(payload)
+    plan_doc = req.plan if isinstance(req.plan, Plan) else Plan.model_validate(req.plan)
+    surface, note = load_surface(plan_doc, *req.surface_folders, by_name=req.by_name)
+    return check_plan(plan_doc, progress=progress, surface=surface,
+                      surface_note=note).model_dump(mode="json")  # fmt: skip
 
 
 def run_selftest(payload: dict, progress: Callable[[float, str], None] | None = None,
@@ -274,6 +293,8 @@ def default_time_limit(kind: str, payload: Any) -> float:
 
 
 def _payload_name(kind: str, payload: Any) -> str:
+    if isinstance(payload, CheckRequest):
+        payload = payload.plan
     try:
         if kind == "plan":
             name = payload.name if hasattr(payload, "name") else payload.get("name", "")
@@ -315,7 +336,8 @@ def preflight_check(plan: Any) -> None:
     the field: its ``robot`` must be the scenario's with the legs the plan lists; footsteps
     as the contract has them (every leg's initial stance at phase 0, each leg's phases
     strictly increasing, regions of the scenario); a motion and a ZMP baseline with one entry
-    per knot, at least two knots at increasing times, contacts of the plan's legs."""
+    per knot, at least two knots at increasing times, contacts of the plan's legs, each leg
+    in contact at some knot."""
     import math
 
     import robots
@@ -377,6 +399,10 @@ def preflight_check(plan: Any) -> None:
                     raise ScenarioError(
                         f"motion.contacts[{k}][{j}].leg", f"{c.leg!r} is not a leg of {plan.robot}"
                     )
+        standing = {c.leg for cs in plan.motion.contacts for c in cs}
+        for leg in legs:  # the check follows each foot from stance to stance
+            if leg not in standing:
+                raise ScenarioError("motion.contacts", f"{leg} is in contact at no knot")
 
 
 @dataclass
@@ -436,7 +462,8 @@ class JobRunner:
         """Queue a job; its id. Raises ScenarioError (invalid payload) or RunnerBusy.
 
         Args:
-            kind: ``"plan"`` (payload: scenario document) or ``"check"`` (payload: plan).
+            kind: ``"plan"`` (payload: scenario document) or ``"check"`` (payload: plan, or
+                a :class:`CheckRequest` with it).
             payload: the document as a dict (JSON-able), or the validated
                 :class:`~planner.scenario.Scenario` / :class:`~planner.plan.Plan` (not
                 validated again; the worker gets the model itself).
@@ -585,15 +612,17 @@ class JobRunner:
             from app.io import scenario_error
             from planner.plan import Plan
 
-            if not isinstance(payload, Plan):
-                if not isinstance(payload, dict):
+            req = payload if isinstance(payload, CheckRequest) else None
+            plan = req.plan if req is not None else payload
+            if not isinstance(plan, Plan):
+                if not isinstance(plan, dict):
                     raise ScenarioError("(document)", "a check payload must be a JSON object")
                 try:
-                    plan = Plan.model_validate(payload)
+                    plan = Plan.model_validate(plan)
                 except ValidationError as e:
                     raise scenario_error(e) from None
-                payload = plan
-            preflight_check(payload)
+            preflight_check(plan)
+            payload = plan if req is None else dataclasses.replace(req, plan=plan)
         elif not isinstance(payload, dict):
             raise ScenarioError("(document)", f"a {kind} payload must be a JSON object")
         return payload

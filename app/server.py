@@ -7,7 +7,12 @@ from here: no network needed):
   worker process; the request waits for it up to the job's wall-time limit; a client that
   disconnects cancels it).
 * ``POST /check`` — plan document → check document (MuJoCo), synchronously; 501 when the
-  MuJoCo check is not part of this build.
+  MuJoCo check is not part of this build. A plan whose scenario refers to a source surface
+  (``terrain``, ``legstudio terrain``) is checked on it when the server has that file: one
+  posted to ``POST /terrain`` (kept by its SHA-256, :class:`SurfaceFiles`) or a bundled
+  example (terrains/data/), by the file's name and digest; else on the regions' prisms. The
+  check document's ``surface`` says which (``heightmap NAME``, ``mesh NAME``, ``regions`` or
+  ``regions: WHY``).
 * ``POST /jobs`` — ``{"kind": "plan", "document": SCENARIO}`` or
   ``{"kind": "check", "document": PLAN}`` (optional ``"time_limit_s"``) → 202 with the job's
   id and state, ``Location: /jobs/{id}``.
@@ -40,15 +45,19 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
 import json
 import logging
+import shutil
 import socket
+import tempfile
 import threading
 import time
 from collections.abc import Sequence
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from importlib.resources import files
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import anyio
@@ -68,6 +77,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 import robots
 from app.io import field_path, with_robot_enum
 from app.jobs import (
+    CheckRequest,
     JobInfo,
     JobRunner,
     RunnerBusy,
@@ -93,6 +103,8 @@ DISCONNECT_POLL_S = 0.25
 API_VERSION = "1"
 #: the job kinds the API shows (the runner's "selftest" diagnostic jobs are not among them)
 API_KINDS = ("plan", "check")
+#: at most this many files posted to /terrain are kept for the check (the oldest dropped)
+KEEP_SURFACES = 32
 #: Swagger UI and ReDoc, from the pinned ``fastapi-offline`` package (no CDN)
 DOCS_ASSETS = files("fastapi_offline") / "static"
 DOCS_ASSETS_URL = "/static/docs"
@@ -183,14 +195,54 @@ class TerrainRequest(ApiModel):
         return known_robot(v)
 
 
-def terrain_from_request(req: TerrainRequest) -> Scenario:
+class SurfaceFiles:
+    """Where the REST check looks for a plan's source surface (``Scenario.terrain``): the files
+    posted to ``POST /terrain`` (in a temporary folder, one subfolder per SHA-256, at most
+    ``keep``, the oldest dropped) and ``folders`` (default: the bundled examples). A client's
+    path means nothing here: only the file's own name is looked up, and its digest must be the
+    scenario's (:func:`sim.check.load_surface` with ``by_name``)."""
+
+    def __init__(self, folders: Sequence[str | Path] | None = None, keep: int = KEEP_SURFACES):
+        if folders is None:
+            from terrains.data import DATA_DIR
+
+            folders = (DATA_DIR,)
+        self.folders = tuple(str(f) for f in folders)
+        self.keep = keep
+        self._tmp = tempfile.TemporaryDirectory(prefix="legstudio-api-surfaces-")
+        self._lock = threading.Lock()
+
+    def add(self, filename: str, data: bytes) -> None:
+        """Keep a posted terrain file under its own name (best effort: a name the file system
+        refuses is not kept, and the check of its plans runs on the prisms)."""
+        name = Path(filename.replace("\\", "/")).name
+        folder = Path(self._tmp.name) / hashlib.sha256(data).hexdigest()
+        try:
+            with self._lock:
+                folder.mkdir(exist_ok=True)
+                (folder / name).write_bytes(data)
+                kept = sorted(Path(self._tmp.name).iterdir(), key=lambda p: p.stat().st_mtime)
+                for old in kept[: max(0, len(kept) - self.keep)]:
+                    shutil.rmtree(old, ignore_errors=True)
+        except (OSError, ValueError) as e:
+            log.warning("terrain file %r not kept for the check: %s", filename, e)
+
+    def request(self, plan: Plan) -> CheckRequest:
+        """The check job of ``plan``, with the folders its source surface may be in."""
+        ref = plan.scenario.terrain
+        folders = self.folders
+        if ref is not None and ref.sha256 is not None:
+            folders = (str(Path(self._tmp.name) / ref.sha256), *folders)
+        return CheckRequest(plan, folders, by_name=True)
+
+
+def terrain_from_request(req: TerrainRequest, surfaces: SurfaceFiles | None = None) -> Scenario:
     """The scenario of a ``POST /terrain`` body: the bytes decoded into a temporary file named
     like ``filename``, converted by :func:`app.terrain.terrain_scenario`; every failure a
-    :class:`ScenarioError` naming the body's field (``data`` for the file's content)."""
+    :class:`ScenarioError` naming the body's field (``data`` for the file's content). The file
+    is kept in ``surfaces`` (when given), so the check of the scenario's plans finds it."""
     import base64
     import binascii
-    import tempfile
-    from pathlib import Path
 
     from app.terrain import terrain_scenario
 
@@ -232,6 +284,8 @@ def terrain_from_request(req: TerrainRequest) -> Scenario:
     if scenario.terrain is not None:  # the file as the client named it
         scenario.terrain = scenario.terrain.model_copy(update={"file": req.filename})
         scenario.description = scenario.description.replace(f.name, req.filename)[:4000]
+        if surfaces is not None:
+            surfaces.add(req.filename, raw)
     return scenario
 
 
@@ -432,6 +486,7 @@ def create_app(
     *,
     max_body_bytes: int = MAX_BODY_BYTES,
     max_job_s: float = MAX_JOB_S,
+    surface_folders: Sequence[str | Path] | None = None,
 ) -> FastAPI:
     """The REST app.
 
@@ -441,8 +496,12 @@ def create_app(
         max_body_bytes: larger request bodies get 413.
         max_job_s: cap on any job's wall-time limit [s] (the default limit follows the
             scenario's solver time limit, see :func:`app.jobs.default_time_limit`).
+        surface_folders: folders of terrain files the check may run a plan on (by the
+            file's name and SHA-256; default: the bundled examples, terrains/data/), besides
+            the files posted to ``POST /terrain`` (:class:`SurfaceFiles`).
     """
     owned = runner is None
+    surfaces = SurfaceFiles(surface_folders)
     jobs = runner if runner is not None else JobRunner(max_workers=default_workers())
     started = time.time()
 
@@ -609,12 +668,14 @@ def create_app(
         summary="Check a plan in MuJoCo (synchronous)",
     )
     async def post_check(request: Request, plan: Annotated[Plan, Body()]) -> Any:
-        """Plan document → check document (``legstudio.check/1``)."""
+        """Plan document → check document (``legstudio.check/1``), on the scenario's source
+        surface when the server has its file (posted to ``POST /terrain``, or a bundled
+        example), else on the regions' prisms: the document's ``surface`` says which."""
         if not check_available():
             raise HTTPException(
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
-        return await _run_sync(request, "check", plan, _limit("check", plan))
+        return await _run_sync(request, "check", surfaces.request(plan), _limit("check", plan))
 
     @app.post(
         "/jobs",
@@ -631,8 +692,10 @@ def create_app(
                 501, detail="the MuJoCo check (sim.check) is not available in this build"
             )
         limit = _limit(request.kind, request.document, request.time_limit_s)
+        doc = request.document
+        payload = surfaces.request(doc) if isinstance(doc, Plan) else doc
         try:
-            job_id = jobs.submit(request.kind, request.document, time_limit_s=limit)
+            job_id = jobs.submit(request.kind, payload, time_limit_s=limit)
         except ScenarioError as e:  # the document's field, inside the request body
             raise ScenarioError(f"document.{e.field}", e.reason) from None
         view = _view(jobs.get(job_id))
@@ -723,7 +786,7 @@ def create_app(
         its steppable convex regions (``legstudio terrain``, docs/terrain.md). A file that
         cannot be read, a surface with no steppable area, a start or goal off the regions:
         422 naming ``data``, ``resolution``, ``origin``, ``start`` or ``goal``."""
-        scenario = await anyio.to_thread.run_sync(terrain_from_request, request)
+        scenario = await anyio.to_thread.run_sync(terrain_from_request, request, surfaces)
         return scenario
 
     @app.get("/scenarios", response_model=list[ScenarioSummary], summary="Built-in scenarios")

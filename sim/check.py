@@ -159,29 +159,40 @@ class _Prepared:
     table: ControlTable
 
 
-def load_surface(plan: Plan, *folders: str | Path) -> tuple[HeightMap | None, str]:
+def load_surface(
+    plan: Plan, *folders: str | Path, by_name: bool = False
+) -> tuple[HeightMap | None, str]:
     """The source surface of a plan's scenario (``Scenario.terrain``, made by
     ``legstudio terrain``) as a height field, and what was checked on: ``(surface, "heightmap
     FILE")``, or ``(None, "regions")`` when the scenario refers to none, or ``(None, "regions:
     WHY")`` when its file is not found in any of ``folders`` (relative paths are tried against
-    each in turn; absolute ones as they are) or is not the file segmented (its SHA-256)."""
+    each in turn; absolute ones as they are) or is not the file segmented (its SHA-256).
+
+    With ``by_name`` only the file's own name is looked up in ``folders`` (its folders and an
+    absolute path are ignored) and FILE is that name: a document from another machine (REST)
+    names a path that means nothing here, and must not reach outside ``folders``."""
     ref = plan.scenario.terrain
     if ref is None:
         return None, "regions"
     name = Path(ref.file)
-    candidates = [name] if name.is_absolute() else [Path(f) / name for f in folders]
+    if by_name:  # a Windows client's path too
+        name = Path(Path(ref.file.replace("\\", "/")).name)
+        candidates = [Path(f) / name for f in folders] if name.name else []
+    else:
+        candidates = [name] if name.is_absolute() else [Path(f) / name for f in folders]
     found = next((p for p in candidates if p.is_file()), None)
     if found is None:
         return None, f"regions: the terrain file {ref.file!r} was not found"
     data = found.read_bytes()
+    shown = found.name if by_name else found
     if ref.sha256 is not None and hashlib.sha256(data).hexdigest() != ref.sha256:
-        return None, f"regions: {found} is not the surface the regions were made from (sha256)"
+        return None, f"regions: {shown} is not the surface the regions were made from (sha256)"
     try:
         hm = load_heightmap(found, ref.resolution, tuple(ref.origin), z_scale=ref.z_scale,
                             z_offset=ref.z_offset)  # fmt: skip
     except TerrainError as e:
-        return None, f"regions: {e}"
-    return hm, f"{ref.kind} {found}"
+        return None, f"regions: {e}" if not by_name else f"regions: {shown}: {e.reason}"
+    return hm, f"{ref.kind} {shown}"
 
 
 def _prepare(plan: Plan, robot: RobotModel, settings: CheckSettings, motion: str,

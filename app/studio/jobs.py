@@ -6,6 +6,7 @@ import copy
 import logging
 import threading
 import time
+from pathlib import Path
 
 from app.studio.base import StudioBase
 from app.studio.status import _advice, plan_status
@@ -13,6 +14,17 @@ from app.studio_timeline import Timeline
 from planner.errors import LegstudioError
 
 log = logging.getLogger(__name__)
+
+
+def surface_label(surface: str) -> str:
+    """What a check ran on, in words: a check document's ``surface`` (``regions``, ``heightmap
+    FILE``, ``mesh FILE``, ``regions: WHY``) with FILE's folders left out."""
+    kind, _, rest = surface.partition(" ")
+    if kind in ("heightmap", "mesh") and rest:
+        return f"the source {kind} {Path(rest).name}"
+    if surface.startswith("regions: "):
+        return f"the regions' prisms ({surface.removeprefix('regions: ')})"
+    return "the regions' prisms"
 
 
 class JobsMixin(StudioBase):
@@ -40,7 +52,22 @@ class JobsMixin(StudioBase):
                     client, "No plan", "Press Plan first; the check runs a plan.", "yellow"
                 )
                 return None
-            return self._submit("check", copy.deepcopy(self.plan), client)
+            return self._submit("check", self._check_payload(copy.deepcopy(self.plan)), client)
+
+    def _check_payload(self, plan: dict):
+        """The check job of ``plan``: a plan whose scenario refers to a source surface
+        (``terrain``) is checked on it, as ``legstudio check --surface auto`` does, when the
+        file is the uploaded one (its SHA-256) or lies in the working folder; else on the
+        regions' prisms (the check's ``surface`` says which, and why)."""
+        from app.jobs import CheckRequest
+
+        ref = (plan.get("scenario") or {}).get("terrain")
+        if ref is None:
+            return plan
+        src, folders = self.surface, [str(Path.cwd())]
+        if src is not None and ref.get("sha256") == src.sha256:
+            folders.insert(0, str(src.folder()))
+        return CheckRequest(plan, tuple(folders))
 
     def _submit(self, kind: str, payload: dict, client) -> str | None:
         """One studio job at a time (plan or check): a second request is refused, clearly."""
@@ -73,8 +100,9 @@ class JobsMixin(StudioBase):
         self.gui_progress.value = 0.0
         self.gui_progress.animated = True
         verb = "Planning" if kind == "plan" else "Checking in MuJoCo"
+        doc = payload.plan if hasattr(payload, "plan") else payload  # a CheckRequest's plan
         self.gui_status.content = (
-            f"{verb} **{payload.get('name', self.scenario['name'])}** … (job {job})"
+            f"{verb} **{doc.get('name', self.scenario['name'])}** … (job {job})"
         )
         early, self._early_update = self._early_update, None
         if early is not None and early.id == job and not early.final:
@@ -156,6 +184,7 @@ class JobsMixin(StudioBase):
             verdict = "passed" if check.get("ok") else "failed"
             why = check.get("reason") or ""
             body = (
+                f"on {surface_label(check.get('surface') or 'regions')}: "
                 f"goal reached: {check.get('reached_goal')}, fell: {check.get('fell')}, "
                 f"foothold error {1000 * check.get('max_foothold_error_m', 0):.0f} mm, "
                 f"slip {1000 * check.get('max_slip_m', 0):.0f} mm" + (f" — {why}" if why else "")

@@ -122,10 +122,19 @@ class TerrainSource:
     friction: float
     options: TerrainOptions
     mesh: Any = field(repr=False, default=None)
+    _dir: Any = field(repr=False, default=None)  # the TemporaryDirectory of :meth:`folder`
 
     @property
     def sha256(self) -> str:
         return hashlib.sha256(self.content).hexdigest()
+
+    def folder(self) -> Path:
+        """A folder holding the file under its name (written on the first call, removed with
+        the source): where the MuJoCo check reads the surface (:func:`sim.check.load_surface`)."""
+        if self._dir is None:
+            self._dir = tempfile.TemporaryDirectory(prefix="legstudio-studio-surface-")
+            (Path(self._dir.name) / self.filename).write_bytes(self.content)
+        return Path(self._dir.name)
 
     def segmented_for(self, robot_id: str) -> tuple[Segmentation, SegmentParams]:
         """The segmentation with ``robot_id``'s limits (made again when the robot changed)."""

@@ -187,7 +187,7 @@ class TerrainFileMixin(StudioBase):
                 f"**{src.filename}**: {hm.shape[1]} × {hm.shape[0]} cells at "
                 f"{1000 * hm.resolution:g} mm (grey, under the regions). Download the scenario "
                 f"and keep `{src.filename}` in the same folder: `legstudio check` finds the "
-                "surface there (the studio's own check runs on the regions)."
+                "surface there (the studio's own MuJoCo check runs on it too)."
             )
         self.gui_grow.disabled = src is None or self.growing
         self.gui_dl_terrain.disabled = src is None

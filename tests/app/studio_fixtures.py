@@ -202,7 +202,7 @@ class FakeRunner:
             if info.state == "cancelled":
                 return
             if kind == "check":
-                info.result = hand_check(payload)
+                info.result = hand_check(getattr(payload, "plan", payload))  # a CheckRequest
             else:
                 plan = hand_plan(payload)
                 info.result = self.edit_plan(plan) if self.edit_plan else plan

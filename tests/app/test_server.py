@@ -281,10 +281,13 @@ def test_plan_then_check_over_http(client):
 
 
 def _plan_doc() -> dict:
-    """A consistent plan document (the initial stance, a two-knot motion and ZMP baseline)."""
+    """A consistent plan document (the initial stance, a two-knot motion and ZMP baseline,
+    every foot in contact)."""
     legs = ["LF", "RF", "LH", "RH"]
     t = [0.0, 0.1]
     knots = [[0.0, 0.0, 0.2], [0.0, 0.0, 0.2]]
+    stance = [{"leg": leg, "position": [0.0, 0.0, 0.0], "normal": [0, 0, 1], "mu": 1.0,
+               "force": [0, 0, 6.7]} for leg in legs]  # fmt: skip
     return {
         "format": "legstudio.plan/1", "status": "optimal", "robot": "littledog", "legs": legs,
         "scenario": flat(),
@@ -292,7 +295,7 @@ def _plan_doc() -> dict:
                        "phase": 0} for leg in legs],
         "motion": {"mass": 2.75, "t": t, "com": knots, "com_velocity": knots,
                    "com_acceleration": knots, "angular_momentum": knots, "cwc_margin": [0, 0],
-                   "contacts": [[], []]},
+                   "contacts": [stance, stance]},
         "zmp": {"t": t, "com": knots, "com_acceleration": knots, "zmp": knots,
                 "cwc_margin": [0, 0]},
     }  # fmt: skip
