@@ -103,7 +103,7 @@ def _cmd_studio(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from app.server import run_server
 
-    run_server(port=args.port, host=args.host, workers=args.workers)
+    run_server(port=args.port, host=args.host, workers=args.workers, terrain_dirs=args.terrain_dir)
     return 0
 
 
@@ -291,6 +291,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_int,
         default=None,
         help="solver processes at once (default CPUs - 1)",
+    )
+    sv.add_argument(
+        "--terrain-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder of terrain files POST /check may check plans on (by the file's name and "
+        "SHA-256), besides the bundled examples and the files posted to POST /terrain; repeatable",
     )
     sv.set_defaults(func=_cmd_serve)
 

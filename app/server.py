@@ -956,13 +956,23 @@ def start_server_thread(
     return ServerHandle(server=server, thread=thread, host=host, port=port)
 
 
-def run_server(port: int = 8000, host: str = "127.0.0.1", *, workers: int | None = None) -> None:
-    """``legstudio serve``: the REST API alone, in the foreground (Ctrl-C stops it)."""
+def run_server(
+    port: int = 8000,
+    host: str = "127.0.0.1",
+    *,
+    workers: int | None = None,
+    terrain_dirs: Sequence[str | Path] = (),
+) -> None:
+    """``legstudio serve``: the REST API alone, in the foreground (Ctrl-C stops it);
+    ``terrain_dirs``: folders of terrain files the check may use besides the bundled ones."""
     import uvicorn
+
+    from terrains.data import DATA_DIR
 
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     runner = JobRunner(max_workers=workers or default_workers())
+    app = create_app(runner, surface_folders=(DATA_DIR, *terrain_dirs))
     try:
-        uvicorn.run(create_app(runner), host=host, port=port, log_level="info")
+        uvicorn.run(app, host=host, port=port, log_level="info")
     finally:
         runner.shutdown()

@@ -258,3 +258,15 @@ def test_the_studio_says_what_a_check_ran_on():
     assert surface_label("regions: the terrain file 'a.npy' was not found") == (
         "the regions' prisms (the terrain file 'a.npy' was not found)"
     )
+
+
+def test_serve_takes_terrain_folders(monkeypatch, tmp_path):
+    import app.server
+    from app.cli import main
+
+    got = {}
+    monkeypatch.setattr(app.server, "run_server", lambda **kw: got.update(kw))
+    assert main(["serve", "--terrain-dir", str(tmp_path), "--terrain-dir", "scans"]) == 0
+    assert got["terrain_dirs"] == [str(tmp_path), "scans"]
+    files = SurfaceFiles([DATA_DIR, *got["terrain_dirs"]])
+    assert files.request(ref("x.npy")).surface_folders[-2:] == (str(tmp_path), "scans")
