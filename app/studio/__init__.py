@@ -3,9 +3,11 @@
 ``legstudio studio`` runs :func:`run_studio` (:mod:`app.studio.server`): a viser server on
 ``port`` and the REST API on ``api_port`` in one process, sharing one
 :class:`app.jobs.JobRunner`, so a long solve never blocks either. The document lives in one
-:class:`Studio` per server: every browser sees the same scenario, plan, playback time and job
-in the shared scene and panel. What a browser chooses to look at (layers, camera, the legend)
-is its own :class:`app.studio.view.ClientView`. All state changes go through ``Studio._lock``.
+:class:`Studio` per server: every browser sees the same scenario, plan
+and job in the shared scene and panel. What a browser chooses to look at is its own
+:class:`app.studio.view.ClientView`: layers, camera, legend, its selected region
+(:class:`app.studio.selection.Selection`) and its playback time
+(:class:`app.studio.playhead.Playhead`). All state changes go through ``Studio._lock``.
 
 :class:`Studio` is a façade over one part per concern (docs/studio.md): ``panel``,
 ``scenario_io``, ``terrain_edit``, ``terrain_file``, ``layers``, ``robot``, ``plots``,
@@ -36,10 +38,12 @@ from app.studio.playback import (
     PLAY_BUTTON,
     PlaybackMixin,
 )
+from app.studio.playhead import Playhead
 from app.studio.plots import PLOT_HZ, Plots, _with_cursor
 from app.studio.replay import EDIT_NODES, ReplayMixin
 from app.studio.robot import DrawnRobot, RobotMixin
 from app.studio.scenario_io import ScenarioMixin, _download
+from app.studio.selection import Selection
 from app.studio.server import run_studio
 from app.studio.status import _advice, goal_note, plan_status
 from app.studio.terrain_edit import TerrainEditMixin
@@ -107,9 +111,6 @@ class Studio(
         self.plan: dict | None = None
         self.plan_scenario: dict | None = None  # the scenario the shown plan was made for
         self.timeline: Timeline | None = None
-        self.t = 0.0
-        self.playing = False
-        self.speed = 1.0
         self.job_id: str | None = None
         self.job_kind = "plan"
         self._early_update = None  # a progress report that came before submit() returned
@@ -117,7 +118,6 @@ class Studio(
         self.plan_interim = False  # the plan drawn is a first plan still being improved
         self.check: dict | None = None  # the MuJoCo check of the shown plan
         self.job_started = 0.0
-        self.selected: int | None = None
         #: the last uploaded scenario (its dropdown entry, the document), while it is loaded
         self._uploaded: tuple[str, dict] | None = None
         if label is not None and isinstance(scenario, dict):
@@ -132,7 +132,6 @@ class Studio(
         self.drawn = DrawnRobot(server)  # the plan's and the check's robots (app/studio/robot.py)
         self.notices: list[tuple[str, str]] = []  # the last notifications (title, body)
         self._region_nodes: list[Any] = []
-        self._vertex_gizmos: list[Any] = []
         self._closed = False
         self.revision = 0  # bumped on every scenario edit
         self.plan_revision = -1  # the scenario revision the shown plan was made for
@@ -146,10 +145,13 @@ class Studio(
         server.initial_camera.up = (0.0, 0.0, 1.0)
         server.gui.configure_theme(control_width="medium", dark_mode=False)
         self._build_gui()
+        # the studio's own view (the Python API's, the tests', the replay's): widgets hidden,
+        # nodes in the shared scene; each browser gets its own (app/studio/view.py)
+        self.playhead = Playhead(self, server, self.layers)
+        self.selection = Selection(self, server, shown=False)
         self._wire_scenario()
         self._wire_terrain()
         self._wire_terrain_file()
-        self._wire_playback()
         self._wire_jobs()
         self._start_views(self._view_order)  # a View folder per browser
         with self._lock:

@@ -7,7 +7,8 @@ The parts (``panel``, ``scenario_io``, ``terrain_edit``, ``terrain_file``, ``lay
 own, their state separable from the rest: the plots (:class:`app.studio.plots.Plots`: widgets,
 series, refresh timing), the drawn robots (:class:`app.studio.robot.DrawnRobot`: models, leg
 IK, reference poses, the check's recording) and each browser's view
-(:class:`app.studio.view.ClientView`: layers shown, camera, legend).
+(:class:`app.studio.view.ClientView`: layers shown, camera, legend, with its
+:class:`app.studio.selection.Selection` and :class:`app.studio.playhead.Playhead`).
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ import numpy as np
 import viser
 
 if TYPE_CHECKING:
-    from app.studio.plots import Plots
+    from app.studio.playhead import Playhead
     from app.studio.robot import DrawnRobot
+    from app.studio.selection import Selection
     from app.studio.surface import TerrainSource
     from app.studio_timeline import Timeline
     from terrains.region import ConvexRegion
@@ -56,16 +58,13 @@ class StudioBase:
     jobs_handled: int  # jobs whose outcome has been shown
     _early_update: Any
     _interim_shown: str | None
-    # ----- playback
-    t: float  # [s] playback time
-    playing: bool
-    speed: float  # playback speed (1 = real time)
+    # ----- the views: the studio's own (the API's, the replay's) and each browser's
+    playhead: Playhead  # the studio's own playback (its t, playing, widgets: properties)
+    selection: Selection  # the studio's own selected region (selected, gui_sel, …)
     _closed: bool
     # ----- terrain editing
-    selected: int | None  # the selected region's index
     drawing: list[list[float]] | None  # the vertices [m] of a region being drawn
     draw_plane: tuple[np.ndarray, float] | None  # (normal, offset) of the drawn region
-    _vertex_gizmos: list[Any]
     _region_nodes: list[Any]
     # ----- terrain from a file (app/studio/terrain_file.py)
     surface: TerrainSource | None  # the uploaded terrain file the scenario refers to
@@ -77,10 +76,12 @@ class StudioBase:
     views: dict[int, Any]  # each browser's own view (app.studio.view.ClientView) by client id
     notices: list[tuple[str, str]]  # the last notifications (title, body)
     drawn: DrawnRobot  # the plan's and the check's robots (app/studio/robot.py)
-    plots: Plots  # the panel's plots (app/studio/plots.py)
     _view_order: float  # where each browser's View folder sits in the panel
     # ----- the panel's widgets (server-wide: every browser sees the same document)
     gui_title: Any
+    gui_playback_folder: Any  # the shared folders each view adds its own widgets to
+    gui_terrain_folder: Any
+    gui_plots_folder: Any
     gui_scenario: Any
     gui_upload: Any
     gui_dl_scenario: Any
@@ -91,20 +92,10 @@ class StudioBase:
     gui_check: Any
     gui_progress: Any
     gui_status: Any
-    gui_play: Any
-    gui_time: Any
-    gui_speed: Any
-    gui_pose_note: Any
     gui_draw: Any
     gui_finish: Any
     gui_abort: Any
     gui_draw_info: Any
-    gui_sel: Any
-    gui_height: Any
-    gui_tilt_x: Any
-    gui_tilt_y: Any
-    gui_mu: Any
-    gui_delete: Any
     gui_tf_resolution: Any
     gui_tf_origin: Any
     gui_tf_min_height: Any
@@ -125,9 +116,6 @@ class StudioBase:
     gui_motion_on: Any
     gui_swing: Any
     gui_dt: Any
-    gui_plot_gait: Any
-    gui_plot_margin: Any
-    gui_plot_k: Any
 
     if TYPE_CHECKING:  # what one part calls on another (defined in the part named)
 
@@ -142,6 +130,10 @@ class StudioBase:
         ) -> bool: ...
         def region_objects(self) -> list[ConvexRegion]: ...  # terrain_edit
         def _select(self, index: int | None) -> None: ...  # terrain_edit
+        def _selections(self) -> list[Selection]: ...  # terrain_edit
+        def _selection_of(self, client) -> Selection: ...  # terrain_edit
+        def _refresh_selections(self) -> None: ...  # terrain_edit
+        def _edit_copy(self) -> dict: ...  # terrain_edit
         def _stop_drawing(self) -> None: ...  # terrain_edit
         def _on_region_click(self, ev, index: int) -> None: ...  # terrain_edit
         def _on_start_goal(self, ev, which: str) -> None: ...  # terrain_edit
@@ -158,12 +150,10 @@ class StudioBase:
         def _draw_plan(self) -> None: ...  # layers
         def _robot_model(self) -> Any: ...  # robot
         def _ensure_robot(self, robot) -> None: ...  # robot
-        def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None: ...
-        def _pose_robot_reference(self, t: float) -> bool: ...  # robot
         def _pose_robot_at_start(self) -> None: ...  # robot
-        def _pose_sim(self, t: float) -> None: ...  # robot
         def _start_reference_poses(self, tl: Timeline) -> None: ...  # robot
         def set_time(self, t: float) -> None: ...  # playback
+        def _playheads(self) -> list[Playhead]: ...  # playback
         def _set_playing(self, playing: bool) -> None: ...  # playback
         def _sync_time_slider(self) -> None: ...  # playback
         def _update_status(self) -> None: ...  # jobs
@@ -174,5 +164,4 @@ class StudioBase:
         def _frame_camera(self, client=None) -> None: ...  # view
         def _camera_view(self) -> tuple[np.ndarray, np.ndarray]: ...  # view
         def _update_views(self) -> None: ...  # view
-        def _follow_robot(self, base) -> None: ...  # view
         def robot_base(self) -> np.ndarray | None: ...  # view

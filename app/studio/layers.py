@@ -104,8 +104,7 @@ class LayersMixin(StudioBase):
                 section_color=(175, 175, 175),
                 plane="xy",
             )
-            if self.selected is not None:
-                self._select(self.selected)
+            self._refresh_selections()  # each view's selected region, where it is now
 
     def _draw_start_goal(self) -> None:
         scene = self.server.scene
@@ -143,13 +142,13 @@ class LayersMixin(StudioBase):
         self.timeline = None
         self.drawn.poses = None
         self.plan_interim = False
-        self.t = 0.0
         self._set_playing(False)
-        self._sync_time_slider()
+        self._sync_time_slider()  # every view: at 0, its plots and "now" nodes gone
         self.server.scene.remove_by_name("/plan")
         self.drawn.clear_sim()
+        for p in self._playheads()[1:]:
+            p.sync_robot()  # the browsers' check robots go too
         self.check = None
-        self.plots.hide()
 
     # ----------------------------------------------------------------- plan layers
     def _draw_plan(self) -> None:
@@ -214,7 +213,6 @@ class LayersMixin(StudioBase):
                     ZMP_COLOR,
                     thickness=0.004,
                 )
-        self.plots.show(tl, self.t)
 
     def set_layer(self, name: str, on: bool) -> None:
         """Show or hide a layer for every browser that has not chosen for itself, and in the

@@ -1,4 +1,7 @@
-"""The control panel: its widgets (shared by every browser) and notifications."""
+"""The control panel: the document's widgets (shared by every browser) and notifications.
+
+Each view's own widgets (Playback, Selected region, plots, View) are added by its parts
+into the shared folders made here (app/studio/playhead.py, selection.py, view.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +11,6 @@ import viser
 
 import robots
 from app.studio.base import StudioBase
-from app.studio.plots import Plots
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -47,36 +49,15 @@ class PanelMixin(StudioBase):
             self.gui_check = gui.add_button("Check in MuJoCo", icon=viser.Icon.PHYSOTHERAPIST)
             self.gui_progress = gui.add_progress_bar(0.0, animated=False)
             self.gui_status = gui.add_markdown("No plan yet: press **Plan**.")
-        with gui.add_folder("Playback"):
-            self.gui_play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
-            self.gui_time = gui.add_slider(
-                "Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0
-            )
-            self.gui_speed = gui.add_dropdown(
-                "Speed", ("0.25x", "0.5x", "1x", "2x", "4x"), initial_value="1x"
-            )
-            self.gui_pose_note = gui.add_markdown("")
-        with gui.add_folder("Terrain"):
+        # each view's Play, time and speed (app/studio/playhead.py) go in this folder
+        self.gui_playback_folder = gui.add_folder("Playback")
+        # each view's "Selected region" folder (app/studio/selection.py) goes last in it
+        with gui.add_folder("Terrain") as self.gui_terrain_folder:
             self.gui_draw = gui.add_button("Draw region", icon=viser.Icon.POLYGON)
             self.gui_finish = gui.add_button("Finish region", icon=viser.Icon.CHECK, disabled=True)
             self.gui_abort = gui.add_button("Discard drawing", icon=viser.Icon.TRASH, disabled=True)
             self.gui_draw_info = gui.add_markdown("Click a region to select it.")
             self._build_terrain_file_gui(gui)  # upload a heightmap or mesh, grow regions
-            with gui.add_folder("Selected region"):
-                self.gui_sel = gui.add_markdown("none")
-                self.gui_height = gui.add_number("Height [m]", 0.0, step=0.005, disabled=True)
-                self.gui_tilt_x = gui.add_slider(
-                    "Tilt about y [deg]", -40.0, 40.0, 0.5, 0.0, disabled=True
-                )
-                self.gui_tilt_y = gui.add_slider(
-                    "Tilt about x [deg]", -40.0, 40.0, 0.5, 0.0, disabled=True
-                )
-                self.gui_mu = gui.add_number(
-                    "mu (0 = scenario's)", 0.0, min=0.0, max=10.0, step=0.05, disabled=True
-                )
-                self.gui_delete = gui.add_button(
-                    "Delete region", icon=viser.Icon.TRASH, color="red", disabled=True
-                )
         with gui.add_folder("Robot & settings", expand_by_default=False):
             s = self.scenario
             self.gui_robot = gui.add_dropdown("Robot", robots.available(), initial_value=s["robot"])
@@ -112,11 +93,9 @@ class PanelMixin(StudioBase):
                 self.gui_dt = gui.add_number(
                     "Knot spacing [s]", s["motion"]["dt"], min=0.02, max=0.5, step=0.01
                 )
-        with gui.add_folder("Plots") as plots:
-            self.plots = Plots(gui)
-        self.gui_plot_gait, self.gui_plot_margin = self.plots.gait, self.plots.margin
-        self.gui_plot_k = self.plots.k
-        self._view_order = plots.order - 0.5  # each browser's View folder (app/studio/view.py)
+        # each view's plots (app/studio/playhead.py) go in this folder
+        self.gui_plots_folder = gui.add_folder("Plots")
+        self._view_order = self.gui_plots_folder.order - 0.5  # each browser's View folder
 
     def _builtin_name(self) -> str:
         n = self.scenario.get("name", "")

@@ -23,11 +23,13 @@ class Plots:
     """The three plots of the shown plan, in the panel folder open when it is made.
 
     Args:
-        gui: the (shared) panel to add the plots to.
+        gui: the panel to add the plots to (a browser's ``client.gui``).
+        shown: False for plots kept but never shown (the studio's own playhead's).
     """
 
-    def __init__(self, gui: viser.GuiApi):
+    def __init__(self, gui: viser.GuiApi, shown: bool = True):
         self._gui = gui
+        self.shown = shown
         self.gait = self._empty("Gait: contact (high) / swing (low)")
         self.margin = self._empty("CWC margin")
         self.k = self._empty("|k_G|_1 [N m s]")
@@ -106,7 +108,7 @@ class Plots:
                 {"label": "now", "stroke": "rgb(0,0,0)", "width": 1.5, "scale": "cursor"},
             )
             h.data = (x, *ys)
-            h.visible = True
+            h.visible = self.shown
 
 
 def _with_cursor(

@@ -26,8 +26,9 @@ class ReplayMixin(StudioBase):
         with self._lock:
             tl = self.timeline
             assert tl is not None
-            t_keep, playing, layers_keep = self.t, self.playing, self.layers
-            self.playing = False
+            own = self.playhead  # the studio's own: its nodes are the shared scene's
+            t_keep, playing, layers_keep = own.t, own.playing, own.layers
+            own.playing = False
             ser = self.server.get_scene_serializer()
             # the replay is for watching: the editing gizmos (start, goal, a selected region's
             # handles, a polygon being drawn) and the layers not asked for are hidden in it,
@@ -42,17 +43,17 @@ class ReplayMixin(StudioBase):
                 if (h := self.server.scene.get_handle_by_name(name)) is not None and h.visible
             ]
             try:
-                self.layers = shown  # the nodes redrawn at each time (CoM now, cones) follow
+                own.layers = shown  # the nodes redrawn at each time (CoM now, cones) follow
                 for h in hidden:
                     h.visible = False
                 for t in np.arange(0.0, tl.duration + 1e-9, 1.0 / fps):
-                    self.set_time(float(t))
+                    own.set_time(float(t))  # the browsers' own playheads are not touched
                     ser.insert_sleep(1.0 / fps)
                 html = ser.as_html()
             finally:
-                self.layers = layers_keep
+                own.layers = layers_keep
                 for h in hidden:
                     h.visible = True
-                self.set_time(t_keep)
-                self.playing = playing
+                own.set_time(t_keep)
+                own.playing = playing
             return html

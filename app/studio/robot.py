@@ -50,11 +50,12 @@ class DrawnRobot:
     """The plan's robot at ``/robot`` and the check's recorded robot at ``/sim``.
 
     Args:
-        server: the viser server whose shared scene holds them.
+        target: where they are drawn: the viser server (the shared scene) or a browser's
+            client handle (its own scene; app/studio/playhead.py).
     """
 
-    def __init__(self, server):
-        self.server = server
+    def __init__(self, target):
+        self.target = target
         self.robot_id: str | None = None  # the robot the model at /robot is of
         self.urdf: Any = None  # its ViserUrdf (None: a box stands in)
         self.ik: Any = None  # robots.ik.LegIK of that model's joints
@@ -70,15 +71,15 @@ class DrawnRobot:
         if self.robot_id == robot.id:
             return False, None
         self.urdf, self.ik, self.poses = None, None, None
-        self.server.scene.remove_by_name("/robot")  # the whole subtree, URDF links included
-        self.server.scene.add_frame("/robot", show_axes=False, visible=visible)
+        self.target.scene.remove_by_name("/robot")  # the whole subtree, URDF links included
+        self.target.scene.add_frame("/robot", show_axes=False, visible=visible)
         self.robot_id = robot.id
         try:
             if robot.urdf_path is None:
                 raise FileNotFoundError("the robot has no URDF")
             from viser.extras import ViserUrdf
 
-            self.urdf = ViserUrdf(self.server, load_urdf(robot), root_node_name="/robot")
+            self.urdf = ViserUrdf(self.target, load_urdf(robot), root_node_name="/robot")
             from robots.ik import LegIK
 
             self.ik = LegIK(robot, self.urdf.get_actuated_joint_names())
@@ -87,7 +88,7 @@ class DrawnRobot:
             self.urdf, self.ik = None, None
             hips = np.array([leg.hip_B for leg in robot.legs])
             size = np.ptp(hips, axis=0) + [0.04, 0.04, 0.04]
-            self.server.scene.add_box("/robot/trunk", (60, 60, 60), tuple(size))
+            self.target.scene.add_box("/robot/trunk", (60, 60, 60), tuple(size))
             return True, str(e)
         return True, None
 
@@ -98,7 +99,7 @@ class DrawnRobot:
         """Trunk at ``base`` [m] with ``yaw`` [rad], legs by the IK to ``feet`` (legs × 3,
         world [m], NaN: nominal). Returns the pose note ('' when the feet are reached), or
         None without a model."""
-        node = self.server.scene.get_handle_by_name("/robot")
+        node = self.target.scene.get_handle_by_name("/robot")
         if node is not None:
             node.position = (float(base[0]), float(base[1]), float(base[2]))
             node.wxyz = yaw_quat_wxyz(yaw)
@@ -120,7 +121,7 @@ class DrawnRobot:
     def pose_reference(self, t: float) -> str | None:
         """The check's reference pose at ``t`` [s]; its note, or None if the poses are not
         there (yet) for the drawn model."""
-        poses, node = self.poses, self.server.scene.get_handle_by_name("/robot")
+        poses, node = self.poses, self.target.scene.get_handle_by_name("/robot")
         if poses is None or self.urdf is None or node is None:
             return None
         if poses.joint_names != self.joint_names():
@@ -143,9 +144,9 @@ class DrawnRobot:
             return
         from viser.extras import ViserUrdf
 
-        self.server.scene.add_frame("/sim", show_axes=False, visible=visible)
+        self.target.scene.add_frame("/sim", show_axes=False, visible=visible)
         self.sim_urdf = ViserUrdf(
-            self.server,
+            self.target,
             load_urdf(robot),
             root_node_name="/sim",
             mesh_color_override=(*SIM_COLOR, 0.6),
@@ -153,7 +154,7 @@ class DrawnRobot:
         self._rec, self._sim_t = rec, np.asarray(rec["t"], float)
 
     def clear_sim(self) -> None:
-        self.server.scene.remove_by_name("/sim")
+        self.target.scene.remove_by_name("/sim")
         self.sim_urdf, self._rec = None, None
 
     def pose_sim(self, t: float) -> None:
@@ -162,7 +163,7 @@ class DrawnRobot:
         if self.sim_urdf is None or rec is None:
             return
         k = int(np.clip(np.searchsorted(self._sim_t, t), 0, len(self._sim_t) - 1))
-        node = self.server.scene.get_handle_by_name("/sim")
+        node = self.target.scene.get_handle_by_name("/sim")
         if node is not None:
             node.position = tuple(rec["base_position"][k])
             node.wxyz = tuple(rec["base_quaternion"][k])
@@ -172,7 +173,8 @@ class DrawnRobot:
 
 
 class RobotMixin(StudioBase):
-    """Which robot is drawn, where and when: glue between the studio and :class:`DrawnRobot`."""
+    """Which robot is drawn, where and when: glue between the studio and :class:`DrawnRobot`
+    (the studio's own; each browser's playhead follows it, app/studio/playhead.py)."""
 
     @property
     def _ik(self):
@@ -197,34 +199,14 @@ class RobotMixin(StudioBase):
                 None, "Robot model not shown", f"{robot.id}: {why}; a box stands in", "yellow"
             )
 
-    def _set_pose_note(self, note: str | None) -> None:
-        if note is not None and self.gui_pose_note.content != note:
-            self.gui_pose_note.content = note
-
-    def _pose_robot(self, base: np.ndarray, yaw: float, feet: np.ndarray) -> None:
-        self._set_pose_note(self.drawn.pose_ik(base, yaw, feet))
-
-    def _pose_robot_reference(self, t: float) -> bool:
-        """Pose the drawn robot at the check's reference pose at ``t``; False if it is not
-        there (yet) for the shown robot model."""
-        note = self.drawn.pose_reference(t)
-        self._set_pose_note(note)
-        return note is not None
-
     def _pose_robot_at_start(self) -> None:
-        robot = self._robot_model()
-        self._ensure_robot(robot)
-        st = self.scenario["start"]
-        feet = robot.nominal_stance_W(st["xy"], st["yaw"])
-        for f in feet:
-            f[2] = self._ground_z(f[:2])
-        base = np.array(
-            [st["xy"][0], st["xy"][1], float(np.mean(feet[:, 2])) + robot.nominal_height]
-        )
-        self._pose_robot(base, st["yaw"], feet)
-
-    def _pose_sim(self, t: float) -> None:
-        self.drawn.pose_sim(t)
+        """Every view's robot standing at the start (no plan)."""
+        self._ensure_robot(self._robot_model())
+        for p in self._playheads():
+            try:
+                p.pose_at_start()
+            except Exception:  # a client that just left
+                log.debug("robot of a closed client", exc_info=True)
 
     def _start_reference_poses(self, tl: Timeline) -> None:
         """Compute the check's reference pose along ``tl`` in a background thread (about a
@@ -244,7 +226,7 @@ class RobotMixin(StudioBase):
                     return
                 self.drawn.poses = poses
                 try:
-                    self.set_time(self.t)
+                    self.set_time(self.t)  # every view at its own time
                 except Exception:  # a server stopping under us
                     log.debug("reference pose not drawn", exc_info=True)
 

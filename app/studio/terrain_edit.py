@@ -1,15 +1,16 @@
-"""Terrain editing: draw a region, select, drag, tilt, set μ, delete; start and goal."""
+"""Terrain editing: draw a region, start and goal; the views' selections (each browser's
+own, :class:`app.studio.selection.Selection`) and the edits they make."""
 
 from __future__ import annotations
 
 import copy
 import logging
-import math
 
 import numpy as np
 
 from app import studio_scene as geo
 from app.studio.base import StudioBase
+from app.studio.selection import Selection
 from robots.frames import wrap_angle
 from terrains.region import ConvexRegion, RegionError
 
@@ -17,17 +18,13 @@ log = logging.getLogger(__name__)
 
 
 class TerrainEditMixin(StudioBase):
-    """Terrain editing: draw a region, select, drag, tilt, set μ, delete; start and goal."""
+    """Terrain editing: draw a region, start and goal; the views' selections (each browser's
+    own, :class:`app.studio.selection.Selection`) and the edits they make."""
 
     def _wire_terrain(self) -> None:
         self.gui_draw.on_click(self._on_draw)
         self.gui_finish.on_click(self._on_finish)
         self.gui_abort.on_click(self._on_abort)
-        self.gui_height.on_update(self._on_region_pose)
-        self.gui_tilt_x.on_update(self._on_region_pose)
-        self.gui_tilt_y.on_update(self._on_region_pose)
-        self.gui_mu.on_update(self._on_region_mu)
-        self.gui_delete.on_click(self._on_delete)
         self.server.scene.on_click()(self._on_scene_click)
 
     # ===================================================================== terrain editing
@@ -133,10 +130,10 @@ class TerrainEditMixin(StudioBase):
                     client, "Region refused", f"{e}. Draw a convex polygon of at least 3 corners."
                 )
                 return False
-            s = copy.deepcopy(self.scenario)
+            s = self._edit_copy()
             s["regions"].append({"vertices": verts, "mu": None})
             if self._set_scenario(s, client, what="region"):
-                self._select(len(s["regions"]) - 1)
+                self._selection_of(client).select(len(s["regions"]) - 1)
                 self._notify(
                     client,
                     "Region added",
@@ -147,138 +144,94 @@ class TerrainEditMixin(StudioBase):
                 return True
             return False
 
+    # ----------------------------------------------------------------- selection
+    def _selections(self) -> list[Selection]:
+        """The studio's own selection, then every connected browser's."""
+        return [self.selection] + [v.selection for v in list(self.views.values())]
+
+    def _selection_of(self, client) -> Selection:
+        """The selection of ``client``'s browser; the studio's own for anything else."""
+        view = self.views.get(getattr(client, "client_id", None))
+        return self.selection if view is None else view.selection
+
     def _select(self, index: int | None) -> None:
-        self.selected = index
-        for g in self._vertex_gizmos:
-            g.remove()
-        self._vertex_gizmos = []
-        self.server.scene.remove_by_name("/edit")
-        editable = index is not None
-        for h in (self.gui_height, self.gui_tilt_x, self.gui_tilt_y, self.gui_mu, self.gui_delete):
-            h.disabled = not editable
-        if not editable:
-            self.gui_sel.content = "none"
-            for h in (self.gui_height, self.gui_tilt_x, self.gui_tilt_y, self.gui_mu):
-                self._quiet_set(h, 0.0)  # no values of a region that is not selected
+        """Select region ``index`` in the studio's own selection (the Python API's); None
+        clears every view's selection (a new document, a drawing or growing started)."""
+        if index is not None:
+            self.selection.select(index)
             return
-        r = self.scenario["regions"][index]
-        pose = geo.region_pose(r["vertices"])
-        self.gui_sel.content = f"region **{index}**, {len(r['vertices'])} corners"
-        self._quiet_set(self.gui_height, round(pose["height"], 4))
-        self._quiet_set(self.gui_tilt_x, round(math.degrees(pose["tilt_x"]), 1))
-        self._quiet_set(self.gui_tilt_y, round(math.degrees(pose["tilt_y"]), 1))
-        self._quiet_set(self.gui_mu, float(r["mu"] or 0.0))
-        c = np.asarray(r["vertices"], float).mean(axis=0)
-        mover = self.server.scene.add_transform_controls(
-            "/edit/move",
-            scale=0.25,
-            active_axes=(True, True, True),
-            disable_rotations=False,
-            position=tuple(c + [0, 0, 0.01]),
-            depth_test=False,
-        )
-        c0 = c.copy()
-        mover.on_update(lambda ev, i=index: self._on_move_region(ev, i, c0))
-        self._vertex_gizmos.append(mover)
-        for k, v in enumerate(r["vertices"]):
-            g = self.server.scene.add_transform_controls(
-                f"/edit/vertex_{k}",
-                scale=0.09,
-                active_axes=(True, True, False),
-                disable_rotations=True,
-                disable_axes=True,
-                position=tuple(np.asarray(v) + [0, 0, 0.005]),
-                depth_test=False,
-            )
-            g.on_update(lambda ev, i=index, k=k: self._on_move_vertex(ev, i, k))
-            self._vertex_gizmos.append(g)
+        for sel in self._selections():
+            try:
+                sel.select(None)
+            except Exception:  # a client that just left
+                log.debug("selection of a closed client", exc_info=True)
+
+    def _refresh_selections(self) -> None:
+        """After a document change: each view's selected region reselected where it is now."""
+        for sel in self._selections():
+            try:
+                sel.refresh()
+            except Exception:
+                log.debug("selection of a closed client", exc_info=True)
 
     def _on_region_click(self, ev, index: int) -> None:
         with self._lock:
             if self.drawing is not None or self.growing:
                 return  # the scene-level click adds the vertex or grows a region
-            self._select(index)
+            self._selection_of(ev.client).select(index)
+
+    def _edit_copy(self) -> dict:
+        """A copy of the scenario document to edit (then ``_set_scenario``)."""
+        return copy.deepcopy(self.scenario)
 
     def _edit_region(
         self, index: int, vertices, client, *, mu: float | str | None = "keep"
     ) -> bool:
-        """Replace region ``index``'s vertices (and μ); a refused edit puts the gizmos back."""
-        s = copy.deepcopy(self.scenario)
-        s["regions"][index]["vertices"] = vertices
-        if mu != "keep":
-            s["regions"][index]["mu"] = mu
-        self.selected = index
-        ok = self._set_scenario(s, client, what="region edit")  # redraws and reselects
-        if not ok:
-            self._select(index)
-        return ok
+        """Replace region ``index``'s vertices (and μ) from ``client``'s view."""
+        return self._selection_of(client).edit(index, vertices, client, mu=mu)
 
     def _on_move_region(self, ev, index: int, c0: np.ndarray) -> None:
-        if ev.phase != "end":
-            return
-        with self._lock:
-            if index >= len(self.scenario["regions"]):
-                return
-            g = ev.target
-            delta = np.asarray(g.position) - (c0 + [0, 0, 0.01])
-            yaw = geo.wxyz_yaw(g.wxyz)
-            verts = geo.move_region(self.scenario["regions"][index]["vertices"], delta, yaw)
-            self._edit_region(index, verts, ev.client)
+        self._selection_of(ev.client).on_move_region(ev, index, c0)
 
     def _on_move_vertex(self, ev, index: int, k: int) -> None:
-        if ev.phase != "end":
-            return
-        with self._lock:
-            if index >= len(self.scenario["regions"]):
-                return
-            verts = geo.move_vertex(
-                self.scenario["regions"][index]["vertices"], k, ev.target.position[:2]
-            )
-            try:
-                geo.make_region(verts)
-            except RegionError as e:
-                self._notify(ev.client, "Vertex move refused", f"region {index}: {e}")
-                self._select(index)
-                return
-            self._edit_region(index, geo.make_region(verts), ev.client)
-
-    def _on_region_pose(self, ev) -> None:
-        if ev.client is None or self._suppress:
-            return
-        with self._lock:
-            i = self.selected
-            if i is None:
-                return
-            verts = geo.set_region_pose(
-                self.scenario["regions"][i]["vertices"],
-                height=float(self.gui_height.value),
-                tilt_x=math.radians(self.gui_tilt_x.value),
-                tilt_y=math.radians(self.gui_tilt_y.value),
-            )
-            self._edit_region(i, verts, ev.client)
-
-    def _on_region_mu(self, ev) -> None:
-        if ev.client is None or self._suppress:
-            return
-        with self._lock:
-            i = self.selected
-            if i is None:
-                return
-            mu = float(self.gui_mu.value)
-            self._edit_region(
-                i, self.scenario["regions"][i]["vertices"], ev.client, mu=mu if mu > 0 else None
-            )
+        self._selection_of(ev.client).on_move_vertex(ev, index, k)
 
     def _on_delete(self, ev) -> None:
-        with self._lock:
-            i = self.selected
-            if i is None:
-                return
-            s = copy.deepcopy(self.scenario)
-            del s["regions"][i]
-            self.selected = None
-            if self._set_scenario(s, ev.client, what="delete"):
-                self._select(None)
+        client = getattr(ev, "client", None)
+        self._selection_of(client).delete(client)
+
+    # the studio's own selection (what the API and the tests read)
+    @property
+    def selected(self) -> int | None:
+        return self.selection.selected
+
+    @property
+    def _vertex_gizmos(self) -> list:
+        return self.selection.gizmos
+
+    @property
+    def gui_sel(self):
+        return self.selection.gui_sel
+
+    @property
+    def gui_height(self):
+        return self.selection.gui_height
+
+    @property
+    def gui_tilt_x(self):
+        return self.selection.gui_tilt_x
+
+    @property
+    def gui_tilt_y(self):
+        return self.selection.gui_tilt_y
+
+    @property
+    def gui_mu(self):
+        return self.selection.gui_mu
+
+    @property
+    def gui_delete(self):
+        return self.selection.gui_delete
 
     def _on_start_goal(self, ev, which: str) -> None:
         if ev.phase != "end":

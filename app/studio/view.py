@@ -1,12 +1,15 @@
-"""Each browser's own view: the layers it shows, its camera presets and the legend.
+"""Each browser's own view: the layers it shows, its camera presets, the legend, its
+selected region and its playback time.
 
-The document (scenario, plan, playback time, job) is shared by every browser; what one viewer
-chooses to look at is not. A :class:`ClientView` per connected client holds that choice in
-viser's per-client API: its panel folder is ``client.gui`` (another browser does not see its
-checkboxes move), a hidden layer is a client-scoped frame in ``client.scene`` with the name of
-the layer's root (viser draws a client's own node in place of the shared one of that name, for
-that client only, so the shared subtree under it is hidden there), and the presets move
-``client.camera``.
+The document (scenario, plan, job) is shared by every browser; what one viewer chooses to
+look at is not. A :class:`ClientView` per connected client holds that choice in viser's
+per-client API: its panel widgets are ``client.gui`` (another browser does not see its
+checkboxes, slider or selection move), a hidden layer is a client-scoped frame in
+``client.scene`` with the name of the layer's root (viser draws a client's own node in place
+of the shared one of that name, for that client only, so the shared subtree under it is
+hidden there), the presets move ``client.camera``. Its :class:`app.studio.playhead.Playhead`
+draws the robot, the CoM now, the cones and the check's robot at its own time in
+``client.scene``; its :class:`app.studio.selection.Selection` puts its gizmos there.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ from app.studio.layers import (
     ZMP_COLOR,
     ZMP_COM_COLOR,
 )
+from app.studio.playhead import OWN_ROOTS, Playhead
+from app.studio.selection import Selection
 from app.studio.surface import SLOPE_TICKS, SURFACE_COLOR, slope_color
 
 log = logging.getLogger(__name__)
@@ -71,7 +76,8 @@ def legend_markdown(legs: tuple[str, ...] | list[str], by_slope: bool = False) -
 
 
 class ClientView:
-    """One browser's view choices (its panel folder, hidden layers, camera).
+    """One browser's view choices (its panel folder, hidden layers, camera, selection and
+    playback).
 
     Args:
         studio: the studio (for the scene's extent, the robot and the default layers).
@@ -106,11 +112,15 @@ class ClientView:
         for name, on in self.layers.items():
             if not on:
                 self._hide(name)
+        self.selection = Selection(studio, client)
+        self.playhead = Playhead(studio, client, self.layers, client=client)
+        self.playhead.refresh()  # its own robot, at the start or at 0 of the shown plan
 
     # ----------------------------------------------------------------- layers
     def set_layer(self, name: str, on: bool) -> None:
         """Show or hide layer ``name`` in this browser only."""
         self.layers[name] = on
+        self.playhead.set_layer(name, on)  # its own robot, CoM now, cones (client.scene)
         if on:
             for h in self._shadows.pop(name, []):
                 h.remove()  # the shared node of that name is drawn again, as it is now
@@ -120,9 +130,11 @@ class ClientView:
             self.gui_layers[name].value = on
 
     def _hide(self, name: str) -> None:
+        own = {n for names in OWN_ROOTS.values() for n in names}  # the playhead's nodes
         self._shadows[name] = [
             self.client.scene.add_frame(root, show_axes=False, visible=False)
             for root in LAYER_ROOTS[name]
+            if root not in own
         ]
 
     # ----------------------------------------------------------------- camera
@@ -138,7 +150,7 @@ class ClientView:
         self.following = bool(self.gui_follow.value)
         if self.following:
             self._last_follow = 0.0
-            self.follow(self.studio.robot_base())
+            self.follow(self.playhead.robot_base())
 
     def follow(self, base: np.ndarray | None) -> None:
         """Keep the robot's trunk ``base`` [m] at the centre of the view, from where the user
@@ -228,11 +240,3 @@ class ViewMixin(StudioBase):
                 v.set_legend(legs, by_slope)
             except Exception:
                 log.debug("legend of a closed client", exc_info=True)
-
-    def _follow_robot(self, base) -> None:
-        for v in list(self.views.values()):
-            if v.following:
-                try:
-                    v.follow(base)
-                except Exception:
-                    log.debug("camera of a closed client", exc_info=True)

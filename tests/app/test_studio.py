@@ -500,14 +500,21 @@ class FakeNode:
 
 
 class FakeScene:
-    """A client's own scene (client.scene): records the frames it is given."""
+    """A client's own scene (client.scene): records the frames it is given under /plan; the
+    rest (its robot, gizmos) goes to ``scene``."""
 
-    def __init__(self):
+    def __init__(self, scene):
         self.frames: list[FakeNode] = []
+        self._scene = scene
 
     def add_frame(self, name, show_axes=True, visible=True):
+        if not name.startswith("/plan"):
+            return self._scene.add_frame(name, show_axes=show_axes, visible=visible)
         self.frames.append(FakeNode(name, visible))
         return self.frames[-1]
+
+    def __getattr__(self, name):
+        return getattr(self._scene, name)
 
 
 class FakeCamera:
@@ -522,7 +529,8 @@ def test_a_browsers_view_hides_layers_for_itself_and_moves_its_own_camera(studio
     from app.studio.view import ClientView
 
     studio.show_plan(hand_plan("flat-littledog"))
-    client = SimpleNamespace(gui=studio.server.gui, scene=FakeScene(), camera=FakeCamera())
+    scene = FakeScene(studio.server.scene)
+    client = SimpleNamespace(gui=studio.server.gui, scene=scene, camera=FakeCamera())
     view = ClientView(studio, client, order=1000.0)
     view.set_layer("footholds", False)
     (frame,) = client.scene.frames
@@ -530,13 +538,14 @@ def test_a_browsers_view_hides_layers_for_itself_and_moves_its_own_camera(studio
     assert studio.server.scene.get_handle_by_name("/plan/footholds").visible  # shared: untouched
     assert studio.layers["footholds"]
     view.set_layer("CoM path", False)
-    assert {f.name for f in client.scene.frames[1:]} == {"/plan/com", "/plan/now/com"}
+    # the shared CoM path is shadowed; the CoM now is the view's own node (its playhead's)
+    assert {f.name for f in client.scene.frames[1:]} == {"/plan/com"}
     view.set_layer("footholds", True)
     assert frame.removed and view.gui_layers["footholds"].value
     # follow: the trunk at the centre, the user's viewing offset kept; at most FOLLOW_HZ moves
     view.gui_follow.value = True
     view._on_follow()
-    base = np.asarray(studio.robot_base())
+    base = np.asarray(view.playhead.robot_base())
     np.testing.assert_allclose(client.camera.look_at, base)
     np.testing.assert_allclose(client.camera.position, base + [0.0, -1.0, 1.0])
     view.follow(base + [1.0, 0.0, 0.0])  # too soon after the last move
@@ -544,3 +553,70 @@ def test_a_browsers_view_hides_layers_for_itself_and_moves_its_own_camera(studio
     view.frame("top")
     d = np.asarray(client.camera.position) - np.asarray(client.camera.look_at)
     assert d[2] / np.linalg.norm(d) > 0.99
+
+
+@pytest.fixture
+def two_views(studio):
+    """Two stand-in browsers (ClientView): each scene a server of its own (as a client's
+    scope is its own), the panel the studio's; the browser test runs two real ones."""
+    from types import SimpleNamespace
+
+    import viser
+
+    from app.studio.view import ClientView
+
+    scopes = [viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False) for _ in "ab"]
+    views = []
+    for i, scope in enumerate(scopes):
+        client = SimpleNamespace(
+            client_id=100 + i, gui=studio.server.gui, scene=scope.scene, camera=FakeCamera()
+        )
+        views.append(ClientView(studio, client, order=1000.0 + i))
+        studio.views[client.client_id] = views[-1]
+    yield views
+    studio.views.clear()
+    for scope in scopes:
+        scope.stop()
+
+
+def test_each_browser_selects_and_plays_for_itself(studio, two_views):
+    a, b = two_views
+    studio.show_plan(hand_plan("flat-littledog", cycles=3))
+    assert a.playhead.t == b.playhead.t == 0.0
+    # a click on a region selects it in the clicking browser only (its panel, its gizmos)
+    studio._on_region_click(Ev(a.client), 0)
+    assert a.selection.selected == 0 and b.selection.selected is None
+    assert studio.selected is None  # nor the studio's own
+    assert a.client.scene.get_handle_by_name("/edit/move") is not None
+    assert b.client.scene.get_handle_by_name("/edit/move") is None
+    assert not a.selection.gui_delete.disabled and b.selection.gui_delete.disabled
+    # a scrubs: its robot and slider move, b's do not
+    xb = b.playhead.robot_base()[0]
+    a.playhead.set_time(studio.timeline.duration)
+    assert a.playhead.gui_time.value == pytest.approx(round(studio.timeline.duration, 2))
+    assert a.playhead.robot_base()[0] > xb + 0.05
+    assert b.playhead.t == 0.0 and b.playhead.robot_base()[0] == pytest.approx(xb)
+    # b plays; a stays put
+    b.playhead._on_play(Ev(b.client))
+    assert b.playhead.playing and not a.playhead.playing
+    assert wait_for(lambda: b.playhead.t > 0.1)
+    assert a.playhead.t == pytest.approx(studio.timeline.duration)
+    b.playhead._on_play(Ev(b.client))
+    # a document edit (a's region moved) keeps each browser's selection and time
+    t_b = b.playhead.t
+    studio._on_region_click(Ev(b.client), 0)
+    z0 = b.client.scene.get_handle_by_name("/edit/move").position[2]
+    v = studio.scenario["regions"][0]["vertices"]
+    assert studio._edit_region(0, [[x, y, z + 0.01] for x, y, z in v], a.client)
+    assert (a.selection.selected, b.selection.selected) == (0, 0)
+    # b's gizmo follows the region a moved
+    assert b.client.scene.get_handle_by_name("/edit/move").position[2] == pytest.approx(z0 + 0.01)
+    assert b.playhead.t == pytest.approx(t_b)
+    # a new plan starts every browser at 0, paused
+    studio.show_plan(hand_plan("flat-littledog", cycles=1))
+    assert a.playhead.t == b.playhead.t == 0.0
+    assert a.playhead.gui_time.max == pytest.approx(round(studio.timeline.duration, 2))
+    # a scenario switch clears every browser's selection
+    studio.load_document(hand_plan("flat-go2")["scenario"])
+    assert a.selection.selected is None and b.selection.selected is None
+    assert a.client.scene.get_handle_by_name("/edit/move") is None

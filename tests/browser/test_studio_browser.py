@@ -215,10 +215,20 @@ def panel_text(page) -> str:
     return page.locator("body").inner_text()
 
 
+def views_of(studio, n: int) -> list:
+    """The ``n`` connected browsers' views, in the order they connected."""
+    end = time.monotonic() + WAIT_MS / 1000
+    while len(studio.views) < n and time.monotonic() < end:
+        time.sleep(0.05)
+    assert len(studio.views) == n
+    return list(studio.views.values())
+
+
 def test_scenario_switch_leaves_no_selection_or_gizmo_behind(browser, studio):
     page = open_page(browser, studio)
+    (view,) = views_of(studio, 1)
     with studio._lock:  # a region selected, as a click on it does (test_studio covers clicks)
-        studio._select(2)
+        view.selection.select(2)
     page.get_by_text("region 2, 4 corners").first.wait_for(timeout=WAIT_MS)
     wait_nodes(page, "/edit/move", "/edit/vertex_0")
     delete = page.get_by_role("button", name="Delete region", exact=True)
@@ -231,7 +241,7 @@ def test_scenario_switch_leaves_no_selection_or_gizmo_behind(browser, studio):
     page.wait_for_function(f"() => !({NODES})().some(k => k.startsWith('/edit'))", timeout=WAIT_MS)
     page.get_by_text("region 2, 4 corners").wait_for(state="detached", timeout=WAIT_MS)
     assert delete.is_disabled()
-    assert studio.scenario["name"] == "flat-littledog" and studio.selected is None
+    assert studio.scenario["name"] == "flat-littledog" and view.selection.selected is None
     names = page.evaluate(NODES)
     assert "/robot" in names and "/start" in names and "/goal" in names
     assert page.get_by_label("Built-in", exact=True).input_value() == "flat-littledog"
@@ -348,8 +358,9 @@ def test_downloads_are_single_clicks_and_the_replay_has_no_gizmos(browser, studi
     page = open_page(browser, studio)
     click_button(page, "Plan")
     wait_nodes(page, "/plan/footholds/LF")
+    (view,) = views_of(studio, 1)
     with studio._lock:  # a selected region: its gizmos are in the live scene
-        studio._select(2)
+        view.selection.select(2)
     wait_nodes(page, "/edit/move")
     page.get_by_text("Download", exact=True).first.click()  # open the folder
     files = {}
@@ -442,5 +453,43 @@ def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
     a.get_by_text("Legend", exact=True).first.click()
     a.get_by_text("CoM path (plan)").first.wait_for(timeout=WAIT_MS)
     shot(a, "15_own_layers_top_view_legend.png")
+    # selection and playback time are each browser's own too (the document stays shared)
+    va, vb = views  # in the order they connected: a first
+    assert va.client is not vb.client
+    with studio._lock:  # a selects region 2, as a click on it does (test_studio: the routing)
+        va.selection.select(2)
+    wait_nodes(a, "/edit/move", "/edit/vertex_0")
+    a.get_by_text("region 2, 4 corners").first.wait_for(timeout=WAIT_MS)
+    assert edit_nodes(b) == [] and b.get_by_text("region 2, 4 corners").count() == 0
+    assert vb.selection.selected is None and studio.selection.selected is None
+    xa, xb = robot_x(a), robot_x(b)
+    slider = time_slider(a)
+    slider.focus()
+    slider.press("End")  # a scrubs to the end of the walk with its own slider
+    a.wait_for_function(
+        "(x0) => { const e = window.__viserMutable.nodePoseData['/robot'];"
+        " return e && e.position[0] > x0 + 0.05; }",
+        arg=xa,
+        timeout=WAIT_MS,
+    )
+    assert va.playhead.t == pytest.approx(studio.timeline.duration, abs=0.01)
+    assert vb.playhead.t == 0.0 and robot_x(b) == pytest.approx(xb, abs=1e-9)
+    assert float(time_slider(b).get_attribute("aria-valuenow")) == 0.0
+    click_button(b, "Play")  # b plays; a stays where it scrubbed
+    b.wait_for_function(
+        "(x0) => { const e = window.__viserMutable.nodePoseData['/robot'];"
+        " return e && e.position[0] > x0 + 0.03; }",
+        arg=xb,
+        timeout=WAIT_MS,
+    )
+    click_button(b, "Pause")
+    assert va.playhead.t == pytest.approx(studio.timeline.duration, abs=0.01)
+    assert not va.playhead.playing and robot_x(a) > xa + 0.05
     a.close()
     b.close()
+
+
+def time_slider(page):
+    """The thumb of this browser's Time [s] slider (role slider, aria-valuenow)."""
+    uuid = page.locator("label", has_text="Time [s]").first.get_attribute("for")
+    return page.locator(f"[id='{uuid}'] [role=slider]")
