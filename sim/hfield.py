@@ -5,7 +5,7 @@ scenario made by ``legstudio terrain`` also refers to the surface its regions we
 (``Scenario.terrain``); checking the plan on that surface instead shows a region that
 misrepresents it as a failed touch-down (issue 16, docs/terrain.md). :func:`add_heightfield`
 adds that surface to a spec as one ``hfield`` geom with the terrain's contact settings, to be
-used in place of the region prisms (not wired into ``sim.check`` yet).
+used in place of the region prisms (``sim.check.load_surface`` decides when).
 
 MuJoCo's height field samples ``ncol`` x ``nrow`` elevations at the vertices of a grid spanning
 ``[-size_x, size_x] x [-size_y, size_y]`` around the geom's position, row 0 at the smallest y,

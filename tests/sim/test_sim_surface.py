@@ -97,3 +97,27 @@ def test_a_missing_or_changed_surface_file_falls_back_to_the_regions(stairs, tmp
     q.scenario.terrain.file = str(copy)
     hm, note = load_surface(q)
     assert hm is None and "sha256" in note
+
+
+def test_go2_walks_its_ramp_on_the_source_surface(tmp_path):
+    """The go2-sized ramp with a curb (terrains/data: ramp_go2): planned to the goal and
+    passing the MuJoCo check on its height field (docs/terrain.md: footholds <= 1.7 cm of
+    6.7 cm, measured 2026-12-17)."""
+    ex = EXAMPLES["ramp_go2"]
+    scn, plan_path = tmp_path / "ramp.json", tmp_path / "ramp.plan.json"
+    xy = lambda v: ",".join(str(x) for x in v)  # noqa: E731
+    args = ["terrain", str(path("ramp_go2")), "-o", str(scn), "--robot", ex["robot"],
+            "--start", xy(ex["start"]), "--goal", xy(ex["goal"]),
+            "--resolution", str(ex["resolution"]), "--origin", xy(ex["origin"])]  # fmt: skip
+    assert main(args) == 0
+    doc = json.loads(scn.read_text())
+    doc["solver"] = {"time_limit_s": 300.0}  # optimal whatever the load
+    scn.write_text(json.dumps(doc))
+    assert main(["plan", str(scn), "-o", str(plan_path), "-q"]) == 0
+    p = load_plan(plan_path)
+    assert p.status == "optimal" and p.stats.goal_error_m < 0.05, p.message
+    out = tmp_path / "ramp.check.json"
+    assert main(["check", str(plan_path), "-o", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["surface"].startswith("heightmap ") and r["surface"].endswith("ramp_go2.npy")
+    assert r["ok"], r["reason"]
