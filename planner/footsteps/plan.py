@@ -22,8 +22,8 @@ from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
-from planner.footsteps.scip import SOLVER, precise_params
 from planner.footsteps.route import Route, plan_route
+from planner.footsteps.scip import SOLVER, precise_params
 from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.structure import (
     Structure,
@@ -141,8 +141,21 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
             f"{what} = {N_total} is too small to reach the goal: at least {need} steps "
             f"are needed ({why})",
         )
-    walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
-                 _chunk_length(scenario, robot, N_total), report, N_total, route, yaw_range)
+    walk = _Walk(
+        robot,
+        regions,
+        start,
+        start_reg,
+        goal,
+        goal_reg,
+        scenario,
+        params,
+        _chunk_length(scenario, robot, N_total),
+        report,
+        N_total,
+        route,
+        yaw_range,
+    )
     return walk, need, full
 
 
@@ -444,8 +457,11 @@ class _Walk:
             if not exact or fallback:
                 pp = compiled_polish(st, sc.costs)
                 fa = first_answer(st, pp, sc.costs.roughness_threshold)
-            target = "goal" if here.final else [round(float(x), 4) for x in
-                                                 (*here.goal[:, :2].mean(axis=0), here.goal_yaw)]
+            target = (
+                "goal"
+                if here.final
+                else [round(float(x), 4) for x in (*here.goal[:, :2].mean(axis=0), here.goal_yaw)]
+            )
             log: dict = {"steps": Nc, "target": target, "first": None if fa is None else {
                 "objective": fa.objective, "solve_s": round(fa.solve_time_s, 4),
                 "stride_m": round(fa.stride_m, 4), "tries": fa.tries}}  # fmt: skip
@@ -633,8 +649,9 @@ def stance_near(robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float):
     for k in range(robot.n_legs):
         r = region_under(regions, feet[k, :2])
         if r is None:
-            r = min(range(len(regions)), key=lambda q: point_region_distance(feet[k, :2],
-                                                                           regions[q]))
+            r = min(
+                range(len(regions)), key=lambda q: point_region_distance(feet[k, :2], regions[q])
+            )
         feet[k, 2] = float(regions[r].height_at(feet[k, :2]))
         idx.append(r)
     return feet, idx

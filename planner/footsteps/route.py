@@ -34,6 +34,7 @@ not stop at a way point).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 
@@ -47,7 +48,7 @@ from planner.footsteps.structure import Structure
 from robots.frames import rot2
 
 #: lattice nodes at most (the resolution grows on large terrains to keep under it)
-MAX_NODES = 400_000
+MAX_NODES = 300_000
 #: gaps in the free space up to this fraction of a cycle's stride, twice, are crossed: the
 #: trunk moves between the poses of consecutive stances while legs swing, it need not stand
 #: between them (gaps-go2: 4-7 cm of the straight line has no stance, its stride is 14 cm)
@@ -184,12 +185,21 @@ def strides(st: Structure) -> tuple[float, float]:
     return sx, sy
 
 
+_LAYERS: dict[tuple, np.ndarray] = {}
+
+
 def free_space(
-    st: Structure, yaws: np.ndarray, resolution: float, lo: np.ndarray, hi: np.ndarray,
+    st: Structure,
+    yaws: np.ndarray,
+    resolution: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
     jump: float = 0.0,
 ) -> FreeSpace:
     """The free space of the trunk (module docstring) on the lattice over ``[lo, hi]``, its
-    gaps narrower than ``2 jump`` [m] closed (a morphological closing per yaw)."""
+    gaps narrower than ``2 jump`` [m] closed (a morphological closing per yaw). Each yaw's
+    layer is kept per terrain, reach and grid (by content), so replans of an edited start or
+    goal only search."""
     keep = reachable_regions(st)
     polys = reach_polygons(st)
     nx = int(math.ceil((hi[0] - lo[0]) / resolution)) + 1
@@ -197,9 +207,20 @@ def free_space(
     gx = lo[0] + resolution * np.arange(nx)
     gy = lo[1] + resolution * np.arange(ny)
     X, Y = np.meshgrid(gx, gy)
-    free = np.ones((len(yaws), ny, nx), dtype=bool)
     region_xy = [st.regions[r].vertices[:, :2] for r in keep]
+    h = hashlib.sha1()
+    for a in (*region_xy, *polys, st.nominal_xy, np.array([resolution, jump, *lo, nx, ny])):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+        h.update(b"|")
+    base = h.hexdigest()
+    free = np.ones((len(yaws), ny, nx), dtype=bool)
+    rad = int(math.floor(jump / resolution))
     for j, th in enumerate(yaws):
+        key = (base, round(float(th), 9))
+        hit = _LAYERS.get(key)
+        if hit is not None:
+            free[j] = hit
+            continue
         R = rot2(float(th))
         for k in range(st.n):
             # trunk positions x with x + R (p_k + b) in region P_r for some b in B_k
@@ -211,23 +232,22 @@ def free_space(
             ]  # fmt: skip
             union = shapely.union_all(hulls)
             shapely.prepare(union)
-            free[j] &= shapely.intersects_xy(union, X, Y)
-            if not free[j].any():
+            m = free[j]
+            m[m] = shapely.intersects_xy(union, X[m], Y[m])  # only where still free
+            if not m.any():
                 break
-    rad = int(math.floor(jump / resolution))
-    if rad >= 1:
-        d = np.arange(-rad, rad + 1)
-        disc = (d[:, None] ** 2 + d[None, :] ** 2) <= rad * rad
-        for j in range(len(yaws)):
-            pad = np.pad(free[j], rad)
-            free[j] = binary_closing(pad, structure=disc)[rad:-rad, rad:-rad]
+        if rad >= 1:
+            d = np.arange(-rad, rad + 1)
+            disc = (d[:, None] ** 2 + d[None, :] ** 2) <= rad * rad
+            free[j] = binary_closing(np.pad(free[j], rad), structure=disc)[rad:-rad, rad:-rad]
+        if len(_LAYERS) > 256:
+            _LAYERS.clear()
+        _LAYERS[key] = free[j].copy()
     return FreeSpace(origin=np.array([gx[0], gy[0]]), resolution=resolution,
                      yaws=np.asarray(yaws, float), free=free)  # fmt: skip
 
 
-def plan_route(
-    st: Structure, start_xy, start_yaw: float, goal_xy, goal_yaw: float
-) -> Route | None:
+def plan_route(st: Structure, start_xy, start_yaw: float, goal_xy, goal_yaw: float) -> Route | None:
     """The route from the trunk pose ``(start_xy, start_yaw)`` to ``(goal_xy, goal_yaw)``
     over the lattice of the free space (module docstring); None where the lattice has none
     (the start or goal cannot stand on it, or no free path joins them)."""
@@ -235,17 +255,16 @@ def plan_route(
 
     t0 = time.perf_counter()
     step = st.params.yaw_segment
-    # yaws from the start: the walk's span and a quarter turn beyond on either side
-    lo_yaw = min(start_yaw, goal_yaw) - math.pi / 2
-    hi_yaw = max(start_yaw, goal_yaw) + math.pi / 2
-    j_lo = int(math.floor((lo_yaw - start_yaw) / step))
-    j_hi = int(math.ceil((hi_yaw - start_yaw) / step))
-    yaws = start_yaw + step * np.arange(j_lo, j_hi + 1)
-    # the lattice's extent: the reachable regions and the legs' arms around them
+    # yaws: multiples of the yaw segment (one grid per terrain, whatever the start) over the
+    # walk's span and a quarter turn beyond on either side
+    j_lo = int(math.floor((min(start_yaw, goal_yaw) - math.pi / 2) / step))
+    j_hi = int(math.ceil((max(start_yaw, goal_yaw) + math.pi / 2) / step))
+    yaws = step * np.arange(j_lo, j_hi + 1)
+    # the lattice's extent: every region and the legs' arms around them (one grid per
+    # terrain; start and goal stand on regions)
     arm = float(np.max(np.linalg.norm(st.nominal_xy, axis=1)))
-    V = np.vstack([st.regions[r].vertices[:, :2] for r in reachable_regions(st)])
-    lo = np.minimum(V.min(axis=0), np.minimum(start_xy, goal_xy)) - arm
-    hi = np.maximum(V.max(axis=0), np.maximum(start_xy, goal_xy)) + arm
+    V = np.vstack([r.vertices[:, :2] for r in st.regions])
+    lo, hi = V.min(axis=0) - arm, V.max(axis=0) + arm
     sx, sy = strides(st)
     res = float(np.clip(min(sx, sy) / 5, 0.01, 0.05))
     cells = (hi[0] - lo[0]) * (hi[1] - lo[1]) / res**2
