@@ -159,6 +159,14 @@ class _Prepared:
     table: ControlTable
 
 
+def _is_file(p: Path) -> bool:
+    """``p.is_file()``, False for a name the file system refuses (too long, ...)."""
+    try:
+        return p.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def load_surface(
     plan: Plan, *folders: str | Path, by_name: bool = False
 ) -> tuple[HeightMap | None, str]:
@@ -180,11 +188,14 @@ def load_surface(
         candidates = [Path(f) / name for f in folders] if name.name else []
     else:
         candidates = [name] if name.is_absolute() else [Path(f) / name for f in folders]
-    found = next((p for p in candidates if p.is_file()), None)
+    found = next((p for p in candidates if _is_file(p)), None)
     if found is None:
         return None, f"regions: the terrain file {ref.file!r} was not found"
-    data = found.read_bytes()
     shown = found.name if by_name else found
+    try:
+        data = found.read_bytes()
+    except OSError as e:
+        return None, f"regions: {shown} cannot be read ({e.strerror or type(e).__name__})"
     if ref.sha256 is not None and hashlib.sha256(data).hexdigest() != ref.sha256:
         return None, f"regions: {shown} is not the surface the regions were made from (sha256)"
     try:

@@ -50,6 +50,13 @@ def test_by_name_looks_up_only_the_files_own_name(tmp_path):
     assert hm is not None and note == f"heightmap {path('stairs_landing')}"
 
 
+@pytest.mark.parametrize("file", ["x" * 300 + ".npy", "a\x00b.npy", ".", "/", "\\"])
+def test_names_the_file_system_refuses_are_not_found(tmp_path, file):
+    for by_name in (True, False):
+        hm, note = load_surface(ref(file), tmp_path, by_name=by_name)
+        assert hm is None and note == f"regions: the terrain file {file!r} was not found"
+
+
 def test_a_file_of_that_name_with_other_bytes_is_not_the_surface(tmp_path):
     np.save(tmp_path / "stairs_landing.npy", np.zeros((10, 10), np.float32))
     hm, note = load_surface(ref("stairs_landing.npy"), tmp_path, DATA_DIR, by_name=True)
@@ -141,6 +148,9 @@ def test_rest_check_runs_on_the_bundled_surface_and_says_so(client, stairs_scena
     r = client.post("/check", json=other)
     assert r.status_code == 200, r.text
     assert r.json()["surface"] == "regions: the terrain file 'mine.npy' was not found"
+    other["scenario"]["terrain"]["file"] = "x" * 300 + ".npy"  # too long for the file system
+    r = client.post("/check", json=other)
+    assert r.status_code == 200 and r.json()["surface"].startswith("regions: "), r.text
     # a plan without a terrain reference: the prisms, as before
     del other["scenario"]["terrain"]
     assert client.post("/check", json=other).json()["surface"] == "regions"
