@@ -10,8 +10,9 @@ and job in the shared scene and panel. What a browser chooses to look at is its 
 (:class:`app.studio.playhead.Playhead`). All state changes go through ``Studio._lock``.
 
 :class:`Studio` is a façade over one part per concern (docs/studio.md): ``panel``,
-``scenario_io``, ``terrain_edit``, ``terrain_file``, ``layers``, ``robot``, ``plots``,
-``playback``, ``jobs``, ``replay``, ``view``. The geometry, colours and playback are pure
+``scenario_io`` (with ``history``: undo / redo), ``terrain_edit`` (with ``selection``),
+``poses`` (start and goal), ``terrain_file``, ``layers``, ``robot``, ``plots``, ``playback``
+(with ``playhead``), ``jobs``, ``replay``, ``view``. The geometry, colours and playback are pure
 functions in :mod:`app.studio_scene` and :mod:`app.studio_timeline`; the drawn robot takes the
 MuJoCo check's reference pose (:func:`app.studio_timeline.reference_poses`, computed in the
 background when a plan arrives) and, until it is there, the check's leg IK
@@ -28,6 +29,7 @@ import viser
 
 from app.io import parse_scenario
 from app.studio.base import StudioBase, json_dict
+from app.studio.history import History
 from app.studio.jobs import JobsMixin
 from app.studio.layers import FOOTHOLD_RADIUS, LAYERS, LayersMixin
 from app.studio.panel import NOTE_CHARS, PanelMixin
@@ -40,6 +42,7 @@ from app.studio.playback import (
 )
 from app.studio.playhead import Playhead
 from app.studio.plots import PLOT_HZ, Plots, _with_cursor
+from app.studio.poses import PosesMixin
 from app.studio.replay import EDIT_NODES, ReplayMixin
 from app.studio.robot import DrawnRobot, RobotMixin
 from app.studio.scenario_io import ScenarioMixin, _download
@@ -77,6 +80,7 @@ class Studio(
     PanelMixin,
     ScenarioMixin,
     TerrainEditMixin,
+    PosesMixin,
     TerrainFileMixin,
     LayersMixin,
     RobotMixin,
@@ -107,7 +111,9 @@ class Studio(
         self.runner = runner
         self._lock = threading.RLock()
         doc = builtin.load(scenario) if isinstance(scenario, str) else scenario
-        self.scenario: dict = json_dict(parse_scenario(doc))
+        self.scenario_model = parse_scenario(doc)  # the typed document (planner.scenario)
+        self.scenario: dict = json_dict(self.scenario_model)  # the same, as its JSON dict
+        self.history = History()  # undo / redo of its edits (app/studio/history.py)
         self.plan: dict | None = None
         self.plan_scenario: dict | None = None  # the scenario the shown plan was made for
         self.timeline: Timeline | None = None
@@ -150,6 +156,7 @@ class Studio(
         self.playhead = Playhead(self, server, self.layers)
         self.selection = Selection(self, server, shown=False)
         self._wire_scenario()
+        self._wire_poses()
         self._wire_terrain()
         self._wire_terrain_file()
         self._wire_jobs()

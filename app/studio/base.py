@@ -21,11 +21,13 @@ import numpy as np
 import viser
 
 if TYPE_CHECKING:
+    from app.studio.history import History
     from app.studio.playhead import Playhead
     from app.studio.robot import DrawnRobot
     from app.studio.selection import Selection
     from app.studio.surface import TerrainSource
     from app.studio_timeline import Timeline
+    from planner.scenario import Scenario
     from terrains.region import ConvexRegion
 
 
@@ -42,6 +44,8 @@ class StudioBase:
     _lock: threading.RLock
     # ----- the document
     scenario: dict  # the scenario document (validated JSON dict)
+    scenario_model: Scenario  # the same document, typed (what the undo history keeps)
+    history: History  # undo / redo of the scenario's edits (app/studio/history.py)
     revision: int  # bumped on every scenario edit
     _uploaded: tuple[str, dict] | None  # the uploaded file's dropdown entry and document
     # ----- the shown plan and check
@@ -79,6 +83,10 @@ class StudioBase:
     _view_order: float  # where each browser's View folder sits in the panel
     # ----- the panel's widgets (server-wide: every browser sees the same document)
     gui_title: Any
+    gui_undo: Any
+    gui_redo: Any
+    gui_pose_boxes: dict[tuple[str, str], Any]  # ("start" | "goal", "x" | "y" | "yaw")
+    gui_pose_check: Any  # which stance is off the regions
     gui_playback_folder: Any  # the shared folders each view adds its own widgets to
     gui_terrain_folder: Any
     gui_plots_folder: Any
@@ -126,8 +134,18 @@ class StudioBase:
         def _builtin_name(self) -> str: ...  # panel
         def _sync_settings_gui(self) -> None: ...  # panel
         def _set_scenario(  # scenario_io
-            self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
+            self,
+            doc: dict,
+            client=None,
+            *,
+            what: str = "edit",
+            new_document: bool = False,
+            key: str | None = None,
+            record: bool = True,
         ) -> bool: ...
+        def _sync_history_gui(self) -> None: ...  # scenario_io
+        def _sync_pose_boxes(self, note: bool = True) -> None: ...  # poses
+        def _build_pose_boxes(self, gui) -> None: ...  # poses
         def region_objects(self) -> list[ConvexRegion]: ...  # terrain_edit
         def _select(self, index: int | None) -> None: ...  # terrain_edit
         def _selections(self) -> list[Selection]: ...  # terrain_edit
@@ -136,7 +154,7 @@ class StudioBase:
         def _edit_copy(self) -> dict: ...  # terrain_edit
         def _stop_drawing(self) -> None: ...  # terrain_edit
         def _on_region_click(self, ev, index: int) -> None: ...  # terrain_edit
-        def _on_start_goal(self, ev, which: str) -> None: ...  # terrain_edit
+        def _on_start_goal(self, ev, which: str) -> None: ...  # poses
         def _build_terrain_file_gui(self, gui) -> None: ...  # terrain_file
         def _sync_surface(self) -> None: ...  # terrain_file
         def slope_coloured(self) -> bool: ...  # terrain_file

@@ -27,6 +27,13 @@ class PanelMixin(StudioBase):
         """The shared panel's widgets; each part wires its own (``_wire_*``)."""
         gui = self.server.gui
         self.gui_title = gui.add_markdown("**legstudio** — footstep, gait and CWC motion planning")
+        # undo / redo of the scenario's edits (app/studio/history.py): enabled when they can
+        self.gui_undo = gui.add_button(
+            "Undo", icon=viser.Icon.ARROW_BACK_UP, disabled=True, hint="Undo the last scenario edit"
+        )
+        self.gui_redo = gui.add_button(
+            "Redo", icon=viser.Icon.ARROW_FORWARD_UP, disabled=True, hint="Redo what was undone"
+        )
         with gui.add_folder("Scenario"):
             first = () if self._uploaded is None else (self._uploaded[0],)
             self.gui_scenario = gui.add_dropdown(
@@ -58,6 +65,7 @@ class PanelMixin(StudioBase):
             self.gui_abort = gui.add_button("Discard drawing", icon=viser.Icon.TRASH, disabled=True)
             self.gui_draw_info = gui.add_markdown("Click a region to select it.")
             self._build_terrain_file_gui(gui)  # upload a heightmap or mesh, grow regions
+        self._build_pose_boxes(gui)  # start and goal x, y, yaw (app/studio/poses.py)
         with gui.add_folder("Robot & settings", expand_by_default=False):
             s = self.scenario
             self.gui_robot = gui.add_dropdown("Robot", robots.available(), initial_value=s["robot"])

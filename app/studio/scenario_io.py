@@ -1,4 +1,5 @@
-"""Scenario documents in and out: pick a built-in, upload, download, settings."""
+"""Scenario documents in and out: pick a built-in, upload, download, settings; every edit
+through one place (validation, undo history, redraw)."""
 
 from __future__ import annotations
 
@@ -22,6 +23,8 @@ class ScenarioMixin(StudioBase):
 
     def _wire_scenario(self) -> None:
         self.gui_scenario.on_update(self._on_pick_scenario)
+        self.gui_undo.on_click(lambda ev: self.undo(ev.client))
+        self.gui_redo.on_click(lambda ev: self.redo(ev.client))
         self.gui_upload.on_upload(self._on_upload)
         self.gui_dl_scenario.on_click(self._on_download_scenario)
         self.gui_dl_plan.on_click(self._on_download_plan)
@@ -42,39 +45,91 @@ class ScenarioMixin(StudioBase):
 
     # ===================================================================== scenario edits
     def _set_scenario(
-        self, doc: dict, client=None, *, what: str = "edit", new_document: bool = False
+        self,
+        doc: dict,
+        client=None,
+        *,
+        what: str = "edit",
+        new_document: bool = False,
+        key: str | None = None,
+        record: bool = True,
     ) -> bool:
         """Validate and adopt a new scenario; refuse with a notification naming the field.
 
-        ``new_document`` (a built-in picked, a file uploaded): nothing of the old one stays,
-        no selection (panel, Delete, gizmos), no drawing in progress, no plan; all redrawn.
+        An edit is recorded for Undo (``what`` it was; edits with the same ``key`` in quick
+        succession are one step, :class:`app.studio.history.History`) unless ``record`` is
+        False (an undo or redo itself). ``new_document`` (a built-in picked, a file
+        uploaded): nothing of the old one stays, no selection (panel, Delete, gizmos), no
+        drawing in progress, no plan, no undo history; all redrawn.
         """
         try:
-            new = json_dict(parse_scenario(doc))
+            model = parse_scenario(doc)
         except ScenarioError as e:
             self._notify(client, f"Scenario {what} refused", f"{e.field}: {e.reason}")
             return False
+        new = json_dict(model)
         with self._lock:
             robot_changed = new["robot"] != self.scenario["robot"]
+            before, self.scenario_model = self.scenario_model, model
             self.scenario = new
             self.revision += 1
             if new_document:
+                self.history.clear()
+                self._sync_history_gui()
                 if self.drawing is not None:
                     self._stop_drawing()
                 self._select(None)
                 self._redraw_all()
                 self._sync_settings_gui()
+                self._sync_pose_boxes()
                 return True
-            if self.selected is not None and self.selected >= len(new["regions"]):
-                self._select(None)
-            self._draw_terrain()
+            if record:
+                self.history.record(before, what, key)
+                self._sync_history_gui()
+            self._draw_terrain()  # each view's selected region follows (or goes)
             self._draw_start_goal()
             if robot_changed or self.plan is None:
                 self._clear_plan()
                 self._pose_robot_at_start()
             self._sync_settings_gui()
+            self._sync_pose_boxes()
             self._update_status()
         return True
+
+    # ----------------------------------------------------------------- undo / redo
+    def undo(self, client=None) -> bool:
+        """Bring back the scenario before the last edit (False: nothing to undo)."""
+        return self._step_history(client, redo=False)
+
+    def redo(self, client=None) -> bool:
+        """Bring back the scenario the last undo replaced (False: nothing to redo)."""
+        return self._step_history(client, redo=True)
+
+    def _step_history(self, client, *, redo: bool) -> bool:
+        with self._lock:
+            if self.drawing is not None:
+                self._stop_drawing()  # as Esc: the polygon being drawn goes first
+            step = (self.history.redo if redo else self.history.undo)(self.scenario_model)
+            if step is None:
+                return False
+            doc, what = step
+            verb = "redo" if redo else "undo"
+            ok = self._set_scenario(json_dict(doc), client, what=f"{verb} of {what}", record=False)
+            self._sync_history_gui()
+            return ok
+
+    def _sync_history_gui(self) -> None:
+        """Undo and Redo say what they would do, and are enabled only when they can."""
+        h = self.history
+        for button, verb, what in (
+            (self.gui_undo, "Undo", h.undo_what()),
+            (self.gui_redo, "Redo", h.redo_what()),
+        ):
+            label = verb if what is None else f"{verb} {what}"
+            if button.label != label:
+                button.label = label
+            if button.disabled != (what is None):
+                button.disabled = what is None
 
     def _on_pick_scenario(self, ev) -> None:
         if ev.client is None:
@@ -194,7 +249,7 @@ class ScenarioMixin(StudioBase):
             swing_duration=swing,
             dt=float(self.gui_dt.value),
         )
-        if not self._set_scenario(s, ev.client, what="setting"):
+        if not self._set_scenario(s, ev.client, what="setting", key="settings"):
             self._sync_settings_gui()
         elif swing != float(self.gui_swing.value):
             self.gui_swing.value = swing

@@ -138,15 +138,24 @@ class Selection:
             self.selected -= 1
 
     # ----------------------------------------------------------------- edits
-    def edit(self, index: int, vertices, client, *, mu: float | str | None = "keep") -> bool:
-        """Replace region ``index``'s vertices (and μ); a refused edit puts the gizmos back."""
+    def edit(
+        self,
+        index: int,
+        vertices,
+        client,
+        *,
+        mu: float | str | None = "keep",
+        key: str | None = None,
+    ) -> bool:
+        """Replace region ``index``'s vertices (and μ); a refused edit puts the gizmos back.
+        Edits with one ``key`` in quick succession (a slider dragged) are one undo step."""
         st = self.studio
         s = st._edit_copy()
         s["regions"][index]["vertices"] = vertices
         if mu != "keep":
             s["regions"][index]["mu"] = mu
         self.selected = index
-        ok = st._set_scenario(s, client, what="region edit")  # redraws and reselects
+        ok = st._set_scenario(s, client, what="region edit", key=key)  # redraws, reselects
         if not ok:
             self.select(index)
         return ok
@@ -196,7 +205,7 @@ class Selection:
                 tilt_x=math.radians(self.gui_tilt_x.value),
                 tilt_y=math.radians(self.gui_tilt_y.value),
             )
-            self.edit(i, verts, ev.client)
+            self.edit(i, verts, ev.client, key=f"region {i} pose")
 
     def _on_mu(self, ev) -> None:
         if ev.client is None or self._suppress:
@@ -208,7 +217,11 @@ class Selection:
                 return
             mu = float(self.gui_mu.value)
             self.edit(
-                i, st.scenario["regions"][i]["vertices"], ev.client, mu=mu if mu > 0 else None
+                i,
+                st.scenario["regions"][i]["vertices"],
+                ev.client,
+                mu=mu if mu > 0 else None,
+                key=f"region {i} mu",
             )
 
     def delete(self, client=None) -> bool:
@@ -221,7 +234,7 @@ class Selection:
             s = st._edit_copy()
             del s["regions"][i]
             self.selected = None
-            if not st._set_scenario(s, client, what="delete"):
+            if not st._set_scenario(s, client, what="region delete"):
                 self.select(i)
                 return False
             self.select(None)

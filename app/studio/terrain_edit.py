@@ -1,4 +1,4 @@
-"""Terrain editing: draw a region, start and goal; the views' selections (each browser's
+"""Terrain editing: draw a region; the views' selections (each browser's
 own, :class:`app.studio.selection.Selection`) and the edits they make."""
 
 from __future__ import annotations
@@ -11,14 +11,13 @@ import numpy as np
 from app import studio_scene as geo
 from app.studio.base import StudioBase
 from app.studio.selection import Selection
-from robots.frames import wrap_angle
 from terrains.region import ConvexRegion, RegionError
 
 log = logging.getLogger(__name__)
 
 
 class TerrainEditMixin(StudioBase):
-    """Terrain editing: draw a region, start and goal; the views' selections (each browser's
+    """Terrain editing: draw a region; the views' selections (each browser's
     own, :class:`app.studio.selection.Selection`) and the edits they make."""
 
     def _wire_terrain(self) -> None:
@@ -132,7 +131,7 @@ class TerrainEditMixin(StudioBase):
                 return False
             s = self._edit_copy()
             s["regions"].append({"vertices": verts, "mu": None})
-            if self._set_scenario(s, client, what="region"):
+            if self._set_scenario(s, client, what="region add"):
                 self._selection_of(client).select(len(s["regions"]) - 1)
                 self._notify(
                     client,
@@ -232,16 +231,3 @@ class TerrainEditMixin(StudioBase):
     @property
     def gui_delete(self):
         return self.selection.gui_delete
-
-    def _on_start_goal(self, ev, which: str) -> None:
-        if ev.phase != "end":
-            return
-        with self._lock:
-            s = copy.deepcopy(self.scenario)
-            p = ev.target.position
-            s[which] = {
-                "xy": [round(float(p[0]), 4), round(float(p[1]), 4)],
-                "yaw": round(float(wrap_angle(geo.wxyz_yaw(ev.target.wxyz))), 4),
-            }
-            if not self._set_scenario(s, ev.client, what=which):
-                self._draw_start_goal()

@@ -620,3 +620,69 @@ def test_each_browser_selects_and_plays_for_itself(studio, two_views):
     studio.load_document(hand_plan("flat-go2")["scenario"])
     assert a.selection.selected is None and b.selection.selected is None
     assert a.client.scene.get_handle_by_name("/edit/move") is None
+
+
+def test_undo_and_redo_round_trip_region_goal_and_setting_edits(studio):
+    from types import SimpleNamespace
+    from unittest.mock import MagicMock
+
+    from robots.frames import yaw_quat_wxyz
+
+    assert studio.gui_undo.disabled and studio.gui_redo.disabled and not studio.undo()
+    n, goal0, mu0 = (
+        len(studio.scenario["regions"]),
+        studio.scenario["goal"],
+        studio.scenario["friction"],
+    )
+    studio.start_drawing()
+    for p in [(1.0, 1.0, 0.0), (1.3, 1.0, 0.0), (1.3, 1.3, 0.0), (1.0, 1.3, 0.0)]:
+        studio.add_draw_vertex(p)
+    assert studio.finish_drawing()
+    assert not studio.gui_undo.disabled and studio.gui_undo.label == "Undo region add"
+    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0), yaw_quat_wxyz(0.5))), "goal")
+    studio.gui_friction.value = 0.9
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.gui_undo.label == "Undo setting" and studio.gui_redo.disabled
+    assert studio.undo() and studio.scenario["friction"] == mu0
+    assert studio.gui_friction.value == mu0  # the panel follows the document
+    assert studio.undo() and studio.scenario["goal"] == goal0
+    assert studio.gui_pose_boxes["goal", "x"].value == goal0["xy"][0]  # and so do the boxes
+    assert studio.undo() and len(studio.scenario["regions"]) == n
+    assert f"/terrain/region_{n}" not in nodes(studio, "/terrain/region_")
+    assert studio.gui_undo.disabled and not studio.gui_redo.disabled
+    assert studio.gui_redo.label == "Redo region add"
+    assert studio.redo() and len(studio.scenario["regions"]) == n + 1
+    assert f"/terrain/region_{n}" in nodes(studio, "/terrain/region_")
+    assert studio.redo() and studio.scenario["goal"] == {"xy": [0.4, 0.1], "yaw": 0.5}
+    assert studio.redo() and studio.scenario["friction"] == 0.9 and not studio.redo()
+    # the history holds typed documents; a new document starts a new history
+    assert type(studio.history._undo[0][0]).__name__ == "Scenario"
+    studio.load_document(hand_plan("flat-go2")["scenario"])
+    assert studio.gui_undo.disabled and studio.gui_redo.disabled
+
+
+def test_start_and_goal_boxes_follow_the_gizmos_and_refuse_a_stance_off_the_regions(studio):
+    from robots.frames import yaw_quat_wxyz
+
+    boxes = studio.gui_pose_boxes
+    goal = studio.scenario["goal"]
+    assert boxes["goal", "x"].value == pytest.approx(goal["xy"][0])
+    assert boxes["goal", "yaw"].value == pytest.approx(round(np.degrees(goal["yaw"]), 1))
+    # a gizmo drag updates the boxes
+    studio._on_start_goal(Ev(target=Gizmo((0.4, 0.1, 0.0), yaw_quat_wxyz(0.5))), "goal")
+    assert (boxes["goal", "x"].value, boxes["goal", "y"].value) == (0.4, 0.1)
+    assert boxes["goal", "yaw"].value == pytest.approx(28.6)
+    # a typed value moves the goal (and its gizmo)
+    boxes["goal", "yaw"].value = 90.0
+    studio._on_pose_box(Ev(FakeClient()), "goal", "yaw")
+    assert studio.scenario["goal"]["yaw"] == pytest.approx(np.pi / 2, abs=1e-4)
+    gizmo = studio.server.scene.get_handle_by_name("/goal")
+    np.testing.assert_allclose(gizmo.wxyz, yaw_quat_wxyz(studio.scenario["goal"]["yaw"]), atol=1e-6)
+    # a value that puts the stance off the regions is refused, naming the field and a foot
+    boxes["goal", "x"].value = 50.0
+    studio._on_pose_box(Ev(FakeClient()), "goal", "x")
+    assert studio.scenario["goal"]["xy"][0] == 0.4 and boxes["goal", "x"].value == 0.4
+    title, body = studio.notices[-1]
+    assert title == "Goal refused" and body.startswith("goal x: feet LF at (49.94, 0.20), RF")
+    assert "goal x: feet" in studio.gui_pose_check.content
+    assert studio.undo() and studio.scenario["goal"]["yaw"] == pytest.approx(0.5)  # the typed one
