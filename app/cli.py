@@ -88,7 +88,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     if args.trials:
         from sim.check import check_robustness
 
-        rob = check_robustness(plan_doc, args.trials, args.push, motion=args.motion)
+        rob = check_robustness(plan_doc, args.trials, args.push, motion=args.motion,
+                               surface=surface, surface_note=note)  # fmt: skip
         print(f"  robustness: {rob.summary()}")
     return 0
 

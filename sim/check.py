@@ -482,10 +482,14 @@ def check_robustness(
     push_velocity: float = 0.05,
     motion: str = "cwc",
     settings: CheckSettings | None = None,
+    *,
+    surface: HeightMap | None = None,
+    surface_note: str = "regions",
 ) -> Robustness:
     """Run the check ``trials`` times, each start pushed (``CheckSettings.push_seed`` =
     0..trials-1): how robust a verdict is. Some walks pass or fall depending on millimetres,
-    so a single run is a sample, not a verdict (docs/check.md, "Measured choices")."""
+    so a single run is a sample, not a verdict (docs/check.md, "Measured choices").
+    ``surface``: the terrain as a height field, as in :func:`check_plan`."""
     base = settings or CheckSettings()
     seeds = list(range(int(trials)))
     ok, fell, reasons = [], [], []
@@ -496,10 +500,11 @@ def check_robustness(
         and (motion != "zmp" or plan.zmp is not None)
     ):
         robot = robots.load(plan.robot)
-        prep = _prepare(plan, robot, base.resolved(robot.nominal_height), motion)
+        prep = _prepare(plan, robot, base.resolved(robot.nominal_height), motion, surface)
     for seed in seeds:
         s = base.model_copy(update={"push_seed": seed, "push_velocity": push_velocity})
-        r = check_plan(plan, settings=s, motion=motion, _prepared=prep)
+        r = check_plan(plan, settings=s, motion=motion, _prepared=prep, surface=surface,
+                       surface_note=surface_note)  # fmt: skip
         ok.append(bool(r.ok))
         fell.append(bool(r.fell))
         reasons.append(r.reason)

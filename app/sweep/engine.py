@@ -157,7 +157,7 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
     from app.io import parse_scenario
     from planner.errors import ScenarioError
     from planner.pipeline import plan
-    from sim.check import check_plan, check_robustness
+    from sim.check import check_plan, check_robustness, load_surface
     from sim.document import CheckSettings
 
     files = {"scenario.json": json.dumps(case.scenario, indent=1) + "\n"}
@@ -186,6 +186,8 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
     settings = CheckSettings.model_validate(spec["settings"])
     if case.push > 0:
         settings = settings.model_copy(update={"push_seed": case.seed, "push_velocity": case.push})
+    # on the scenario's source surface when it has one (its file made absolute by expand)
+    surface, note = load_surface(p)
     rows = []
     for m in case.motions:
         row = base_row(case, m, sweep) | plan_cols | common
@@ -193,7 +195,7 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
             p.zmp.cwc_margin if p.zmp else None)  # fmt: skip
         row["min_cwc_margin"] = _finite(min(margins)) if margins else None
         try:
-            r = check_plan(p, settings, motion=m)
+            r = check_plan(p, settings, motion=m, surface=surface, surface_note=note)
             files[f"check-{m}.json"] = r.model_dump_json(indent=1) + "\n"
             row.update(
                 check_ok=bool(r.ok), fell=bool(r.fell), reached_goal=bool(r.reached_goal),
@@ -202,7 +204,8 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
                 sim_time_s=r.sim_time_s, check_wall_s=r.wall_time_s,
             )  # fmt: skip
             if spec["trials"] > 0 and p.motion is not None:
-                rob = check_robustness(p, spec["trials"], spec["push_velocity"], m, settings)
+                rob = check_robustness(p, spec["trials"], spec["push_velocity"], m, settings,
+                                       surface=surface, surface_note=note)  # fmt: skip
                 row.update(trials=len(rob.seeds), trials_passed=rob.passed,
                            trials_fell=int(sum(rob.fell)))  # fmt: skip
             if p.status not in ("optimal", "feasible"):

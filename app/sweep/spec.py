@@ -233,7 +233,13 @@ def _load_entry(entry: str, base_dir: Path) -> dict:
     if not p.is_absolute():
         p = base_dir / p
     if p.is_file():
-        return json.loads(p.read_text())
+        doc = json.loads(p.read_text())
+        ref = doc.get("terrain") if isinstance(doc, dict) else None
+        if isinstance(ref, dict) and isinstance(ref.get("file"), str):
+            # the source surface (legstudio terrain) is relative to the scenario file's folder:
+            # made absolute, so every case's check finds it (sim.check.load_surface)
+            ref["file"] = str((p.parent / ref["file"]).resolve())
+        return doc
     if entry in builtin.names():
         return builtin.load(entry)
     raise ValueError(f"no file {str(p)!r} and no built-in scenario {entry!r}")

@@ -20,7 +20,7 @@ import robots
 from app.jobs import CheckRequest, JobRunner
 from app.server import SurfaceFiles, create_app
 from planner.plan import Plan
-from planner.scenario import TerrainRef
+from planner.scenario import Scenario, TerrainRef
 from sim.check import load_surface
 from terrains.convert import scenario_from_surface
 from terrains.data import DATA_DIR, EXAMPLES, path
@@ -280,3 +280,28 @@ def test_serve_takes_terrain_folders(monkeypatch, tmp_path):
     assert got["terrain_dirs"] == [str(tmp_path), "scans"]
     files = SurfaceFiles([DATA_DIR, *got["terrain_dirs"]])
     assert files.request(ref("x.npy")).surface_folders[-2:] == (str(tmp_path), "scans")
+
+
+# ------------------------------------------------------------------ sweeps
+
+
+def test_a_sweep_of_a_terrain_scenario_checks_on_its_surface(stairs_scenario, tmp_path):
+    """A scenario file entry's ``terrain.file`` (relative to the scenario file) is made
+    absolute by expand, so each case's check (app/sweep/engine.py) finds the surface."""
+    import json
+    import shutil
+
+    from app.sweep.spec import expand, parse_sweep
+
+    (tmp_path / "course").mkdir()
+    shutil.copy(path("stairs_landing"), tmp_path / "course" / "stairs_landing.npy")
+    (tmp_path / "course" / "stairs.json").write_text(json.dumps(stairs_scenario))
+    doc = {"format": "legstudio.sweep/1", "name": "t", "seed": 1, "robots": ["littledog"],
+           "scenarios": [{"scenario": "course/stairs.json", "count": 2}]}  # fmt: skip
+    cases = expand(parse_sweep(doc), tmp_path)
+    assert len(cases) == 2
+    for case in cases:
+        file = case.scenario["terrain"]["file"]
+        assert file == str((tmp_path / "course" / "stairs_landing.npy").resolve())
+        hm, note = load_surface(SimpleNamespace(scenario=Scenario.model_validate(case.scenario)))
+        assert hm is not None and note == f"heightmap {file}"
