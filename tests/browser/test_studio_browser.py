@@ -149,6 +149,18 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     assert any(t == "Region added" for t, _ in studio.notices), studio.notices
     shot(page, "04_region_drawn.png")
     assert len(studio.scenario["regions"]) == n + 1
+    # undo and redo round-trip the drawn region (the buttons say what they would do)
+    click_button(page, "Undo region add")
+    page.wait_for_function(f"() => !({NODES})().includes('/terrain/region_{n}')", timeout=WAIT_MS)
+    redo = page.get_by_role("button", name="Redo region add", exact=True)
+    redo.wait_for(timeout=WAIT_MS)
+    assert len(studio.scenario["regions"]) == n and redo.is_enabled()
+    assert page.get_by_role("button", name="Undo", exact=True).is_disabled()
+    redo.click()
+    wait_nodes(page, f"/terrain/region_{n}")
+    page.get_by_role("button", name="Redo", exact=True).wait_for(timeout=WAIT_MS)
+    assert page.get_by_role("button", name="Redo", exact=True).is_disabled()
+    assert len(studio.scenario["regions"]) == n + 1
     click_button(page, "Plan")
     wait_nodes(page, "/plan/footholds/LF")
     assert len(studio.runner.payloads[-1]["regions"]) == n + 1
