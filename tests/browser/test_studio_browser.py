@@ -161,6 +161,28 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     page.get_by_role("button", name="Redo", exact=True).wait_for(timeout=WAIT_MS)
     assert page.get_by_role("button", name="Redo", exact=True).is_disabled()
     assert len(studio.scenario["regions"]) == n + 1
+    # the goal's numeric boxes: a typed x moves the goal gizmo; one off the regions is refused
+    page.get_by_text("Start & goal", exact=True).first.click()
+    goal_x = page.get_by_label("Goal x [m]", exact=True)
+    goal_x.fill("2.1")
+    goal_x.press("Enter")
+    page.wait_for_function(
+        "() => { const e = window.__viserMutable.nodePoseData['/goal'];"
+        " return e && Math.abs(e.position[0] - 2.1) < 1e-6; }",
+        timeout=WAIT_MS,
+    )
+    assert studio.scenario["goal"]["xy"][0] == pytest.approx(2.1)
+    goal_x.fill("3.5")
+    goal_x.press("Enter")
+    page.get_by_text("goal x: feet").first.wait_for(timeout=WAIT_MS)
+    assert studio.scenario["goal"]["xy"][0] == pytest.approx(2.1)
+    page.wait_for_function(
+        "(id) => Math.abs(+document.getElementById(id).value - 2.1) < 1e-6",
+        arg=goal_x.get_attribute("id"),
+        timeout=WAIT_MS,
+    )  # the box shows the goal kept
+    shot(page, "17_goal_box_refused.png")
+    assert studio.undo() and studio.scenario["goal"]["xy"][0] == pytest.approx(2.0)
     click_button(page, "Plan")
     wait_nodes(page, "/plan/footholds/LF")
     assert len(studio.runner.payloads[-1]["regions"]) == n + 1
