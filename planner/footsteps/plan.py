@@ -36,7 +36,7 @@ from planner.footsteps.structure import (
 )
 from planner.plan import Footstep
 from planner.results import FootstepResult
-from planner.scenario import MAX_FOOTSTEPS, Scenario
+from planner.scenario import Scenario
 from robots.frames import rot2, wrap_angle
 from robots.model import RobotModel
 from terrains.region import ConvexRegion
@@ -53,6 +53,22 @@ WARM_START = True
 #: without separation; with SCIP's defaults it closes in 14 s (61 nodes). The built-ins' other
 #: chunks close in under 10 s, so 30 s keeps their search (and fingerprints) as it is [s]
 FAST_SEARCH_S = 30.0
+
+#: the automatic horizon's ceiling [steps]: above the 240 a scenario may ask for, since the
+#: chunks plan a long walk piece by piece (a 4.3 m stone field needs ~200 LittleDog steps)
+AUTO_MAX_FOOTSTEPS = 1000
+
+#: the automatic horizon over the route's cycles [-]: first answers stride at 0.8 of the
+#: reach's stride (first.STRIDES) and slow down on way points; 1.25 left a 4.3 m stone field
+#: 0.47 m short
+AUTO_HORIZON_FACTOR = 1.6
+
+#: terrains with more regions than this plan each chunk over the regions its steps may use
+#: (a window), not over all of them: every region adds binaries and rows to every step, and
+#: a 186-stone field compiled for 33 s per chunk length. A window costs a compile per chunk
+#: (~1 s at 25-45 regions, 8 steps, 2 cores; one of all 89 stones of a 4.3 m field took 9 s:
+#: its first pass took 10 s whole, 87 s windowed), so only the largest terrains window
+WINDOW_REGIONS = 120
 
 
 def _noop(_f: float, _m: str) -> None:
@@ -90,10 +106,26 @@ class _Chunk:
         solve, the retry with the other region form and the re-solve without trimming share
         it). Every chunk of a walk uses the walk's yaw grid, so chunks of equal length share
         one problem. ``miqp=False``: the structure only (first answers need the polish QP)."""
+        regions, stance_reg, goal_reg = self.regions, self.stance_reg, self.goal_reg
+        window = None
+        if len(regions) > WINDOW_REGIONS:
+            # a large terrain: the chunk's problem over the regions its steps may use only
+            # (the pruned candidates), indices mapped back at read-out (_read_out)
+            wide = build_structure(
+                self.robot, regions, self.stance, stance_reg, self.yaw, self.goal, goal_reg,
+                self.goal_yaw, self.N, params, self.yaw_range,
+            )  # fmt: skip
+            window = sorted({r for c in wide.candidates for r in c} | set(stance_reg))
+            local = {r: q for q, r in enumerate(window)}
+            regions = [regions[r] for r in window]
+            stance_reg = [local[r] for r in stance_reg]
+            goal_reg = [local.get(r, 0) for r in goal_reg]  # unused by a chunk's problem
         st = build_structure(
-            self.robot, self.regions, self.stance, self.stance_reg, self.yaw, self.goal,
-            self.goal_reg, self.goal_yaw, self.N, params, self.yaw_range,
+            self.robot, regions, self.stance, stance_reg, self.yaw, self.goal, goal_reg,
+            self.goal_yaw, self.N, params, self.yaw_range,
         )  # fmt: skip
+        if window is not None:
+            st.extras["window"] = window
         if not self.final:
             st.trim_from = st.N  # a way point is not where the walk ends
         if not miqp:
@@ -117,7 +149,9 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     sy, gy = scenario.start.yaw, scenario.goal.yaw
     probe = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                             robot.n_legs, params)  # fmt: skip
-    route = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
+    found = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
+    route = found if isinstance(found, Route) else None
+    notes = [] if route is not None else [found.reason + "; the chunks aim straight at the goal"]
     yaw_range = walk_yaw_range(sy, gy, params)
     if route is not None:  # the yaws the route turns through, with the walk's margin
         yaw_range = (min(yaw_range[0], float(route.yaw.min()) - params.yaw_margin),
@@ -130,8 +164,8 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
         robot, regions, start, start_reg, sy, goal, goal_reg, gy, N_total, params, yaw_range,
     )  # fmt: skip
     need, why = steps_lower_bound(full)
-    if auto and need > N_total and N_total < MAX_FOOTSTEPS:
-        N_total = min(MAX_FOOTSTEPS, -(-need // robot.n_legs) * robot.n_legs + 2 * robot.n_legs)
+    if auto and need > N_total and N_total < AUTO_MAX_FOOTSTEPS:
+        N_total = min(AUTO_MAX_FOOTSTEPS, -(-need // robot.n_legs) * robot.n_legs + 2 * robot.n_legs)
         full = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                                N_total, params, yaw_range)  # fmt: skip
     if need > N_total and not allow_partial:
@@ -141,31 +175,20 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
             f"{what} = {N_total} is too small to reach the goal: at least {need} steps "
             f"are needed ({why})",
         )
-    walk = _Walk(
-        robot,
-        regions,
-        start,
-        start_reg,
-        goal,
-        goal_reg,
-        scenario,
-        params,
-        _chunk_length(scenario, robot, N_total),
-        report,
-        N_total,
-        route,
-        yaw_range,
-    )
+    walk = _Walk(robot, regions, start, start_reg, goal, goal_reg, scenario, params,
+                 _chunk_length(scenario, robot, N_total), report, N_total, route,
+                 yaw_range)  # fmt: skip
+    walk.notes = notes
     return walk, need, full
 
 
 def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
                  scenario: Scenario) -> int:  # fmt: skip
     """The horizon of a scenario without ``max_footsteps`` (null: automatic) [steps]: the
-    route's gait cycles (:mod:`.route`, the lattice's estimate) with a quarter more and two
-    cycles spare, in whole cycles; without a route, the straight walk at the reach's stride.
+    route's gait cycles (:mod:`.route`, the lattice's estimate) times
+    :data:`AUTO_HORIZON_FACTOR` and two cycles spare, in whole cycles; without a route, the straight walk at the reach's stride.
     Planning stops at the goal, so a horizon too long costs nothing but the bound; the
-    built-ins' hand-set horizons are 0.8-1.0 of this (measured 2026-12-17)."""
+    built-ins' hand-set horizons are 0.5-0.8 of this (measured 2026-12-17)."""
     n = robot.n_legs
     if route is not None:
         cycles = route.cycles
@@ -173,7 +196,7 @@ def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
         d = math.dist(scenario.start.xy, scenario.goal.xy)
         turn = abs(scenario.goal.yaw - scenario.start.yaw) / probe.params.yaw_rate_max
         cycles = d / max(probe.max_stride, 1e-3) + turn
-    return int(min(MAX_FOOTSTEPS, n * (math.ceil(1.25 * cycles) + 2)))
+    return int(min(AUTO_MAX_FOOTSTEPS, n * (math.ceil(AUTO_HORIZON_FACTOR * cycles) + 2)))
 
 
 def plan_first(
@@ -374,7 +397,7 @@ class _Pass:
     def result(self, walk: _Walk, need: int, full: Structure, incumbents: list[dict],
                elapsed: float) -> FootstepResult:  # fmt: skip
         dist = self.distance
-        msgs = list(self.messages)
+        msgs = list(walk.notes) + list(self.messages)
         if dist > walk.params.goal_tolerance:
             msgs.append(f"the final stance is {dist:.3f} m from the goal (horizon "
                         f"{walk.N_total} steps)")  # fmt: skip
@@ -423,6 +446,7 @@ class _Walk:
         self.N_total: int = N_total  # the horizon: max_footsteps or automatic [steps]
         self.route: Route | None = route
         self.yaw_range: tuple[float, float] = yaw_range
+        self.notes: list[str] = []  # said in the plan's message (e.g. why there is no route)
 
     def chunk_spec(self, stance, stance_reg, yaw: float, N: int) -> _Chunk:
         """The chunk of ``N`` steps from ``stance``: aimed at the goal where it is in sight of
@@ -700,6 +724,10 @@ def _read_out(c, st: Structure, robot: RobotModel, phase_base: int):
                  region=int(r), phase=int(ph))
         for ph, k, pos, yaw, r in rows
     ]  # fmt: skip
+    window = st.extras.get("window")
+    if window is not None:  # the chunk's regions were a window of the terrain's
+        steps = [s.model_copy(update={"region": int(window[s.region])}) for s in steps]
+        stance_reg = [int(window[r]) for r in stance_reg]
     executed = int(N - t.sum())
     phases = len({s.phase for s in steps})
     final_yaw = float(theta[st.M - 1]) if executed else st.start_yaw

@@ -138,6 +138,15 @@ class Route:
         return self.xy[i].copy(), float(self.yaw[i]), i == len(self.xy) - 1
 
 
+@dataclass
+class NoRoute:
+    """Why :func:`plan_route` found no route (for the plan's message), and where the free
+    space reachable from the start comes nearest the goal [m] (None: start or goal)."""
+
+    reason: str
+    closest_xy: np.ndarray | None
+
+
 def reachable_regions(st: Structure) -> list[int]:
     """Regions some foot can reach from the start stance over the region graph (a step bound
     apart, heights within Δz_max), as :func:`.structure.steps_lower_bound` walks it."""
@@ -274,14 +283,25 @@ def plan_route(st: Structure, start_xy, start_yaw: float, goal_xy, goal_yaw: flo
     J, ny, nx = space.free.shape
     s_node = _snap(space, start_xy, space.yaw_index(start_yaw))
     g_node = _snap(space, goal_xy, space.yaw_index(goal_yaw))
-    if s_node is None or g_node is None:
-        return None
+    if s_node is None:
+        return NoRoute(f"the trunk has no free pose at the start on the lattice "
+                       f"({res * 100:.1f} cm cells)", None)  # fmt: skip
     graph = _lattice(space, sx, sy, st.params.yaw_rate_max)
     dist, pred = dijkstra(graph, directed=False, indices=_index(space, *s_node),
                           return_predecessors=True)  # fmt: skip
-    g = _index(space, *g_node)
-    if not math.isfinite(dist[g]):
-        return None
+    g = None if g_node is None else _index(space, *g_node)
+    if g is None or not math.isfinite(dist[g]):
+        # where the free space reachable from the start comes nearest the goal
+        seen = np.flatnonzero(np.isfinite(dist))
+        _, rem = np.divmod(seen, ny * nx)
+        qy, qx = np.divmod(rem, nx)
+        pts = space.origin + space.resolution * np.column_stack([qx, qy])
+        near = pts[int(np.argmin(np.linalg.norm(pts - np.asarray(goal_xy), axis=1)))]
+        gap = float(np.linalg.norm(near - np.asarray(goal_xy)))
+        return NoRoute(
+            f"no route for the trunk over the regions: the poses it can reach from the start "
+            f"(every leg on a region) come nearest the goal at x = {near[0]:.2f} m, y = "
+            f"{near[1]:.2f} m, {gap:.2f} m from it", near)  # fmt: skip
     path = [g]
     while path[-1] != _index(space, *s_node):
         path.append(int(pred[path[-1]]))

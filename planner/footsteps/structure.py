@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 
 from planner.errors import InfeasibleError, ScenarioError
 from planner.footsteps.params import FootstepParams
@@ -66,43 +67,9 @@ def project_stance(
 
 
 def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
-    """Horizontal distance between two convex polygons given as (n, 2) CCW vertices [m]."""
-
-    def inside(p, poly):
-        e = np.roll(poly, -1, axis=0) - poly
-        d = p - poly
-        return bool(np.all(e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0] >= -1e-12))
-
-    def seg_dist(p, q0, q1):
-        d = q1 - q0
-        t = np.clip(np.dot(p - q0, d) / max(np.dot(d, d), 1e-18), 0.0, 1.0)
-        return float(np.linalg.norm(p - (q0 + t * d)))
-
-    def seg_intersect(p0, p1, q0, q1):
-        def orient(a, b, c):
-            return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-        o1, o2 = orient(p0, p1, q0), orient(p0, p1, q1)
-        o3, o4 = orient(q0, q1, p0), orient(q0, q1, p1)
-        if max(abs(o1), abs(o2), abs(o3), abs(o4)) < 1e-15:  # collinear: do they overlap?
-            return all(
-                min(p0[c], p1[c]) <= max(q0[c], q1[c]) + 1e-12
-                and min(q0[c], q1[c]) <= max(p0[c], p1[c]) + 1e-12
-                for c in (0, 1)
-            )
-        return (o1 * o2 <= 0) and (o3 * o4 <= 0)
-
-    if inside(a[0], b) or inside(b[0], a):
-        return 0.0
-    best = math.inf
-    for P, Q in ((a, b), (b, a)):
-        for i in range(len(Q)):
-            q0, q1 = Q[i], Q[(i + 1) % len(Q)]
-            for j in range(len(P)):
-                if P is a and seg_intersect(P[j], P[(j + 1) % len(P)], q0, q1):
-                    return 0.0
-                best = min(best, seg_dist(P[j], q0, q1))
-    return best
+    """Horizontal distance between two convex polygons given as (n, 2) CCW vertices [m]
+    (0 where they touch or overlap; shapely)."""
+    return float(shapely.distance(shapely.Polygon(a), shapely.Polygon(b)))
 
 
 def point_region_distance(p: np.ndarray, reg: ConvexRegion) -> float:
@@ -289,13 +256,9 @@ def region_distances(regions: list[ConvexRegion]) -> np.ndarray:
     key = h.hexdigest()
     hit = _DISTANCES.get(key)
     if hit is None:
-        R = len(regions)
-        hit = np.zeros((R, R))
-        for a in range(R):
-            for b in range(a + 1, R):
-                hit[a, b] = hit[b, a] = polygon_distance(
-                    regions[a].vertices[:, :2], regions[b].vertices[:, :2]
-                )
+        P = np.array([shapely.Polygon(r.vertices[:, :2]) for r in regions], dtype=object)
+        hit = np.asarray(shapely.distance(P[:, None], P[None, :]), dtype=float)
+        np.fill_diagonal(hit, 0.0)
         if len(_DISTANCES) > 32:
             _DISTANCES.clear()
         _DISTANCES[key] = hit
@@ -405,25 +368,18 @@ def build_structure(
     candidates: list[list[int]] = []
     reach_sets: list[set[int]] = [{start_regions[k]} for k in range(n)]
     hop_by_leg: list[list[set[int]]] = [[{start_regions[k]}] for k in range(n)]
+    z_ok = (zlo[None, :] <= zhi[:, None] + dz) & (zhi[None, :] >= zlo[:, None] - dz)
+    polys = np.array([shapely.Polygon(r.vertices[:, :2]) for r in regions], dtype=object)
     for k in range(n):
-        cur = {start_regions[k]}
+        adj = (dist <= step_bound[k]) & z_ok  # one step from region a to region b
+        d0 = np.asarray(shapely.distance(shapely.Point(start[k, :2]), polys), dtype=float)
+        cur = np.zeros(R, dtype=bool)
+        cur[start_regions[k]] = True
         for j in range(1, M + 1):
-            nxt = set(cur)
-            for a in cur:
-                for b in range(R):
-                    if (
-                        dist[a, b] <= step_bound[k]
-                        and zlo[b] <= zhi[a] + dz
-                        and zhi[b] >= zlo[a] - dz
-                    ):
-                        nxt.add(b)
-            d_start = step_bound[k] * j
-            nxt = {
-                b for b in nxt if point_region_distance(start[k, :2], regions[b]) <= d_start + 1e-9
-            }
-            hop_by_leg[k].append(nxt)
-            cur = nxt
-        reach_sets[k] = cur
+            nxt = cur | adj[cur].any(axis=0)
+            cur = nxt & (d0 <= step_bound[k] * j + 1e-9)
+            hop_by_leg[k].append({int(b) for b in np.flatnonzero(cur)})
+        reach_sets[k] = hop_by_leg[k][-1]
     for i in range(N):
         k, j = i % n, i // n + 1
         cand = sorted(hop_by_leg[k][j]) if params.prune_regions else list(range(R))

@@ -19,7 +19,7 @@ import robots
 from planner.errors import InfeasibleError
 from planner.footsteps import FootstepParams, plan_footsteps
 from planner.footsteps.plan import _noop, _prepare
-from planner.footsteps.route import free_space, plan_route, reach_polygons
+from planner.footsteps.route import NoRoute, free_space, plan_route, reach_polygons
 from planner.footsteps.structure import build_structure, project_stance
 from planner.scenario import Scenario
 from robots.frames import rot2
@@ -85,7 +85,9 @@ def test_no_route_across_a_wide_hole():
     goal, goal_reg = project_stance(robot, regions, sc.goal.xy, 0.0, "goal")
     st = build_structure(robot, regions, start, start_reg, 0.0, goal, goal_reg, 0.0, 8,
                          FootstepParams())  # fmt: skip
-    assert plan_route(st, sc.start.xy, 0.0, sc.goal.xy, 0.0) is None
+    found = plan_route(st, sc.start.xy, 0.0, sc.goal.xy, 0.0)
+    assert isinstance(found, NoRoute) and "no route for the trunk" in found.reason
+    assert found.closest_xy is not None and found.closest_xy[0] < 0.7  # the first slab's end
     with pytest.raises(InfeasibleError, match=r"no region within a step .* of region 0"):
         plan_footsteps(sc, robot, regions)
 
