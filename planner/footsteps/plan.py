@@ -165,7 +165,8 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     )  # fmt: skip
     need, why = steps_lower_bound(full)
     if auto and need > N_total and N_total < AUTO_MAX_FOOTSTEPS:
-        N_total = min(AUTO_MAX_FOOTSTEPS, -(-need // robot.n_legs) * robot.n_legs + 2 * robot.n_legs)
+        n = robot.n_legs
+        N_total = min(AUTO_MAX_FOOTSTEPS, -(-need // n) * n + 2 * n)
         full = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                                N_total, params, yaw_range)  # fmt: skip
     if need > N_total and not allow_partial:
@@ -186,7 +187,8 @@ def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
                  scenario: Scenario) -> int:  # fmt: skip
     """The horizon of a scenario without ``max_footsteps`` (null: automatic) [steps]: the
     route's gait cycles (:mod:`.route`, the lattice's estimate) times
-    :data:`AUTO_HORIZON_FACTOR` and two cycles spare, in whole cycles; without a route, the straight walk at the reach's stride.
+    :data:`AUTO_HORIZON_FACTOR` and two cycles spare, in whole cycles; without a route, the
+    straight walk at the reach's stride.
     Planning stops at the goal, so a horizon too long costs nothing but the bound; the
     built-ins' hand-set horizons are 0.5-0.8 of this (measured 2026-12-17)."""
     n = robot.n_legs
