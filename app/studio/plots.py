@@ -92,6 +92,9 @@ class Plots:
     def update(self, t_now: float, force: bool = False) -> None:
         """Move the cursor to ``t_now`` [s], at most :data:`PLOT_HZ` times a second unless
         ``force`` (a later call, or the playback thread, sends a skipped move)."""
+        if not self.shown:  # never shown (the studio's own playhead): nothing to send
+            self.dirty = False
+            return
         now = time.monotonic()
         if not force and now - self._last < 1.0 / PLOT_HZ:
             self.dirty = True
