@@ -294,7 +294,7 @@ class ScenarioSummary(BaseModel):
     robot: str
     description: str
     regions: int
-    max_footsteps: int
+    max_footsteps: int | None  # null: automatic (sized from the route)
 
 
 class RobotSummary(BaseModel):
@@ -800,7 +800,7 @@ def create_app(
                     robot=doc["robot"],
                     description=doc.get("description", ""),
                     regions=len(doc["regions"]),
-                    max_footsteps=doc.get("max_footsteps", 24),
+                    max_footsteps=doc.get("max_footsteps"),
                 )
             )
         return out

@@ -116,6 +116,7 @@ class StudioBase:
     gui_dl_terrain: Any
     gui_robot: Any
     gui_friction: Any
+    gui_auto_horizon: Any
     gui_horizon: Any
     gui_costs: dict[str, Any]
     gui_solver: Any

@@ -72,7 +72,14 @@ class PanelMixin(StudioBase):
             self.gui_friction = gui.add_number(
                 "Friction mu", s["friction"], min=0.01, max=10.0, step=0.05
             )
-            self.gui_horizon = gui.add_slider("Max footsteps", 1, 240, 1, s["max_footsteps"])
+            auto = s["max_footsteps"] is None  # null: the planner sizes it from the route
+            self.gui_auto_horizon = gui.add_checkbox(
+                "Automatic horizon", auto,
+                hint="max_footsteps null: as many steps as the trunk's route needs",
+            )  # fmt: skip
+            self.gui_horizon = gui.add_slider(
+                "Max footsteps", 1, 240, 1, s["max_footsteps"] or 24, disabled=auto
+            )
             with gui.add_folder("Costs", expand_by_default=False):
                 self.gui_costs = {
                     k: gui.add_number(k, float(v), min=0.0, step=0.01)
@@ -130,7 +137,8 @@ class PanelMixin(StudioBase):
         pairs = [
             (self.gui_robot, s["robot"]),
             (self.gui_friction, s["friction"]),
-            (self.gui_horizon, s["max_footsteps"]),
+            (self.gui_auto_horizon, s["max_footsteps"] is None),
+            (self.gui_horizon, s["max_footsteps"] or self.gui_horizon.value),
             (self.gui_solver, s["solver"]["name"]),
             (self.gui_time_limit, s["solver"]["time_limit_s"]),
             (self.gui_gap, s["solver"]["mip_gap"]),
@@ -142,6 +150,7 @@ class PanelMixin(StudioBase):
         for h, v in pairs:
             if h.value != v:
                 h.value = v
+        self.gui_horizon.disabled = s["max_footsteps"] is None
 
     def _quiet_set(self, handle, value) -> None:
         self._suppress = True

@@ -32,6 +32,7 @@ class ScenarioMixin(StudioBase):
         for h in (
             self.gui_robot,
             self.gui_friction,
+            self.gui_auto_horizon,
             self.gui_horizon,
             self.gui_solver,
             self.gui_time_limit,
@@ -231,7 +232,9 @@ class ScenarioMixin(StudioBase):
         s = copy.deepcopy(self.scenario)
         s["robot"] = self.gui_robot.value
         s["friction"] = float(self.gui_friction.value)
-        s["max_footsteps"] = int(self.gui_horizon.value)
+        auto = bool(self.gui_auto_horizon.value)
+        s["max_footsteps"] = None if auto else int(self.gui_horizon.value)
+        self.gui_horizon.disabled = auto
         for k, h in self.gui_costs.items():
             s["costs"][k] = float(h.value)
         s["solver"].update(

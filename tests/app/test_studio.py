@@ -315,6 +315,23 @@ def test_robot_change_takes_the_new_robots_default_swing(studio):
     assert studio.scenario["motion"]["swing_duration"] == 0.55
 
 
+def test_automatic_horizon_box(studio):
+    """'Automatic horizon' writes max_footsteps null (the planner sizes the horizon from the
+    route) and greys the slider out; unticked, the slider's value is the horizon again."""
+    from types import SimpleNamespace
+    from unittest.mock import MagicMock
+
+    assert studio.scenario["max_footsteps"] is not None  # the built-in sets its own
+    assert not studio.gui_auto_horizon.value and not studio.gui_horizon.disabled
+    studio.gui_auto_horizon.value = True
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["max_footsteps"] is None and studio.gui_horizon.disabled
+    studio.gui_auto_horizon.value = False
+    studio.gui_horizon.value = 40
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["max_footsteps"] == 40 and not studio.gui_horizon.disabled
+
+
 def test_drawn_robot_takes_the_checks_reference_pose(studio):
     studio.show_plan(hand_plan("flat-littledog"))
     assert wait_for(lambda: studio._poses is not None)
