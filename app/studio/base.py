@@ -128,6 +128,9 @@ class StudioBase:
 
     if TYPE_CHECKING:  # what one part calls on another (defined in the part named)
 
+        @property
+        def t(self) -> float: ...  # playback: the studio's own playhead's time [s]
+
         def _notify(  # panel
             self, client, title: str, body: str, color: str = "red", seconds: float | None = 12.0
         ) -> None: ...

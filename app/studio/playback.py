@@ -38,7 +38,7 @@ class PlaybackMixin(StudioBase):
 
     def _playhead_of(self, client) -> Playhead:
         """The playhead of ``client``'s browser; the studio's own for anything else."""
-        view = self.views.get(getattr(client, "client_id", None))
+        view = self.views.get(getattr(client, "client_id", -1))
         return self.playhead if view is None else view.playhead
 
     # the studio's own playback (what the API, the tests and the replay read)

@@ -204,7 +204,7 @@ class Playhead:
                 if self.gui_time.value != round(self.t, 2):
                     self._quiet_set(self.gui_time, round(self.t, 2))
             self.plots.update(self.t)
-            view = st.views.get(getattr(self.client, "client_id", None))
+            view = st.views.get(getattr(self.client, "client_id", -1))
             if view is not None:
                 view.follow(self.robot_base())
 

@@ -150,7 +150,7 @@ class TerrainEditMixin(StudioBase):
 
     def _selection_of(self, client) -> Selection:
         """The selection of ``client``'s browser; the studio's own for anything else."""
-        view = self.views.get(getattr(client, "client_id", None))
+        view = self.views.get(getattr(client, "client_id", -1))
         return self.selection if view is None else view.selection
 
     def _select(self, index: int | None) -> None:
