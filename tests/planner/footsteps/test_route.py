@@ -26,6 +26,9 @@ from robots.frames import rot2
 from terrains import scenarios
 from tests.planner.plan_checks import check_plan
 
+#: random detours planned in the suite (seeds 1-12 all reached the goal, 2026-12-17)
+SEEDS = [1, 2]
+
 
 def rect(x0, x1, y0, y1, z=0.0):
     return {"vertices": [[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]]}
@@ -150,4 +153,29 @@ def test_builtin_terrain_without_settings_reaches_the_goal(name):
     assert res.extras["horizon"] == "auto" and res.extras["route"]["straight"] is True
     assert res.extras["max_footsteps"] >= scenarios.load(name)["max_footsteps"] * 0.9
     assert res.extras["goal_distance_m"] <= FootstepParams().goal_tolerance
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_random_detours_reach_the_goal(seed):
+    """Detours drawn at random (hole length, bridge width and side, goal yaw), no horizon or
+    solver settings: every walk ends at the goal and passes the stage-1 checks."""
+    rng = np.random.default_rng(seed)
+    hole = rng.uniform(0.6, 0.9)  # [m] along x
+    width = rng.uniform(0.45, 0.6)  # [m] the bridge
+    side = rng.choice([-1.0, 1.0])
+    x1 = 0.6 + hole
+    bridge = (-1.0, -1.0 + width) if side < 0 else (1.0 - width, 1.0)
+    sc = Scenario.model_validate({
+        "name": f"detour-{seed}", "robot": "littledog",
+        "regions": [rect(-0.4, 0.6, -1.0, 1.0), rect(0.6, x1, *bridge),
+                    rect(x1, x1 + 1.0, -1.0, 1.0)],
+        "start": {"xy": [0.0, 0.0], "yaw": 0.0},
+        "goal": {"xy": [x1 + 0.5, 0.0], "yaw": float(rng.uniform(-0.5, 0.5))},
+    })  # fmt: skip
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    res = plan_footsteps(sc, robot, regions)
+    assert res.extras["goal_distance_m"] <= FootstepParams().goal_tolerance, res.message
+    assert res.extras["route"]["straight"] is False
     assert check_plan(res.footsteps, sc, robot, regions) == []
