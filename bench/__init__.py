@@ -16,6 +16,7 @@ SECTIONS = (
     "footsteps",
     "anytime",
     "scip",
+    "route",
     "polish",
     "motion",
     "studio",
