@@ -85,6 +85,9 @@ class StudioBase:
     gui_title: Any
     gui_undo: Any
     gui_redo: Any
+    cmd_undo: Any  # keyboard shortcuts (viser commands): Ctrl+Z, Ctrl+Shift+Z, Esc
+    cmd_redo: Any
+    cmd_escape: Any
     gui_pose_boxes: dict[tuple[str, str], Any]  # ("start" | "goal", "x" | "y" | "yaw")
     gui_pose_check: Any  # which stance is off the regions
     gui_playback_folder: Any  # the shared folders each view adds its own widgets to

@@ -34,6 +34,21 @@ class PanelMixin(StudioBase):
         self.gui_redo = gui.add_button(
             "Redo", icon=viser.Icon.ARROW_FORWARD_UP, disabled=True, hint="Redo what was undone"
         )
+        # keyboard shortcuts (viser's command palette, Ctrl+K; not while typing in a box);
+        # space and Delete are each browser's own (app/studio/playhead.py, selection.py)
+        self.cmd_undo = gui.add_command(
+            "Undo", hotkey="Z", modifier="cmd/ctrl", icon=viser.Icon.ARROW_BACK_UP, disabled=True
+        )
+        self.cmd_redo = gui.add_command(
+            "Redo",
+            hotkey="Z",
+            modifier="cmd/ctrl+shift",
+            icon=viser.Icon.ARROW_FORWARD_UP,
+            disabled=True,
+        )
+        self.cmd_escape = gui.add_command(
+            "Discard the drawing / stop growing", hotkey="escape", icon=viser.Icon.X
+        )
         with gui.add_folder("Scenario"):
             first = () if self._uploaded is None else (self._uploaded[0],)
             self.gui_scenario = gui.add_dropdown(

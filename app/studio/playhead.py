@@ -76,6 +76,11 @@ class Playhead:
         with studio.gui_plots_folder:
             self.plots = Plots(gui, shown=shown)
         self._suppress = False
+        if self.own_scope:  # space plays or pauses this browser (not while typing in a box)
+            self.cmd_play = gui.add_command(
+                "Play / pause", hotkey="space", icon=viser.Icon.PLAYER_PLAY
+            )
+            self.cmd_play.on_trigger(self._on_play)
         self.gui_play.on_click(self._on_play)
         self.gui_time.on_update(self._on_time)
         self.gui_speed.on_update(self._on_speed)

@@ -25,6 +25,8 @@ class ScenarioMixin(StudioBase):
         self.gui_scenario.on_update(self._on_pick_scenario)
         self.gui_undo.on_click(lambda ev: self.undo(ev.client))
         self.gui_redo.on_click(lambda ev: self.redo(ev.client))
+        self.cmd_undo.on_trigger(lambda ev: self.undo(ev.client))
+        self.cmd_redo.on_trigger(lambda ev: self.redo(ev.client))
         self.gui_upload.on_upload(self._on_upload)
         self.gui_dl_scenario.on_click(self._on_download_scenario)
         self.gui_dl_plan.on_click(self._on_download_plan)
@@ -122,15 +124,17 @@ class ScenarioMixin(StudioBase):
     def _sync_history_gui(self) -> None:
         """Undo and Redo say what they would do, and are enabled only when they can."""
         h = self.history
-        for button, verb, what in (
-            (self.gui_undo, "Undo", h.undo_what()),
-            (self.gui_redo, "Redo", h.redo_what()),
+        for button, cmd, verb, what in (
+            (self.gui_undo, self.cmd_undo, "Undo", h.undo_what()),
+            (self.gui_redo, self.cmd_redo, "Redo", h.redo_what()),
         ):
             label = verb if what is None else f"{verb} {what}"
             if button.label != label:
                 button.label = label
+                cmd.label = label
             if button.disabled != (what is None):
                 button.disabled = what is None
+                cmd.disabled = what is None
 
     def _on_pick_scenario(self, ev) -> None:
         if ev.client is None:

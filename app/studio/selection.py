@@ -61,6 +61,12 @@ class Selection:
         self.gui_tilt_y.on_update(self._on_pose)
         self.gui_mu.on_update(self._on_mu)
         self.gui_delete.on_click(lambda ev: self.delete(ev.client))
+        self.cmd_delete = None
+        if shown:  # the Delete key removes this browser's selected region
+            self.cmd_delete = gui.add_command(
+                "Delete the selected region", hotkey="delete", icon=viser.Icon.TRASH, disabled=True
+            )
+            self.cmd_delete.on_trigger(lambda ev: self.delete(ev.client))
 
     def _quiet_set(self, handle, value) -> None:
         self._suppress = True
@@ -82,7 +88,8 @@ class Selection:
         self.gizmos = []
         self.target.scene.remove_by_name("/edit")
         editable = index is not None
-        for h in (self.gui_height, self.gui_tilt_x, self.gui_tilt_y, self.gui_mu, self.gui_delete):
+        buttons = (self.gui_height, self.gui_tilt_x, self.gui_tilt_y, self.gui_mu, self.gui_delete)
+        for h in buttons + (() if self.cmd_delete is None else (self.cmd_delete,)):
             if h.disabled != (not editable):
                 h.disabled = not editable
         if not editable:

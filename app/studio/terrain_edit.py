@@ -24,6 +24,7 @@ class TerrainEditMixin(StudioBase):
         self.gui_draw.on_click(self._on_draw)
         self.gui_finish.on_click(self._on_finish)
         self.gui_abort.on_click(self._on_abort)
+        self.cmd_escape.on_trigger(lambda ev: self.escape())
         self.server.scene.on_click()(self._on_scene_click)
 
     # ===================================================================== terrain editing
@@ -113,6 +114,14 @@ class TerrainEditMixin(StudioBase):
     def _on_abort(self, ev) -> None:
         with self._lock:
             self._stop_drawing()
+
+    def escape(self) -> None:
+        """Esc: the polygon being drawn is discarded, growing stops."""
+        with self._lock:
+            if self.drawing is not None:
+                self._stop_drawing()
+            if self.growing:
+                self.stop_growing()
 
     def _on_finish(self, ev) -> None:
         self.finish_drawing(ev.client)

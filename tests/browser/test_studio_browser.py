@@ -161,6 +161,10 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     page.get_by_role("button", name="Redo", exact=True).wait_for(timeout=WAIT_MS)
     assert page.get_by_role("button", name="Redo", exact=True).is_disabled()
     assert len(studio.scenario["regions"]) == n + 1
+    page.keyboard.press("Control+z")  # the same by the keyboard
+    page.wait_for_function(f"() => !({NODES})().includes('/terrain/region_{n}')", timeout=WAIT_MS)
+    page.keyboard.press("Control+Shift+z")
+    wait_nodes(page, f"/terrain/region_{n}")
     # the goal's numeric boxes: a typed x moves the goal gizmo; one off the regions is refused
     page.get_by_text("Start & goal", exact=True).first.click()
     goal_x = page.get_by_label("Goal x [m]", exact=True)
@@ -519,6 +523,20 @@ def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
     click_button(b, "Pause")
     assert va.playhead.t == pytest.approx(studio.timeline.duration, abs=0.01)
     assert not va.playhead.playing and robot_x(a) > xa + 0.05
+    # space plays and pauses b (its Play button still has the focus: one toggle, not two)
+    t_b = vb.playhead.t
+    b.keyboard.press(" ")
+    b.get_by_role("button", name="Pause", exact=True).wait_for(timeout=WAIT_MS)
+    assert vb.playhead.playing and not va.playhead.playing
+    b.keyboard.press(" ")
+    b.get_by_role("button", name="Play", exact=True).wait_for(timeout=WAIT_MS)
+    assert not vb.playhead.playing and vb.playhead.t != t_b  # it played (it may have looped)
+    # Delete removes a's selected region (the document's: b's page loses it too)
+    n = len(studio.scenario["regions"])
+    a.keyboard.press("Delete")
+    b.wait_for_function(f"() => !({NODES})().includes('/terrain/region_{n - 1}')", timeout=WAIT_MS)
+    assert len(studio.scenario["regions"]) == n - 1 and va.selection.selected is None
+    assert edit_nodes(a) == []
     a.close()
     b.close()
 
