@@ -11,12 +11,13 @@ and job in the shared scene and panel. What a browser chooses to look at is its 
 
 :class:`Studio` is a façade over one part per concern (docs/studio.md): ``panel``,
 ``scenario_io`` (with ``history``: undo / redo), ``terrain_edit`` (with ``selection``),
-``poses`` (start and goal), ``terrain_file``, ``layers``, ``robot``, ``plots``, ``playback``
-(with ``playhead``), ``jobs``, ``replay``, ``view``. The geometry, colours and playback are pure
-functions in :mod:`app.studio_scene` and :mod:`app.studio_timeline`; the drawn robot takes the
-MuJoCo check's reference pose (:func:`app.studio_timeline.reference_poses`, computed in the
-background when a plan arrives) and, until it is there, the check's leg IK
-(:class:`robots.ik.LegIK`) of the played feet; the parts only wire them to viser.
+``poses`` (start and goal), ``readout`` (click read-outs), ``terrain_file``, ``layers``,
+``robot``, ``plots``, ``playback`` (with ``playhead``), ``jobs``, ``replay``, ``view``. The
+geometry, colours and playback are pure functions in :mod:`app.studio_scene` and
+:mod:`app.studio_timeline`; the drawn robot takes the MuJoCo check's reference pose
+(:func:`app.studio_timeline.reference_poses`, computed in the background when a plan arrives)
+and, until it is there, the check's leg IK (:class:`robots.ik.LegIK`) of the played feet;
+the parts only wire them to viser.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ from app.studio.playback import (
 from app.studio.playhead import Playhead
 from app.studio.plots import PLOT_HZ, Plots, _with_cursor
 from app.studio.poses import PosesMixin
+from app.studio.readout import ReadoutMixin
 from app.studio.replay import EDIT_NODES, ReplayMixin
 from app.studio.robot import DrawnRobot, RobotMixin
 from app.studio.scenario_io import ScenarioMixin, _download
@@ -81,6 +83,7 @@ class Studio(
     ScenarioMixin,
     TerrainEditMixin,
     PosesMixin,
+    ReadoutMixin,
     TerrainFileMixin,
     LayersMixin,
     RobotMixin,

@@ -162,6 +162,8 @@ class StudioBase:
         def _stop_drawing(self) -> None: ...  # terrain_edit
         def _on_region_click(self, ev, index: int) -> None: ...  # terrain_edit
         def _on_start_goal(self, ev, which: str) -> None: ...  # poses
+        def _on_foothold_click(self, ev, leg: str) -> None: ...  # readout
+        def _region_readout(self, client, index: int) -> None: ...  # readout
         def _build_terrain_file_gui(self, gui) -> None: ...  # terrain_file
         def _sync_surface(self) -> None: ...  # terrain_file
         def slope_coloured(self) -> bool: ...  # terrain_file
@@ -180,6 +182,7 @@ class StudioBase:
         def set_time(self, t: float) -> None: ...  # playback
         def _playheads(self) -> list[Playhead]: ...  # playback
         def _set_playing(self, playing: bool) -> None: ...  # playback
+        def _playhead_of(self, client) -> Playhead: ...  # playback
         def _sync_time_slider(self) -> None: ...  # playback
         def _update_status(self) -> None: ...  # jobs
         def request_check(self, client=None) -> str | None: ...  # jobs

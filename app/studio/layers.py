@@ -167,7 +167,7 @@ class LayersMixin(StudioBase):
             for i, leg in enumerate(tl.legs):
                 pts = np.array([s["position"] for s in steps if s["leg"] == leg], float)
                 if len(pts):
-                    scene.add_batched_meshes_simple(
+                    h = scene.add_batched_meshes_simple(
                         f"/plan/footholds/{leg}",
                         disc_v,
                         disc_f,
@@ -175,6 +175,7 @@ class LayersMixin(StudioBase):
                         batched_positions=pts + [0, 0, 0.002],
                         batched_colors=geo.leg_color(i),
                     )
+                    h.on_click(lambda ev, leg=leg: self._on_foothold_click(ev, leg))
             moved = np.array([s["position"] for s in steps if s["phase"] > 0], float)
             for k in geo.thin_labels(moved, LABEL_SPACING):  # step k + 1: numbered from 1
                 scene.add_label(

@@ -187,6 +187,7 @@ class TerrainEditMixin(StudioBase):
             if self.drawing is not None or self.growing:
                 return  # the scene-level click adds the vertex or grows a region
             self._selection_of(ev.client).select(index)
+            self._region_readout(ev.client, index)
 
     def _edit_copy(self) -> dict:
         """A copy of the scenario document to edit (then ``_set_scenario``)."""

@@ -36,6 +36,7 @@ from app.studio.layers import (
     ZMP_COM_COLOR,
 )
 from app.studio.playhead import OWN_ROOTS, Playhead
+from app.studio.readout import PICK_HINT
 from app.studio.selection import Selection
 from app.studio.surface import SLOPE_TICKS, SURFACE_COLOR, slope_color
 
@@ -93,6 +94,7 @@ class ClientView:
         self._last_follow = 0.0
         gui = client.gui
         with gui.add_folder("View", order=order):
+            self.gui_pick = gui.add_markdown(PICK_HINT)  # the last click's read-out
             self.gui_frame = gui.add_button("Frame the walk", icon=viser.Icon.FOCUS_CENTERED)
             self.gui_top = gui.add_button("Top view", icon=viser.Icon.MAP_2)
             self.gui_follow = gui.add_checkbox("Follow the robot", False)

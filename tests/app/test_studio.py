@@ -703,3 +703,23 @@ def test_start_and_goal_boxes_follow_the_gizmos_and_refuse_a_stance_off_the_regi
     assert title == "Goal refused" and body.startswith("goal x: feet LF at (49.94, 0.20), RF")
     assert "goal x: feet" in studio.gui_pose_check.content
     assert studio.undo() and studio.scenario["goal"]["yaw"] == pytest.approx(0.5)  # the typed one
+
+
+def test_a_click_reads_out_a_foothold_or_a_region_in_the_clicking_browser(studio, two_views):
+    a, b = two_views
+    studio.show_plan(hand_plan("flat-littledog"))
+    steps = studio.plan["footsteps"]
+    i = next(k for k, s in enumerate(steps) if s["phase"] == 1)
+    p = np.asarray(steps[i]["position"])
+
+    class Click:
+        client = a.client
+        ray_origin = tuple(p + [0.0, 0.0, 1.0])
+        ray_direction = (0.0, 0.0, -1.0)
+
+    studio._on_foothold_click(Click(), steps[i]["leg"])
+    assert a.gui_pick.content.startswith(f"step **1** (phase 1), leg **{steps[i]['leg']}**")
+    assert b.gui_pick.content.startswith("Click a foothold")  # b's read-out did not move
+    studio._on_region_click(Ev(b.client), 0)
+    assert b.gui_pick.content.startswith("region **0**: μ ")
+    assert a.gui_pick.content.startswith("step **1**")
