@@ -54,6 +54,10 @@ WARM_START = True
 #: chunks close in under 10 s, so 30 s keeps their search (and fingerprints) as it is [s]
 FAST_SEARCH_S = 30.0
 
+#: an MIQP given less than this with a first answer to fall back on is not started [s]
+#: (measured: SCIP with 0.05-0.25 s found no incumbent on a hexapod chunk)
+MIN_MIQP_S = 1.0
+
 #: the automatic horizon's ceiling [steps]: above the 240 a scenario may ask for, since the
 #: chunks plan a long walk piece by piece (a 4.3 m stone field needs ~200 LittleDog steps)
 AUTO_MAX_FOOTSTEPS = 1000
@@ -287,8 +291,11 @@ def plan_footsteps(
     incumbents: list[dict] = []
     if strategy == "anytime":
         # pass 1: the whole walk from first answers (no branching), a plan in a few QPs
+        t1 = time.perf_counter()
         first = walk.run(exact=False, deadline=deadline)
         if first.complete:
+            walk.first_chunks = first.chunks
+            walk.first_chunk_s = (time.perf_counter() - t1) / max(first.chunks, 1)
             t = time.perf_counter() - t_start
             first.result_extras["first_solution_s"] = t
             incumbents.append({"t": round(t, 4), "objective": first.objective, "gap": None})
@@ -357,6 +364,7 @@ class _Pass:
         self.chunk_log: list[dict] = []
         self.limits: list[str] = []
         self.result_extras: dict = {}
+        self.late = False  # the stage's time ran out during this pass (first answers since)
         self.complete = False  # every chunk planned (the walk ends at the goal or the horizon)
         self.fatal: str | None = None
         self.problem = None
@@ -449,6 +457,8 @@ class _Walk:
         self.route: Route | None = route
         self.yaw_range: tuple[float, float] = yaw_range
         self.notes: list[str] = []  # said in the plan's message (e.g. why there is no route)
+        self.first_chunks = 0  # chunks of pass 1's complete plan (0: none)
+        self.first_chunk_s = 0.0  # [s] pass 1's wall time per chunk
 
     def chunk_spec(self, stance, stance_reg, yaw: float, N: int) -> _Chunk:
         """The chunk of ``N`` steps from ``stance``: aimed at the goal where it is in sight of
@@ -530,12 +540,23 @@ class _Walk:
         # limit depends on the time spent, but SCIP's search does not depend on its limit
         # until it is reached (then stats.stopped_by says so)
         chunks_left = math.ceil((N_total - acc.used) / self.chunk)
-        remaining = deadline - time.perf_counter()
+        if self.first_chunks:  # pass 1 walked to the end: as many chunks as it took (an
+            # automatic horizon is longer than the walk, so the horizon would over-count)
+            chunks_left = min(chunks_left, max(1, self.first_chunks - acc.chunks))
+        # the time the chunks after this one need for their first answers if the MIQPs stop
+        # here (pass 1's chunk count and time per chunk), kept back so the stage ends near
+        # its limit; without it a long walk overran by the tail's first answers (a 204-step
+        # hexapod detour: 36.6 s for a 30 s limit)
+        reserve = max(0, self.first_chunks - acc.chunks - 1) * self.first_chunk_s
+        remaining = deadline - time.perf_counter() - reserve
         # with a first answer to fall back on, the deadline is the stage's wall time; without
         # one, a chunk gets at least 2 s (a plan needs every chunk)
         left = max(min(remaining, 2 * remaining / chunks_left), 0.0 if fa else 2.0)
         t0 = time.perf_counter()
-        late = fa is not None and remaining <= 0.5  # past the stage's limit: no MIQP
+        # past the stage's limit (or too little of it left for an MIQP to find anything):
+        # this and every later chunk of the pass keep their first answers
+        late = fa is not None and (acc.late or remaining <= 0.5 or left < MIN_MIQP_S)
+        acc.late = late
         if late:
             out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
                                None, limit="timelimit")  # fmt: skip
