@@ -45,9 +45,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         atomic_write_text(args.fingerprint, dumps(fingerprint(result)))
     n_steps = sum(1 for f in result.footsteps if f.phase > 0)
     goal = result.stats.goal_error_m
+    route = result.stats.route or {}
+    detour = (
+        f", around a {route['length_m']:.2f} m route ({len(route.get('path', [])) - 2} way points)"
+        if route and not route.get("straight", True)
+        else ""
+    )
     print(
         f"{out}: {result.status}, {n_steps} steps"
         + ("" if goal is None else f", {goal:.3f} m from the goal")
+        + detour
         + f", footsteps {result.stats.footstep_solve_s:.2f} s, "
         f"motion {result.stats.motion_solve_s:.2f} s"
         + (f" — {result.message}" if result.message else "")

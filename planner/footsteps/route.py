@@ -114,7 +114,18 @@ class Route:
         return {"length_m": round(self.length_m, 4), "cycles": round(self.cycles, 2),
                 "straight": self.straight(), "waypoints": len(self.xy),
                 "resolution_m": round(self.space.resolution, 4),
-                "build_s": round(self.build_time_s, 4)}  # fmt: skip
+                "build_s": round(self.build_time_s, 4), "path": self.path()}  # fmt: skip
+
+    def path(self) -> list[list[float]]:
+        """The route as a short polyline ``[[x, y, yaw], ...]`` [m, rad]: the lattice path
+        with the points dropped that lie within a cell of the line through their neighbours
+        (shapely's Douglas-Peucker), each kept point with the route's yaw there."""
+        line = shapely.LineString(self.xy)
+        keep = shapely.simplify(line, self.space.resolution, preserve_topology=False)
+        pts = np.asarray(keep.coords)
+        idx = [int(np.argmin(np.linalg.norm(self.xy - p, axis=1))) for p in pts]
+        return [[round(float(self.xy[i, 0]), 4), round(float(self.xy[i, 1]), 4),
+                 round(float(self.yaw[i]), 4)] for i in idx]  # fmt: skip
 
     def straight(self) -> bool:
         """The goal is in sight from the start (every chunk then aims at the goal)."""

@@ -61,6 +61,9 @@ def test_route_takes_the_bridge():
     # over the hole the trunk is beside the bridge's edge (y = -0.45), not on the line y = 0
     assert over_hole[:, 1].max() < -0.2
     assert route.length_m > 2.2  # longer than the straight 2 m
+    path = np.array(route.path())  # the polyline the plan's stats carry
+    assert np.allclose(path[0, :2], sc.start.xy) and np.allclose(path[-1, :2], sc.goal.xy)
+    assert 3 <= len(path) < len(route.xy) and path[:, 1].min() < -0.2
     # a chunk starting at the start aims at a way point, not at the goal
     xy, _yaw, final = route.target(np.array(sc.start.xy), sc.start.yaw)
     assert not final and xy[1] < -0.1
