@@ -128,6 +128,8 @@ class Playhead:
         if tl is not self.timeline:
             self.timeline = tl
             self.t = 0.0
+            if self.own_scope:  # a read-out of the old plan's foothold goes with it
+                self.target.scene.remove_by_name("/pick")
             if self.playing:
                 self.set_playing(False)
             if tl is None:

@@ -1,6 +1,6 @@
 """Click read-outs: a foothold's step, leg, region, touch-down time and force now; a region's
 μ, height, tilt and area. The texts are pure functions; the clicking browser's View folder
-shows them (``ClientView.gui_pick``)."""
+shows them (``ClientView.gui_pick``), their first line a label at the click in its own scene."""
 
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from app.studio.base import StudioBase
 
 #: a swing's touch-down point counts as a foothold's when this close to it [m]
 SAME_POINT_M = 0.02
+#: the clicking browser's own label of its read-out (client.scene)
+PICK_LABEL = "/pick"
 #: the read-out's first words before anything was clicked
 PICK_HINT = "Click a foothold or a region for its read-out."
 
@@ -87,11 +89,22 @@ class ReadoutMixin(StudioBase):
 
     last_readout: str = ""  # the last read-out made (any browser's, or the API's)
 
-    def _show_readout(self, client, text: str) -> None:
+    def _show_readout(self, client, text: str, at=None) -> None:
+        """The whole read-out in the browser's View folder, its first line as a label in its
+        own scene at ``at`` [m] (where the user clicked, as a tooltip)."""
         self.last_readout = text
         view = self.views.get(getattr(client, "client_id", -1))
-        if view is not None and view.gui_pick.content != text:
+        if view is None:
+            return
+        if view.gui_pick.content != text:
             view.gui_pick.content = text
+        if at is not None:
+            view.client.scene.add_label(
+                PICK_LABEL,
+                text.split("  \n")[0].replace("**", ""),
+                position=tuple(float(v) for v in np.asarray(at, float) + [0.0, 0.0, 0.04]),
+                font_screen_scale=0.8,
+            )
 
     def _on_foothold_click(self, ev, leg: str) -> None:
         with self._lock:
@@ -104,10 +117,12 @@ class ReadoutMixin(StudioBase):
             pts = [plan["footsteps"][i]["position"] for i in idx]
             k, _ = nearest_to_ray(pts, ev.ray_origin, ev.ray_direction)
             t_now = self._playhead_of(ev.client).t
-            self._show_readout(ev.client, foothold_readout(plan, tl, idx[k], t_now))
+            text = foothold_readout(plan, tl, idx[k], t_now)
+            self._show_readout(ev.client, text, at=pts[k])
 
     def _region_readout(self, client, index: int) -> None:
         regions = self.scenario["regions"]
         if 0 <= index < len(regions):
             text = region_readout(index, regions[index], self.scenario["friction"])
-            self._show_readout(client, text)
+            centre = np.asarray(regions[index]["vertices"], float).mean(axis=0)
+            self._show_readout(client, text, at=centre)

@@ -720,6 +720,8 @@ def test_a_click_reads_out_a_foothold_or_a_region_in_the_clicking_browser(studio
     studio._on_foothold_click(Click(), steps[i]["leg"])
     assert a.gui_pick.content.startswith(f"step **1** (phase 1), leg **{steps[i]['leg']}**")
     assert b.gui_pick.content.startswith("Click a foothold")  # b's read-out did not move
+    assert a.client.scene.get_handle_by_name("/pick") is not None  # a label at the foothold
+    assert b.client.scene.get_handle_by_name("/pick") is None
     studio._on_region_click(Ev(b.client), 0)
     assert b.gui_pick.content.startswith("region **0**: μ ")
     assert a.gui_pick.content.startswith("step **1**")

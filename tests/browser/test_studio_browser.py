@@ -537,8 +537,40 @@ def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
     b.wait_for_function(f"() => !({NODES})().includes('/terrain/region_{n - 1}')", timeout=WAIT_MS)
     assert len(studio.scenario["regions"]) == n - 1 and va.selection.selected is None
     assert edit_nodes(a) == []
+    # a click on a foothold in b reads it out in b (its View folder and a label there)
+    steps = studio.plan["footsteps"]
+    i = [k for k, s in enumerate(steps) if s["leg"] == "LF"][-1]
+    number = sum(1 for s in steps[: i + 1] if s["phase"] > 0)
+    p = steps[i]["position"]
+    b.mouse.click(*screen_xy(b, "/plan/footholds/LF", [p[0], p[1], p[2] + 0.002]))
+    b.get_by_text(f"step {number} (phase {steps[i]['phase']}), leg LF").first.wait_for(
+        timeout=WAIT_MS
+    )
+    wait_nodes(b, "/pick")
+    assert "/pick" not in a.evaluate(NODES)
+    assert a.get_by_text("Click a foothold or a region").count() == 1  # a's did not move
     a.close()
     b.close()
+
+
+#: the screen point [px] where the page draws point ``p`` [m] of node ``name`` (its three.js
+#: object's world matrix, the camera's view and projection)
+PROJECT = """([name, p]) => {
+  const m = window.__viserMutable, o = m.nodeRefFromName[name], cam = m.camera;
+  o.updateWorldMatrix(true, false);
+  cam.updateMatrixWorld();
+  const mul = (e, v) => [0, 1, 2, 3].map(
+    (r) => e[r] * v[0] + e[4 + r] * v[1] + e[8 + r] * v[2] + e[12 + r] * v[3]);
+  const w = mul(o.matrixWorld.elements, [p[0], p[1], p[2], 1]);
+  const c = mul(cam.projectionMatrix.elements, mul(cam.matrixWorldInverse.elements, w));
+  const r = m.canvas.getBoundingClientRect();
+  return [r.left + (c[0] / c[3] + 1) / 2 * r.width, r.top + (1 - c[1] / c[3]) / 2 * r.height];
+}"""
+
+
+def screen_xy(page, name: str, p) -> tuple[float, float]:
+    x, y = page.evaluate(PROJECT, [name, list(p)])
+    return float(x), float(y)
 
 
 def time_slider(page):
