@@ -129,6 +129,29 @@ def stairs(
     return regions
 
 
+def detour(
+    *,
+    hole: float = 0.8,
+    bridge: float = 0.55,
+    side: float = -1.0,
+    width: float = 2.0,
+    scale: float = 1.0,
+) -> list[Region]:
+    """A hole across the straight walk and a bridge beside it (scaled): a start slab from
+    x = -0.4 to 0.6, the hole ``hole`` long with the bridge ``bridge`` wide along its
+    ``side`` (-1 right, +1 left) edge, and an end slab 1 m long; the slabs ``width`` wide. The
+    goal straight ahead is reached only around the hole (planner/footsteps/route.py)."""
+    s = scale
+    x1 = 0.6 + hole
+    y0, y1 = -0.5 * width, 0.5 * width
+    by = (y0, y0 + bridge) if side < 0 else (y1 - bridge, y1)
+    return [
+        rectangle(-0.4 * s, 0.6 * s, y0 * s, y1 * s),
+        rectangle(0.6 * s, x1 * s, by[0] * s, by[1] * s),
+        rectangle(x1 * s, (x1 + 1.0) * s, y0 * s, y1 * s),
+    ]
+
+
 def gaps(*, gap: float = 0.08, pads: int = 5, pad: float = 0.3, scale: float = 1.0) -> list[Region]:
     """Flat pads of length ``pad`` separated by gaps of ``gap`` (scaled)."""
     s = scale

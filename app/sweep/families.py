@@ -43,6 +43,9 @@ class Family:
     build: Callable[[dict[str, float], float, int], tuple[list[dict], float]]
     doc: str = ""
     goal_yaw: float = 0.0
+    # the case's horizon: the built-in's scaled with the goal distance, or automatic (null,
+    # sized from the trunk's route) where the walk is longer than the straight line
+    auto_horizon: bool = False
 
 
 def _flat(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
@@ -77,6 +80,12 @@ def _stairs(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], floa
     steps = int(round(p["steps"]))
     regions = builders.stairs(steps=steps, rise=p["rise"], run=p["run"], scale=s)
     return regions, 0.4 + steps * p["run"] + 0.6
+
+
+def _detour(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+    side = -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0  # the bridge's
+    regions = builders.detour(hole=p["hole"], bridge=p["bridge"], side=side, scale=s)
+    return regions, 0.6 + p["hole"] + 0.5
 
 
 def _tilted(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
@@ -147,6 +156,18 @@ FAMILIES: dict[str, Family] = {
         build=_tilted,
         doc="two tilted blocks between flat ground (terrains.builders.tilted_blocks)",
     ),
+    "detour": Family(
+        scene="flat",
+        params={
+            "hole": Param(0.8, 0.3, 1.5, "length of the hole across the straight walk [m]"),
+            "bridge": Param(0.55, 0.3, 1.0, "width of the bridge beside it [m]"),
+        },
+        difficulty="hole",
+        build=_detour,
+        doc="a hole across the straight walk, a bridge beside it on a random side "
+        "(terrains.builders.detour)",
+        auto_horizon=True,
+    ),
 }
 
 #: every family parameter name (the results table has one column per name, ``p_<name>``)
@@ -184,6 +205,6 @@ def scenario_for(
         + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
         regions=regions,
         goal={"xy": [goal_x * s, 0.0], "yaw": fam.goal_yaw},
-        max_footsteps=int(min(240, max(legs, steps))),
+        max_footsteps=None if fam.auto_horizon else int(min(240, max(legs, steps))),
     )
     return base

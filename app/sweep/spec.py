@@ -76,7 +76,7 @@ class Perturbation(_Strict):
 class FamilySpec(Perturbation):
     """``count`` terrains of one family, each parameter a number or a range ``[lo, hi]``."""
 
-    family: Literal["flat", "stepping_stones", "gaps", "rough", "stairs", "tilted_blocks"]
+    family: Literal["flat", "stepping_stones", "gaps", "rough", "stairs", "tilted_blocks", "detour"]
     count: Annotated[int, Field(ge=1, le=MAX_CASES)] = 1
     params: dict[str, Value] = {}
 
