@@ -494,9 +494,10 @@ def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
     # selection and playback time are each browser's own too (the document stays shared)
     va, vb = views  # in the order they connected: a first
     assert va.client is not vb.client
-    with studio._lock:  # a selects region 2, as a click on it does (test_studio: the routing)
-        va.selection.select(2)
-    wait_nodes(a, "/edit/move", "/edit/vertex_0")
+    centre = np.mean(studio.scenario["regions"][2]["vertices"], axis=0)
+    a.mouse.click(*screen_xy(a, "/terrain/region_2", centre))  # a clicks region 2
+    wait_nodes(a, "/edit/move", "/edit/vertex_0", "/pick")  # gizmos and read-out label in a
+    assert "/pick" not in b.evaluate(NODES)
     a.get_by_text("region 2, 4 corners").first.wait_for(timeout=WAIT_MS)
     assert edit_nodes(b) == [] and b.get_by_text("region 2, 4 corners").count() == 0
     assert vb.selection.selected is None and studio.selection.selected is None
@@ -547,8 +548,8 @@ def test_two_browsers_keep_their_own_layers_and_camera(browser, studio):
         timeout=WAIT_MS
     )
     wait_nodes(b, "/pick")
-    assert "/pick" not in a.evaluate(NODES)
-    assert a.get_by_text("Click a foothold or a region").count() == 1  # a's did not move
+    assert vb.gui_pick.content.startswith(f"step **{number}**")
+    assert va.gui_pick.content.startswith("region **2**: μ ")  # a's: its click on region 2
     a.close()
     b.close()
 
