@@ -88,10 +88,14 @@ class FreeSpace:
         ``yaw_b``) is free, sampled every half cell."""
         a, b = np.asarray(a, float), np.asarray(b, float)
         n = max(2, int(math.ceil(float(np.linalg.norm(b - a)) / (0.5 * self.resolution))) + 1)
-        return all(
-            self.is_free(a + s * (b - a), yaw_a + s * (yaw_b - yaw_a))
-            for s in np.linspace(0.0, 1.0, n)
-        )
+        s = np.linspace(0.0, 1.0, n)
+        q = np.rint((a + s[:, None] * (b - a) - self.origin) / self.resolution).astype(int)
+        J, ny, nx = self.free.shape
+        if q.min() < 0 or (q[:, 0] >= nx).any() or (q[:, 1] >= ny).any():
+            return False
+        step = self.yaws[1] - self.yaws[0] if J > 1 else 1.0
+        j = np.clip(np.rint((yaw_a + s * (yaw_b - yaw_a) - self.yaws[0]) / step), 0, J - 1)
+        return bool(self.free[j.astype(int), q[:, 1], q[:, 0]].all())
 
 
 @dataclass
