@@ -138,8 +138,9 @@ class Sweep(_Strict):
     motions: Annotated[list[Literal["cwc", "zmp"]], Field(min_length=1)] = ["cwc", "zmp"]
     check: CheckSpec = CheckSpec()
     limits: Limits = Limits()
-    # stage 1's horizon of every case; null: the family's (the scene's, scaled with the goal)
-    max_footsteps: Annotated[int, Field(ge=1, le=240)] | None = None
+    # stage 1's horizon of every case; null: the family's (the scene's, scaled with the goal);
+    # "auto": the planner's automatic horizon (sized from the trunk's route)
+    max_footsteps: Annotated[int, Field(ge=1, le=240)] | Literal["auto"] | None = None
 
     @field_validator("robots")
     @classmethod
@@ -221,7 +222,9 @@ def _perturb(doc: dict, mu_scale: float) -> dict:
 
 
 def _apply_limits(doc: dict, spec: Sweep) -> dict:
-    if spec.max_footsteps is not None:
+    if spec.max_footsteps == "auto":
+        doc["max_footsteps"] = None
+    elif spec.max_footsteps is not None:
         doc["max_footsteps"] = spec.max_footsteps
     if spec.limits.plan_time_s is not None:
         doc.setdefault("solver", {})["time_limit_s"] = spec.limits.plan_time_s
