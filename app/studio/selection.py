@@ -136,7 +136,8 @@ class Selection:
             self.select(self.selected)
 
     def region_deleted(self, index: int) -> None:
-        """Region ``index`` went (any view's Delete): a later one keeps its selection."""
+        """Region ``index`` is going (another view's Delete): this view's region, if later,
+        keeps its selection under its new index (the redraw that follows reselects it)."""
         if self.selected is None:
             return
         if self.selected == index:
@@ -232,7 +233,8 @@ class Selection:
             )
 
     def delete(self, client=None) -> bool:
-        """Delete the selected region from the scenario (every view's selection follows)."""
+        """Delete the selected region from the scenario; every other view keeps its own
+        selected region (its index shifted past the deleted one)."""
         st = self.studio
         with st._lock:
             i = self.selected
@@ -240,15 +242,16 @@ class Selection:
                 return False
             s = st._edit_copy()
             del s["regions"][i]
-            self.selected = None
+            others = [(o, o.selected) for o in st._selections() if o is not self]
+            for o, _ in others:
+                o.region_deleted(i)  # before the redraw reselects each at its index
+            self.select(None)
             if not st._set_scenario(s, client, what="region delete"):
+                for o, k in others:
+                    o.selected = k
+                    o.refresh()
                 self.select(i)
                 return False
-            self.select(None)
-            for other in st._selections():
-                if other is not self:
-                    other.region_deleted(i)
-                    other.refresh()
             return True
 
     def remove(self) -> None:

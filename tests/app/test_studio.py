@@ -725,3 +725,22 @@ def test_a_click_reads_out_a_foothold_or_a_region_in_the_clicking_browser(studio
     studio._on_region_click(Ev(b.client), 0)
     assert b.gui_pick.content.startswith("region **0**: μ ")
     assert a.gui_pick.content.startswith("step **1**")
+
+
+def test_a_delete_in_one_browser_keeps_the_other_browsers_region_selected(studio, two_views):
+    a, b = two_views
+    studio.load_document(hand_plan("stepping_stones-littledog")["scenario"])
+    n = len(studio.scenario["regions"])
+    centre = np.mean(studio.scenario["regions"][5]["vertices"], axis=0)
+    studio._on_region_click(Ev(a.client), 2)
+    studio._on_region_click(Ev(b.client), 5)
+    studio._on_delete(Ev(a.client))
+    assert len(studio.scenario["regions"]) == n - 1 and a.selection.selected is None
+    assert b.selection.selected == 4  # the same region, one index down
+    assert np.mean(studio.scenario["regions"][4]["vertices"], axis=0) == pytest.approx(centre)
+    gizmo = b.client.scene.get_handle_by_name("/edit/move")
+    np.testing.assert_allclose(gizmo.position[:2], centre[:2], atol=1e-9)
+    studio._on_region_click(Ev(a.client), 4)
+    studio._on_delete(Ev(a.client))  # b's own region: b's selection goes
+    assert b.selection.selected is None
+    assert b.client.scene.get_handle_by_name("/edit/move") is None
