@@ -29,11 +29,13 @@ class TerrainEditMixin(StudioBase):
 
     # ===================================================================== terrain editing
     def region_objects(self) -> list[ConvexRegion]:
-        mu0 = self.scenario["friction"]
-        return [
-            ConvexRegion.from_vertices(r["vertices"], r["mu"] if r.get("mu") is not None else mu0)
-            for r in self.scenario["regions"]
-        ]
+        """The scenario's regions as geometry (each with its μ or the scenario's), made once
+        per document (``scenario_model``) and shared by the views' calls."""
+        model = self.scenario_model
+        cached = getattr(self, "_regions_cache", None)
+        if cached is None or cached[0] is not model:
+            cached = self._regions_cache = (model, model.region_objects())
+        return list(cached[1])
 
     def _on_scene_click(self, ev) -> None:
         with self._lock:
