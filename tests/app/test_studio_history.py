@@ -52,7 +52,11 @@ def test_quick_edits_of_one_control_are_one_step():
     h.record(a, "region edit", key="region 0 pose", now=0.0)
     h.record(b, "region edit", key="region 0 pose", now=2.0)  # after a pause: two steps
     h.record(c, "region edit", key="region 1 pose", now=2.1)  # another control: a step
-    assert [h.undo(d)[0], h.undo(c)[0], h.undo(b)[0]] == [c, b, a]
+    assert [h.undo(d), h.undo(c), h.undo(b)] == [
+        (c, "region edit"),
+        (b, "region edit"),
+        (a, "region edit"),
+    ]
     h.clear()
     h.record(a, "region edit", key="k", now=0.0)
     h.undo(b)
