@@ -22,6 +22,7 @@ LAYERS = (
     "footholds",
     "step order",
     "swing arcs",
+    "route",
     "robot",
     "CoM path",
     "ZMP baseline",
@@ -38,6 +39,7 @@ LAYER_ROOTS: dict[str, tuple[str, ...]] = {
     "footholds": ("/plan/footholds",),
     "step order": ("/plan/order",),
     "swing arcs": ("/plan/swings",),
+    "route": ("/plan/route",),  # the trunk's route where it leaves the straight line
     "robot": ("/robot",),
     "CoM path": ("/plan/com", "/plan/now/com"),
     "ZMP baseline": ("/plan/zmp",),
@@ -49,6 +51,7 @@ COM_COLOR = (255, 200, 0)  # the planned CoM path and the CoM now
 ZMP_COM_COLOR = (130, 130, 130)  # the ZMP baseline's CoM path
 ZMP_COLOR = (200, 0, 200)  # the ZMP baseline's ZMP path
 CONE_COLOR = (90, 200, 255)  # friction cones at the contacts now
+ROUTE_COLOR = (40, 170, 90)  # the trunk's route over the regions (stage 1's way points)
 SIM_COLOR = (255, 140, 0)  # the MuJoCo check's simulated robot
 START_COLOR, GOAL_COLOR = (30, 144, 255), (220, 40, 40)
 #: step numbers closer than this to a shown one are left out (they would overlap) [m]
@@ -159,7 +162,7 @@ class LayersMixin(StudioBase):
         with self.server.atomic():
             scene.remove_by_name("/plan")
             lv = self.layers
-            for name in ("footholds", "step order", "swing arcs", "ZMP baseline"):
+            for name in ("footholds", "step order", "swing arcs", "route", "ZMP baseline"):
                 for root in LAYER_ROOTS[name]:
                     scene.add_frame(root, show_axes=False, visible=lv[name])
             steps = plan["footsteps"]
@@ -193,6 +196,19 @@ class LayersMixin(StudioBase):
                         geo.leg_color(i),
                         thickness=0.004,
                     )
+            route = (plan.get("stats") or {}).get("route") or {}
+            if route.get("path") and not route.get("straight", True):
+                # the trunk's route (planner/footsteps/route.py) where the chunks followed it
+                path = np.array([[x, y, self._ground_z((x, y)) + 0.01]
+                                 for x, y, _yaw in route["path"]])  # fmt: skip
+                scene.add_line_segments(
+                    "/plan/route/path", geo.polyline_segments(path), ROUTE_COLOR, thickness=0.006
+                )
+                for q, (x, y, _yaw) in enumerate(route["path"][1:-1]):  # the way points
+                    scene.add_icosphere(
+                        f"/plan/route/waypoint_{q}", radius=0.012, color=ROUTE_COLOR,
+                        position=(x, y, self._ground_z((x, y)) + 0.01),
+                    )  # fmt: skip
             if tl.com is not None:
                 scene.add_line_segments(
                     "/plan/com",

@@ -30,6 +30,7 @@ from app.studio.layers import (
     GOAL_COLOR,
     LAYER_ROOTS,
     LAYERS,
+    ROUTE_COLOR,
     SIM_COLOR,
     START_COLOR,
     ZMP_COLOR,
@@ -67,6 +68,8 @@ def legend_markdown(legs: tuple[str, ...] | list[str], by_slope: bool = False) -
         f"{_chip(COM_COLOR, '━')} CoM path (plan), {_chip(COM_COLOR, '●')} CoM now",
         f"{_chip(ZMP_COM_COLOR, '━')} ZMP baseline CoM, {_chip(ZMP_COLOR, '━')} its ZMP",
         f"footholds and swing arcs by leg: {feet}",
+        f"{_chip(ROUTE_COLOR, '━')} the trunk's route where it leaves the straight line "
+        f"({_chip(ROUTE_COLOR, '●')} way points)",
         "numbers: step order (one left out where it would cover another)",
         f"{_chip(CONE_COLOR, '▲')} friction cones, arrows: contact forces (leg colour)",
         f"{_chip(SIM_COLOR)} MuJoCo check (simulated robot)",

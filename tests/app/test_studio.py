@@ -315,6 +315,22 @@ def test_robot_change_takes_the_new_robots_default_swing(studio):
     assert studio.scenario["motion"]["swing_duration"] == 0.55
 
 
+def test_the_route_is_drawn_where_it_leaves_the_straight_line(studio):
+    """A plan whose stage 1 followed way points (stats.route, not straight) draws its route
+    as the "route" layer, one marker per way point; a straight route draws nothing."""
+    plan = hand_plan("flat-littledog")
+    path = [[0.0, 0.0, 0.0], [0.3, 0.2, 0.0], [0.5, 0.1, 0.0], [0.6, 0.0, 0.0]]
+    plan["stats"] = {**plan.get("stats", {}), "route": {"path": path, "straight": False}}
+    studio.show_plan(plan)
+    assert "/plan/route/path" in nodes(studio, "/plan/route")
+    assert len(nodes(studio, "/plan/route/waypoint_")) == 2
+    plan["stats"]["route"]["straight"] = True
+    studio.show_plan(plan)
+    assert not nodes(studio, "/plan/route/path")
+    studio.set_layer("route", False)  # a layer like the others
+    assert studio.layers["route"] is False
+
+
 def test_automatic_horizon_box(studio):
     """'Automatic horizon' writes max_footsteps null (the planner sizes the horizon from the
     route) and greys the slider out; unticked, the slider's value is the horizon again."""
