@@ -51,7 +51,7 @@ COM_COLOR = (255, 200, 0)  # the planned CoM path and the CoM now
 ZMP_COM_COLOR = (130, 130, 130)  # the ZMP baseline's CoM path
 ZMP_COLOR = (200, 0, 200)  # the ZMP baseline's ZMP path
 CONE_COLOR = (90, 200, 255)  # friction cones at the contacts now
-ROUTE_COLOR = (40, 170, 90)  # the trunk's route over the regions (stage 1's way points)
+ROUTE_COLOR = (110, 40, 170)  # the trunk's route over the regions (violet: the regions are green)
 SIM_COLOR = (255, 140, 0)  # the MuJoCo check's simulated robot
 START_COLOR, GOAL_COLOR = (30, 144, 255), (220, 40, 40)
 #: step numbers closer than this to a shown one are left out (they would overlap) [m]
@@ -202,11 +202,11 @@ class LayersMixin(StudioBase):
                 path = np.array([[x, y, self._ground_z((x, y)) + 0.01]
                                  for x, y, _yaw in route["path"]])  # fmt: skip
                 scene.add_line_segments(
-                    "/plan/route/path", geo.polyline_segments(path), ROUTE_COLOR, thickness=0.006
+                    "/plan/route/path", geo.polyline_segments(path), ROUTE_COLOR, thickness=0.01
                 )
                 for q, (x, y, _yaw) in enumerate(route["path"][1:-1]):  # the way points
                     scene.add_icosphere(
-                        f"/plan/route/waypoint_{q}", radius=0.012, color=ROUTE_COLOR,
+                        f"/plan/route/waypoint_{q}", radius=0.018, color=ROUTE_COLOR,
                         position=(x, y, self._ground_z((x, y)) + 0.01),
                     )  # fmt: skip
             if tl.com is not None:
