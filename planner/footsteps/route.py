@@ -124,10 +124,12 @@ class Route:
         """The route as a short polyline ``[[x, y, yaw], ...]`` [m, rad]: the lattice path
         with the points dropped that lie within a cell of the line through their neighbours
         (shapely's Douglas-Peucker), each kept point with the route's yaw there."""
-        line = shapely.LineString(self.xy)
-        keep = shapely.simplify(line, self.space.resolution, preserve_topology=False)
-        pts = np.asarray(keep.coords)
-        idx = [int(np.argmin(np.linalg.norm(self.xy - p, axis=1))) for p in pts]
+        if len(self.xy) < 3:  # the goal at the start (one lattice node), or one move
+            idx = list(range(len(self.xy)))
+        else:
+            line = shapely.LineString(self.xy)
+            keep = shapely.simplify(line, self.space.resolution, preserve_topology=False)
+            idx = [int(np.argmin(np.linalg.norm(self.xy - p, axis=1))) for p in keep.coords]
         return [[round(float(self.xy[i, 0]), 4), round(float(self.xy[i, 1]), 4),
                  round(float(self.yaw[i]), 4)] for i in idx]  # fmt: skip
 
