@@ -194,7 +194,7 @@ def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
     :data:`AUTO_HORIZON_FACTOR` and two cycles spare, in whole cycles; without a route, the
     straight walk at the reach's stride.
     Planning stops at the goal, so a horizon too long costs nothing but the bound; the
-    built-ins' hand-set horizons are 0.5-0.8 of this (measured 2026-12-17)."""
+    built-ins' hand-set horizons are 0.4-0.6 of this (measured 2026-12-18)."""
     n = robot.n_legs
     if route is not None:
         cycles = route.cycles
