@@ -67,21 +67,16 @@ class FreeSpace:
     yaws: np.ndarray  # (J,) [rad], ascending, ``yaw_step`` apart
     free: np.ndarray  # (J, ny, nx) bool
 
-    def cell(self, xy) -> tuple[int, int]:
-        q = np.rint((np.asarray(xy, float) - self.origin) / self.resolution).astype(int)
-        return int(q[0]), int(q[1])
+    def cells(self, xy) -> np.ndarray:
+        """Lattice cells ``(ix, iy)`` of the points ``xy`` [m], (..., 2) ints (may lie outside)."""
+        return np.rint((np.asarray(xy, float) - self.origin) / self.resolution).astype(int)
 
-    def yaw_index(self, yaw: float) -> int:
-        step = self.yaws[1] - self.yaws[0] if len(self.yaws) > 1 else 1.0
-        j = int(round((yaw - self.yaws[0]) / step))
-        return min(max(j, 0), len(self.yaws) - 1)
-
-    def is_free(self, xy, yaw: float) -> bool:
-        ix, iy = self.cell(xy)
-        J, ny, nx = self.free.shape
-        if not (0 <= ix < nx and 0 <= iy < ny):
-            return False
-        return bool(self.free[self.yaw_index(yaw), iy, ix])
+    def yaw_index(self, yaw):
+        """Index of the lattice yaw nearest ``yaw`` [rad] (clamped), for a number or array."""
+        J = len(self.yaws)
+        step = self.yaws[1] - self.yaws[0] if J > 1 else 1.0
+        j = np.clip(np.rint((np.asarray(yaw, float) - self.yaws[0]) / step), 0, J - 1)
+        return j.astype(int) if j.ndim else int(j)
 
     def segment_free(self, a, yaw_a: float, b, yaw_b: float) -> bool:
         """Every pose on the straight segment ``a → b`` (yaw linear from ``yaw_a`` to
@@ -89,13 +84,12 @@ class FreeSpace:
         a, b = np.asarray(a, float), np.asarray(b, float)
         n = max(2, int(math.ceil(float(np.linalg.norm(b - a)) / (0.5 * self.resolution))) + 1)
         s = np.linspace(0.0, 1.0, n)
-        q = np.rint((a + s[:, None] * (b - a) - self.origin) / self.resolution).astype(int)
-        J, ny, nx = self.free.shape
+        q = self.cells(a + s[:, None] * (b - a))
+        _, ny, nx = self.free.shape
         if q.min() < 0 or (q[:, 0] >= nx).any() or (q[:, 1] >= ny).any():
             return False
-        step = self.yaws[1] - self.yaws[0] if J > 1 else 1.0
-        j = np.clip(np.rint((yaw_a + s * (yaw_b - yaw_a) - self.yaws[0]) / step), 0, J - 1)
-        return bool(self.free[j.astype(int), q[:, 1], q[:, 0]].all())
+        j = self.yaw_index(yaw_a + s * (yaw_b - yaw_a))
+        return bool(self.free[j, q[:, 1], q[:, 0]].all())
 
 
 @dataclass
@@ -341,7 +335,7 @@ def _index(space: FreeSpace, j: int, iy: int, ix: int) -> int:
 
 def _snap(space: FreeSpace, xy, j: int, cells: int = 3) -> tuple[int, int, int] | None:
     """The free node nearest ``xy`` at yaw index ``j`` (within ``cells``), or None."""
-    ix, iy = space.cell(xy)
+    ix, iy = (int(c) for c in space.cells(xy))
     J, ny, nx = space.free.shape
     best = None
     for dy in range(-cells, cells + 1):
