@@ -36,7 +36,22 @@ def json_dict(doc: Any) -> dict:
     return json.loads(doc.model_dump_json()) if hasattr(doc, "model_dump_json") else doc
 
 
-class StudioBase:
+class QuietWidgets:
+    """Widgets set from code without their ``on_update`` handlers acting on it: each handler
+    returns early while ``_suppress`` (the studio's panel, each view's playhead and
+    selection)."""
+
+    _suppress: bool = False
+
+    def _quiet_set(self, handle, value) -> None:
+        self._suppress = True
+        try:
+            handle.value = value
+        finally:
+            self._suppress = False
+
+
+class StudioBase(QuietWidgets):
     """The shared state of a studio (all of it changed under ``_lock``)."""
 
     server: viser.ViserServer
@@ -74,7 +89,6 @@ class StudioBase:
     surface: TerrainSource | None  # the uploaded terrain file the scenario refers to
     growing: bool  # a click on the surface grows a region
     _surface_drawn: tuple[str, str] | None  # the (sha256, name) of the surface drawn
-    _suppress: bool = False  # a server-side widget set: its on_update does nothing
     # ----- robots and plots
     layers: dict[str, bool]  # the layers shown to a new browser (and in a replay)
     views: dict[int, Any]  # each browser's own view (app.studio.view.ClientView) by client id
@@ -137,7 +151,6 @@ class StudioBase:
         def _notify(  # panel
             self, client, title: str, body: str, color: str = "red", seconds: float | None = 12.0
         ) -> None: ...
-        def _quiet_set(self, handle, value) -> None: ...  # panel
         def _builtin_name(self) -> str: ...  # panel
         def _sync_settings_gui(self) -> None: ...  # panel
         def _set_scenario(  # scenario_io

@@ -166,12 +166,3 @@ class PanelMixin(StudioBase):
             if h.value != v:
                 h.value = v
         self.gui_horizon.disabled = s["max_footsteps"] is None
-
-    def _quiet_set(self, handle, value) -> None:
-        self._suppress = True
-        try:
-            handle.value = value
-        finally:
-            self._suppress = False
-
-    _suppress = False

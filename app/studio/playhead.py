@@ -18,6 +18,7 @@ import numpy as np
 import viser
 
 from app import studio_scene as geo
+from app.studio.base import QuietWidgets
 from app.studio.layers import COM_COLOR, CONE_COLOR
 from app.studio.plots import Plots
 from app.studio.robot import DrawnRobot
@@ -45,7 +46,7 @@ OWN_ROOTS = {
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
 
 
-class Playhead:
+class Playhead(QuietWidgets):
     """The playback of one view.
 
     Args:
@@ -75,7 +76,6 @@ class Playhead:
             self.gui_pose_note = gui.add_markdown("", visible=shown)
         with studio.gui_plots_folder:
             self.plots = Plots(gui, shown=shown)
-        self._suppress = False
         if self.own_scope:  # space plays or pauses this browser (not while typing in a box)
             self.cmd_play = gui.add_command(
                 "Play / pause", hotkey="space", icon=viser.Icon.PLAYER_PLAY
@@ -103,13 +103,6 @@ class Playhead:
             if not self.playing and self.t >= st.timeline.duration - 1e-6:
                 self.t = 0.0
             self.set_playing(not self.playing)
-
-    def _quiet_set(self, handle, value) -> None:
-        self._suppress = True
-        try:
-            handle.value = value
-        finally:
-            self._suppress = False
 
     def set_playing(self, playing: bool) -> None:
         """Play or pause; the button's label and icon always say what a click does."""

@@ -19,12 +19,13 @@ import numpy as np
 import viser
 
 from app import studio_scene as geo
+from app.studio.base import QuietWidgets
 from terrains.region import RegionError
 
 log = logging.getLogger(__name__)
 
 
-class Selection:
+class Selection(QuietWidgets):
     """The selected region of one view.
 
     Args:
@@ -37,7 +38,6 @@ class Selection:
         self.studio, self.target = studio, target
         self.selected: int | None = None
         self.gizmos: list[Any] = []
-        self._suppress = False
         gui = target.gui
         with studio.gui_terrain_folder:
             self.folder = gui.add_folder("Selected region", visible=shown)
@@ -67,13 +67,6 @@ class Selection:
                 "Delete the selected region", hotkey="delete", icon=viser.Icon.TRASH, disabled=True
             )
             self.cmd_delete.on_trigger(lambda ev: self.delete(ev.client))
-
-    def _quiet_set(self, handle, value) -> None:
-        self._suppress = True
-        try:
-            handle.value = value
-        finally:
-            self._suppress = False
 
     # ----------------------------------------------------------------- select
     def select(self, index: int | None) -> None:
