@@ -241,6 +241,207 @@ def stone_field_end(*, stone_size: float = 0.26, gap: float = 0.04, length: floa
     return 0.35 + gap + nx * pitch
 
 
+def plates(
+    *,
+    length: float = 1.4,
+    plate: float = 0.22,
+    gap: float = 0.02,
+    rows: int = 3,
+    step: float = 0.02,
+    tilt: float = 0.2,
+    mu_lo: float = 0.35,
+    mu_hi: float = 0.6,
+    scale: float = 1.0,
+    seed: int = 0,
+) -> list[Region]:
+    """Rough tilted plates (issue 14): a flat start pad (x up to 0.35), a grid of square plates
+    ``plate`` wide with ``gap`` between them over ``length`` x ``rows`` plates, then a flat
+    goal pad 0.7 long starting ``gap`` after the last column (all scaled;
+    :func:`plates_end` is where it starts).
+
+    Each plate's centre is raised by a height drawn from [0, ``step``] (so neighbouring plates'
+    centres differ by at most ``step``), it is tilted by an angle drawn from [0, ``tilt``]
+    [rad] about a horizontal axis of random direction (its steepest slope is that angle), and
+    every region (plates and pads) has its own μ drawn from [``mu_lo``, ``mu_hi``] (``mu_hi``
+    below ``mu_lo`` counts as ``mu_lo``). Unlike :func:`rough` (flat stretches between rows
+    of two pitched blocks at set heights, one μ) every plate is tilted in any direction and
+    there is no flat ground between the pads. Every plate draws its numbers from ``seed``
+    whatever the parameters are, so a case with a larger ``tilt`` tilts the same plates the
+    same way, further."""
+    s = scale
+    rng = np.random.default_rng(seed)
+    hi = max(mu_lo, mu_hi)
+
+    def mu() -> float:
+        return round(float(rng.uniform(mu_lo, hi)), 6)
+
+    regions = [rectangle(-0.35 * s, 0.35 * s, -0.3 * s, 0.3 * s, mu=mu())]
+    pitch = plate + gap
+    nx = max(1, int((length + gap) // pitch))
+    ny = max(1, int(rows))
+    x0 = 0.35 + gap
+    y0 = -0.5 * (ny * pitch - gap)
+    for i in range(nx):
+        for j in range(ny):
+            z, u, phi, m = (float(v) for v in rng.random(4))
+            tan = np.tan(u * tilt)
+            xa, ya = x0 + i * pitch, y0 + j * pitch
+            regions.append(
+                rectangle(
+                    xa * s, (xa + plate) * s, ya * s, (ya + plate) * s, z * step * s,
+                    pitch=float(np.arctan(tan * np.cos(2 * np.pi * phi))),
+                    roll=float(np.arctan(tan * np.sin(2 * np.pi * phi))),
+                    mu=round(mu_lo + (hi - mu_lo) * m, 6),
+                )
+            )  # fmt: skip
+    xe = plates_end(length=length, plate=plate, gap=gap)
+    width = max(0.9, ny * pitch - gap)
+    regions.append(rectangle(xe * s, (xe + 0.7) * s, -0.5 * width * s, 0.5 * width * s, mu=mu()))
+    return regions
+
+
+def plates_end(*, length: float = 1.4, plate: float = 0.22, gap: float = 0.02) -> float:
+    """Where :func:`plates`' goal pad starts, at scale 1 [m]."""
+    pitch = plate + gap
+    return 0.35 + gap + max(1, int((length + gap) // pitch)) * pitch
+
+
+def _zigzag_y(u: float, legs: int, leg: float, angle: float, side: float) -> float:
+    """The zigzag's lateral offset ``u`` [m] along x from its start: ``legs`` legs ``leg``
+    long in x, the first heading ``side`` x ``angle`` [rad], each next one turning the other
+    way (so the path swings between 0 and ``side`` x ``leg`` x tan(angle))."""
+    u = min(max(u, 0.0), legs * leg)
+    k = min(int(u // leg), legs - 1) if leg > 0 else 0
+    t = u - k * leg
+    amp = leg * np.tan(angle)
+    # even legs climb from 0 to amp, odd legs come back
+    return float(side * (t * np.tan(angle) if k % 2 == 0 else amp - t * np.tan(angle)))
+
+
+def zigzag(
+    *,
+    legs: int = 3,
+    leg: float = 0.6,
+    angle: float = 0.5,
+    stone_size: float = 0.22,
+    gap: float = 0.04,
+    width: float = 0.5,
+    height: float = 0.02,
+    side: float = 1.0,
+    scale: float = 1.0,
+    seed: int = 0,
+) -> list[Region]:
+    """Stepping stones along a zigzag (issue 14): a flat start pad (x up to 0.35), a chain of
+    stones ``stone_size`` long in x with ``gap`` between them, each ``width`` across and
+    centred on the zigzag of :func:`_zigzag_y` (``legs`` legs of ``leg`` in x, heading
+    alternately ±``angle`` [rad], the first to the ``side``: +1 left, -1 right), raised by up to
+    ``height``, then a goal pad 0.7 x 0.9 centred on the zigzag's end (all scaled;
+    :func:`zigzag_end` gives the goal pad's centre).
+
+    The stones are axis-aligned columns (consecutive ones never overlap: ``gap`` apart in x),
+    so the walk turns left and right to stay on them; where the zigzag is steep
+    (``angle`` large, stones narrow) consecutive stones barely overlap sideways. The
+    straight line from start to goal leaves the stones."""
+    s = scale
+    rng = np.random.default_rng(seed)
+    regions = [rectangle(-0.35 * s, 0.35 * s, -0.3 * s, 0.3 * s)]
+    legs = max(1, int(legs))
+    pitch = stone_size + gap
+    nx = max(1, int(np.ceil(legs * leg / pitch)))
+    x0 = 0.35 + gap
+    for i in range(nx):
+        z = float(rng.uniform(0.0, height))
+        xa = x0 + i * pitch
+        y = _zigzag_y((i + 0.5) * pitch, legs, leg, angle, side)
+        regions.append(
+            rectangle(
+                xa * s, (xa + stone_size) * s, (y - 0.5 * width) * s, (y + 0.5 * width) * s, z * s
+            )  # fmt: skip
+        )
+    xe, ye = zigzag_end(legs=legs, leg=leg, angle=angle, stone_size=stone_size, gap=gap,
+                        side=side)  # fmt: skip
+    regions.append(rectangle((xe - 0.35) * s, (xe + 0.35) * s, (ye - 0.45) * s, (ye + 0.45) * s))
+    return regions
+
+
+def zigzag_end(
+    *,
+    legs: int = 3,
+    leg: float = 0.6,
+    angle: float = 0.5,
+    stone_size: float = 0.22,
+    gap: float = 0.04,
+    side: float = 1.0,
+) -> tuple[float, float]:
+    """The centre (x, y) of :func:`zigzag`'s goal pad, at scale 1 [m]."""
+    legs = max(1, int(legs))
+    pitch = stone_size + gap
+    nx = max(1, int(np.ceil(legs * leg / pitch)))
+    return 0.35 + gap + nx * pitch + 0.35, _zigzag_y(legs * leg, legs, leg, angle, side)
+
+
+def turn_ground(
+    *,
+    anchors: list[tuple[float, float]] | tuple = (),
+    stones: bool = True,
+    stone_size: float = 0.2,
+    gap: float = 0.03,
+    radius: float = 0.5,
+    height: float = 0.02,
+    scale: float = 1.0,
+    seed: int = 0,
+) -> list[Region]:
+    """Ground for a turn in place about the origin (issue 14), ``radius`` around it (scaled).
+
+    ``stones`` False: one flat square pad. True: square stones ``stone_size`` wide on a grid
+    with ``gap`` between them, each raised by up to ``height``, and a stone centred on each of
+    ``anchors`` (points at scale 1 [m]: the feet of the start and goal stances, so both stand
+    on stones whatever the robot): anchor stones nearer each other than ``gap`` are merged
+    into their bounding box, and the grid's stones within ``gap`` of an anchor stone are left
+    out, so no two stones overlap."""
+    s = scale
+    if not stones:
+        return [rectangle(-radius * s, radius * s, -radius * s, radius * s)]
+    rng = np.random.default_rng(seed)
+    h = 0.5 * stone_size
+    boxes = [[x - h, x + h, y - h, y + h] for x, y in anchors]
+
+    def near(a: list[float], b: list[float]) -> bool:
+        return not (a[0] >= b[1] + gap or b[0] >= a[1] + gap or a[2] >= b[3] + gap
+                    or b[2] >= a[3] + gap)  # fmt: skip
+
+    merged = True
+    while merged:  # merge anchor stones that touch or nearly (bounding boxes, until none do)
+        merged = False
+        for i in range(len(boxes)):
+            for j in range(i + 1, len(boxes)):
+                a, b = boxes[i], boxes[j]
+                if near(a, b):
+                    boxes[i] = [min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3])]
+                    del boxes[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    pitch = stone_size + gap
+    n = int(np.ceil(radius / pitch))
+    grid = []
+    for i in range(-n, n + 1):
+        for j in range(-n, n + 1):
+            z = float(rng.uniform(0.0, height))
+            c = [i * pitch - h, i * pitch + h, j * pitch - h, j * pitch + h]
+            if abs(i * pitch) <= radius and abs(j * pitch) <= radius:
+                if not any(near(c, b) for b in boxes):
+                    grid.append(c + [z])
+    regions = []
+    for b in sorted(boxes):
+        z = float(rng.uniform(0.0, height))
+        regions.append(rectangle(b[0] * s, b[1] * s, b[2] * s, b[3] * s, z * s))
+    for x0, x1, y0, y1, z in grid:
+        regions.append(rectangle(x0 * s, x1 * s, y0 * s, y1 * s, z * s))
+    return regions
+
+
 BUILDERS: dict[str, Callable[..., list[Region]]] = {
     "flat": flat,
     "stepping_stones": stepping_stones,
@@ -249,4 +450,7 @@ BUILDERS: dict[str, Callable[..., list[Region]]] = {
     "gaps": gaps,
     "rough": rough,
     "stone_field": stone_field,
+    "plates": plates,
+    "zigzag": zigzag,
+    "turn_ground": turn_ground,
 }
