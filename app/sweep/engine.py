@@ -75,17 +75,32 @@ COLUMNS: list[tuple[str, str]] = [
     ("max_foothold_error_m", "float64"),
     ("max_slip_m", "float64"),
     ("check_goal_error_m", "float64"),
+    # each verdict's distance from its threshold: measured / limit (sim.document.Threshold;
+    # < 1 passes, 1.0 on the threshold), of the unpushed check
+    ("goal_fraction", "float64"),
+    ("goal_yaw_fraction", "float64"),
+    ("foothold_fraction", "float64"),
+    ("slip_fraction", "float64"),
     ("sim_time_s", "float64"),
     ("check_wall_s", "float64"),
     ("trials", "int64"),
     ("trials_passed", "int64"),
     ("trials_fell", "int64"),
+    # the unpushed check and every pushed start passed (null without a check)
+    ("passed_all", "bool"),
     ("case_wall_s", "float64"),
     ("engine", "string"),
     ("worker", "string"),
     ("attempts", "int64"),
 ]
 COLUMN_NAMES = [c for c, _ in COLUMNS]
+#: the threshold columns: the check's threshold name for each
+FRACTIONS = {
+    "goal_fraction": "goal_error_m",
+    "goal_yaw_fraction": "goal_yaw_error",
+    "foothold_fraction": "foothold_error_m",
+    "slip_fraction": "slip_m",
+}
 #: columns that depend on the machine and the run, not on the case (left out when two runs
 #: are compared)
 RUN_COLUMNS = frozenset(
@@ -203,13 +218,20 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
                 max_slip_m=r.max_slip_m, check_goal_error_m=r.goal_error_m,
                 sim_time_s=r.sim_time_s, check_wall_s=r.wall_time_s,
             )  # fmt: skip
+            by_name = {t.name: t for t in r.thresholds}
+            for col, name in FRACTIONS.items():
+                t = by_name.get(name)
+                row[col] = _finite(t.fraction) if t is not None else None
+            row["passed_all"] = bool(r.ok)
             if spec["trials"] > 0 and p.motion is not None:
                 rob = check_robustness(p, spec["trials"], spec["push_velocity"], m, settings,
                                        surface=surface, surface_note=note)  # fmt: skip
                 row.update(trials=len(rob.seeds), trials_passed=rob.passed,
                            trials_fell=int(sum(rob.fell)))  # fmt: skip
+                row["passed_all"] = bool(r.ok) and rob.passed == len(rob.seeds)
             if p.status not in ("optimal", "feasible"):
-                row.update(outcome="no_plan", reason=f"plan {p.status}: {p.message}")
+                row.update(outcome="no_plan", reason=f"plan {p.status}: {p.message}",
+                           passed_all=False)  # fmt: skip
             else:
                 row.update(outcome="ok" if r.ok else "failed", reason=r.reason)
         except Exception as e:

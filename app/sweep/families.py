@@ -32,15 +32,21 @@ class Param:
     integer: bool = False
 
 
+#: where a family's case ends: the goal's x at scale 1 (on the x axis, yaw the family's
+#: ``goal_yaw``), or its ``(x, y, yaw)`` (x and y at scale 1, yaw [rad])
+Goal = float | tuple[float, float, float]
+
+
 @dataclass(frozen=True)
 class Family:
-    """A terrain family; ``build(params, scale, seed)`` gives the (scaled) regions and the goal's
-    x at scale 1."""
+    """A terrain family; ``build(params, scale, seed, robot)`` gives the (scaled) regions and
+    the :data:`Goal` (most families ignore the robot: the terrain is the same for every robot
+    at its scale; ``turn`` puts stones under the robot's own start and goal feet)."""
 
     scene: str  # the built-in scene whose goal, friction, horizon and solver it starts from
     params: dict[str, Param]
     difficulty: str  # the parameter that measures how hard a case is
-    build: Callable[[dict[str, float], float, int], tuple[list[dict], float]]
+    build: Callable[[dict[str, float], float, int, str], tuple[list[dict], Goal]]
     doc: str = ""
     goal_yaw: float = 0.0
     # the case's horizon: the built-in's scaled with the goal distance, or automatic (null,
@@ -48,12 +54,12 @@ class Family:
     auto_horizon: bool = False
 
 
-def _flat(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+def _flat(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[list[dict], Goal]:
     # the ground reaches half a metre past the goal whatever ``length`` says
     return builders.flat(max(p["length"], p["goal_x"] + 0.5), scale=s), p["goal_x"]
 
 
-def _stones(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+def _stones(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
     kw = dict(stone_size=p["stone_size"], gap=p["gap"], length=p["length"])
     regions = builders.stone_field(
         density=p["density"], height=p["height"], scale=s, seed=seed, **kw
@@ -61,14 +67,14 @@ def _stones(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float
     return regions, builders.stone_field_end(**kw) + 0.25
 
 
-def _gaps(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+def _gaps(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[list[dict], Goal]:
     pads = 5
     regions = builders.gaps(gap=p["gap"], pads=pads, pad=p["pad"], scale=s)
     last_x0 = -0.5 + 0.9 + (pads - 2) * p["pad"] + (pads - 1) * p["gap"]
     return regions, last_x0 + 0.4
 
 
-def _rough(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+def _rough(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
     regions = builders.rough(scale=s, mu=1.0, seed=seed, height=p["height"], tilt=p["tilt"])
     rng = np.random.default_rng([seed, 1])
     for r in regions:  # each region's μ drawn from [mu_lo, mu_hi]
@@ -76,20 +82,55 @@ def _rough(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]
     return regions, 2.2
 
 
-def _stairs(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+def _stairs(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[list[dict], Goal]:
     steps = int(round(p["steps"]))
     regions = builders.stairs(steps=steps, rise=p["rise"], run=p["run"], scale=s)
     return regions, 0.4 + steps * p["run"] + 0.6
 
 
-def _detour(p: dict[str, float], s: float, seed: int) -> tuple[list[dict], float]:
+def _detour(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
     side = -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0  # the bridge's
     regions = builders.detour(hole=p["hole"], bridge=p["bridge"], side=side, scale=s)
     return regions, 0.6 + p["hole"] + 0.5
 
 
-def _tilted(p: dict[str, float], s: float, _seed: int) -> tuple[list[dict], float]:
+def _tilted(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[list[dict], Goal]:
     return builders.tilted_blocks(scale=s, angle=p["angle"]), 2.0
+
+
+def _plates(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
+    kw = dict(length=p["length"], plate=p["plate"], gap=p["gap"])
+    regions = builders.plates(step=p["step"], tilt=p["tilt"], mu_lo=p["mu_lo"],
+                              mu_hi=p["mu_hi"], scale=s, seed=seed, **kw)  # fmt: skip
+    return regions, builders.plates_end(**kw) + 0.3
+
+
+def _side(seed: int) -> float:
+    """A left (+1) or right (-1) turn drawn from the case's seed."""
+    return -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0
+
+
+def _zigzag(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
+    kw = dict(legs=int(round(p["legs"])), leg=p["leg"], angle=p["angle"],
+              stone_size=p["stone_size"], gap=p["gap"], side=_side(seed))  # fmt: skip
+    regions = builders.zigzag(width=p["width"], height=p["height"], scale=s, seed=seed, **kw)
+    x, y = builders.zigzag_end(**kw)
+    return regions, (x, y, p["goal_yaw"])
+
+
+def _turn(p: dict[str, float], s: float, seed: int, robot: str) -> tuple[list[dict], Goal]:
+    yaw = _side(seed) * p["angle"]
+    model = robots.load(robot)
+    # the start and goal stances' feet (at scale 1), each on a stone of its own
+    feet = np.vstack(
+        [model.nominal_stance_W((0.0, 0.0), 0.0), model.nominal_stance_W((0.0, 0.0), yaw)]
+    )
+    anchors = [(float(x) / s, float(y) / s) for x, y in feet[:, :2]]
+    regions = builders.turn_ground(anchors=anchors, stones=p["stones"] >= 0.5,
+                                   stone_size=p["stone_size"], gap=p["gap"],
+                                   radius=p["radius"], height=p["height"], scale=s,
+                                   seed=seed)  # fmt: skip
+    return regions, (0.0, 0.0, yaw)
 
 
 FAMILIES: dict[str, Family] = {
@@ -168,6 +209,55 @@ FAMILIES: dict[str, Family] = {
         "(terrains.builders.detour)",
         auto_horizon=True,
     ),
+    "plates": Family(
+        scene="rough",
+        params={
+            "tilt": Param(0.2, 0.0, 0.5, "each plate tilted by up to this, any direction [rad]"),
+            "step": Param(0.02, 0.0, 0.08, "plate centres raised by up to this [m]"),
+            "mu_lo": Param(0.35, 0.05, 2.0, "each region's μ is drawn from [mu_lo, mu_hi]"),
+            "mu_hi": Param(0.6, 0.05, 2.0, "(mu_hi below mu_lo counts as mu_lo)"),
+            "plate": Param(0.22, 0.1, 0.5, "side of a square plate [m]"),
+            "gap": Param(0.02, 0.005, 0.15, "gap between neighbouring plates [m]"),
+            "length": Param(1.4, 0.5, 2.5, "length of the plate field [m]"),
+        },
+        difficulty="tilt",
+        build=_plates,
+        doc="rough tilted plates (terrains.builders.plates), three rows, μ per plate",
+    ),
+    "zigzag": Family(
+        scene="stepping_stones",
+        params={
+            "angle": Param(0.5, 0.0, 0.9, "the zigzag's legs head ±this from +x [rad]"),
+            "legs": Param(3, 1, 5, "legs of the zigzag", integer=True),
+            "leg": Param(0.6, 0.3, 1.0, "length of a leg along x [m]"),
+            "stone_size": Param(0.22, 0.1, 0.4, "length of a stone along x [m]"),
+            "gap": Param(0.04, 0.01, 0.15, "gap between consecutive stones [m]"),
+            "width": Param(0.5, 0.3, 0.8, "width of a stone across the walk [m]"),
+            "height": Param(0.02, 0.0, 0.06, "stones raised by up to this [m]"),
+            "goal_yaw": Param(0.0, -1.6, 1.6, "the goal's yaw [rad]"),
+        },
+        difficulty="angle",
+        build=_zigzag,
+        doc="stepping stones along a zigzag turning left and right, the first turn's side "
+        "drawn per case (terrains.builders.zigzag)",
+        auto_horizon=True,
+    ),
+    "turn": Family(
+        scene="turn_90",
+        params={
+            "angle": Param(1.57, 0.3, 3.1416, "turn in place by this, left or right [rad]"),
+            "stones": Param(1, 0, 1, "0: flat ground, 1: stepping stones", integer=True),
+            "stone_size": Param(0.2, 0.1, 0.4, "side of a square stone [m]"),
+            "gap": Param(0.03, 0.01, 0.12, "gap between stones [m]"),
+            "height": Param(0.02, 0.0, 0.05, "stones raised by up to this [m]"),
+            "radius": Param(0.5, 0.35, 1.0, "the ground reaches this far around the start [m]"),
+        },
+        difficulty="angle",
+        build=_turn,
+        doc="a turn in place on flat ground or stones, the goal at the start rotated left or "
+        "right (terrains.builders.turn_ground)",
+        auto_horizon=True,
+    ),
 }
 
 #: every family parameter name (the results table has one column per name, ``p_<name>``)
@@ -195,16 +285,17 @@ def scenario_for(
     p = default_params(family, robot) | {k: float(v) for k, v in params.items()}
     base = builtin.build(fam.scene, robot)
     s = builtin.ROBOT_SCALE[robot]
-    regions, goal_x = fam.build(p, s, seed)
+    regions, goal = fam.build(p, s, seed, robot)
+    gx, gy, gyaw = goal if isinstance(goal, tuple) else (goal, 0.0, fam.goal_yaw)
     base_goal_x = builtin.SCENES[fam.scene]["goal"][0]
     legs = len(robots.load(robot).leg_names)
-    steps = math.ceil(base["max_footsteps"] * goal_x / base_goal_x / legs) * legs
+    steps = math.ceil(base["max_footsteps"] * math.hypot(gx, gy) / base_goal_x / legs) * legs
     base.update(
         name=name,
         description=f"sweep case: {fam.doc}; "
         + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
         regions=regions,
-        goal={"xy": [goal_x * s, 0.0], "yaw": fam.goal_yaw},
+        goal={"xy": [gx * s, gy * s], "yaw": gyaw},
         max_footsteps=None if fam.auto_horizon else int(min(240, max(legs, steps))),
     )
     return base

@@ -1,9 +1,11 @@
 """``report.html`` of a sweep: one self-contained page (figures as base64 PNG, no script, no
 link off the page), so it opens offline.
 
-Figures: success rate against difficulty per family and motion, CDFs of the solve times,
-histograms of the planned minimum CWC margin, the failure reasons; then a table of the
-failed cases with the commands that open them.
+Tables: success rates per (family, robot, motion), and the verdicts with their margins (plans
+valid, checks passed, passed on every pushed start, how far each verdict lies from its
+threshold). Figures: success rate against difficulty per family and motion, the thresholds'
+fractions, CDFs of the solve times, histograms of the planned minimum CWC margin, the failure
+reasons; then a table of the failed cases with the commands that open them.
 """
 
 from __future__ import annotations
@@ -203,6 +205,90 @@ def _summary(rows: list[dict]) -> str:
     return "".join(out) + "</table>"
 
 
+#: the verdict columns of the margins table and figure: (column, what it measures)
+MARGINS = [
+    ("foothold_fraction", "foothold error / tolerance"),
+    ("slip_fraction", "slip / tolerance"),
+    ("goal_fraction", "goal error / tolerance"),
+]
+
+
+def _quantiles(v: list[float]) -> tuple[float, float, float] | None:
+    """10th, 50th and 90th percentiles, or None for no values."""
+    if not v:
+        return None
+    q = np.quantile(np.asarray(v, dtype=float), [0.1, 0.5, 0.9])
+    return float(q[0]), float(q[1]), float(q[2])
+
+
+def verdict_cells(rows: list[dict]) -> list[dict]:
+    """Per (source, robot, motion): rows, valid plans (optimal or feasible), plans that reach
+    the goal, checks passed, checks passed on every pushed start too (``passed_all``), the
+    pushed starts passed of those run, and the 10/50/90 % quantiles of each
+    :data:`MARGINS` fraction and of the planned minimum CWC margin over the checked rows."""
+    out = []
+    for (src, robot, motion), rs in sorted(_series(rows).items()):
+        cell = {
+            "source": src, "robot": robot, "motion": motion, "rows": len(rs),
+            "valid": sum(r.get("plan_status") in ("optimal", "feasible") for r in rs),
+            "at_goal": sum(plan_reaches_goal(r) for r in rs),
+            "passed": sum(r["outcome"] == OK for r in rs),
+            "passed_all": sum(r["outcome"] == OK and bool(r.get("passed_all")) for r in rs),
+            "trials": sum(int(r.get("trials") or 0) for r in rs),
+            "trials_passed": sum(int(r.get("trials_passed") or 0) for r in rs),
+        }  # fmt: skip
+        for col, _what in [*MARGINS, ("min_cwc_margin", "")]:
+            cell[col] = _quantiles([float(r[col]) for r in rs if r.get(col) is not None])
+        out.append(cell)
+    return out
+
+
+def _verdicts(rows: list[dict]) -> str:
+    def q(v) -> str:
+        return "–" if v is None else f"{v[1]:.2f} [{v[0]:.2f}, {v[2]:.2f}]"
+
+    def pct(k: int, n: int) -> str:
+        return f"{k} ({100 * k / n:.0f} %)" if n else "–"
+
+    out = ["<table><tr><th>source</th><th>robot</th><th>motion</th><th>rows</th>"
+           "<th>plans valid</th><th>plans at the goal</th><th>check passed</th>"
+           "<th>check passed (all pushed starts)</th><th>pushed starts passed</th>"
+           + "".join(f"<th>{html.escape(w)}</th>" for _c, w in MARGINS)
+           + "<th>planned min CWC margin</th></tr>"]  # fmt: skip
+    for c in verdict_cells(rows):
+        n = c["rows"]
+        out.append(
+            f"<tr><td>{html.escape(c['source'])}</td><td>{c['robot']}</td><td>{c['motion']}</td>"
+            f"<td>{n}</td><td>{pct(c['valid'], n)}</td><td>{pct(c['at_goal'], n)}</td>"
+            f"<td>{pct(c['passed'], n)}</td><td>{pct(c['passed_all'], n)}</td>"
+            f"<td>{pct(c['trials_passed'], c['trials'])}</td>"
+            + "".join(f"<td>{q(c[col])}</td>" for col, _w in MARGINS)
+            + f"<td>{q(c['min_cwc_margin'])}</td></tr>"
+        )
+    return "".join(out) + "</table>"
+
+
+def _fractions_figure(rows: list[dict]):
+    """Box plots of each threshold's fraction per (source, robot, motion); 1 is the
+    threshold (above: failed on it)."""
+    import matplotlib.pyplot as plt
+
+    cells = sorted(_series(rows).items())
+    fig, axes = plt.subplots(1, len(MARGINS), figsize=(4.2 * len(MARGINS),
+                             0.9 + 0.28 * max(2, len(cells))), squeeze=False)  # fmt: skip
+    for ax, (col, what) in zip(axes[0], MARGINS):
+        data = [[float(r[col]) for r in rs if r.get(col) is not None] for _k, rs in cells]
+        labels = [f"{src} {robot} {motion}" for (src, robot, motion), _rs in cells]
+        keep = [i for i, d in enumerate(data) if d]
+        if keep:
+            ax.boxplot([data[i] for i in keep], orientation="horizontal", whis=(5, 95))
+            ax.set_yticks(range(1, len(keep) + 1), [labels[i] for i in keep], fontsize=7)
+        ax.axvline(1.0, color="r", lw=0.8)
+        ax.set_xscale("symlog", linthresh=1.0)
+        ax.set_xlabel(what)
+    return fig
+
+
 STYLE = (
     "body{font-family:sans-serif;margin:2em;max-width:1400px}"
     "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px}"
@@ -227,6 +313,12 @@ def render(spec: Sweep, rows: list[dict], outdir: Path) -> str:
     if rows:
         parts += [
             "<h2>Success rates</h2>", _summary(rows),
+            "<h2>Verdicts and margins</h2>",
+            "<p>Per cell: plans valid (status optimal or feasible), the unpushed check "
+            "passed, passed on every pushed start too, the pushed starts passed of those run; "
+            "then each verdict's measured / tolerance, median [10 %, 90 %] over the checked "
+            "rows (below 1 passes).</p>", _verdicts(rows),
+            _png(_fractions_figure(rows)),
             "<h2>Success rate against difficulty</h2>", _png(_success_figure(rows)),
             "<h2>Solve times</h2>", _png(_cdf_figure(rows)),
             "<h2>Planned CWC margins</h2>", _png(_margin_figure(rows)),

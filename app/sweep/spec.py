@@ -76,7 +76,10 @@ class Perturbation(_Strict):
 class FamilySpec(Perturbation):
     """``count`` terrains of one family, each parameter a number or a range ``[lo, hi]``."""
 
-    family: Literal["flat", "stepping_stones", "gaps", "rough", "stairs", "tilted_blocks", "detour"]
+    family: Literal[
+        "flat", "stepping_stones", "gaps", "rough", "stairs", "tilted_blocks", "detour", "plates",
+        "zigzag", "turn",
+    ]  # fmt: skip
     count: Annotated[int, Field(ge=1, le=MAX_CASES)] = 1
     params: dict[str, Value] = {}
 
@@ -109,8 +112,9 @@ class ScenarioEntry(Perturbation):
 class CheckSpec(_Strict):
     """The MuJoCo check of every plan."""
 
-    # besides the one check per motion, this many pushed starts (sim.check.check_robustness)
-    trials: Annotated[int, Field(ge=0, le=100)] = 0
+    # besides the one check per motion, this many pushed starts (sim.check.check_robustness;
+    # issue 14 measures every case on 4); 0 for fast sweeps
+    trials: Annotated[int, Field(ge=0, le=100)] = 4
     push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.05  # of those trials [m/s]
     settings: CheckSettings = CheckSettings()
 

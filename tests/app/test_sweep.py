@@ -82,6 +82,11 @@ def test_local_sweep_rows_and_files(local_run):
         assert r["footstep_solve_s"] > 0 and r["sim_time_s"] > 0 and r["steps"] > 0
         assert r["min_cwc_margin"] is not None and r["engine"] == "local"
         assert r["trials"] == 1 and r["trials_passed"] in (0, 1) and r["trials_fell"] in (0, 1)
+        # every verdict's distance from its threshold, and the pushed starts' verdict
+        for col in ("goal_fraction", "goal_yaw_fraction", "foothold_fraction", "slip_fraction"):
+            assert r[col] is not None and r[col] >= 0.0, col
+        assert (r["foothold_fraction"] < 1.0 and r["slip_fraction"] < 1.0) or not r["check_ok"]
+        assert r["passed_all"] == (r["check_ok"] and r["trials_passed"] == 1)
         assert 0.0 <= r["push"] <= 0.02
         assert 0.1 <= r["p_goal_x"] <= 0.2 and r["difficulty"] == r["p_goal_x"]
         d = out / "cases" / r["case_id"]
@@ -242,6 +247,20 @@ def test_automatic_horizon_for_every_case():
     assert all(isinstance(c.scenario["max_footsteps"], int) for c in family)
 
 
+def test_pushed_starts_are_the_default_and_the_new_families_turn():
+    """A study checks 4 pushed starts per case unless told otherwise; the zigzag's goal lies
+    off the x axis, the turn's at the start rotated; both plan with the automatic horizon."""
+    doc = _tiny(families=[{"family": f} for f in ("plates", "zigzag", "turn")])
+    del doc["check"], doc["max_footsteps"]
+    cases = expand(parse_sweep(doc))
+    assert all(c.check["trials"] == 4 for c in cases)
+    plates, zigzag, turn = (c.scenario for c in cases)
+    assert isinstance(plates["max_footsteps"], int) and plates["goal"]["yaw"] == 0.0
+    assert zigzag["max_footsteps"] is None and zigzag["goal"]["xy"][1] != 0.0
+    assert turn["max_footsteps"] is None and turn["goal"]["xy"] == [0.0, 0.0]
+    assert abs(turn["goal"]["yaw"]) == pytest.approx(1.57)
+
+
 def test_the_published_schema_is_the_models():
     assert json.loads((SCHEMA_DIR / "sweep.schema.json").read_text()) == schema()
 
@@ -270,7 +289,7 @@ _case = st.sampled_from(sorted(FAMILIES)).flatmap(
 )
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_case)
 def test_generated_terrains_are_valid_scenarios(case):
     """Every family, any parameters in range, any robot: a scenario the planner accepts, with
@@ -348,3 +367,24 @@ def test_summary_counts_the_motions_success_over_plans_that_reach_the_goal():
                             "ok": 1, "at_goal": 1, "ok_at_goal": 1, "fell_at_goal": 0}  # fmt: skip
     assert cells["zmp"]["rows"] == 3 and cells["zmp"]["at_goal"] == 1
     assert cells["zmp"]["ok_at_goal"] == 0 and cells["zmp"]["fell_at_goal"] == 1
+
+
+def test_verdict_cells_count_the_pushed_starts_and_the_margins():
+    from app.sweep.report import render, verdict_cells
+
+    def row(outcome, passed_all, foothold, trials_passed=4, status="optimal"):
+        return {"source": "plates", "robot": "go2", "motion": "cwc", "outcome": outcome,
+                "plan_status": status, "plan_goal_error_m": 0.0, "passed_all": passed_all,
+                "trials": 4, "trials_passed": trials_passed, "foothold_fraction": foothold,
+                "slip_fraction": 0.5, "goal_fraction": 0.1, "min_cwc_margin": 1.0,
+                "difficulty": 0.2, "difficulty_name": "tilt", "case_id": "c"}  # fmt: skip
+
+    rows = [row("ok", True, 0.2), row("ok", False, 0.6, 3), row("failed", False, 1.4, 0),
+            row("no_plan", False, None, 0, "infeasible")]  # fmt: skip
+    (c,) = verdict_cells(rows)
+    assert (c["rows"], c["valid"], c["at_goal"], c["passed"], c["passed_all"]) == (4, 3, 3, 2, 1)
+    assert (c["trials"], c["trials_passed"]) == (16, 7)
+    assert c["foothold_fraction"][1] == pytest.approx(0.6)  # the median of the checked rows
+    assert c["slip_fraction"] == pytest.approx((0.5, 0.5, 0.5))
+    text = render(parse_sweep(TINY), rows, Path("."))
+    assert "check passed (all pushed starts)" in text and "1 (25 %)" in text
