@@ -229,6 +229,7 @@ def check_plan(
     *,
     surface: HeightMap | None = None,
     surface_note: str = "regions",
+    controller_log: list | None = None,
 ) -> CheckResult:
     """Run ``plan`` through MuJoCo physics and measure the verdict (see the module docstring).
 
@@ -242,6 +243,8 @@ def check_plan(
             source surface, :func:`load_surface`), so a region that misrepresents the surface
             shows as a failed touch-down; ``surface_note`` says what was checked on
             (``CheckResult.surface``).
+        controller_log: a list that gets, per control tick, ``(tick, loaded legs,
+            commanded forces (n, 3) [N], normals (n, 3), mus (n,))`` (for tests).
 
     Returns:
         The check document. A plan without a motion (infeasible, or stage 2 not run) gives
@@ -274,7 +277,10 @@ def check_plan(
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
     t_ticks = table.t  # the control ticks (_prepare)
-    ctl = TrackingController(scene, table, robot, gains)
+    ctl = TrackingController(
+        scene, table, robot, gains, stance=settings.stance_control,
+        stance_kp_scale=gains.stance_kp_scale, log=controller_log is not None,
+    )  # fmt: skip
     data = mujoco.MjData(m)
 
     # initial state: the reference at the plan's first instant
@@ -341,6 +347,8 @@ def check_plan(
             break
         mujoco.mj_step(m, data)
     sim_time = step * dt
+    if controller_log is not None and ctl.log is not None:
+        controller_log.extend(ctl.log)
 
     # leftover touch-downs never reached (the run stopped early): missed
     for l in range(L):
@@ -428,6 +436,7 @@ def check_plan(
         slip_per_leg_m={ref.legs[l]: float(mon.slip[l]) for l in range(L)},
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,
+        stance_ticks=dict(sorted(ctl.qp_status.items())),
         thresholds=[
             _threshold("goal_error_m", goal_err, tol_goal),
             _threshold("goal_yaw_error", yaw_err, settings.goal_yaw_tolerance),

@@ -65,7 +65,11 @@ from robots.model import RobotModel
 from sim.gains import Gains
 from sim.reference import MotionReference, swing_blend
 from sim.scene import Scene
+from sim.stance_qp import solve_stance
 
+#: stance force laws: "qp" the stance QP (sim/stance_qp.py), "jt" the projected
+#: least-squares distribution of the PD wrench on top of the planned forces
+STANCE_MODES = ("qp", "jt")
 IK_RATE = 100.0  # [Hz] reference IK samples over the plan (interpolated to the ticks)
 GRAVITY = 9.81  # [m/s^2]
 _EYE6_DAMP = 1e-6 * np.eye(6)  # damping of the wrench distribution (drops unreachable moments)
@@ -354,8 +358,32 @@ def _exp3_many(phi: np.ndarray) -> np.ndarray:
 class TrackingController:
     """The control law of the module docstring, for one scene and one control table."""
 
-    def __init__(self, scene: Scene, table: ControlTable, robot: RobotModel, gains: Gains) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        table: ControlTable,
+        robot: RobotModel,
+        gains: Gains,
+        stance: str = "qp",
+        stance_kp_scale: float = 1.0,
+        log: bool = False,
+    ) -> None:
+        if stance not in STANCE_MODES:
+            raise ValueError(f"stance must be one of {STANCE_MODES}, got {stance!r}")
         self.scene, self.table, self.gains = scene, table, gains
+        self.stance_mode = stance
+        #: per tick (t index, loaded legs, commanded forces (n, 3), normals, mus, QP status)
+        self.log: list[tuple] | None = [] if log else None
+        self.qp_status: dict[str, int] = {}
+        m = scene.model
+        self._tau_max = np.abs(m.actuator_forcerange[scene.actuators, 1]).astype(float)
+        # the position servo's stiffness per actuator; stance legs may run softer (TSID-style:
+        # the stance QP's forces, not the servo, hold the trunk)
+        self._kp = np.full(len(scene.actuators), gains.kp)
+        self._kp_stance = gains.kp * stance_kp_scale
+        self._kp_now = self._kp.copy()
+        m.actuator_gainprm[scene.actuators, 0] = self._kp  # a shared model starts stiff
+        m.actuator_biasprm[scene.actuators, 1] = -self._kp
         self._jac = np.zeros((3, scene.model.nv))
         per_leg = [len(leg.joint_names) for leg in robot.legs]
         starts = np.cumsum([0, *per_leg])
@@ -408,8 +436,18 @@ class TrackingController:
         norm = float(np.hypot(*target))
         if norm > g.step_max:
             target *= g.step_max / norm
-        f_corr = self._corrections(data, k, stance, c, v)
-        forces = _in_cones(tb.force[k] + f_corr, tb.normal[k], tb.mu[k], g.f_min)
+        Js = []
+        for l in range(len(stance_now)):
+            mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
+            Js.append(self._jac[:, self.leg_dofs[l]].copy())
+        if self.stance_mode == "qp" and len(stance):
+            forces = self._stance_qp(data, k, stance, c, v, Js, tau)
+        else:
+            f_corr = self._corrections(data, k, stance, c, v)
+            forces = _in_cones(tb.force[k] + f_corr, tb.normal[k], tb.mu[k], g.f_min)
+        if self.log is not None:
+            self.log.append((k, stance.copy(), forces[stance].copy(), tb.normal[k][stance].copy(),
+                             tb.mu[k][stance].copy()))  # fmt: skip
         moved: list[tuple[int, np.ndarray, np.ndarray]] = []
         for l in range(len(stance_now)):
             if not stance_now[l]:
@@ -427,8 +465,7 @@ class TrackingController:
                 a = min(1.0, self._dt / LANDING_BLEND_S)
                 self.offset[l] = self.offset[l] + a * (self._land_err[l] - self.offset[l])
             self._was_stance[l] = stance_now[l]
-            mujoco.mj_jacSite(sc.model, data, self._jac, None, sc.foot_sites[l])
-            J = self._jac[:, self.leg_dofs[l]].copy()
+            J = Js[l]
             if loaded[l]:
                 tau[self.leg_cols[l]] -= forces[l] @ J
             o = self.offset[l]
@@ -449,7 +486,46 @@ class TrackingController:
             for l, J, e in moved:
                 dq[self.leg_cols[l]] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
-        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
+        kp = self._kp
+        if self._kp_stance != g.kp:
+            kp = self._kp.copy()
+            for l in stance:
+                kp[self.leg_cols[l]] = self._kp_stance
+            changed = kp != self._kp_now
+            if np.any(changed):
+                act = sc.actuators[changed]
+                sc.model.actuator_gainprm[act, 0] = kp[changed]
+                sc.model.actuator_biasprm[act, 1] = -kp[changed]
+                self._kp_now = kp
+        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / kp
+
+    def _stance_qp(self, data, k, stance, c, v, Js, bias) -> np.ndarray:
+        """Forces of the loaded feet from the stance QP (:mod:`sim.stance_qp`) [N], (L, 3).
+
+        The desired wrench is the plan's (its forces on every planned stance foot, moments
+        about the planned CoM) plus the PD correction (:meth:`_correction_wrench`); the feet
+        are the loaded ones at their measured contact points. Falls back to the projected
+        feed-forward when the QP has no solution."""
+        tb, g = self.table, self.gains
+        L = len(tb.stance[k])
+        planned = np.flatnonzero(tb.stance[k])
+        r_plan = tb.feet[k, planned] - self._r_foot * tb.normal[k, planned] - tb.com[k]
+        f_plan = tb.force[k, planned]
+        W = np.concatenate([f_plan.sum(axis=0), _cross(r_plan.T, f_plan.T).sum(axis=1)])
+        W = W + self._correction_wrench(data, k, c, v)
+        r = data.site_xpos[self._sites[stance]] - self._r_foot * tb.normal[k, stance] - c
+        sol = solve_stance(
+            r, W, tb.force[k, stance], tb.normal[k, stance], tb.mu[k, stance], g.f_min,
+            [Js[l] for l in stance], [bias[self.leg_cols[l]] for l in stance],
+            [self._tau_max[self.leg_cols[l]] for l in stance],
+        )  # fmt: skip
+        self.qp_status[sol.status] = self.qp_status.get(sol.status, 0) + 1
+        out = np.zeros((L, 3))
+        if sol.status == "infeasible":
+            f_corr = self._corrections(data, k, stance, c, v)
+            return _in_cones(tb.force[k] + f_corr, tb.normal[k], tb.mu[k], g.f_min)
+        out[stance] = sol.forces
+        return out
 
     def _on_terrain(self, k: int, l: int, o: np.ndarray) -> np.ndarray:
         """The foothold correction ``o`` [m] of swinging leg ``l``, shortened along itself so
@@ -470,19 +546,11 @@ class TrackingController:
         t = float(np.min(room[grow] / ao[grow], initial=1.0))
         return o * min(1.0, t)
 
-    def _corrections(self, data, k, stance, c, v) -> np.ndarray:
-        """Stance-force corrections realising a CoM and trunk-orientation PD wrench [N], (L, 3).
-
-        ``W = [base_kp (c_ref - c) + base_kd (v_ref - v);  rot_kp e_R - rot_kd w]`` (about the
-        CoM, world axes; ``e_R`` the rotation vector from the trunk to its level reference at
-        the planned yaw) distributed over the stance feet by damped least squares on the
-        contact map ``G = [I ...; [p_i - c]x ...]``. A component the stance cannot produce
-        (the moment about the line of a two-foot support) is dropped by the damping.
-        """
+    def _correction_wrench(self, data, k, c, v) -> np.ndarray:
+        """The CoM and trunk-orientation PD wrench (force [N]; moment about the CoM [N m]),
+        ``W = [base_kp (c_ref - c) + base_kd (v_ref - v);  rot_kp e_R - rot_kd w]`` (world
+        axes; ``e_R`` the rotation vector from the trunk to its reference attitude)."""
         sc, g, tb = self.scene, self.gains, self.table
-        out = np.zeros((len(tb.stance[k]), 3))
-        if len(stance) == 0:
-            return out
         R = data.xmat[sc.trunk_body].reshape(3, 3)
         R_ref = rot_z(float(tb.yaw[k]))
         w_ref = np.zeros(3)
@@ -494,10 +562,22 @@ class TrackingController:
             [R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]]
         )
         w = R @ data.qvel[3:6]  # free-joint angular velocity is in the trunk frame
-        W = np.concatenate(
+        return np.concatenate(
             [g.base_kp * (tb.com[k] - c) + g.base_kd * (tb.com_vel[k] - v),
              g.rot_kp * e_R + g.rot_kd * (w_ref - w)]
         )  # fmt: skip
+
+    def _corrections(self, data, k, stance, c, v) -> np.ndarray:
+        """Stance-force corrections realising the PD wrench (:meth:`_correction_wrench`) [N],
+        (L, 3), distributed over the stance feet by damped least squares on the contact map
+        ``G = [I ...; [p_i - c]x ...]``. A component the stance cannot produce (the moment
+        about the line of a two-foot support) is dropped by the damping.
+        """
+        tb = self.table
+        out = np.zeros((len(tb.stance[k]), 3))
+        if len(stance) == 0:
+            return out
+        W = self._correction_wrench(data, k, c, v)
         r = data.site_xpos[self._sites[stance]] - c  # (n, 3) feet from the CoM
         n = len(stance)
         G = np.zeros((6, 3 * n))

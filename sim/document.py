@@ -48,6 +48,10 @@ class CheckSettings(BaseModel):
             this seed -- a small, reproducible disturbance, so repeated checks with different
             seeds measure how robust a verdict is (:func:`sim.check.check_robustness`).
         push_velocity: speed of that initial push [m/s].
+        stance_control: how stance forces are commanded: ``"qp"`` the stance QP (friction
+            cones with the regions' μ, torque limits, tracking the plan's centroidal wrench;
+            :mod:`sim.stance_qp`), ``"jt"`` the planned forces plus a least-squares
+            correction projected into the cones (the check's law before 2026-12-18).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -64,6 +68,7 @@ class CheckSettings(BaseModel):
     record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
     push_seed: Annotated[int, Field(ge=0)] | None = None
     push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.02
+    stance_control: Literal["qp", "jt"] = "jt"
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""
@@ -156,6 +161,10 @@ class CheckResult(BaseModel):
     tracked_plan: bool = False  # completed, no fall, trunk ends at the plan's end, feet in bounds
     plan_notes: list[str] = []  # what in the plan makes it hard to walk (reach, k_G, flight)
     thresholds: list[Threshold] = []  # every distance threshold: measured, limit, margin
+    # the stance law run (settings.stance_control) and, for "qp", how many control ticks ended
+    # how: "qp" (friction and torque rows held), "qp_no_torque" (torque rows dropped to stay
+    # feasible), "infeasible" (the projected feed-forward used instead)
+    stance_ticks: dict[str, int] = {}
 
     def threshold(self, name: str) -> Threshold:
         """The :class:`Threshold` called ``name`` (KeyError if the check did not measure it)."""
