@@ -223,6 +223,9 @@ FAMILIES: dict[str, Family] = {
         difficulty="tilt",
         build=_plates,
         doc="rough tilted plates (terrains.builders.plates), three rows, μ per plate",
+        # the rough scene's horizon scaled stops go2 and the hexapod short of the goal
+        # (measured: 0.8 m and 0.56 m short at the defaults), steep plates shorten the strides
+        auto_horizon=True,
     ),
     "zigzag": Family(
         scene="stepping_stones",

@@ -213,6 +213,10 @@ MARGINS = [
 ]
 
 
+#: the fractions figure's right edge (a fall's foothold error is metres: 100x its tolerance)
+FRACTION_CLIP = 3.0
+
+
 def _quantiles(v: list[float]) -> tuple[float, float, float] | None:
     """10th, 50th and 90th percentiles, or None for no values."""
     if not v:
@@ -269,23 +273,26 @@ def _verdicts(rows: list[dict]) -> str:
 
 
 def _fractions_figure(rows: list[dict]):
-    """Box plots of each threshold's fraction per (source, robot, motion); 1 is the
-    threshold (above: failed on it)."""
+    """Box plots of each threshold's fraction per (source, robot, motion), clipped at
+    :data:`FRACTION_CLIP`; 1 is the threshold (beyond it: failed on it)."""
     import matplotlib.pyplot as plt
 
     cells = sorted(_series(rows).items())
-    fig, axes = plt.subplots(1, len(MARGINS), figsize=(4.2 * len(MARGINS),
-                             0.9 + 0.28 * max(2, len(cells))), squeeze=False)  # fmt: skip
+    labels = [f"{src} {robot} {motion}" for (src, robot, motion), _rs in cells]
+    fig, axes = plt.subplots(1, len(MARGINS), figsize=(3.6 * len(MARGINS) + 1.5,
+                             0.9 + 0.28 * max(2, len(cells))), squeeze=False,
+                             sharey=True)  # fmt: skip
     for ax, (col, what) in zip(axes[0], MARGINS):
-        data = [[float(r[col]) for r in rs if r.get(col) is not None] for _k, rs in cells]
-        labels = [f"{src} {robot} {motion}" for (src, robot, motion), _rs in cells]
-        keep = [i for i, d in enumerate(data) if d]
-        if keep:
-            ax.boxplot([data[i] for i in keep], orientation="horizontal", whis=(5, 95))
-            ax.set_yticks(range(1, len(keep) + 1), [labels[i] for i in keep], fontsize=7)
+        data = [[min(float(r[col]), FRACTION_CLIP) for r in rs if r.get(col) is not None]
+                for _k, rs in cells]  # fmt: skip
+        pos = [i + 1 for i, d in enumerate(data) if d]
+        if pos:
+            ax.boxplot([data[i - 1] for i in pos], positions=pos, orientation="horizontal",
+                       whis=(5, 95))  # fmt: skip
+        ax.set_yticks(range(1, len(cells) + 1), labels, fontsize=7)
         ax.axvline(1.0, color="r", lw=0.8)
-        ax.set_xscale("symlog", linthresh=1.0)
-        ax.set_xlabel(what)
+        ax.set_xlim(0.0, FRACTION_CLIP * 1.02)
+        ax.set_xlabel(f"{what} (clipped at {FRACTION_CLIP:g})")
     return fig
 
 

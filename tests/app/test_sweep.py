@@ -249,13 +249,14 @@ def test_automatic_horizon_for_every_case():
 
 def test_pushed_starts_are_the_default_and_the_new_families_turn():
     """A study checks 4 pushed starts per case unless told otherwise; the zigzag's goal lies
-    off the x axis, the turn's at the start rotated; both plan with the automatic horizon."""
+    off the x axis, the turn's at the start rotated; all three plan with the automatic
+    horizon."""
     doc = _tiny(families=[{"family": f} for f in ("plates", "zigzag", "turn")])
     del doc["check"], doc["max_footsteps"]
     cases = expand(parse_sweep(doc))
     assert all(c.check["trials"] == 4 for c in cases)
     plates, zigzag, turn = (c.scenario for c in cases)
-    assert isinstance(plates["max_footsteps"], int) and plates["goal"]["yaw"] == 0.0
+    assert plates["max_footsteps"] is None and plates["goal"]["yaw"] == 0.0
     assert zigzag["max_footsteps"] is None and zigzag["goal"]["xy"][1] != 0.0
     assert turn["max_footsteps"] is None and turn["goal"]["xy"] == [0.0, 0.0]
     assert abs(turn["goal"]["yaw"]) == pytest.approx(1.57)
