@@ -1,6 +1,7 @@
 """The whole planner: scenario in, plan document out (stage 1, then stage 2 and the ZMP
-baseline). Pure: no I/O, no UI. Invalid input raises :class:`ScenarioError` before solving;
-infeasible or failed stages become a plan with that status and a message saying why.
+baseline, then every step's swing). Pure: no I/O, no UI. Invalid input raises
+:class:`ScenarioError` before solving; infeasible or failed stages become a plan with that
+status and a message saying why.
 """
 
 from __future__ import annotations
@@ -31,6 +32,22 @@ def _json_safe(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+def _plan_swings(result: Plan, robot) -> str:
+    """Plan every step's swing (planner/swing_plan.py) into ``result``, after stage 2 and the
+    ZMP baseline: one swing per step cleared under both trunks, so the check of either
+    motion tracks it. Returns the message of the swings that do not clear ("" if all do)."""
+    from planner.swing_plan import MARGIN, plan_swings
+
+    sp = plan_swings(result, robot)
+    result.swings = sp.swings
+    st = result.stats
+    st.swing_plan_s = sp.seconds
+    st.swing_margin_m = MARGIN
+    st.swings_raised = sum(1 for s in sp.swings if s.raised > 1e-4)
+    st.swings_unclear = sum(1 for s in sp.swings if not s.clear)
+    return sp.message
 
 
 def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True,
@@ -122,7 +139,9 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
     result.zmp = zres.zmp
     if mres.status == "feasible" and result.status == "optimal":
         result.status = "feasible"
-    msgs = [m for m in (fs.message, mres.message) if m]
+    report(0.95, "swings: clearing the terrain")
+    swing_msg = _plan_swings(result, robot)
+    msgs = [m for m in (fs.message, mres.message, swing_msg) if m]
     result.message = "; ".join(msgs)
     report(1.0, "done")
     return result

@@ -2,7 +2,8 @@
 
 The initial stance comes first (phase 0), then every planned step in plan order; a leg's
 phases strictly increase. ``motion`` and ``zmp`` are the stage-2 outputs (``None`` when the
-motion stage was not run or failed). Units: m, rad, s, kg, N.
+motion stage was not run or failed); ``swings`` the planned swing of every step of the motion
+(empty in older plans and without a motion). Units: m, rad, s, kg, N.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ PLAN_FORMAT = "legstudio.plan/1"
 
 Status = Literal["optimal", "feasible", "infeasible", "error"]
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Vec4 = Annotated[list[float], Field(min_length=4, max_length=4)]
 
 
 class Doc(BaseModel):
@@ -62,6 +64,28 @@ class Zmp(Doc):
     cwc_margin: list[float]
 
 
+class Swing(Doc):
+    """One planned swing (planner/swing_plan.py): the foot-sphere centre from lift-off to
+    touch-down. Between the waypoints ``x, y`` follow ``swing_blend`` of the time progress from
+    the first waypoint to the last and ``z`` the shape-preserving cubic through the waypoints'
+    heights (``planner.swing.planned_swing_point``)."""
+
+    leg: str
+    from_footstep: int  # index into footsteps of the lift-off foothold (-1: none matches)
+    to_footstep: int  # ... of the touch-down foothold
+    t0: float  # lift-off [s]
+    t1: float  # touch-down [s]
+    waypoints: list[Vec4]  # [t, x, y, z] [s, m], the first at t0, the last at t1
+    clearance_foot: float | None = None  # [m] least foot-sphere clearance while moving
+    clearance_shank: float | None = None  # [m] ... of the leg's other collision shapes
+    clear: bool = True  # every sample kept the planner's margin (stats.swing_margin_m)
+    raised: float = 0.0  # [m] largest raise of a waypoint over the unplanned shape
+    note: str = ""  # why it is not clear
+    # [m] least shank clearance of this leg standing on the touch-down foothold, until its
+    # next lift-off (the swing cannot change it; reported, not planned)
+    clearance_stance_shank: float | None = None
+
+
 class Stats(Doc):
     footstep_solve_s: float = 0.0
     footstep_build_s: float = 0.0
@@ -88,6 +112,11 @@ class Stats(Doc):
     # the trunk's route over the regions (planner/footsteps/route.py): length_m, cycles,
     # straight (goal in sight from the start), waypoints, resolution_m, build_s; null: none
     route: dict[str, Any] | None = None
+    # the swing planner (planner/swing_plan.py): time, margin, swings raised and not clear
+    swing_plan_s: float = 0.0
+    swing_margin_m: float | None = None
+    swings_raised: int = 0
+    swings_unclear: int = 0
 
 
 class Plan(Doc):
@@ -101,3 +130,5 @@ class Plan(Doc):
     motion: Motion | None = None
     zmp: Zmp | None = None
     stats: Stats = Stats()
+    # per step of the motion, its planned swing (empty: none planned, the old shape is used)
+    swings: list[Swing] = []

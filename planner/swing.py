@@ -2,7 +2,9 @@
 
 A swing moves a foot-sphere centre from its lift-off point ``p0`` to its touch-down point
 ``p1`` over time progress ``tau`` in [0, 1]. Horizontal progress is :func:`swing_blend`;
-height is :func:`swing_point`'s bump over the straight line. Units: m, world frame, z up.
+height is :func:`swing_point`'s bump over the straight line (the unplanned shape) or, for a
+planned swing (``Plan.swings``, planner/swing_plan.py), :func:`profile_z` through its
+waypoints (:func:`planned_swing_point`). Units: m, world frame, z up.
 """
 
 from __future__ import annotations
@@ -38,4 +40,43 @@ def swing_point(
     z_top = max(p0[2], p1[2], -np.inf if top is None else top)
     h = z_top + clearance - 0.5 * (p0[2] + p1[2])
     p[2] = z_line + 16.0 * h * (tau * (1.0 - tau)) ** 2
+    return p
+
+
+def profile_z(ts: np.ndarray, zs: np.ndarray, t) -> np.ndarray | float:
+    """Height of a planned swing at time(s) ``t`` [m]: the shape-preserving cubic through the
+    waypoint heights ``zs`` at times ``ts`` (Fritsch-Carlson slopes inside, zero slope at the
+    first and last waypoint so the foot lifts and lands without vertical speed; between two
+    waypoints it stays within their heights, so no overshoot dips into the terrain)."""
+    ts, zs = np.asarray(ts, float), np.asarray(zs, float)
+    h = np.diff(ts)
+    delta = np.diff(zs) / h
+    d = np.zeros(len(ts))
+    for k in range(1, len(ts) - 1):
+        a, b = delta[k - 1], delta[k]
+        if a * b > 0:
+            w1, w2 = 2 * h[k] + h[k - 1], h[k] + 2 * h[k - 1]
+            d[k] = (w1 + w2) / (w1 / a + w2 / b)
+    tq = np.clip(np.asarray(t, float), ts[0], ts[-1])
+    k = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, len(ts) - 2)
+    s = (tq - ts[k]) / h[k]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    z = h00 * zs[k] + h10 * h[k] * d[k] + h01 * zs[k + 1] + h11 * h[k] * d[k + 1]
+    return float(z) if np.ndim(z) == 0 else z
+
+
+def planned_swing_point(waypoints: np.ndarray, t: float) -> np.ndarray:
+    """Foot-centre point of a planned swing (``Plan.swings``) at time ``t`` [m], (3,).
+
+    ``waypoints`` (n, 4) are ``[t, x, y, z]`` from lift-off (the first) to touch-down (the
+    last): horizontal progress is :func:`swing_blend` of the time progress between the first
+    and last waypoint's ``x, y`` (the same as :func:`swing_point`), height :func:`profile_z`
+    through the waypoints' ``z``."""
+    wp = np.asarray(waypoints, float)
+    t0, t1 = wp[0, 0], wp[-1, 0]
+    tau = (t - t0) / (t1 - t0)
+    s = swing_blend(tau)
+    p = wp[0, 1:] + s * (wp[-1, 1:] - wp[0, 1:])
+    p[2] = profile_z(wp[:, 0], wp[:, 3], t)
     return p

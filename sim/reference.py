@@ -7,12 +7,15 @@ From the stage-2 motion (or the ZMP baseline over the same footsteps and knots):
   from ``t_i``; following stage 2's convention (planner/motion/schedule.py) the foot lifts at
   the first knot without it (``t_{j+1}``, where its force has ramped to zero) and lands at the
   first knot of its next run, so a swing over ``n`` knots without contact lasts ``n * dt``;
-* **swing-foot trajectory** -- between the two footholds (foot-sphere centres, contact point +
-  ``foot_radius`` along the surface normal): horizontal motion by a smooth step over the middle
-  70 % of the swing (the foot rises before moving and descends vertically onto the next
-  foothold), height a smooth bump (zero vertical speed at both ends) whose apex clears by
-  ``RobotModel.swing_height`` the higher foothold or the highest terrain under the path
-  (:meth:`MotionReference.swing_top`);
+* **swing-foot trajectory** -- the plan's own swing (``plan.swings``, planner/swing_plan.py:
+  waypoints cleared against the terrain by the foot and the shank) where it has one for that
+  leg and those lift-off and touch-down times; else (older plans) between the two footholds
+  (foot-sphere centres, contact point + ``foot_radius`` along the surface normal): horizontal
+  motion by a smooth step over the middle 70 % of the swing (the foot rises before moving and
+  descends vertically onto the next foothold), height a smooth bump (zero vertical speed at
+  both ends) whose apex clears by ``RobotModel.swing_height`` the higher foothold or the
+  highest terrain under the path (:meth:`MotionReference.swing_top`). The horizontal progress
+  is the same :func:`swing_blend` in both;
 * **CoM** -- cubic Hermite through the knots' CoM and CoM velocity (stage-2 integrates with
   the same piecewise-polynomial model), **base** -- CoM minus the rotated nominal CoM offset,
   trunk level, yaw interpolated in time through the footsteps' cycle yaws at their touchdowns;
@@ -28,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.plan import Plan
-from planner.swing import swing_blend, swing_point  # noqa: F401  (re-exported)
+from planner.swing import planned_swing_point, swing_blend, swing_point  # noqa: F401
 from robots.frames import interp_yaw, rot_z
 from robots.model import RobotModel
 
@@ -114,6 +117,12 @@ class MotionReference:
         self._yaw_t, self._yaw = self._yaw_samples(plan)
         self.regions = plan.scenario.region_objects()
         self._tops: dict[tuple[int, int], float] = {}
+        #: the plan's swings by (leg index, lift-off time in us): waypoints (n, 4)
+        self.planned: dict[tuple[int, int], np.ndarray] = {}
+        for sw in plan.swings:
+            if sw.leg in self.legs and len(sw.waypoints) >= 2:
+                key = (self.legs.index(sw.leg), round(sw.t0 * 1e6))
+                self.planned[key] = np.asarray(sw.waypoints, dtype=float)
 
     # --- schedule ---------------------------------------------------------------------
     def _stances(self, l: int, plan: Plan) -> list[Stance]:
@@ -235,7 +244,23 @@ class MotionReference:
                 st = sts[0] if t < sts[0].t0 else sts[-1]
             return st.centre.copy()
         a, b, tau = sw
+        wp = self.planned_swing(l, a, b)
+        if wp is not None:
+            return planned_swing_point(wp, t)
         return swing_point(a.centre, b.centre, tau, self.robot.swing_height, self.swing_top(a, b))
+
+    def planned_swing(self, l: int, a: Stance, b: Stance) -> np.ndarray | None:
+        """The plan's waypoints (n, 4) of leg ``l``'s swing from stance ``a`` to ``b``, or
+        None when the plan has none with those times (1 us) and end points (1 mm)."""
+        wp = self.planned.get((l, round(a.t1 * 1e6)))
+        if wp is None or abs(wp[-1, 0] - b.t0) > 1e-6:
+            return None
+        if (
+            np.linalg.norm(wp[0, 1:] - a.centre) > 1e-3
+            or np.linalg.norm(wp[-1, 1:] - b.centre) > 1e-3
+        ):
+            return None
+        return wp
 
     def force_at(self, l: int, t: float) -> np.ndarray:
         """Planned ground force on foot ``l`` at ``t`` [N] (zero while swinging)."""
