@@ -12,10 +12,13 @@
    iteration): pass 1 with B_r centred on the footstep-based r* (CoM within
    ``first_pass_radius`` of it), pass 2 with B_r (1 × 1 × 0.5 cm) re-centred on pass 1's CoM, so
    the robust bound on |k_G|_1 holds for the CoM actually planned.
-   :mod:`.kinematics` keeps every stance foot within reach of the trunk the CoM implies
-   (Dai & Tedrake 2016's kinematic constraints, thesis §3.2.1's reach model) and the CoM
-   height in a band.
-4. :mod:`.forces` — contact forces inside the cones realising each knot's wrench.
+   :mod:`.kinematics` keeps every stance foot (and every swinging foot, where the swing shape
+   puts it at each knot) within reach of the trunk the CoM implies (Dai & Tedrake 2016's
+   kinematic constraints, thesis §3.2.1's reach model) and the CoM height in a band;
+   :mod:`.actuation` adds contact forces to the SOCP whose joint torques at the nominal
+   stance stay within the URDF's effort limits (RA-L 2018).
+4. :mod:`.forces` — contact forces inside the cones realising each knot's wrench (within the
+   same torque limits).
 5. :mod:`planner.metrics` — the reported margins are recomputed from the final trajectory.
 
 Infeasible inputs return ``MotionResult(status="infeasible")`` whose message names the knot,
@@ -31,7 +34,7 @@ import numpy as np
 
 from planner import conic
 from planner.cwc import MARGIN_DEFINITION, Cwc, compute_cwc, contact_wrench
-from planner.motion import kinematics
+from planner.motion import actuation, kinematics
 from planner.motion import problem as fam
 from planner.motion.forces import recover_forces
 from planner.motion.params import MotionParams
@@ -64,7 +67,11 @@ def _assemble(schedule, cwcs, robot, params, r_star, radius, eps_lower, reach_up
     """The SOCP's matrices: the families of ``params.families`` in their order, then the
     objective (eq. 4.10). ``reach_upper`` is the ``reach_bound`` family's σ*_k + tolerance
     (None: the bound left out, as when it proved infeasible with the dynamics)."""
-    L = fam.Layout(schedule.n_knots)
+    n_lam = (
+        actuation.force_count(schedule, params.friction_edges)
+        if params.has("torque_limits") else 0
+    )  # fmt: skip
+    L = fam.Layout(schedule.n_knots, n_lam)
     c = fam.Conic(L.n)
     mass = robot.mass
     nominal = schedule.nominal_com
@@ -78,6 +85,10 @@ def _assemble(schedule, cwcs, robot, params, r_star, radius, eps_lower, reach_up
         "reach": lambda: kinematics.reach(c, L, schedule, robot, params.reach_fraction),
         "leg_length": lambda: kinematics.leg_length(
             c, L, schedule, robot, params.extension_fraction),
+        "swing_reach": lambda: kinematics.swing_reach(
+            c, L, schedule, robot, params.reach_fraction),
+        "swing_leg_length": lambda: kinematics.swing_leg_length(
+            c, L, schedule, robot, params.extension_fraction),
         "reach_bound": lambda: None if reach_upper is None
         else kinematics.reach_bound(c, L, reach_upper),
         "reach_slack": lambda: kinematics.reach_slack(c, L),
@@ -85,6 +96,8 @@ def _assemble(schedule, cwcs, robot, params, r_star, radius, eps_lower, reach_up
             c, L, mass, r_star, np.asarray(params.com_ellipsoid, dtype=float)),
         "com_ellipsoid": lambda: fam.com_ellipsoid(c, L, r_star, np.broadcast_to(radius, 3)),
         "worst_margin": lambda: fam.worst_margin(c, L),
+        "torque_limits": lambda: actuation.torque_limits(
+            c, L, schedule, robot, mass, params.friction_edges, params.torque_fraction),
     }  # fmt: skip
     for family in params.families:
         add[family]()
@@ -103,7 +116,22 @@ def _assemble(schedule, cwcs, robot, params, r_star, radius, eps_lower, reach_up
 
 
 def _diagnose(schedule, cwcs, robot, params, r_star, radius) -> str:
-    """Why pass 1 is infeasible: re-solve with the margin free and name the worst knot."""
+    """Why pass 1 is infeasible: the torque limits if it is feasible without them, else
+    re-solve with the margin free (and no forces: λ ≥ 0 keeps the wrench in the cone) and
+    name the worst knot."""
+    if params.has("torque_limits"):
+        free = params.without("torque_limits")
+        L, P, q, A, b, cones = _assemble(
+            schedule, cwcs, robot, free, r_star, radius, params.margin_lower_bound
+        )
+        if conic.solve(P, q, A, b, cones).x is not None:
+            return (
+                "no contact forces within the joints' effort limits "
+                f"(torque_fraction={params.torque_fraction:g} of the URDF's, at the nominal "
+                "stance's Jacobians) hold the robot through this motion; without the "
+                "torque limits it plans"
+            )
+        params = free
     L, P, q, A, b, cones = _assemble(schedule, cwcs, robot, params, r_star, radius, -1e6)
     sol = conic.solve(P, q, A, b, cones)
     if sol.x is None:
@@ -179,11 +207,20 @@ def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) ->
     sol, r_star_final = (s2, r1) if s2.x is not None else (s1, r_star)
     status = s2.status if s2.x is not None else "feasible"
     t_f = time.perf_counter()
-    motion = _motion(schedule, cwcs, mass, params, L, sol.x, r_star_final)
+    limits = (
+        actuation.force_limits(schedule, robot, params.torque_fraction)
+        if params.has("torque_limits") else None
+    )  # fmt: skip
+    motion = _motion(schedule, cwcs, mass, params, L, sol.x, r_star_final, limits)
     solve_s = s1.solve_s + s2.solve_s + (time.perf_counter() - t_f)
     if s2.x is None:
         notes.insert(0, f"second pass failed ({s2.status}); first pass kept")
     extras["forces_ok"] = motion[1]
+    forces = [np.array([cf.force for cf in cs]).reshape(-1, 3) for cs in motion[0].contacts]
+    ratios = actuation.torque_ratios(schedule, robot, forces)
+    extras["torque_ratio_max"] = float(ratios.max())  # |τ| / τ_max, nominal Jacobians
+    bound = params.torque_fraction if params.has("torque_limits") else 1.0
+    extras["torque_active_knots"] = int((ratios > bound - 1e-3).sum())  # at (or over) it
     extras["accuracy"] = sol.accuracy  # "reduced": Clarabel's AlmostSolved (planner/conic.py)
     excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
     extras["reach_excess_m"] = float(excess.max())
@@ -219,7 +256,7 @@ def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) ->
     )
 
 
-def _motion(schedule, cwcs, mass, params, L, x, r_star) -> tuple[Motion, bool]:
+def _motion(schedule, cwcs, mass, params, L, x, r_star, limits=None) -> tuple[Motion, bool]:
     r, v, a = x[L.idx("r")], x[L.idx("v")], x[L.idx("a")]
     kO, kd, s = x[L.idx("kO")], x[L.idx("kd")], x[L.idx("s")][:, 0]
     kG = kO - mass * np.cross(r, v)
@@ -231,6 +268,7 @@ def _motion(schedule, cwcs, mass, params, L, x, r_star) -> tuple[Motion, bool]:
         [schedule.mus(k) for k in range(L.K)],
         wrenches,
         params.friction_edges,
+        limits,
     )
     margins = np.array([cwcs[k].margin(wrenches[k], r[k]) for k in range(L.K)])
     contacts = [

@@ -25,14 +25,17 @@ def recover_forces(
     mus: list[list[float]],
     wrenches: np.ndarray,
     n_edges: int,
+    limits: list | None = None,
 ) -> tuple[list[np.ndarray], bool]:
     """Forces (n_c, 3) per knot reproducing ``wrenches[k]`` (origin, (K, 6)); and whether the
-    solver reported success."""
+    solver reported success. ``limits``: per knot and contact ``(T (n_j, 3), τ (n_j,))``, the
+    torque rows ``|T f| ≤ τ`` the forces keep (planner/motion/actuation.py)."""
     Pr, Pc, Pv = [], [], []  # upper-triangular Hessian entries
     Ar, Ac, Av, b_eq = [], [], [], []
     edges_all, sizes = [], []
-    off = row = 0
-    for P, N, mu, w in zip(positions, normals, mus, wrenches):
+    Tr, Tc, Tv, b_tau = [], [], [], []
+    off = row = trow = 0
+    for k, (P, N, mu, w) in enumerate(zip(positions, normals, mus, wrenches)):
         W = contact_wrench_generators(P, N, mu, n_edges)
         m = W.shape[1]
         U, s, _ = np.linalg.svd(W)
@@ -51,15 +54,30 @@ def recover_forces(
             Pr.append(off + i * n_edges + iu)
             Pc.append(off + i * n_edges + ju)
             Pv.append(H[iu, ju])
+            if limits is not None:
+                T, tau = limits[k][i]
+                M = np.asarray(T) @ e.T  # (n_j, n_e)
+                for sign in (1.0, -1.0):
+                    ii, jj = np.nonzero(np.ones_like(M, dtype=bool))
+                    Tr.append(trow + ii)
+                    Tc.append(off + i * n_edges + jj)
+                    Tv.append(sign * M[ii, jj])
+                    b_tau.append(np.asarray(tau, dtype=float))
+                    trow += M.shape[0]
         sizes.append(m)
         off += m
         row += Aw.shape[0]
     n = off
     Pm = sp.csc_matrix((np.concatenate(Pv), (np.concatenate(Pr), np.concatenate(Pc))), (n, n))
     Aeq = sp.csc_matrix((np.concatenate(Av), (np.concatenate(Ar), np.concatenate(Ac))), (row, n))
-    A = sp.vstack([Aeq, -sp.eye(n)], format="csc")
-    b = np.concatenate([np.concatenate(b_eq), np.zeros(n)])
-    sol = conic.solve(Pm, np.zeros(n), A, b, conic.cones(Aeq.shape[0], n))
+    blocks, rhs = [Aeq, -sp.eye(n)], [np.concatenate(b_eq), np.zeros(n)]
+    if trow:
+        cat = np.concatenate
+        blocks.append(sp.csc_matrix((cat(Tv), (cat(Tr), cat(Tc))), (trow, n)))
+        rhs.append(cat(b_tau))
+    A = sp.vstack(blocks, format="csc")
+    b = np.concatenate(rhs)
+    sol = conic.solve(Pm, np.zeros(n), A, b, conic.cones(Aeq.shape[0], n + trow))
     ok = sol.status == "optimal"
     lam = np.maximum(sol.x, 0.0) if sol.x is not None else np.zeros(n)
     out, off = [], 0

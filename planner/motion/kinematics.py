@@ -50,6 +50,16 @@ Leg length (:func:`leg_length`): the x-y polygons are measured at the nominal he
 foot in reach is also kept within a ball of the leg's length about its hip (or the hexapod's
 femur pivot), one second-order cone per foot and knot, with the same slack.
 
+Swing feet (:func:`swing_reach`, :func:`swing_leg_length`; Aceituno-Cabezas et al., RA-L
+2018, bound every foot at every knot, not only the feet in contact): a swinging foot follows
+the shared swing shape (planner/swing.py) between its two footholds, so at every knot it is
+in the air its position is data (:func:`swing_feet`, the schedule's :class:`Swing` records)
+and the same polygon rows and leg-length cones bound the CoM, with the knot's slack σ_k (and
+:func:`least_excess` counts them). Only at the knots: between knots the CoM and the foot move
+unconstrained (docs/motion.md measures what that leaves). ``swing_reach`` is off by default
+(:data:`planner.motion.params.OFF_BY_DEFAULT`): the x-y polygons are the workspace at the
+nominal height, conservative for a raised foot, and on go2's 0.4 s swings they cost margin.
+
 The same constraints are applied to the ZMP baseline (planner/motion/zmp.py: the x-y rows, the
 leg-length cones at its CoM height and the bound) so both motions are compared under the same
 kinematics. The tests recompute both from first principles (tests/planner/
@@ -62,6 +72,7 @@ import math
 
 import numpy as np
 
+from planner.swing import swing_blend, swing_point
 from robots.frames import rot2, rot_z
 
 #: sides of the polygon inscribed in the reach disc (stage 1's ``disc_sides``)
@@ -105,27 +116,105 @@ def reach_contacts(contacts: list, k: int) -> list:
     return now + [c for c in contacts[k - 1] if leg_of(c) not in legs_now]
 
 
+def _polygon_rows(polys, j: int, robot, R: np.ndarray, p_xy, fraction: float):
+    """One foot's reach rows ``A r_xy ≤ b`` for leg index ``j`` with its foot at ``p_xy``
+    and the trunk at yaw rotation ``R`` (2 × 2)."""
+    G, h = polys[j]
+    com_B = np.asarray(robot.com_B, dtype=float)[:2]
+    off = com_B - np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
+    p = np.asarray(p_xy, dtype=float)[:2]
+    # G (Rᵀ (p − r) + off) ≤ f h   ⇔   −G Rᵀ r ≤ f h − G (Rᵀ p + off)
+    return -G @ R.T, fraction * h - G @ (R.T @ p + off)
+
+
+def _stack(rows: list) -> tuple[np.ndarray, np.ndarray]:
+    if not rows:
+        return np.zeros((0, 2)), np.zeros(0)
+    return np.vstack([A for A, _ in rows]), np.concatenate([b for _, b in rows])
+
+
 def reach_rows(schedule, robot, fraction: float):
     """The reach constraints as ``A_r r_xy ≤ b`` per knot: a list over knots of (A (m, 2),
     b (m,)) acting on the CoM's x-y [m]."""
     polys = reach_polygons(robot)
     legs = list(robot.leg_names)
-    com_B = np.asarray(robot.com_B, dtype=float)[:2]
     out = []
     for k in range(schedule.n_knots):
         R = rot2(float(schedule.yaw[k]))
-        As, bs = [], []
-        for c in reach_contacts(schedule.contacts, k):
-            j = legs.index(c.leg)
-            G, h = polys[j]
-            off = com_B - np.asarray(robot.legs[j].nominal_foot_B[:2], dtype=float)
-            p = np.asarray(c.position[:2], dtype=float)
-            # G (Rᵀ (p − r) + off) ≤ f h   ⇔   −G Rᵀ r ≤ f h − G (Rᵀ p + off)
-            GR = G @ R.T
-            As.append(-GR)
-            bs.append(fraction * h - G @ (R.T @ p + off))
-        out.append((np.vstack(As), np.concatenate(bs)))
+        out.append(_stack([
+            _polygon_rows(polys, legs.index(c.leg), robot, R, c.position, fraction)
+            for c in reach_contacts(schedule.contacts, k)
+        ]))  # fmt: skip
     return out
+
+
+def swing_feet(schedule, robot, t: float) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The feet in the air at time ``t`` [s] (strictly between lift-off and touch-down), as
+    ``(leg, ground point (3,), foot-sphere centre (3,))`` [m] on the shared swing shape
+    (planner/swing.py): the ground point moves by :func:`swing_blend` between the two contact
+    points (x-y: what the reach polygons bound), the centre is :func:`swing_point` between the
+    foot-sphere centres with the robot's ``swing_height`` over the higher end (the tracking
+    reference also lifts it over terrain beside the path, which only raises it)."""
+    dt = float(schedule.t[1] - schedule.t[0]) if schedule.n_knots > 1 else 1.0
+    r = float(robot.foot_radius)
+    out = []
+    for sw in schedule.swings:
+        t0, t1 = sw.k0 * dt, sw.k1 * dt
+        if not t0 < t < t1:
+            continue
+        tau = (t - t0) / (t1 - t0)
+        a, b = np.asarray(sw.start.position, float), np.asarray(sw.end.position, float)
+        ground = a + swing_blend(tau) * (b - a)
+        c0 = a + r * np.asarray(sw.start.normal, float)
+        c1 = b + r * np.asarray(sw.end.normal, float)
+        out.append((sw.leg, ground, swing_point(c0, c1, tau, float(robot.swing_height))))
+    return out
+
+
+def _yaw_at(schedule, t: float) -> float:
+    # the schedule's yaw is linear in time between touch-down knots, so between knots too
+    return float(np.interp(t, schedule.t, schedule.yaw))
+
+
+def swing_reach_rows(schedule, robot, fraction: float, times=None):
+    """The reach rows of the swinging feet, ``A r_xy ≤ b`` per time of ``times`` (default: the
+    knots), the feet where :func:`swing_feet` puts them (a list of (A (m, 2), b (m,)); m = 0
+    where no foot swings)."""
+    polys = reach_polygons(robot)
+    legs = list(robot.leg_names)
+    out = []
+    for t in schedule.t if times is None else times:
+        R = rot2(_yaw_at(schedule, float(t)))
+        out.append(_stack([
+            _polygon_rows(polys, legs.index(leg), robot, R, ground, fraction)
+            for leg, ground, _ in swing_feet(schedule, robot, float(t))
+        ]))  # fmt: skip
+    return out
+
+
+def swing_reach(c, L, schedule, robot, fraction: float) -> None:
+    """Reach for the swing feet (Aceituno-Cabezas et al., RA-L 2018, the kinematic constraint
+    on every foot at every knot; thesis eq. 3.4–3.5): at each knot k a leg swings, its foot's
+    x-y on the swing path ``p_j(t_k)`` (:func:`swing_feet`, known from the footholds and the
+    schedule) satisfies the same polygon as a stance foot,
+
+        R(ψ_k)ᵀ (p_j(t_k) − r_k)_xy + (com_B − nominal_foot_B,j)_xy − σ_k ∈ fraction · P_j,
+
+    linear in r_k, with the knot's reach slack σ_k. Without it a swinging foot was bounded only
+    at its lift-off and touch-down knots."""
+    _add_polygon_rows(c, L, swing_reach_rows(schedule, robot, fraction))
+
+
+def _add_polygon_rows(c, L, rows) -> None:
+    r, sr = L.idx("r"), L.idx("sr")
+    for k, (A, b) in enumerate(rows):
+        m = A.shape[0]
+        if m == 0:
+            continue
+        rr = np.concatenate([np.repeat(np.arange(m), 2), np.arange(m)])
+        cols = np.concatenate([np.tile(r[k, :2], m), np.full(m, sr[k, 0])])
+        vals = np.concatenate([A.ravel(), -np.ones(m)])
+        c.ineq.add(rr, cols, vals, b, m)
 
 
 def reach_slack(c, L) -> None:
@@ -138,13 +227,7 @@ def reach(c, L, schedule, robot, fraction: float) -> None:
     """Append the reach rows of every knot: ``A_k r_k,xy − σ_k ≤ b_k`` (see module
     docstring). σ_k is penalised exactly (L1, ``weight_reach``) so it is 0 whenever the
     footholds allow a trunk position within reach."""
-    r, sr = L.idx("r"), L.idx("sr")
-    for k, (A, b) in enumerate(reach_rows(schedule, robot, fraction)):
-        m = A.shape[0]
-        rows = np.concatenate([np.repeat(np.arange(m), 2), np.arange(m)])
-        cols = np.concatenate([np.tile(r[k, :2], m), np.full(m, sr[k, 0])])
-        vals = np.concatenate([A.ravel(), -np.ones(m)])
-        c.ineq.add(rows, cols, vals, b, m)
+    _add_polygon_rows(c, L, reach_rows(schedule, robot, fraction))
 
 
 def leg_length_rows(schedule, robot, fraction: float):
@@ -179,8 +262,43 @@ def leg_length(c, L, schedule, robot, fraction: float) -> None:
     one second-order cone per foot and knot (the trunk level at the known yaw, as the x-y rows;
     the same slack σ_k). The x-y polygons are measured at the nominal height and say nothing
     of a foot on a lower stone (docs/design-notes.md, "leg_length")."""
+    _add_balls(c, L, leg_length_rows(schedule, robot, fraction))
+
+
+def swing_leg_length_rows(schedule, robot, fraction: float, times=None):
+    """The leg-length balls of the swinging feet per time of ``times`` (default: the knots),
+    as :func:`leg_length_rows` gives them for stance feet, the foot-sphere centre where
+    :func:`swing_feet` puts it."""
+    legs = list(robot.leg_names)
+    com_B = np.asarray(robot.com_B, dtype=float)
+    out = []
+    for t in schedule.t if times is None else times:
+        R = rot_z(_yaw_at(schedule, float(t)))
+        centres, radii = [], []
+        for name, _, centre in swing_feet(schedule, robot, float(t)):
+            leg = robot.legs[legs.index(name)]
+            if leg.max_reach <= 0.0:
+                continue
+            centres.append(centre + R @ (com_B - leg.reach_centre))
+            radii.append(fraction * float(leg.max_reach))
+        out.append((np.reshape(centres, (-1, 3)), np.asarray(radii, dtype=float)))
+    return out
+
+
+def swing_leg_length(c, L, schedule, robot, fraction: float) -> None:
+    """Leg length for the swing feet (RA-L 2018's kinematic constraint on every foot, as
+    :func:`leg_length`): at each knot k a leg swings, its foot-sphere centre on the swing path
+    ``p_j(t_k)`` (:func:`swing_feet`) within ``fraction`` of the leg's length of its hip,
+
+        |p_j(t_k) − h_j,k| ≤ fraction · max_reach_j + σ_k,
+
+    one second-order cone per swinging foot and knot."""
+    _add_balls(c, L, swing_leg_length_rows(schedule, robot, fraction))
+
+
+def _add_balls(c, L, balls) -> None:
     r, sr = L.idx("r"), L.idx("sr")
-    for k, (P, rho) in enumerate(leg_length_rows(schedule, robot, fraction)):
+    for k, (P, rho) in enumerate(balls):
         for p, radius in zip(P, rho):
             # z = b − A x ∈ SOC:  z0 = ρ + σ_k,  z1:4 = p + o − r_k
             rows = np.array([0, 1, 2, 3])
@@ -210,8 +328,9 @@ def least_excess(schedule, robot, params) -> np.ndarray:
     first and last CoM are the rests' (fixed).
 
     The knots are independent (every row acts on one knot's CoM), so one SOCP over all of
-    them, ``min Σ σ_k`` over the rows of :func:`reach`, :func:`leg_length` and the height
-    band, gives every σ*_k (Clarabel, a few ms)."""
+    them, ``min Σ σ_k`` over the rows of :func:`reach`, :func:`leg_length` (and the swing
+    feet's :func:`swing_reach`, :func:`swing_leg_length` when ``params`` has them) and the
+    height band, gives every σ*_k (Clarabel, a few ms)."""
     from planner import conic
     from planner.motion import problem as fam
 
@@ -225,6 +344,10 @@ def least_excess(schedule, robot, params) -> np.ndarray:
     reach_slack(c, L)
     if params.has("leg_length"):
         leg_length(c, L, schedule, robot, params.extension_fraction)
+    if params.has("swing_reach"):
+        swing_reach(c, L, schedule, robot, params.reach_fraction)
+    if params.has("swing_leg_length"):
+        swing_leg_length(c, L, schedule, robot, params.extension_fraction)
     A, b = c.matrices()
     q = np.zeros(L.n)
     q[L.idx("sr")[:, 0]] = 1.0

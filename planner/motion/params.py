@@ -38,14 +38,23 @@ FAMILIES = (
     "height_band",  # problem.height_band: |r_z − z*| ≤ height_band
     "reach",  # kinematics.reach: stance feet in their reach polygons (Dai & Tedrake 2016)
     "leg_length",  # kinematics.leg_length: feet within the legs' length of their hips
+    "swing_reach",  # kinematics.swing_reach: swing feet in their reach polygons (RA-L 2018)
+    "swing_leg_length",  # kinematics.swing_leg_length: swing feet within the legs' length
     "reach_bound",  # kinematics.reach_bound: σ_k ≤ σ*_k + reach_tolerance
     "reach_slack",  # kinematics.reach_slack: σ_k ≥ 0 (always: σ is in every layout)
     "angular_momentum_bound",  # problem.angular_momentum_bound: eq. 4.9, |k_G|_1 ≤ s_k
     "com_ellipsoid",  # problem.com_ellipsoid: eq. 4.9, the CoM in B_r around r*
     "worst_margin",  # problem.worst_margin: ε_min ≤ ε_k (the max-min term)
+    "torque_limits",  # actuation.torque_limits: |J_eᵀ(q_nom) f_e| ≤ τ_max (RA-L 2018)
 )
+#: known families left out by default (:meth:`MotionParams.with_families` adds them):
+#: ``swing_reach`` costs go2 its margin on the built-ins (docs/motion.md, "Swing reach and
+#: torque limits")
+OFF_BY_DEFAULT = ("swing_reach",)
+#: the families of a default scenario's stage 2
+DEFAULT_FAMILIES = tuple(f for f in FAMILIES if f not in OFF_BY_DEFAULT)
 #: the kinematic families (off when the scenario's ``motion.reach_fraction`` is null)
-KINEMATIC_FAMILIES = ("reach", "leg_length", "reach_bound")
+KINEMATIC_FAMILIES = ("reach", "leg_length", "swing_reach", "swing_leg_length", "reach_bound")
 
 _SETTINGS = MotionSettings()  # the planner's defaults, one place (planner/scenario.py)
 
@@ -73,8 +82,9 @@ class MotionParams:
         height_band: the CoM stays within ± this of the nominal height over the stance [m]
             (:mod:`.kinematics`; from settings: ``MotionSettings.height_band`` or 0.25 × the
             smallest leg ``reach_radius``).
-        families: the constraint families of the SOCP, in assembly order (:data:`FAMILIES`);
-            without :data:`KINEMATIC_FAMILIES` it is the pre-kinematics formulation.
+        families: the constraint families of the SOCP, in assembly order (:data:`FAMILIES`;
+            by default :data:`DEFAULT_FAMILIES`); without :data:`KINEMATIC_FAMILIES` it is the
+            pre-kinematics formulation.
         reach_fraction: every stance foot stays within this fraction of its leg's reach
             polygon from the trunk implied by the CoM (family ``reach``).
         com_height: CoM height above the mean foot height [m].
@@ -89,6 +99,9 @@ class MotionParams:
             footholds force plus this [m] (family ``reach_bound``).
         extension_fraction: every foot in reach stays within this fraction of its leg's
             ``max_reach`` from its hip (family ``leg_length``).
+        torque_fraction: the joint torques the contact forces cost at the nominal Jacobians
+            stay within this fraction of the URDF's effort limits (family ``torque_limits``,
+            planner/motion/actuation.py) [-].
         weight_jerk: weight on the CoM jerk ``|(r̈_k+1 − r̈_k)/dt|²`` [s⁶/m²]; 0 is eq. 4.10.
             From settings: :data:`JERK_PER_NEWTON` times the robot's weight (the margin it
             competes with is a force).
@@ -103,7 +116,7 @@ class MotionParams:
     com_ellipsoid: tuple[float, float, float] = (0.01, 0.01, 0.005)
     first_pass_radius: float = 0.25
     height_band: float
-    families: tuple[str, ...] = FAMILIES
+    families: tuple[str, ...] = DEFAULT_FAMILIES
     reach_fraction: float = 1.0
     com_height: float
     weight_angular: float = _SETTINGS.weight_angular
@@ -113,6 +126,7 @@ class MotionParams:
     weight_reach: float = 100.0
     reach_tolerance: float = 0.005
     extension_fraction: float = 1.0
+    torque_fraction: float = 1.0
     weight_jerk: float
 
     def __post_init__(self) -> None:
@@ -129,6 +143,11 @@ class MotionParams:
     def without(self, *families: str) -> MotionParams:
         """These parameters with ``families`` left out."""
         return replace(self, families=tuple(f for f in self.families if f not in families))
+
+    def with_families(self, *families: str) -> MotionParams:
+        """These parameters with ``families`` added (in :data:`FAMILIES`' order)."""
+        have = set(self.families) | set(families)
+        return replace(self, families=tuple(f for f in FAMILIES if f in have))
 
     @classmethod
     def from_settings(cls, settings: MotionSettings, robot) -> MotionParams:
@@ -150,8 +169,8 @@ class MotionParams:
             com_ellipsoid=tuple(float(x) for x in settings.com_ellipsoid),
             com_height=float(height),
             height_band=float(band),
-            families=FAMILIES if kinematic else tuple(
-                f for f in FAMILIES if f not in KINEMATIC_FAMILIES),
+            families=DEFAULT_FAMILIES if kinematic else tuple(
+                f for f in DEFAULT_FAMILIES if f not in KINEMATIC_FAMILIES),
             reach_fraction=settings.reach_fraction if kinematic else 1.0,
             weight_angular=settings.weight_angular,
             weight_acceleration=settings.weight_acceleration,

@@ -10,7 +10,9 @@ or cache but the CWC facets (cached per stance in :mod:`planner.cwc`).
 
 Variables per knot k (Layout order): CoM r_k [m], ṙ_k [m/s], r̈_k [m/s²], angular momentum about
 the world origin k_O,k [N m s] and its rate k̇_O,k [N m], margin ε_k [N, N m], bound s_k on
-|k_G|_1 [N m s], reach slack σ_k ≥ 0 [m] (planner/motion/kinematics.py). Integration:
+|k_G|_1 [N m s], reach slack σ_k ≥ 0 [m] (planner/motion/kinematics.py); then ε_min and,
+with the ``torque_limits`` family, the contact forces' edge weights λ [N]
+(planner/motion/actuation.py). Integration:
 piecewise-linear acceleration between knots (cubic position), the same for k_O — exact and
 consistent, so r, ṙ, r̈ of the plan satisfy it to round-off.
 
@@ -35,9 +37,12 @@ OMEGAS = np.array([[sx, sy, sz] for sx in (1, -1) for sy in (1, -1) for sz in (1
 
 @dataclass(frozen=True)
 class Layout:
-    """Index of every variable: ``idx(name)`` is a (K, width) array of columns of x."""
+    """Index of every variable: ``idx(name)`` is a (K, width) array of columns of x; after
+    them ε_min, then ``n_lam`` contact-force edge weights (``idx("lam")``, a flat array: the
+    ``torque_limits`` family, planner/motion/actuation.py)."""
 
     K: int
+    n_lam: int = 0
 
     @property
     def per_knot(self) -> int:
@@ -45,7 +50,8 @@ class Layout:
 
     @property
     def n(self) -> int:
-        return self.K * self.per_knot + 1  # + the common lower bound ε_min of the margins
+        # + the common lower bound ε_min of the margins, + the force edge weights
+        return self.K * self.per_knot + 1 + self.n_lam
 
     @property
     def eps_min(self) -> int:
@@ -53,6 +59,8 @@ class Layout:
         return self.K * self.per_knot
 
     def idx(self, name: str) -> np.ndarray:
+        if name == "lam":
+            return self.K * self.per_knot + 1 + np.arange(self.n_lam)
         off = 0
         for nm in NAMES:
             if nm == name:

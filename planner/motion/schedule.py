@@ -40,6 +40,20 @@ class Contact:
     region: int
 
 
+@dataclass(frozen=True)
+class Swing:
+    """One leg's swing: from its foothold ``start`` (lift-off at knot ``k0``, the first knot
+    without it) to ``end`` (touch-down at knot ``k1``, the first knot with it again), so the
+    swing lasts ``(k1 − k0) dt`` and its time progress at knot k is ``(k − k0) / (k1 − k0)``
+    (the tracking reference's, sim/reference.py)."""
+
+    leg: str
+    start: Contact
+    end: Contact
+    k0: int
+    k1: int
+
+
 @dataclass
 class Schedule:
     """Knots of the motion and what touches the ground at each.
@@ -57,6 +71,7 @@ class Schedule:
         yaw: (K,) trunk yaw [rad]: the initial stance's yaw, then each phase's footstep yaw
             (stage 1's cycle yaw) from its touch-down knot, linearly interpolated in time
             between touch-downs (unwrapped) — the same reference ``sim/reference.py`` tracks.
+        swings: every leg's swings in time order (:class:`Swing`).
     """
 
     t: np.ndarray
@@ -67,6 +82,7 @@ class Schedule:
     support_height: np.ndarray
     legs: tuple[str, ...]
     yaw: np.ndarray | None = None
+    swings: tuple[Swing, ...] = ()
 
     @property
     def n_knots(self) -> int:
@@ -131,6 +147,7 @@ def build_schedule(
     knots_contacts: list[list[Contact]] = []
     kinds: list[str] = []
     phase_of: list[int] = []
+    swings: list[Swing] = []
     feet_xyz: list[np.ndarray] = []  # mean-foot nominal per knot
 
     def stance_mean() -> np.ndarray:
@@ -179,6 +196,8 @@ def build_schedule(
                 else:
                     pts.append(np.array(current[leg].position))
             feet_xyz.append(np.mean(pts, axis=0))
+        swings += [Swing(f.leg, current[f.leg], target[f.leg], t_cursor, t_cursor + n_sw)
+                   for f in moving]  # fmt: skip
         current.update(target)
         t_cursor += n_sw
         yaw_k.append(t_cursor)
@@ -203,4 +222,5 @@ def build_schedule(
         support_height=support_h,
         legs=tuple(legs),
         yaw=yaw,
+        swings=tuple(swings),
     )

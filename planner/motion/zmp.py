@@ -15,7 +15,10 @@ the fair baseline.) The CoM height follows the stance height (the same nominal a
 planner) with the same jerk smoothing; the ZMP model ignores that acceleration, as ZMP planners
 do. The angular momentum is zero (LIPM). The CoM keeps every stance foot within reach of the
 trunk it implies at every grid point (the kinematic family of planner/motion/kinematics.py,
-the same the CWC planner has), so the two plans are compared under the same kinematics.
+the same the CWC planner has), and with ``swing_reach`` / ``swing_leg_length`` every swinging
+foot too, where the swing shape puts it at that grid point, so the two plans are compared
+under the same kinematics. (The ZMP model has no contact forces: ``torque_limits`` is stage
+2's only.)
 
 It is then scored with the same CWC margin (planner/metrics.py) on the same knots as the CWC
 plan: on flat ground with μ = 1 both are positive; on rough ground with μ = 0.5 the ZMP plan
@@ -34,7 +37,13 @@ import scipy.sparse as sp
 from planner import conic, metrics
 from planner.cwc import GRAVITY
 from planner.motion import problem as fam
-from planner.motion.kinematics import least_excess, leg_length_rows, reach_rows
+from planner.motion.kinematics import (
+    least_excess,
+    leg_length_rows,
+    reach_rows,
+    swing_leg_length_rows,
+    swing_reach_rows,
+)
 from planner.motion.params import MotionParams
 from planner.motion.schedule import Schedule, ScheduleError
 from planner.plan import Zmp
@@ -315,12 +324,20 @@ def zmp_trajectory(schedule: Schedule, robot: RobotModel, params: MotionParams):
     if params.has("reach"):
         per_knot = reach_rows(schedule, robot, params.reach_fraction)
         rows = [per_knot[k] for k in knot]
+        if params.has("swing_reach"):  # the swing feet where they are at each grid point
+            swing = swing_reach_rows(schedule, robot, params.reach_fraction, t_fine)
+            rows = [(np.vstack([A, As]), np.concatenate([b, bs]))
+                    for (A, b), (As, bs) in zip(rows, swing)]  # fmt: skip
         if params.has("reach_bound"):
             least = least_excess(schedule, robot, params)
             upper = [least[k] + params.reach_tolerance for k in knot]
     if params.has("leg_length"):
         balls = leg_length_rows(schedule, robot, params.extension_fraction)
         legs = [(*balls[k], out[0, j, 2]) for j, k in enumerate(knot)]
+        if params.has("swing_leg_length"):
+            swing = swing_leg_length_rows(schedule, robot, params.extension_fraction, t_fine)
+            legs = [(np.vstack([P, Ps]), np.concatenate([rho, rs]), cz)
+                    for (P, rho, cz), (Ps, rs) in zip(legs, swing)]  # fmt: skip
     args = (ref, support, dtf, start[:2], end[:2], h / g0, rows, legs)
     status, c_xy, v_xy, a_xy = _zmp_qp(*args, upper)
     dropped = False

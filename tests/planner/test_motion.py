@@ -229,15 +229,16 @@ def test_assembled_socp_equals_the_cvxpy_statement():
     from planner.motion.cvx import CvxMotion
     from planner.motion.params import KINEMATIC_FAMILIES
 
+    no_forces = ("torque_limits",)  # nor contact forces
     robot = robots.load("littledog")
     sc, regions, fs = case(robot, "trot", cycles=1)
     p = MotionParams.from_settings(sc.motion, robot)
     s = build_schedule(fs, robot.leg_names, regions, p)
     cw = _stance_cwcs(s, p.friction_edges)
     r_star = s.nominal_com + np.array([0.003, -0.002, 0.001])  # r* off the rest positions
-    # the cvxpy statement is eq. 4.8–4.10 without the kinematic families
+    # the cvxpy statement is eq. 4.8–4.10 without the kinematic and actuation families
     _, P, q, A, b, cones = _assemble(
-        s, cw, robot, p.without(*KINEMATIC_FAMILIES), r_star, 0.05, 0.0
+        s, cw, robot, p.without(*KINEMATIC_FAMILIES, *no_forces), r_star, 0.05, 0.0
     )
     ours = conic.solve(P, q, A, b, cones)
     m = CvxMotion.for_schedule(s, cw, robot.mass, p)
