@@ -79,7 +79,8 @@ class Swing(Doc):
     clearance_foot: float | None = None  # [m] least foot-sphere clearance while moving
     clearance_shank: float | None = None  # [m] ... of the leg's other collision shapes
     clear: bool = True  # every sample kept the planner's margin (stats.swing_margin_m)
-    raised: float = 0.0  # [m] largest raise of a waypoint over the unplanned shape
+    raised: float = 0.0  # [m] largest change of a waypoint's height from the unplanned shape
+    reach_error: float = 0.0  # [m] largest leg-IK miss of the swing's foot (out of reach)
     note: str = ""  # why it is not clear
     # [m] least shank clearance of this leg standing on the touch-down foothold, until its
     # next lift-off (the swing cannot change it; reported, not planned)

@@ -83,7 +83,7 @@ class SwingResult:
     reach: bool
     raised: float
     note: str = ""
-    rounds: int = 0
+    reach_error: float = 0.0
 
 
 class _OneLeg:
@@ -200,9 +200,9 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
     wp = default_waypoints(p0, p1, t0, t1, poser.robot.swing_height, top)
     first = wp[:, 3].copy()
-    ts = np.linspace(t0, t1, SAMPLES)
-    taus = (ts - t0) / (t1 - t0)
-    moving = (taus >= MOVING[0]) & (taus <= MOVING[1])
+    taus = np.unique(np.r_[np.linspace(0.0, 1.0, SAMPLES), MOVING])  # the window's ends too
+    ts = t0 + taus * (t1 - t0)
+    moving = (taus >= MOVING[0] - 1e-12) & (taus <= MOVING[1] + 1e-12)
     need = np.where(moving, margin, 0.0)
     poses = [[tr(float(t)) for t in ts] for tr in trunks]
     hip = np.array([b for pose in poses for b, _ in pose])
@@ -210,7 +210,7 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
     def evaluate(w):
         feet = np.array([planned_swing_point(w, float(t)) for t in ts])
         near = _near(poser.prisms, np.vstack([feet, hip]), NEAR)
-        cf, cs, rs = np.full(SAMPLES, np.inf), np.full(SAMPLES, np.inf), np.zeros(SAMPLES)
+        cf, cs, rs = np.full(len(ts), np.inf), np.full(len(ts), np.inf), np.zeros(len(ts))
         for pose in poses:
             f, s, r = poser.measure(l, feet, pose, near)
             cf, cs, rs = np.minimum(cf, f), np.minimum(cs, s), np.maximum(rs, r)
@@ -245,17 +245,30 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
             note = note or "neither raising nor lowering it helps"
             break
     clear = bool(short.max() <= 1e-4)
-    if not clear and not note:
-        note = f"still {short.max() * 1000:.0f} mm short after {MAX_ROUNDS} raises"
-    mv = moving if moving.any() else np.ones(SAMPLES, bool)
+    if not clear:
+        i = int(np.argmax(short))
+        part = (
+            "both"
+            if cf[i] < need[i] and cs[i] < need[i]
+            else "foot"
+            if cf[i] < need[i]
+            else "shank"
+        )
+        where = "moving" if moving[i] else "rising" if taus[i] < 0.5 else "descending"
+        note = (note or f"still short after {MAX_ROUNDS} rounds") + (
+            f"; worst: {part} {short[i] * 1000:.1f} mm short at {taus[i]:.0%} of the swing "
+            f"({where})"
+        )
+    mv = moving if moving.any() else np.ones(len(ts), bool)
     return SwingResult(
         waypoints=wp,
         clearance_foot=float(cf[mv].min()),
         clearance_shank=float(cs[mv].min()),
         clear=clear,
         reach=bool(rs.max() > REACH_TOL),
-        raised=float(np.max(wp[:, 3] - first)),
+        raised=float(np.max(np.abs(wp[:, 3] - first))),
         note=note,
+        reach_error=float(rs.max()),
     )
 
 
@@ -426,6 +439,7 @@ def plan_swings(plan: Plan, robot: RobotModel, *, margin: float = MARGIN) -> Swi
                 raised=round(res.raised, 6),
                 note=res.note,
                 clearance_stance_shank=_finite(stance),
+                reach_error=round(res.reach_error, 6),
             )
         )
     bad = [i for i, r in enumerate(results) if not r.clear]
@@ -447,6 +461,15 @@ def plan_swings(plan: Plan, robot: RobotModel, *, margin: float = MARGIN) -> Swi
             f"stance: {len(low)} footholds leave a shank within {STANCE_MARGIN * 1000:.0f} mm "
             f"of the terrain while standing (worst: {w.leg} from t = {w.t1:.2f} s, "
             f"{_mm(w.clearance_stance_shank)}; the swing cannot change that)"
+        )
+    far = [w for w in swings if w.reach_error > REACH_TOL]
+    if far:
+        w = max(far, key=lambda w: w.reach_error)
+        message += "; " if message else ""
+        message += (
+            f"reach: {len(far)} swings ask for the foot out of the leg's reach (worst: {w.leg} "
+            f"at t = {w.t0:.2f} s, {w.reach_error * 1000:.0f} mm; measured where the leg IK "
+            f"puts it)"
         )
     return SwingPlan(swings, results, time.perf_counter() - start, message)
 
