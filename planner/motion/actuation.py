@@ -140,33 +140,59 @@ def torque_limits(c, L, schedule, robot, mass: float, n_edges: int, fraction: fl
     coef_w[:3, :3] = mass * np.eye(3)
     coef_w[3:, 3:6] = np.eye(3)
     coef_w[3:, 6:] = Jr
-    off = 0
+    eq_r, eq_c, eq_v, eq_b = [], [], [], []
+    in_r, in_c, in_v, in_b = [], [], [], []
+    memo: dict = {}  # stance -> its wrench rows (stances repeat over knots)
+    off = n_eq = n_in = 0
     for k, cs in enumerate(schedule.contacts):
         n = n_edges * len(cs)
         cols_l = lam[off : off + n]
         off += n
-        E = [cached_edges(tuple(ct.normal), float(ct.mu), n_edges) for ct in cs]  # (n_e, 3)
-        P = np.repeat(np.array([ct.position for ct in cs], dtype=float), n_edges, axis=0)
-        Es = np.concatenate(E)  # (n, 3)
-        W = np.vstack([Es.T, np.cross(P, Es).T])  # (6, n)
-        # in the generators' span only (as forces.py): the rest of w is the CWC's equality
-        # rows (cwc_margin), and repeating them makes the equalities rank-deficient
-        U, sv, _ = np.linalg.svd(W)
-        Ur = U[:, : int(np.sum(sv > RANK_TOL * sv[0]))]
-        nr = Ur.shape[1]
-        # Urᵀ (Σ λ W − coef_w [a; kd; r]) = Urᵀ w0
-        M_eq = _clean(np.hstack([Ur.T @ W, -Ur.T @ coef_w]))
+        key = tuple((ct.position, ct.normal, ct.mu) for ct in cs)
+        if key not in memo:
+            memo[key] = _stance_rows(cs, n_edges, coef_w, w0)
+        E, M_eq, b_eq = memo[key]
+        nr = M_eq.shape[0]
         cols_eq = np.concatenate([cols_l, a[k], kd[k], r[k]])
-        c.eq.add(np.repeat(np.arange(nr), n + 9), np.tile(cols_eq, nr), M_eq.ravel(),
-                 Ur.T @ w0, nr)  # fmt: skip
-        c.ineq.add(np.arange(n), cols_l, -np.ones(n), np.zeros(n), n)  # λ ≥ 0
-        for e, (T, tau) in enumerate(zip(maps[k], bounds[k])):
-            M = _clean(T @ E[e].T)  # (n_j, n_e): joint torques per edge weight
-            nj = M.shape[0]
-            ce = cols_l[e * n_edges : (e + 1) * n_edges]
+        eq_r.append(n_eq + np.repeat(np.arange(nr), n + 9))
+        eq_c.append(np.tile(cols_eq, nr))
+        eq_v.append(M_eq.ravel())
+        eq_b.append(b_eq)
+        n_eq += nr
+        # λ ≥ 0, then ± the torque rows of each foot
+        M = [_clean(T @ Ee.T) for T, Ee in zip(maps[k], E)]  # (n_j, n_e) each
+        nj = sum(m.shape[0] for m in M)
+        blk = np.zeros((n + 2 * nj, n))
+        blk[:n] = -np.eye(n)
+        row = n
+        for e, m in enumerate(M):
             for sign in (1.0, -1.0):
-                c.ineq.add(np.repeat(np.arange(nj), n_edges), np.tile(ce, nj),
-                           sign * M.ravel(), tau, nj)  # fmt: skip
+                blk[row : row + m.shape[0], e * n_edges : (e + 1) * n_edges] = sign * m
+                row += m.shape[0]
+        ii, jj = np.nonzero(blk)
+        in_r.append(n_in + ii)
+        in_c.append(cols_l[jj])
+        in_v.append(blk[ii, jj])
+        taus = [t for tau in bounds[k] for t in (tau, tau)]
+        in_b.append(np.concatenate([np.zeros(n), *taus]))
+        n_in += n + 2 * nj
+    cat = np.concatenate
+    c.eq.add(cat(eq_r), cat(eq_c), cat(eq_v), cat(eq_b), n_eq)
+    c.ineq.add(cat(in_r), cat(in_c), cat(in_v), cat(in_b), n_in)
+
+
+def _stance_rows(cs, n_edges: int, coef_w: np.ndarray, w0: np.ndarray):
+    """One stance's edges (n_e, 3) per foot and its wrench equality ``M [λ; a; k̇; r] = b``
+    in the generators' span only (as forces.py): the rest of w is the CWC's equality rows
+    (problem.cwc_margin), and repeating them makes the equalities rank-deficient."""
+    E = [cached_edges(tuple(ct.normal), float(ct.mu), n_edges) for ct in cs]  # (n_e, 3)
+    P = np.repeat(np.array([ct.position for ct in cs], dtype=float), n_edges, axis=0)
+    Es = np.concatenate(E)  # (n, 3)
+    W = np.vstack([Es.T, np.cross(P, Es).T])  # (6, n)
+    U, sv, _ = np.linalg.svd(W)
+    Ur = U[:, : int(np.sum(sv > RANK_TOL * sv[0]))]
+    # Urᵀ (Σ λ W − coef_w [a; kd; r]) = Urᵀ w0
+    return E, _clean(np.hstack([Ur.T @ W, -Ur.T @ coef_w])), Ur.T @ w0
 
 
 def _clean(M: np.ndarray) -> np.ndarray:
