@@ -16,17 +16,20 @@ does), once for stage 2's CoM and once for the ZMP baseline's (one swing serves 
 its clearance is the worse of the two). The foot sphere and the shank capsules
 (planner/swing_clearance.py) are measured against the regions' prisms. While the foot moves
 horizontally (swing progress in [0.15, 0.85]) every sample must clear by ``margin``; while it
-only rises or descends over its footholds, nothing may penetrate. Where a sample falls short,
-the waypoints around it are raised by the shortfall (plus :data:`RAISE_EXTRA`) and the swing
-is measured again, at most :data:`MAX_ROUNDS` times; where a raise does not reduce the largest
-shortfall the same change downwards is tried (a lower foot straightens the leg, which lifts a
+only rises or descends over its footholds, nothing may penetrate (the first and last instant,
+the stances' own postures, are not required: :func:`stance_clearance` reports the stance
+after each swing). Where a sample falls short, the waypoints around it are raised by the
+shortfall (plus :data:`RAISE_EXTRA`) and the swing is measured again, at most
+:data:`MAX_ROUNDS` times; where a raise does not reduce the largest shortfall the same change
+downwards is tried (a lower foot straightens the leg, which lifts a
 knee hovering over a block), and where neither does, or the raise takes the foot out of the
 leg's reach (IK residual above :data:`REACH_TOL`), the swing keeps its best shape and is
 reported as not clear (``Swing.clear`` false, its ``note``, the plan's message).
 
-What it does not do: move the foot sideways or change the timing, footholds or trunk; see the
-stance legs' shanks; know the controller's trunk tilt (sim/controller.py) or a height-field
-surface (the check's ``--surface``): it measures against the regions' prisms.
+What it does not do: move the foot sideways or change the timing, footholds or trunk (a knee
+hanging over a block next to the foothold stays there); clear the stance legs' shanks (it
+reports them); know the controller's trunk tilt (sim/controller.py) or a height-field surface
+(the check's ``--surface``): it measures against the regions' prisms.
 
 Units: m, s, rad; world frame, z up.
 """
@@ -204,6 +207,7 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
     ts = t0 + taus * (t1 - t0)
     moving = (taus >= MOVING[0] - 1e-12) & (taus <= MOVING[1] + 1e-12)
     need = np.where(moving, margin, 0.0)
+    need[[0, -1]] = -np.inf  # lift-off and touch-down are the stances' (out of a swing's hands)
     poses = [[tr(float(t)) for t in ts] for tr in trunks]
     hip = np.array([b for pose in poses for b, _ in pose])
 
