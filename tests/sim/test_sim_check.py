@@ -250,3 +250,49 @@ def test_slip_is_sliding_in_contact_and_a_flight_in_stance_is_a_relanding():
     run(True, 0.5, 3, 0.07)  # slides 1.5 cm on the ground
     assert mon.slip[0] == pytest.approx(0.015, abs=1e-6)
     assert len(mon.relandings) == 1
+
+
+def test_reference_tracks_the_plans_swings_and_old_plans_keep_the_old_shape(littledog_crawl):
+    """A plan with swings (planner/swing_plan.py): the check's reference follows their
+    waypoints; a swing whose times do not match the schedule, or a plan without swings (an
+    older document), keeps the unplanned shape."""
+    from planner.swing import planned_swing_point
+    from planner.swing_plan import plan_swings
+
+    robot = robots.load("littledog")
+    sp = plan_swings(littledog_crawl, robot)
+    old = MotionReference(littledog_crawl, robot)
+    n_swings = sum(len(s) - 1 for s in old.stances)
+    assert len(sp.swings) == n_swings and all(s.clear for s in sp.swings), sp.message
+    # lift the planned waypoints by 1 cm so the two shapes differ
+    lifted = []
+    for s in sp.swings:
+        wp = np.asarray(s.waypoints)
+        wp[1:-1, 3] += 0.01
+        lifted.append(s.model_copy(update={"waypoints": wp.tolist()}))
+    plan = littledog_crawl.model_copy(update={"swings": lifted})
+    ref = MotionReference(Plan.model_validate_json(plan.model_dump_json()), robot)
+    for s in lifted:
+        l = ref.legs.index(s.leg)
+        for t in np.linspace(s.t0, s.t1, 9):
+            np.testing.assert_allclose(
+                ref.foot_at(l, t), planned_swing_point(s.waypoints, t), atol=1e-5
+            )
+        mid = 0.5 * (s.t0 + s.t1)
+        assert ref.foot_at(l, mid)[2] > old.foot_at(l, mid)[2] + 0.009
+    shifted = [s.model_copy(update={"t0": s.t0 + 0.05}) for s in lifted]
+    ref2 = MotionReference(littledog_crawl.model_copy(update={"swings": shifted}), robot)
+    s = lifted[0]
+    l = ref2.legs.index(s.leg)
+    mid = 0.5 * (s.t0 + s.t1)
+    np.testing.assert_allclose(ref2.foot_at(l, mid), old.foot_at(l, mid))
+    assert Plan.model_validate(littledog_crawl.model_dump(exclude={"swings"})).swings == []
+
+
+def test_crawl_with_planned_swings_passes(littledog_crawl):
+    """The hand-made crawl with its planned swings still walks in physics."""
+    from planner.swing_plan import plan_swings
+
+    sp = plan_swings(littledog_crawl, robots.load("littledog"))
+    r = check_plan(littledog_crawl.model_copy(update={"swings": sp.swings}))
+    assert r.ok, r.reason
