@@ -44,25 +44,29 @@ def swing_point(
 
 
 def profile_z(ts: np.ndarray, zs: np.ndarray, t) -> np.ndarray | float:
-    """Height of a planned swing at time(s) ``t`` [m]: the shape-preserving cubic through the
-    waypoint heights ``zs`` at times ``ts`` (Fritsch-Carlson slopes inside, zero slope at the
-    first and last waypoint so the foot lifts and lands without vertical speed; between two
-    waypoints it stays within their heights, so no overshoot dips into the terrain)."""
+    """Height of a planned swing at time(s) ``t`` [m]: the clamped cubic spline through the
+    waypoint heights ``zs`` at times ``ts`` (zero slope at the first and last waypoint, so the
+    foot lifts and lands without vertical speed; twice continuously differentiable, and
+    through the unplanned shape's samples within 0.1 mm of it)."""
     ts, zs = np.asarray(ts, float), np.asarray(zs, float)
+    n = len(ts) - 1
     h = np.diff(ts)
-    delta = np.diff(zs) / h
-    d = np.zeros(len(ts))
-    for k in range(1, len(ts) - 1):
-        a, b = delta[k - 1], delta[k]
-        if a * b > 0:
-            w1, w2 = 2 * h[k] + h[k - 1], h[k] + 2 * h[k - 1]
-            d[k] = (w1 + w2) / (w1 / a + w2 / b)
+    slope = np.diff(zs) / h
+    A = np.zeros((n + 1, n + 1))
+    rhs = np.zeros(n + 1)
+    A[0, :2] = 2 * h[0], h[0]
+    rhs[0] = 6 * slope[0]
+    A[n, n - 1 :] = h[n - 1], 2 * h[n - 1]
+    rhs[n] = -6 * slope[n - 1]
+    for k in range(1, n):
+        A[k, k - 1 : k + 2] = h[k - 1], 2 * (h[k - 1] + h[k]), h[k]
+        rhs[k] = 6 * (slope[k] - slope[k - 1])
+    M = np.linalg.solve(A, rhs)  # second derivatives at the waypoints
     tq = np.clip(np.asarray(t, float), ts[0], ts[-1])
-    k = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, len(ts) - 2)
-    s = (tq - ts[k]) / h[k]
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-    z = h00 * zs[k] + h10 * h[k] * d[k] + h01 * zs[k + 1] + h11 * h[k] * d[k + 1]
+    k = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, n - 1)
+    a, b, hk = ts[k + 1] - tq, tq - ts[k], h[k]
+    z = (M[k] * a**3 + M[k + 1] * b**3) / (6 * hk) + (zs[k] / hk - M[k] * hk / 6) * a
+    z = z + (zs[k + 1] / hk - M[k + 1] * hk / 6) * b
     return float(z) if np.ndim(z) == 0 else z
 
 

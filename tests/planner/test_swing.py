@@ -67,22 +67,24 @@ def test_planned_shape_of_the_default_waypoints_is_the_unplanned_swing():
     for u in np.linspace(0.0, 1.0, 101):
         a = planned_swing_point(wp, 1.0 + u * T)
         b = swing_point(p0, p1, u, 0.04)
-        assert np.linalg.norm(a - b) < 5e-4
+        assert np.linalg.norm(a - b) < 1e-4
     np.testing.assert_allclose(planned_swing_point(wp, 1.0), p0)
     np.testing.assert_allclose(planned_swing_point(wp, 1.0 + T), p1)
 
 
-def test_profile_lands_without_vertical_speed_and_does_not_overshoot():
+def test_profile_passes_its_waypoints_and_lands_without_vertical_speed():
     ts = np.linspace(0.0, 1.0, 7)
     zs = np.array([0.0, 0.02, 0.08, 0.08, 0.05, 0.03, 0.01])
-    h = 1e-5
-    assert abs(profile_z(ts, zs, h) - zs[0]) / h < 1e-3
-    assert abs(profile_z(ts, zs, 1 - h) - zs[-1]) / h < 1e-3
-    fine = profile_z(ts, zs, np.linspace(0, 1, 601))
-    for k in range(len(ts) - 1):
-        seg = fine[(np.linspace(0, 1, 601) >= ts[k]) & (np.linspace(0, 1, 601) <= ts[k + 1])]
-        assert seg.min() >= min(zs[k], zs[k + 1]) - 1e-12
-        assert seg.max() <= max(zs[k], zs[k + 1]) + 1e-12
+    np.testing.assert_allclose(profile_z(ts, zs, ts), zs, atol=1e-15)
+    h = 1e-6
+    assert abs(profile_z(ts, zs, h) - zs[0]) / h < 1e-4
+    assert abs(profile_z(ts, zs, 1 - h) - zs[-1]) / h < 1e-4
+    # a smooth profile is reproduced between its waypoints
+    f = np.linspace(0.0, 1.0, 401)
+    smooth = 0.05 * np.sin(np.pi * f) ** 2
+    knots = np.linspace(0.0, 1.0, 13)
+    fit = profile_z(knots, 0.05 * np.sin(np.pi * knots) ** 2, f)
+    assert np.max(np.abs(fit - smooth)) < 1e-4
 
 
 # ------------------------------------------------------------------ the prisms
