@@ -280,8 +280,10 @@ def force_arrows(contacts: Sequence[dict], scale: float) -> np.ndarray:
 
 def swing_point(p0, p1, s: float, apex: float) -> np.ndarray:
     """Foot position at swing fraction ``s`` ∈ [0, 1] from lift-off ``p0`` to touch-down ``p1``:
-    the tracking reference's swing (:func:`sim.reference.swing_point`, its apex ``apex`` above
-    the higher foothold), so the studio draws the swing the MuJoCo check executes."""
+    the unplanned swing shape (:func:`sim.reference.swing_point`, its apex ``apex`` above the
+    higher foothold), for plans without a motion; a plan with one plays its planned swings
+    (``plan.swings``) through the check's reference (app/studio_timeline.py), so the studio
+    draws the swing the MuJoCo check executes."""
     from sim.reference import swing_point as tracked
 
     return tracked(np.asarray(p0, float), np.asarray(p1, float), s, apex)

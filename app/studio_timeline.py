@@ -8,11 +8,13 @@ force, where the CoM is, and the trunk pose.
 A plan with a motion is read by the MuJoCo check's own reference,
 :class:`sim.reference.MotionReference` (no MuJoCo import), so the studio plays what the check
 tracks: its contact schedule (lift-off at the first knot without the foot), swing trajectories
-(apex clearing the terrain under the path), cubic-Hermite CoM, the trunk level at stage 1's
-cycle yaw interpolated through the touch-downs, its position putting the robot's CoM on the
-planned CoM. What is planned and what is only drawn, honestly: contacts, forces, CoM and the
-gait come from the plan (stage 2); the swing trajectories and the level trunk are the
-tracking reference's, not optimised.
+(the plan's planned swings, ``plan.swings``, cleared against the terrain by foot and shank;
+in older plans without them the unplanned shape, apex clearing the terrain under the path),
+cubic-Hermite CoM, the trunk level at stage 1's cycle yaw interpolated through the
+touch-downs, its position putting the robot's CoM on the planned CoM. What is planned and what
+is only drawn, honestly: contacts, forces, CoM and the gait come from the plan (stage 2), the
+swings from the swing planner (raised where the terrain needs it, not optimised); the level
+trunk is the tracking reference's.
 
 When the plan has no motion (stage 1 only), the timing is synthesised from the phases (one
 ``motion.swing_duration`` per phase), the feet swing on the same curve (without the terrain
@@ -242,7 +244,8 @@ class Timeline:
         return feet
 
     def swing_path(self, sw: Swing, samples: int = 12) -> np.ndarray:
-        """Contact-point path of a swing [m], (samples, 3): what :meth:`feet_at` plays."""
+        """Contact-point path of a swing [m], (samples, 3): what :meth:`feet_at` plays (the
+        plan's planned swing when it has one, :meth:`MotionReference.foot_at`)."""
         if self.ref is None:
             return swing_arc(sw.p0, sw.p1, self.apex, samples)
         ts = np.linspace(sw.t_lift, sw.t_touch, samples)
