@@ -86,6 +86,13 @@ TOUCHDOWN_DEPTH_R = 0.5
 #: planned pose relative to where the feet really are instead of keeping a landing error as a
 #: trunk error (docs/check.md, "Measured choices")
 LANDING_BLEND_S = 0.3
+#: [s] with the stance QP, a foot that has just touched down takes its load over this time (its
+#: normal force capped at a ramp from 0 to the robot's weight), so a landing does not throw the
+#: trunk up and the other feet off the ground (docs/check.md, "The stance QP")
+LOAD_RAMP_S = 0.05
+#: with the stance QP, a swinging foot touching the terrain once its horizontal progress is at
+#: least this has landed early (:meth:`TrackingController.control`)
+EARLY_TOUCH_BLEND = 0.95
 
 
 @dataclass
@@ -382,6 +389,10 @@ class TrackingController:
         self._kp = np.full(len(scene.actuators), gains.kp)
         self._kp_stance = gains.kp * stance_kp_scale
         self._kp_now = self._kp.copy()
+        self._load_start = np.full(len(robot.legs), -(10**9))  # tick the foot's load began
+        self._was_loaded = np.ones(len(robot.legs), dtype=bool)  # the robot starts standing
+        self._weight = robot.mass * GRAVITY
+        self.load_ramp_s = LOAD_RAMP_S
         m.actuator_gainprm[scene.actuators, 0] = self._kp  # a shared model starts stiff
         m.actuator_biasprm[scene.actuators, 1] = -self._kp
         self._jac = np.zeros((3, scene.model.nv))
@@ -409,6 +420,10 @@ class TrackingController:
         # a planned stance foot that has not touched down yet aims this far below its
         # foothold, along the normal [m], so a foot lagging its swing still lands
         self.touchdown_depth = TOUCHDOWN_DEPTH_R * robot.foot_radius
+        self._early = np.zeros(len(robot.legs), dtype=bool)  # swinging foot landed early
+        n_j = max(len(c) for c in self.leg_cols)
+        self._early_q = np.zeros((len(robot.legs), n_j))
+        self._ctrl_q = table.q[0].copy()  # the last joint target sent [rad]
 
     def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
         """Set ``data.ctrl`` for control tick ``k`` of the table.
@@ -420,7 +435,21 @@ class TrackingController:
         sc, g, tb = self.scene, self.gains, self.table
         stance_now = tb.stance[k]
         loaded = stance_now if touching is None else stance_now & touching
+        early = self._early
+        if self.stance_mode == "qp" and touching is not None:
+            # a swinging foot that meets the ground at the end of its swing has landed early:
+            # it stops pushing down (its joint target frozen where it touched) and takes load
+            # through the stance QP, instead of its servo driving it into the ground (measured:
+            # 60 N, 2.5x LittleDog's weight, throwing every other foot off the ground)
+            new = ~stance_now & touching & ~early & (tb.blend[k] >= EARLY_TOUCH_BLEND)
+            for l in np.flatnonzero(new):
+                self._early_q[l] = self._ctrl_q[self.leg_cols[l]]
+            early |= new
+            early &= ~stance_now
+            loaded = loaded | (early & touching)
         stance = np.flatnonzero(loaded)
+        self._load_start[loaded & ~self._was_loaded] = k
+        self._was_loaded = loaded.copy()
         tau = data.qfrc_bias[self._all_dofs]  # each leg's own gravity + Coriolis
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
@@ -497,7 +526,14 @@ class TrackingController:
                 sc.model.actuator_gainprm[act, 0] = kp[changed]
                 sc.model.actuator_biasprm[act, 1] = -kp[changed]
                 self._kp_now = kp
-        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / kp
+        q_ref, qd_ref = tb.q[k] + dq, tb.qd[k]
+        if early.any():
+            q_ref, qd_ref = q_ref.copy(), qd_ref.copy()
+            for l in np.flatnonzero(early):
+                q_ref[self.leg_cols[l]] = self._early_q[l]
+                qd_ref[self.leg_cols[l]] = 0.0
+        self._ctrl_q = q_ref
+        data.ctrl[sc.actuators] = q_ref + (g.kd * qd_ref + tau) / kp
 
     def _stance_qp(self, data, k, stance, c, v, Js, bias) -> np.ndarray:
         """Forces of the loaded feet from the stance QP (:mod:`sim.stance_qp`) [N], (L, 3).
@@ -514,10 +550,15 @@ class TrackingController:
         W = np.concatenate([f_plan.sum(axis=0), _cross(r_plan.T, f_plan.T).sum(axis=1)])
         W = W + self._correction_wrench(data, k, c, v)
         r = data.site_xpos[self._sites[stance]] - self._r_foot * tb.normal[k, stance] - c
+        f_max = None
+        if self.load_ramp_s > 0:
+            age = (k - self._load_start[stance]) * self._dt  # [s] since each foot's load began
+            f_max = np.where(age < self.load_ramp_s, self._weight * age / self.load_ramp_s,
+                             np.inf)  # fmt: skip
         sol = solve_stance(
             r, W, tb.force[k, stance], tb.normal[k, stance], tb.mu[k, stance], g.f_min,
             [Js[l] for l in stance], [bias[self.leg_cols[l]] for l in stance],
-            [self._tau_max[self.leg_cols[l]] for l in stance],
+            [self._tau_max[self.leg_cols[l]] for l in stance], f_max,
         )  # fmt: skip
         self.qp_status[sol.status] = self.qp_status.get(sol.status, 0) + 1
         out = np.zeros((L, 3))

@@ -9,6 +9,7 @@ IROS 2018) and TSID's contact tasks (Del Prete et al.)::
             d_k . f_e <= mu'_e cos(pi / N) n_e . f_e,  k = 1..N   (friction: an N-gon
                                                                   inscribed in the cone)
             -tau_max <= h_e - J_e^T f_e <= tau_max                (joint torque limits)
+            n_e . f_e <= f_max,e                                  (a landing foot's load ramp)
 
 * ``G = [I ...; [p_e - c]x ...]`` the contact map about the measured CoM ``c``, ``p_e`` the
   measured contact points; ``W`` the desired centroidal wrench: the plan's (the sum of its
@@ -120,6 +121,7 @@ def solve_stance(
     jacobians: list[np.ndarray] | None = None,
     bias: list[np.ndarray] | None = None,
     tau_max: list[np.ndarray] | None = None,
+    f_max: np.ndarray | None = None,
 ) -> StanceSolution:
     """Solve the stance QP of the module docstring for ``n`` loaded feet.
 
@@ -132,6 +134,8 @@ def solve_stance(
         jacobians: per foot its translational Jacobian on the leg's joints (3, n_j);
             bias: the leg's ``qfrc_bias`` (n_j,); tau_max: its effort limits (n_j,). All three
             or none (no torque rows).
+        f_max: largest normal force per foot [N], (n,) (``inf``: none); a foot that has just
+            touched down takes its load gradually (:mod:`sim.controller`).
     """
     n = len(r)
     G = contact_map(r)
@@ -146,6 +150,13 @@ def solve_stance(
         C, b = friction_rows(normals[e], float(mus[e]), f_min)
         C_fr[m * e : m * e + m, 3 * e : 3 * e + 3] = C
         b_fr[m * e : m * e + m] = b
+    if f_max is not None and np.any(np.isfinite(f_max)):
+        capped = np.flatnonzero(np.isfinite(f_max))
+        C_cap = np.zeros((len(capped), 3 * n))
+        for i, e in enumerate(capped):
+            C_cap[i, 3 * e : 3 * e + 3] = -normals[e]  # -n.f >= -f_max
+        C_fr = np.vstack([C_fr, C_cap])
+        b_fr = np.concatenate([b_fr, -np.maximum(f_max[capped], 2.0 * f_min + 1e-3)])
     C_tq, b_tq = None, None
     if jacobians is not None and bias is not None and tau_max is not None:
         nj = [J.shape[1] for J in jacobians]
