@@ -67,6 +67,8 @@ COLUMNS: list[tuple[str, str]] = [
     ("first_solution_s", "float64"),
     ("gap", "float64"),
     ("plan_goal_error_m", "float64"),
+    ("plan_goal_yaw_error", "float64"),  # [rad] the plan's final yaw from the goal's
+    ("horizon", "int64"),  # stage 1's horizon used [steps] (the automatic one where null)
     ("min_cwc_margin", "float64"),  # planned, of the checked motion
     ("check_ok", "bool"),
     ("fell", "bool"),
@@ -196,6 +198,8 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
         first_solution_s=st.first_solution_s,
         gap=_finite(st.gap),
         plan_goal_error_m=st.goal_error_m,
+        plan_goal_yaw_error=st.goal_yaw_error,
+        horizon=st.max_footsteps,
     )
     spec = case.check
     settings = CheckSettings.model_validate(spec["settings"])

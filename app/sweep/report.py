@@ -163,14 +163,18 @@ def _table(rows: list[dict], outdir: Path) -> str:
 
 
 def plan_reaches_goal(row: dict) -> bool:
-    """The plan itself ends within the check's default goal tolerance of the goal
-    (``GOAL_FRACTION`` x the robot's nominal trunk height): a physics verdict on a plan that
-    stops short says nothing of the motion."""
+    """The plan itself ends within the check's default goal tolerances of the goal
+    (``GOAL_FRACTION`` x the robot's nominal trunk height, and the default yaw tolerance where
+    the row has the plan's yaw error): a physics verdict on a plan that stops short says
+    nothing of the motion."""
     import robots
-    from sim.document import GOAL_FRACTION
+    from sim.document import GOAL_FRACTION, CheckSettings
 
     err = row.get("plan_goal_error_m")
     if err is None or row.get("plan_status") not in ("optimal", "feasible"):
+        return False
+    yaw = row.get("plan_goal_yaw_error")
+    if yaw is not None and float(yaw) > CheckSettings().goal_yaw_tolerance:
         return False
     return float(err) <= GOAL_FRACTION * robots.load(row["robot"]).nominal_height
 

@@ -87,6 +87,7 @@ def test_local_sweep_rows_and_files(local_run):
             assert r[col] is not None and r[col] >= 0.0, col
         assert (r["foothold_fraction"] < 1.0 and r["slip_fraction"] < 1.0) or not r["check_ok"]
         assert r["passed_all"] == (r["check_ok"] and r["trials_passed"] == 1)
+        assert r["horizon"] == 8 and 0.0 <= r["plan_goal_yaw_error"] < 0.25
         assert 0.0 <= r["push"] <= 0.02
         assert 0.1 <= r["p_goal_x"] <= 0.2 and r["difficulty"] == r["p_goal_x"]
         d = out / "cases" / r["case_id"]
@@ -363,6 +364,9 @@ def test_summary_counts_the_motions_success_over_plans_that_reach_the_goal():
         row("zmp", "no_plan", None, status="infeasible"),
     ]
     assert [plan_reaches_goal(r) for r in rows] == [True, False, True, False, False]
+    # a turn whose plan stops 0.35 rad short of the goal's yaw does not reach it
+    assert not plan_reaches_goal(row("cwc", "failed", 0.0) | {"plan_goal_yaw_error": 0.35})
+    assert plan_reaches_goal(row("cwc", "ok", 0.0) | {"plan_goal_yaw_error": 0.05})
     cells = {c["motion"]: c for c in summary_cells(rows)}
     assert cells["cwc"] == {"source": "rough", "robot": "littledog", "motion": "cwc", "rows": 2,
                             "ok": 1, "at_goal": 1, "ok_at_goal": 1, "fell_at_goal": 0}  # fmt: skip
