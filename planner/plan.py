@@ -67,8 +67,9 @@ class Zmp(Doc):
 class Swing(Doc):
     """One planned swing (planner/swing_plan.py): the foot-sphere centre from lift-off to
     touch-down. Between the waypoints ``x, y`` follow ``swing_blend`` of the time progress from
-    the first waypoint to the last and ``z`` the clamped cubic spline (zero slope at both ends)
-    through the waypoints' heights (``planner.swing.planned_swing_point``)."""
+    the first waypoint to the last, and ``z`` the unplanned swing's bump through the end points
+    and the middle waypoint plus the clamped cubic spline through the other waypoints' heights
+    above it (``planner.swing.planned_swing_point``)."""
 
     leg: str
     from_footstep: int  # index into footsteps of the lift-off foothold (-1: none matches)

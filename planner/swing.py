@@ -70,17 +70,34 @@ def profile_z(ts: np.ndarray, zs: np.ndarray, t) -> np.ndarray | float:
     return float(z) if np.ndim(z) == 0 else z
 
 
+def _bump(tau):
+    """The unplanned swing's height shape over its line: ``16 tau^2 (1 - tau)^2`` (1 at 0.5)."""
+    tau = np.asarray(tau, float)
+    return 16.0 * (tau * (1.0 - tau)) ** 2
+
+
 def planned_swing_point(waypoints: np.ndarray, t: float) -> np.ndarray:
     """Foot-centre point of a planned swing (``Plan.swings``) at time ``t`` [m], (3,).
 
     ``waypoints`` (n, 4) are ``[t, x, y, z]`` from lift-off (the first) to touch-down (the
-    last): horizontal progress is :func:`swing_blend` of the time progress between the first
-    and last waypoint's ``x, y`` (the same as :func:`swing_point`), height :func:`profile_z`
-    through the waypoints' ``z``."""
+    last). Horizontal: :func:`swing_blend` of the time progress between the first and last
+    waypoint's ``x, y``, as :func:`swing_point`. Height: :func:`swing_point`'s bump (the
+    line between the end heights blended by :func:`swing_blend`, plus ``h 16 tau^2
+    (1 - tau)^2``) with ``h`` putting it through the waypoint nearest the middle, plus the
+    clamped cubic spline (:func:`profile_z`) through the other waypoints' heights above that
+    bump. Waypoints sampled from the unplanned shape give it back exactly."""
     wp = np.asarray(waypoints, float)
     t0, t1 = wp[0, 0], wp[-1, 0]
+    p0, p1 = wp[0, 1:], wp[-1, 1:]
+    u = (wp[:, 0] - t0) / (t1 - t0)
+    line = p0[2] + np.array([swing_blend(x) for x in u]) * (p1[2] - p0[2])
+    m = int(np.argmin(np.abs(u - 0.5)))
+    h = (wp[m, 3] - line[m]) / _bump(u[m])
+    rest = wp[:, 3] - (line + h * _bump(u))
     tau = (t - t0) / (t1 - t0)
     s = swing_blend(tau)
-    p = wp[0, 1:] + s * (wp[-1, 1:] - wp[0, 1:])
-    p[2] = profile_z(wp[:, 0], wp[:, 3], t)
+    p = p0 + s * (p1 - p0)
+    p[2] = p0[2] + s * (p1[2] - p0[2]) + h * float(_bump(np.clip(tau, 0.0, 1.0)))
+    if np.abs(rest).max() > 1e-12:
+        p[2] += profile_z(wp[:, 0], rest, t)
     return p
