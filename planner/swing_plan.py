@@ -280,7 +280,7 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
 @dataclass(frozen=True)
 class SwingTask:
     """One swing of a plan: leg index, lift-off / touch-down times [s] and foot centres [m],
-    the footstep indices it leaves and reaches (-1: not found)."""
+    the footstep indices it leaves and reaches (-1: not found), the contact points [m]."""
 
     leg: int
     t0: float
@@ -289,6 +289,8 @@ class SwingTask:
     p1: np.ndarray
     from_footstep: int
     to_footstep: int
+    c0: np.ndarray
+    c1: np.ndarray
 
 
 def swing_tasks(plan: Plan, robot: RobotModel) -> list[SwingTask]:
@@ -315,7 +317,7 @@ def swing_tasks(plan: Plan, robot: RobotModel) -> list[SwingTask]:
             k = j + 1
         steps = [(i, f) for i, f in enumerate(plan.footsteps) if f.leg == leg]
 
-        def centre(k0: int, c=c, steps=steps) -> tuple[np.ndarray, int]:
+        def centre(k0: int, c=c, steps=steps) -> tuple[np.ndarray, int, np.ndarray]:
             x = c[k0]
             assert x is not None
             p, n = np.asarray(x.position, float), np.asarray(x.normal, float)
@@ -324,12 +326,12 @@ def swing_tasks(plan: Plan, robot: RobotModel) -> list[SwingTask]:
                 d = [np.linalg.norm(np.asarray(f.position) - p) for _, f in steps]
                 if min(d) < 1e-3:
                     best = steps[int(np.argmin(d))][0]
-            return p + robot.foot_radius * n / max(np.linalg.norm(n), 1e-12), best
+            return p + robot.foot_radius * (n / max(np.linalg.norm(n), 1e-12)), best, p
 
         for (a0, a1), (b0, _) in zip(runs[:-1], runs[1:]):
-            pa, ia = centre(a0)
-            pb, ib = centre(b0)
-            tasks.append(SwingTask(l, float(t[a1 + 1]), float(t[b0]), pa, pb, ia, ib))
+            pa, ia, ca = centre(a0)
+            pb, ib, cb = centre(b0)
+            tasks.append(SwingTask(l, float(t[a1 + 1]), float(t[b0]), pa, pb, ia, ib, ca, cb))
     return sorted(tasks, key=lambda s: (s.t0, s.leg))
 
 
@@ -392,8 +394,9 @@ def stance_clearance(poser: LegPoser, l: int, p: np.ndarray, t0: float, t1: floa
 
 
 def terrain_top(prisms_regions, p0: np.ndarray, p1: np.ndarray, r: float) -> float | None:
-    """The highest terrain under the straight path plus the foot radius, as
-    sim/reference.py's ``swing_top`` reads it for the unplanned shape [m]."""
+    """The highest terrain under the straight path between the contact points ``p0, p1``
+    plus the foot radius, as sim/reference.py's ``swing_top`` reads it for the unplanned
+    shape [m]."""
     top = -np.inf
     for u in np.linspace(0.0, 1.0, 25):
         xy = (1 - u) * p0[:2] + u * p1[:2]
@@ -426,7 +429,7 @@ def plan_swings(plan: Plan, robot: RobotModel, *, margin: float = MARGIN) -> Swi
     for n, s in enumerate(tasks):
         nxt = next((u for u in tasks[n + 1 :] if u.leg == s.leg), None)
         stance = stance_clearance(poser, s.leg, s.p1, s.t1, nxt.t0 if nxt else t_end, trunks)
-        top = terrain_top(regions, s.p0, s.p1, robot.foot_radius)
+        top = terrain_top(regions, s.c0, s.c1, robot.foot_radius)
         res = plan_swing(poser, s.leg, s.p0, s.p1, s.t0, s.t1, trunks, top=top, margin=margin)
         results.append(res)
         swings.append(
