@@ -393,3 +393,19 @@ def test_verdict_cells_count_the_pushed_starts_and_the_margins():
     assert c["slip_fraction"] == pytest.approx((0.5, 0.5, 0.5))
     text = render(parse_sweep(TINY), rows, Path("."))
     assert "check passed (all pushed starts)" in text and "1 (25 %)" in text
+
+
+@pytest.mark.parametrize("name", ["plates", "zigzag", "turn"])
+def test_the_issue14_study_documents_expand(name):
+    """docs/studies/issue14: at least 50 cases per (family, robot) for the three robots, both
+    motions, 4 pushed starts, the automatic horizon (the study itself is too long for a test)."""
+    from collections import Counter
+
+    path = ROOT / "docs" / "studies" / "issue14" / f"{name}.json"
+    spec = parse_sweep(path.read_text())
+    cases = expand(spec, path.parent)
+    cells = Counter((c.source, c.robot) for c in cases)
+    assert set(cells) == {(name, r) for r in ("littledog", "go2", "hexapod")}
+    assert min(cells.values()) >= 50
+    assert spec.motions == ["cwc", "zmp"] and spec.check.trials == 4
+    assert all(c.scenario["max_footsteps"] is None for c in cases)
