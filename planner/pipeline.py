@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 import numerics
 import robots
 from planner.errors import InfeasibleError, PlanningError, ScenarioError
@@ -40,7 +42,10 @@ def _plan_swings(result: Plan, robot) -> str:
     motion tracks it. Returns the message of the swings that do not clear ("" if all do)."""
     from planner.swing_plan import MARGIN, plan_swings
 
-    sp = plan_swings(result, robot)
+    try:
+        sp = plan_swings(result, robot)
+    except (ValueError, RuntimeError, np.linalg.LinAlgError) as e:  # the plan stays valid
+        return f"swings: not planned ({e}); the check uses the unplanned shape"
     result.swings = sp.swings
     st = result.stats
     st.swing_plan_s = sp.seconds
