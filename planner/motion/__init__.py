@@ -154,7 +154,45 @@ def _diagnose(schedule, cwcs, robot, params, r_star, radius) -> str:
 
 def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) -> MotionResult:
     """Solve the motion SOCP over a built schedule (see module docstring): the constraint
-    families of ``params.families``, the robot's mass and legs."""
+    families of ``params.families``, the robot's mass and legs.
+
+    ``torque_limits`` is imposed lazily, and exactly: the SOCP is solved without its force
+    variables first and the contact forces recovered within the limits (forces.py); if every
+    knot's forces are found, that optimum satisfies the family's rows and is the optimum with
+    them (``extras["torque_rows"]`` False). Only otherwise is the SOCP solved again with the
+    family (True), which costs go2's stepping stones 1.5–2× the solve time."""
+    limits = None
+    if params.has("torque_limits"):
+        limits = actuation.force_limits(schedule, robot, params.torque_fraction)
+        free = _solve_motion(schedule, robot, params.without("torque_limits"), limits)
+        if free.motion is None or free.extras.get("forces_ok"):
+            free.extras["torque_rows"] = False
+            _torque_extras(free, schedule, robot, params.torque_fraction)
+            return free
+        res = _solve_motion(schedule, robot, params, limits)
+        res.build_time_s += free.build_time_s
+        res.solve_time_s += free.solve_time_s
+        res.extras["torque_rows"] = True
+        _torque_extras(res, schedule, robot, params.torque_fraction)
+        return res
+    res = _solve_motion(schedule, robot, params, None)
+    _torque_extras(res, schedule, robot, 1.0)
+    return res
+
+
+def _torque_extras(res: MotionResult, schedule, robot, bound: float) -> None:
+    """``torque_ratio_max`` (largest |τ| / τ_max of the plan's forces at the nominal
+    Jacobians) and ``torque_active_knots`` (knots at ``bound`` or over it)."""
+    if res.motion is None:
+        return
+    forces = [np.array([cf.force for cf in cs]).reshape(-1, 3) for cs in res.motion.contacts]
+    ratios = actuation.torque_ratios(schedule, robot, forces)
+    res.extras["torque_ratio_max"] = float(ratios.max())
+    res.extras["torque_active_knots"] = int((ratios > bound - 1e-3).sum())
+
+
+def _solve_motion(schedule, robot, params, limits) -> MotionResult:
+    """:func:`solve_motion` with the force recovery within ``limits`` (or free: None)."""
     t_build = time.perf_counter()
     mass = robot.mass
     cwcs = _stance_cwcs(schedule, params.friction_edges)
@@ -207,20 +245,11 @@ def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) ->
     sol, r_star_final = (s2, r1) if s2.x is not None else (s1, r_star)
     status = s2.status if s2.x is not None else "feasible"
     t_f = time.perf_counter()
-    limits = (
-        actuation.force_limits(schedule, robot, params.torque_fraction)
-        if params.has("torque_limits") else None
-    )  # fmt: skip
     motion = _motion(schedule, cwcs, mass, params, L, sol.x, r_star_final, limits)
     solve_s = s1.solve_s + s2.solve_s + (time.perf_counter() - t_f)
     if s2.x is None:
         notes.insert(0, f"second pass failed ({s2.status}); first pass kept")
     extras["forces_ok"] = motion[1]
-    forces = [np.array([cf.force for cf in cs]).reshape(-1, 3) for cs in motion[0].contacts]
-    ratios = actuation.torque_ratios(schedule, robot, forces)
-    extras["torque_ratio_max"] = float(ratios.max())  # |τ| / τ_max, nominal Jacobians
-    bound = params.torque_fraction if params.has("torque_limits") else 1.0
-    extras["torque_active_knots"] = int((ratios > bound - 1e-3).sum())  # at (or over) it
     extras["accuracy"] = sol.accuracy  # "reduced": Clarabel's AlmostSolved (planner/conic.py)
     excess = np.maximum(sol.x[L.idx("sr")[:, 0]], 0.0)
     extras["reach_excess_m"] = float(excess.max())

@@ -21,6 +21,11 @@ knot and stance foot the weights λ_e ≥ 0 of its friction-cone edges ``f_e = �
 (eq. 2.6's generators), the wrench equality ``Σ_e [f_e; p_e × f_e] = w_k`` (eq. 2.9, the
 wrench the CoM motion needs) and the torque rows above. The recovered forces of the plan
 (forces.py) are solved under the same rows, so the plan document's forces satisfy them.
+
+Lazily: :func:`planner.motion.solve_motion` first solves without the force variables and
+recovers the forces within the limits; only when some knot's wrench has no such forces is the
+SOCP solved again with this family. Exact (an optimum of the relaxed problem that satisfies the
+rows is optimal with them), and on the built-ins, where the limits are never reached, free.
 """
 
 from __future__ import annotations

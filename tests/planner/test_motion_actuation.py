@@ -105,30 +105,65 @@ def _check_torques(plan, robot, slack: float = 1e-6) -> np.ndarray:
     return worst
 
 
+def _plan_doc(sc, fs, robot, res) -> Plan:
+    assert res.motion is not None, res.message
+    return Plan(status="optimal", robot=robot.id, legs=list(robot.leg_names), scenario=sc,
+                footsteps=fs, motion=res.motion)  # fmt: skip
+
+
 def test_torque_limits_bind_where_asked_and_hold():
-    """LittleDog's trot at 25 % of its effort limits (it asks for 34 % unlimited): the plan's
-    forces, recomputed with pinocchio, stay within them, at some knots on the limit; the same
-    plan without the family asks for more. The margin hardly moves (measured 1.5934 both): the
-    forces are shared differently among the stance feet for the same wrench."""
+    """LittleDog's crawl at 12 % of its effort limits (it asks for 22 % unlimited): the plan's
+    forces, recomputed with pinocchio, stay within them, at some knots on the limit; the
+    SOCP's own force rows were needed (no force distribution realises the free optimum's
+    wrenches) and cost margin (measured 1.145 -> 0.894); the same plan without the family
+    asks for more."""
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "crawl", cycles=2)
+    p = replace(MotionParams.from_settings(sc.motion, robot), torque_fraction=0.12)
+    sched = build_schedule(fs, robot.leg_names, regions, p)
+    on = solve_motion(sched, robot, p)
+    off = solve_motion(sched, robot, p.without("torque_limits"))
+    assert on.status == "optimal", on.message
+    assert on.extras["torque_rows"] is True
+    worst_on = _check_torques(_plan_doc(sc, fs, robot, on), robot)
+    worst_off = _check_torques(_plan_doc(sc, fs, robot, off), robot)
+    assert worst_on.max() <= 0.12 + 1e-6
+    assert on.extras["torque_active_knots"] > 0
+    assert worst_off.max() > 0.2
+    assert min(on.motion.cwc_margin) < min(off.motion.cwc_margin) - 0.1
+
+
+def test_torque_limits_out_of_reach_leave_the_optimum_alone():
+    """At the URDF's limits LittleDog's trot never reaches them: the free optimum's forces
+    are recovered within them, the SOCP is not re-solved with force rows, and the plan is
+    the one without the family."""
     robot = robots.load("littledog")
     sc, regions, fs = case(robot, "trot", cycles=2)
     p = MotionParams.from_settings(sc.motion, robot)
     sched = build_schedule(fs, robot.leg_names, regions, p)
+    on = solve_motion(sched, robot, p)
+    off = solve_motion(sched, robot, p.without("torque_limits"))
+    assert on.extras["torque_rows"] is False and on.extras["torque_active_knots"] == 0
+    assert on.motion is not None and off.motion is not None
+    assert np.asarray(on.motion.com) == pytest.approx(np.asarray(off.motion.com), abs=1e-12)
+    assert _check_torques(_plan_doc(sc, fs, robot, on), robot).max() < 0.5
 
-    def plan_of(params):
-        res = solve_motion(sched, robot, params)
-        assert res.motion is not None, res.message
-        doc = Plan(status="optimal", robot=robot.id, legs=list(robot.leg_names), scenario=sc,
-                   footsteps=fs, motion=res.motion)  # fmt: skip
-        return res, doc
 
-    on, doc_on = plan_of(replace(p, torque_fraction=0.25))
-    off, doc_off = plan_of(replace(p, torque_fraction=0.25).without("torque_limits"))
-    assert on.status == "optimal", on.message
-    worst_on, worst_off = _check_torques(doc_on, robot), _check_torques(doc_off, robot)
-    assert worst_on.max() <= 0.25 + 1e-6
-    assert on.extras["torque_active_knots"] > 0
-    assert worst_off.max() > 0.3
+def test_torque_rows_in_the_socp_equal_the_lazy_answer():
+    """The family's rows in the SOCP (forced) give the same plan as the lazy path when the
+    limits are out of reach: the force variables change nothing but the solve time."""
+    from planner.motion import _solve_motion
+
+    robot = robots.load("littledog")
+    sc, regions, fs = case(robot, "trot", cycles=1)
+    p = MotionParams.from_settings(sc.motion, robot)
+    sched = build_schedule(fs, robot.leg_names, regions, p)
+    rows = _solve_motion(sched, robot, p, actuation.force_limits(sched, robot, 1.0))
+    lazy = solve_motion(sched, robot, p)
+    assert rows.motion is not None and lazy.motion is not None
+    assert rows.extras["variables"] > lazy.extras["variables"]
+    com_rows, com_lazy = np.asarray(rows.motion.com), np.asarray(lazy.motion.com)
+    assert com_rows == pytest.approx(com_lazy, abs=1e-6)
 
 
 def test_too_weak_joints_are_infeasible_naming_the_limits():
@@ -199,15 +234,35 @@ def _swing_excess(plan, robot) -> tuple[np.ndarray, np.ndarray]:
     return xy, ball
 
 
+def _with_swing_reach(plan):
+    """The built-in's stage 2 again over its footsteps with ``swing_reach`` on (off by
+    default), as a plan document; both documents without the swing planner's swings, so the
+    tracking reference moves the feet on the shape stage 2 plans with (planner/swing.py)."""
+    from planner.motion import motion_schedule
+
+    robot = robots.load(plan.robot)
+    sc = plan.scenario
+    params, sched = motion_schedule(sc, robot, sc.region_objects(), plan.footsteps)
+    res = solve_motion(sched, robot, params.with_families("swing_reach"))
+    assert res.status == "optimal" and res.motion is not None, res.message
+    return plan.model_copy(update={"motion": res.motion, "swings": []})
+
+
 def test_built_in_plans_satisfy_torque_limits_and_swing_reach(built_in):
     """Every knot of a built-in's plan: the forces within the effort limits at the nominal
-    Jacobians, every swinging foot within its reach polygon (to the reach tolerance the CoM
-    may use) and its leg's length, all recomputed from the plan document."""
+    Jacobians and every swinging foot within its leg's length; with ``swing_reach`` on, every
+    swinging foot also within its reach polygon (to the reach tolerance the CoM may use). All
+    recomputed from the plan documents."""
     robot = robots.load(built_in.robot)
-    assert _check_torques(built_in, robot).max() <= 1.0 + 1e-6
-    xy, ball = _swing_excess(built_in, robot)
-    assert np.isfinite(xy).sum() >= 10  # knots with a foot in the air (one per swing)
     tol = MotionParams.for_robot(robot).reach_tolerance
+    default = built_in.model_copy(update={"swings": []})
+    assert _check_torques(default, robot).max() <= 1.0 + 1e-6
+    _, ball = _swing_excess(default, robot)
+    assert np.isfinite(ball).sum() >= 10  # knots with a foot in the air (one per swing)
+    assert ball.max() <= tol + 1e-4
+    on = _with_swing_reach(built_in)
+    assert _check_torques(on, robot).max() <= 1.0 + 1e-6
+    xy, ball = _swing_excess(on, robot)
     assert xy.max() <= tol + 1e-4
     assert ball.max() <= tol + 1e-4
 
