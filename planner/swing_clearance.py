@@ -4,10 +4,13 @@
   convex prism, the region polygon on top and its copy :data:`PRISM_DEPTH` lower, side faces
   vertical. :meth:`Prism.signed_distance` is the exact Euclidean distance of points to it
   (negative inside: minus the depth to the nearest face).
-* **Leg** -- the robot's own collision shapes from its URDF (pinocchio's geometry model), each
-  as a capsule (a segment and a radius) that contains it: a cylinder its axis and radius, a
-  box its longest axis and the half-diagonal of its cross-section, a mesh its principal axis
-  and the largest distance of its vertices from it. The foot is one sphere of
+* **Leg** -- the robot's own collision shapes from its URDF (pinocchio's geometry model): a
+  primitive as a capsule (a segment and a radius) that contains it (a cylinder its axis and
+  radius, a box its longest axis and the half-diagonal of its cross-section); a mesh as the
+  vertices of its convex hull (MuJoCo collides with the hull; the nearest vertex is exact
+  against a prism's face, and optimistic by the hull's sag where a hull edge meets a prism
+  edge -- a containing capsule was measured and dropped: go2's calf reads 13 mm into flat
+  ground while it stands). The foot is one sphere of
   ``RobotModel.foot_radius`` at the foot frame, as in the MuJoCo model (robots/mjcf.py); the
   URDF's own shapes on the foot link are left out like there. ``shank`` shapes: every other
   shape on the leg's links (lower and upper leg, so the knee between them counts).
@@ -132,6 +135,21 @@ class Capsule:
     radius: float
 
 
+def mesh_points(geom, M: pin.SE3) -> np.ndarray | None:
+    """The vertices of a mesh shape's convex hull (MuJoCo collides with the hull) in its
+    joint's frame [m], (k, 3); None for a primitive or a mesh without vertices."""
+    try:
+        V = np.asarray(geom.vertices(), float)
+    except (AttributeError, TypeError):
+        return None
+    if V.ndim != 2 or len(V) < 4:
+        return None
+    from scipy.spatial import ConvexHull
+
+    V = V[ConvexHull(V).vertices]
+    return V @ M.rotation.T + M.translation
+
+
 def _capsule(geom, joint: int, M: pin.SE3) -> Capsule | None:
     """The capsule containing one collision shape (placed at ``M`` in joint ``joint``)."""
     name = type(geom).__name__
@@ -147,18 +165,8 @@ def _capsule(geom, joint: int, M: pin.SE3) -> Capsule | None:
         ends = np.zeros((2, 3))
         ends[:, k] = [-half[k], half[k]]
         r = float(np.linalg.norm(np.delete(half, k)))
-    else:  # a mesh: principal axis and the farthest vertex from it
-        try:
-            V = np.asarray(geom.vertices(), float)
-        except (AttributeError, TypeError):
-            return None
-        if V.size == 0:
-            return None
-        c = V.mean(axis=0)
-        u = np.linalg.svd(V - c)[2][0]
-        s = (V - c) @ u
-        ends = c + np.outer([s.min(), s.max()], u)
-        r = float(np.max(np.linalg.norm((V - c) - np.outer(s, u), axis=1)))
+    else:  # a mesh: its hull's vertices (mesh_points)
+        return None
     R, p = M.rotation, M.translation
     a, b = R @ ends[0] + p, R @ ends[1] + p
     return Capsule(joint, a, b, r)
@@ -173,6 +181,7 @@ class LegShapes:
     foot_point: np.ndarray
     foot_radius: float
     shank: tuple[Capsule, ...]
+    hulls: tuple[tuple[int, np.ndarray], ...] = ()  # (joint, hull vertices (k, 3)) of meshes
 
 
 def leg_shapes(robot: RobotModel, model: pin.Model) -> list[LegShapes]:
@@ -186,19 +195,22 @@ def leg_shapes(robot: RobotModel, model: pin.Model) -> list[LegShapes]:
         joints = {model.getJointId(n) for n in leg.joint_names}
         fid = model.getFrameId(leg.foot_frame)
         frame = model.frames[fid]
-        shank = []
+        shank, hulls = [], []
         for o in gm.geometryObjects:
             if o.parentJoint not in joints or o.parentFrame == fid:
                 continue
             c = _capsule(o.geometry, int(o.parentJoint), o.placement)
             if c is not None:
                 shank.append(c)
+            elif (pts := mesh_points(o.geometry, o.placement)) is not None:
+                hulls.append((int(o.parentJoint), pts))
         out.append(
             LegShapes(
                 int(frame.parentJoint),
                 frame.placement.translation.copy(),
                 float(robot.foot_radius),
                 tuple(shank),
+                tuple(hulls),
             )  # fmt: skip
         )
     return out

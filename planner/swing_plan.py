@@ -156,6 +156,7 @@ class LegPoser:
         foot_W = np.zeros((S, 3))
         caps_a = np.zeros((S, len(sh.shank), 3))
         caps_b = np.zeros((S, len(sh.shank), 3))
+        hull_W = [np.zeros((S, len(pts), 3)) for _, pts in sh.hulls]
         resid = np.zeros(S)
         for i in range(S):
             base, yaw = trunk[i]
@@ -172,6 +173,9 @@ class LegPoser:
                 M = oMi[c.joint]
                 caps_a[i, j] = base + R @ (M.rotation @ c.a + M.translation)
                 caps_b[i, j] = base + R @ (M.rotation @ c.b + M.translation)
+            for j, (jid, pts) in enumerate(sh.hulls):
+                M = oMi[jid]
+                hull_W[j][i] = base + (pts @ M.rotation.T + M.translation) @ R.T
         cf = np.full(S, np.inf)
         cs = np.full(S, np.inf)
         radii = np.array([c.radius for c in sh.shank])
@@ -180,6 +184,8 @@ class LegPoser:
             if len(sh.shank):
                 d = segment_distance(pr, caps_a.reshape(-1, 3), caps_b.reshape(-1, 3))
                 cs = np.minimum(cs, (d.reshape(S, -1) - radii).min(axis=1))
+            for H in hull_W:
+                cs = np.minimum(cs, pr.signed_distance(H).min(axis=1))
         return cf, cs, resid
 
 
