@@ -222,3 +222,25 @@ def test_every_sample_of_a_clear_swing_clears_random_boxes(dog, poser, at, width
         assert min(cf.min(), cs.min()) >= MARGIN - 1e-3
     else:  # short while moving, or touching while it rises or descends over a foothold
         assert "short at" in res.note
+
+
+def test_go2s_mesh_legs_stand_clear_of_flat_ground():
+    """go2's legs are meshes (measured by their hulls' vertices): standing at its nominal
+    height on flat ground no shank touches it (a containing capsule read the calf 13 mm
+    into the ground), and a swing on flat ground is clear without raising."""
+    from planner.swing_plan import stance_clearance
+
+    go2 = robots.load("go2")
+    poser = LegPoser(go2, prisms_of([box(-1.0, 1.0, -1.0, 1.0, 0.0)]))
+    assert all(len(s.hulls) >= 2 for s in poser.shapes)
+    base = np.array([0.0, 0.0, go2.nominal_height + go2.foot_radius])
+
+    def trunk(_t):
+        return base.copy(), 0.0
+
+    for leg in range(4):
+        foot = base + go2.legs[leg].nominal_foot_B
+        assert stance_clearance(poser, leg, foot, 0.0, 0.2, [trunk]) > 0.01
+    p0 = base + go2.legs[0].nominal_foot_B - [0.06, 0, 0]
+    res = plan_swing(poser, 0, p0, p0 + [0.12, 0, 0], 0.0, 0.4, [trunk])
+    assert res.clear and res.raised == 0.0, res.note
