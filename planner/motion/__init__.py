@@ -157,9 +157,10 @@ def solve_motion(schedule: Schedule, robot: RobotModel, params: MotionParams) ->
     families of ``params.families``, the robot's mass and legs.
 
     ``torque_limits`` is imposed lazily, and exactly: the SOCP is solved without its force
-    variables first and the contact forces recovered within the limits (forces.py); if every
-    knot's forces are found, that optimum satisfies the family's rows and is the optimum with
-    them (``extras["torque_rows"]`` False). Only otherwise is the SOCP solved again with the
+    variables first and the contact forces recovered (forces.py; again within the limits if
+    the least-squares forces exceed one); if every knot's forces are found, that optimum
+    satisfies the family's rows and is the optimum with them (``extras["torque_rows"]``
+    False). Only otherwise is the SOCP solved again with the
     family (True), which costs go2's stepping stones 1.5–2× the solve time."""
     limits = None
     if params.has("torque_limits"):
@@ -285,20 +286,32 @@ def _solve_motion(schedule, robot, params, limits) -> MotionResult:
     )
 
 
+def _within(forces: list[np.ndarray], limits: list, tol: float = 1e-9) -> bool:
+    """Whether every force keeps its torque rows ``|T f| ≤ τ`` (actuation.force_limits)."""
+    return all(
+        np.all(np.abs(T @ f) <= tau + tol)
+        for fk, lk in zip(forces, limits)
+        for f, (T, tau) in zip(fk, lk)
+    )
+
+
 def _motion(schedule, cwcs, mass, params, L, x, r_star, limits=None) -> tuple[Motion, bool]:
     r, v, a = x[L.idx("r")], x[L.idx("v")], x[L.idx("a")]
     kO, kd, s = x[L.idx("kO")], x[L.idx("kd")], x[L.idx("s")][:, 0]
     kG = kO - mass * np.cross(r, v)
     kdG = kd - mass * np.cross(r, a)
     wrenches = np.array([contact_wrench(mass, r[k], a[k], kdG[k]) for k in range(L.K)])
-    forces, ok = recover_forces(
+    args = (
         [schedule.positions(k) for k in range(L.K)],
         [schedule.normals(k) for k in range(L.K)],
         [schedule.mus(k) for k in range(L.K)],
         wrenches,
         params.friction_edges,
-        limits,
     )
+    forces, ok = recover_forces(*args)
+    if limits is not None and not _within(forces, limits):
+        # the least-squares forces exceed a limit: those within them, if any (torque_limits)
+        forces, ok = recover_forces(*args, limits)
     margins = np.array([cwcs[k].margin(wrenches[k], r[k]) for k in range(L.K)])
     contacts = [
         [
