@@ -77,7 +77,8 @@ class SwingResult:
     """One planned swing: ``waypoints`` (n, 4) ``[t, x, y, z]``; the smallest clearance of
     the foot and of the shank over the moving part [m] (``inf``: nothing near); ``clear``:
     every sample met its requirement; ``reach``: a sample was out of reach; ``raised`` [m]: the
-    largest waypoint raise over the first shape; ``note``: why not clear."""
+    largest change of a waypoint's height from the first shape; ``note``: why not clear;
+    ``reach_error`` [m]: the largest IK miss of the planned foot."""
 
     waypoints: np.ndarray
     clearance_foot: float
@@ -245,7 +246,7 @@ def plan_swing(poser: LegPoser, l: int, p0: np.ndarray, p1: np.ndarray, t0: floa
             cf2, cs2, rs2 = evaluate(trial)
             short2 = np.maximum(need - cf2, need - cs2)
             if rs2.max() > REACH_TOL and rs2.max() > rs.max() + 1e-4:
-                note = "raising it takes the foot out of reach"
+                note = f"{'raising' if sign > 0 else 'lowering'} it takes the foot out of reach"
                 continue
             if short2.max() < short.max() - 1e-4:
                 wp, cf, cs, rs, short = trial, cf2, cs2, rs2, short2
