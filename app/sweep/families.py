@@ -148,7 +148,9 @@ FAMILIES: dict[str, Family] = {
         scene="stepping_stones",
         params={
             "density": Param(0.8, 0.05, 1.0, "fraction of the grid's stones kept"),
-            "stone_size": Param(0.26, 0.08, 0.5, "side of a square stone [m]"),
+            # at least 0.12 m: the smallest stones, gaps and longest field make 128 regions
+            # (0.08 made 272, beyond the scenario's 200)
+            "stone_size": Param(0.26, 0.12, 0.5, "side of a square stone [m]"),
             "gap": Param(0.04, 0.02, 0.3, "gap between neighbouring stones [m]"),
             "height": Param(0.03, 0.0, 0.1, "stones raised by up to this [m]"),
             "length": Param(1.4, 0.3, 3.0, "length of the stone field [m]"),
@@ -250,10 +252,12 @@ FAMILIES: dict[str, Family] = {
         params={
             "angle": Param(1.57, 0.3, 3.1416, "turn in place by this, left or right [rad]"),
             "stones": Param(1, 0, 1, "0: flat ground, 1: stepping stones", integer=True),
-            "stone_size": Param(0.2, 0.1, 0.4, "side of a square stone [m]"),
-            "gap": Param(0.03, 0.01, 0.12, "gap between stones [m]"),
+            # the smallest stones and gaps over the widest ground make at most 133 regions
+            # (the scenario allows 200)
+            "stone_size": Param(0.2, 0.12, 0.4, "side of a square stone [m]"),
+            "gap": Param(0.03, 0.02, 0.12, "gap between stones [m]"),
             "height": Param(0.02, 0.0, 0.05, "stones raised by up to this [m]"),
-            "radius": Param(0.5, 0.35, 1.0, "the ground reaches this far around the start [m]"),
+            "radius": Param(0.5, 0.35, 0.7, "the ground reaches this far around the start [m]"),
         },
         difficulty="angle",
         build=_turn,

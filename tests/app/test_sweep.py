@@ -306,6 +306,32 @@ def test_generated_terrains_are_valid_scenarios(case):
     assert again == doc  # seeded
 
 
+#: per family, the parameters at the end of their range that make the most regions
+MOST_REGIONS = {
+    "stepping_stones": {"stone_size": "lo", "gap": "lo", "length": "hi", "density": "hi"},
+    "plates": {"plate": "lo", "gap": "lo", "length": "hi"},
+    "zigzag": {"legs": "hi", "leg": "hi", "stone_size": "lo", "gap": "lo", "angle": "hi",
+               "width": "hi"},
+    "turn": {"stones": "hi", "stone_size": "lo", "gap": "lo", "radius": "hi", "angle": "hi"},
+    "gaps": {"pad": "lo", "gap": "lo"},
+    "stairs": {"steps": "hi", "run": "lo", "rise": "hi"},
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("family", sorted(MOST_REGIONS))
+def test_the_most_regions_a_family_makes_are_a_valid_scenario(family):
+    """The corner of the parameter box hypothesis rarely draws: the smallest stones and gaps
+    over the longest field stay within the scenario's 200 regions (the stones family's 0.08 m
+    stones made 272; the turn's 1 m ground of 0.1 m stones 356)."""
+    from app.io import parse_scenario
+    from app.jobs import preflight_plan
+
+    params = FAMILIES[family].params
+    p = {k: getattr(params[k], end) for k, end in MOST_REGIONS[family].items()}
+    for robot in ("littledog", "go2", "hexapod"):
+        preflight_plan(parse_scenario(scenario_for(family, p, robot, 3, name="h")))
+
+
 @pytest.mark.slow
 def test_ray_gives_the_local_rows(local_run, tmp_path):
     """The same sweep on a local Ray instance (2 CPUs): the same rows for the same seed; a case
