@@ -46,6 +46,14 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 * ``J_foot`` -- MuJoCo's translational Jacobian of the foot site, the leg's joint columns, at
   the measured state.
 
+**Stance law** (``CheckSettings.stance_control``). ``"jt"``: the force term above,
+``f_plan + f_corr`` projected into each cone. ``"qp"``: those forces are the reference of the
+stance QP (:mod:`sim.stance_qp`: the feasible forces nearest their wrench about the measured
+CoM, inside the friction polygons of the regions' μ, within the joints' effort limits), and a
+foot that has just touched down takes its load over :data:`LOAD_RAMP_S` (its normal force
+capped on a ramp; the other feet take up the rest of the wrench). (Treating a swing foot that
+touches the ground early as landed was measured and not kept: docs/check.md, "The stance QP".)
+
 MuJoCo's actuator takes one input; the feed-forward rides on it:
 ``ctrl = q_ref + (kd qd_ref + tau_ff) / kp`` (``forcerange`` clips the sum to the joint's
 effort limit). One set of gains per robot (:func:`sim.gains.gains_for`).
@@ -65,7 +73,7 @@ from robots.model import RobotModel
 from sim.gains import Gains
 from sim.reference import MotionReference, swing_blend
 from sim.scene import Scene
-from sim.stance_qp import solve_stance
+from sim.stance_qp import contact_map, solve_stance
 
 #: stance force laws: "qp" the stance QP (sim/stance_qp.py), "jt" the projected
 #: least-squares distribution of the PD wrench on top of the planned forces
@@ -89,10 +97,7 @@ LANDING_BLEND_S = 0.3
 #: [s] with the stance QP, a foot that has just touched down takes its load over this time (its
 #: normal force capped at a ramp from 0 to the robot's weight), so a landing does not throw the
 #: trunk up and the other feet off the ground (docs/check.md, "The stance QP")
-LOAD_RAMP_S = 0.05
-#: with the stance QP, a swinging foot touching the terrain once its horizontal progress is at
-#: least this has landed early (:meth:`TrackingController.control`)
-EARLY_TOUCH_BLEND = 0.95
+LOAD_RAMP_S = 0.02
 
 
 @dataclass
@@ -420,10 +425,6 @@ class TrackingController:
         # a planned stance foot that has not touched down yet aims this far below its
         # foothold, along the normal [m], so a foot lagging its swing still lands
         self.touchdown_depth = TOUCHDOWN_DEPTH_R * robot.foot_radius
-        self._early = np.zeros(len(robot.legs), dtype=bool)  # swinging foot landed early
-        n_j = max(len(c) for c in self.leg_cols)
-        self._early_q = np.zeros((len(robot.legs), n_j))
-        self._ctrl_q = table.q[0].copy()  # the last joint target sent [rad]
 
     def control(self, data: mujoco.MjData, k: int, touching: np.ndarray | None = None) -> None:
         """Set ``data.ctrl`` for control tick ``k`` of the table.
@@ -435,18 +436,6 @@ class TrackingController:
         sc, g, tb = self.scene, self.gains, self.table
         stance_now = tb.stance[k]
         loaded = stance_now if touching is None else stance_now & touching
-        early = self._early
-        if self.stance_mode == "qp" and touching is not None:
-            # a swinging foot that meets the ground at the end of its swing has landed early:
-            # it stops pushing down (its joint target frozen where it touched) and takes load
-            # through the stance QP, instead of its servo driving it into the ground (measured:
-            # 60 N, 2.5x LittleDog's weight, throwing every other foot off the ground)
-            new = ~stance_now & touching & ~early & (tb.blend[k] >= EARLY_TOUCH_BLEND)
-            for l in np.flatnonzero(new):
-                self._early_q[l] = self._ctrl_q[self.leg_cols[l]]
-            early |= new
-            early &= ~stance_now
-            loaded = loaded | (early & touching)
         stance = np.flatnonzero(loaded)
         self._load_start[loaded & ~self._was_loaded] = k
         self._was_loaded = loaded.copy()
@@ -526,45 +515,38 @@ class TrackingController:
                 sc.model.actuator_gainprm[act, 0] = kp[changed]
                 sc.model.actuator_biasprm[act, 1] = -kp[changed]
                 self._kp_now = kp
-        q_ref, qd_ref = tb.q[k] + dq, tb.qd[k]
-        if early.any():
-            q_ref, qd_ref = q_ref.copy(), qd_ref.copy()
-            for l in np.flatnonzero(early):
-                q_ref[self.leg_cols[l]] = self._early_q[l]
-                qd_ref[self.leg_cols[l]] = 0.0
-        self._ctrl_q = q_ref
-        data.ctrl[sc.actuators] = q_ref + (g.kd * qd_ref + tau) / kp
+        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / kp
 
     def _stance_qp(self, data, k, stance, c, v, Js, bias) -> np.ndarray:
         """Forces of the loaded feet from the stance QP (:mod:`sim.stance_qp`) [N], (L, 3).
 
-        The desired wrench is the plan's (its forces on every planned stance foot, moments
-        about the planned CoM) plus the PD correction (:meth:`_correction_wrench`); the feet
-        are the loaded ones at their measured contact points. Falls back to the projected
-        feed-forward when the QP has no solution."""
+        The reference forces are the Jacobian-transpose law's: the plan's force on each loaded
+        foot plus the PD correction wrench (:meth:`_correction_wrench`) distributed by damped
+        least squares (:meth:`_corrections`); the desired wrench is theirs, about the measured
+        CoM at the measured contact points. Where those forces are feasible the QP returns
+        them; where a cone, a torque limit or a landing foot's load ramp binds, it finds the
+        feasible forces nearest that wrench (the other feet take up what one foot cannot).
+        Falls back to the projected feed-forward when the QP has no solution."""
         tb, g = self.table, self.gains
         L = len(tb.stance[k])
-        planned = np.flatnonzero(tb.stance[k])
-        r_plan = tb.feet[k, planned] - self._r_foot * tb.normal[k, planned] - tb.com[k]
-        f_plan = tb.force[k, planned]
-        W = np.concatenate([f_plan.sum(axis=0), _cross(r_plan.T, f_plan.T).sum(axis=1)])
-        W = W + self._correction_wrench(data, k, c, v)
+        f_ref = (tb.force[k] + self._corrections(data, k, stance, c, v))[stance]
         r = data.site_xpos[self._sites[stance]] - self._r_foot * tb.normal[k, stance] - c
+        W = contact_map(r) @ f_ref.reshape(-1)
         f_max = None
         if self.load_ramp_s > 0:
             age = (k - self._load_start[stance]) * self._dt  # [s] since each foot's load began
             f_max = np.where(age < self.load_ramp_s, self._weight * age / self.load_ramp_s,
                              np.inf)  # fmt: skip
         sol = solve_stance(
-            r, W, tb.force[k, stance], tb.normal[k, stance], tb.mu[k, stance], g.f_min,
+            r, W, f_ref, tb.normal[k, stance], tb.mu[k, stance], g.f_min,
             [Js[l] for l in stance], [bias[self.leg_cols[l]] for l in stance],
             [self._tau_max[self.leg_cols[l]] for l in stance], f_max,
         )  # fmt: skip
         self.qp_status[sol.status] = self.qp_status.get(sol.status, 0) + 1
         out = np.zeros((L, 3))
         if sol.status == "infeasible":
-            f_corr = self._corrections(data, k, stance, c, v)
-            return _in_cones(tb.force[k] + f_corr, tb.normal[k], tb.mu[k], g.f_min)
+            out[stance] = f_ref
+            return _in_cones(out, tb.normal[k], tb.mu[k], g.f_min)
         out[stance] = sol.forces
         return out
 
