@@ -130,6 +130,7 @@ def test_torque_limits_bind_where_asked_and_hold():
     assert worst_on.max() <= 0.12 + 1e-6
     assert on.extras["torque_active_knots"] > 0
     assert worst_off.max() > 0.2
+    assert on.motion is not None and off.motion is not None
     assert min(on.motion.cwc_margin) < min(off.motion.cwc_margin) - 0.1
 
 
