@@ -85,7 +85,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
         surface, note = load_surface(plan_doc, Path(args.plan).parent, Path.cwd())
         if surface is None and note != "regions":
             print(f"  {note}; checking on the regions' prisms", file=sys.stderr)
-    result = check_plan(plan_doc, motion=args.motion, surface=surface, surface_note=note)
+    from sim.document import CheckSettings
+
+    settings = CheckSettings(stance_control=args.stance)
+    result = check_plan(plan_doc, settings, motion=args.motion, surface=surface,
+                        surface_note=note)  # fmt: skip
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
     save_document(out, result)
     print(f"{out}: ok={result.ok} reached_goal={result.reached_goal} fell={result.fell} "
@@ -96,7 +100,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         from sim.check import check_robustness
 
         rob = check_robustness(plan_doc, args.trials, args.push, motion=args.motion,
-                               surface=surface, surface_note=note)  # fmt: skip
+                               settings=settings, surface=surface, surface_note=note)  # fmt: skip
         print(f"  robustness: {rob.summary()}")
     return 0
 
@@ -261,6 +265,13 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("-o", "--output", help="check file to write (default PLAN.check.json)")
     sc.add_argument(
         "--motion", choices=("cwc", "zmp"), default="cwc", help="stage 2 or the ZMP baseline"
+    )
+    sc.add_argument(
+        "--stance",
+        choices=("jt", "qp"),
+        default="jt",
+        help="stance law: jt the planned forces with a least-squares correction, qp the stance "
+        "force QP (friction cones, torque limits; docs/check.md)",
     )
     sc.add_argument(
         "--surface",

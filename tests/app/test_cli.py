@@ -138,6 +138,10 @@ def test_check_writes_a_document_and_exits_0(tmp_path, capsys):
     assert main(["check", str(plan_path), "-o", str(out), "--motion", "zmp", "--trials", "2"]) == 0
     assert json.loads(out.read_text())["motion"] == "zmp"
     assert "pushed starts pass" in capsys.readouterr().out
+    # the stance force QP instead of the default law
+    assert main(["check", str(plan_path), "-o", str(out), "--stance", "qp"]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["settings"]["stance_control"] == "qp" and doc["stance_ticks"].get("qp", 0) > 0
 
 
 def test_check_rejects_a_bad_push(capsys):
