@@ -56,6 +56,9 @@ FAST_SEARCH_S = 30.0
 
 #: an MIQP given less than this with a first answer to fall back on is not started [s]
 #: (measured: SCIP with 0.05-0.25 s found no incumbent on a hexapod chunk)
+#: [rad] a chunk that ends farther than this from the goal yaw while still turning toward it
+#: (by at least half the yaw-rate bound) does not end the walk (_Walk.run)
+GOAL_YAW_CONTINUE = 0.1
 MIN_MIQP_S = 1.0
 
 #: the automatic horizon's ceiling [steps]: above the 240 a scenario may ask for, since the
@@ -104,6 +107,9 @@ class _Chunk:
     N: int
     yaw_range: tuple[float, float]  # the walk's yaw grid [rad]
     final: bool = True  # aims at the scenario's goal (else a way point: no trimming)
+    # the walk goes on turning toward the goal yaw (_Walk.run): the first cycle is not trimmed,
+    # since an all-trimmed cycle's yaw is free in the MIQP and would turn the trunk unseen
+    turning: bool = False
 
     def problem(self, params: FootstepParams, miqp: bool = True):
         """The chunk's structure and its compiled MIQP with the parameters set (the first
@@ -132,6 +138,8 @@ class _Chunk:
             st.extras["window"] = window
         if not self.final:
             st.trim_from = st.N  # a way point is not where the walk ends
+        elif self.turning:
+            st.trim_from = max(st.trim_from, min(st.N, st.n))
         if not miqp:
             return st, None
         c = compiled(st, self.scenario.costs)
@@ -484,10 +492,13 @@ class _Walk:
         N_total = self.N_total
         acc = _Pass(self)
         chunk = self.chunk
+        turning = False  # this chunk only finishes a turn the previous one would stop in
         while acc.used < N_total:
             Nc = min(chunk, N_total - acc.used)
             k = acc.chunks + 1
             here = self.chunk_spec(acc.stance, acc.stance_reg, acc.yaw, Nc)
+            here.turning = turning
+            yaw_before = abs(wrap_angle(acc.yaw - sc.goal.yaw))
             st, c = here.problem(params, miqp=exact)
             fa, pp = None, None
             if not exact or fallback:
@@ -525,9 +536,18 @@ class _Walk:
             acc.distance = float(np.max(np.linalg.norm(acc.stance[:, :2] - self.goal[:, :2],
                                                        axis=1)))  # fmt: skip
             # stop at the goal, or when the optimiser gave up a whole cycle (it prefers
-            # stopping to walking on: another chunk would face the same trade-off)
-            if acc.distance <= params.goal_tolerance or trimmed or executed == 0:
+            # stopping to walking on: another chunk would face the same trade-off) -- unless
+            # the chunk was still turning toward a goal yaw it could not reach: a turn in place
+            # puts the feet on the goal's footprint early and then needs more cycles than one
+            # chunk holds to turn the trunk (each at most yaw_rate_max), and stopping there
+            # ended turns of 1.8 rad 0.35 rad short
+            yaw_after = abs(wrap_angle(acc.yaw - sc.goal.yaw))
+            still = (executed > 0 and yaw_after > GOAL_YAW_CONTINUE
+                     and yaw_before - yaw_after >= 0.5 * params.yaw_rate_max)  # fmt: skip
+            stop = acc.distance <= params.goal_tolerance or trimmed or executed == 0
+            if stop and not still:
                 break
+            turning = stop  # the next chunk exists only to finish the turn
         acc.complete = True
         return acc
 

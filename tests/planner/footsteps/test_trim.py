@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import robots
 from terrains import builders
 from tests.planner.footsteps.footstep_cases import regions_scenario, solve_chunk
 
@@ -33,3 +34,19 @@ def test_a_goal_at_the_start_trims_every_step():
     assert np.asarray(c.v.f.value) == pytest.approx(np.vstack([c.st.start] * 2), abs=1e-6)
     # the objective is the trim reward alone: -1 per step
     assert c.outcome.objective == pytest.approx(-8.0, abs=1e-4)
+
+
+@pytest.mark.slow
+def test_a_turn_in_place_reaches_its_goal_yaw():
+    # 1.86 rad in place: the feet reach the goal's footprint a cycle before the trunk's yaw does
+    # (each cycle turns at most yaw_rate_max); the walk goes on until the trunk has turned.
+    # Before 2026-12-18 it stopped 0.35 rad short: the chunk's MIQP turned the trunk in an
+    # all-trimmed cycle, where the yaw is free and the plan's footsteps do not show it
+    from planner.footsteps.plan import plan_footsteps
+
+    sc = regions_scenario("littledog", builders.flat(), goal=(0.0, 0.0), yaw=1.8645, steps=None)
+    robot = robots.load("littledog")
+    res = plan_footsteps(sc, robot, sc.region_objects())
+    assert res.status in ("optimal", "feasible"), res.message
+    final = max(res.footsteps, key=lambda f: f.phase)
+    assert final.yaw == pytest.approx(1.8645, abs=0.01)
