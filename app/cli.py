@@ -87,7 +87,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
             print(f"  {note}; checking on the regions' prisms", file=sys.stderr)
     from sim.document import CheckSettings
 
-    settings = CheckSettings(stance_control=args.stance)
+    settings = CheckSettings(stance_control=args.stance, push_kind=args.push_kind)
     result = check_plan(plan_doc, settings, motion=args.motion, surface=surface,
                         surface_note=note)  # fmt: skip
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
@@ -288,6 +288,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sc.add_argument(
         "--push", type=_push_speed, default=0.05, help="initial trunk speed of a pushed start [m/s]"
+    )
+    sc.add_argument(
+        "--push-kind",
+        choices=("start", "walk"),
+        default="start",
+        help="start: a pushed start's trunk velocity before the settle; walk: a 0.1 s shove "
+        "on the trunk mid-walk giving the robot that speed (docs/check.md)",
     )
     sc.set_defaults(func=_cmd_check)
 

@@ -78,6 +78,10 @@ IK_NOTE = 0.005  # [m] reference IK error worth a note in the reason
 RATE_NOTE = 3.0  # [rad/s] trunk rate implied by the planned k_G worth a note
 
 
+#: [s] duration of a pushed walk's shove (CheckSettings.push_kind = "walk")
+WALK_PUSH_S = 0.1
+
+
 def _r(x, nd: int = 4):
     return np.round(np.asarray(x, dtype=float), nd).tolist()
 
@@ -289,9 +293,19 @@ def check_plan(
     data.qpos[3:7] = yaw_quat_wxyz(float(table.yaw[0]))
     data.qpos[scene.joint_qpos] = table.q[0]
     data.qvel[:] = 0.0
+    shove = None  # a pushed walk's (first step, last step, force (2,) [N]) on the trunk
     if settings.push_seed is not None:
-        a = np.random.default_rng(settings.push_seed).uniform(0.0, 2.0 * np.pi)
-        data.qvel[0:2] = settings.push_velocity * np.array([np.cos(a), np.sin(a)])
+        rng = np.random.default_rng(settings.push_seed)
+        a = rng.uniform(0.0, 2.0 * np.pi)
+        u = np.array([np.cos(a), np.sin(a)])
+        if settings.push_kind == "start":
+            data.qvel[0:2] = settings.push_velocity * u
+        else:
+            t_push = ref.t_start + rng.uniform(0.2, 0.8) * (ref.t_end - ref.t_start)
+            s0 = int(round((t_push - t_begin) / dt))
+            mass = float(np.sum(m.body_mass))
+            shove = (s0, s0 + int(round(WALK_PUSH_S / dt)),
+                     mass * settings.push_velocity / WALK_PUSH_S * u)  # fmt: skip
     mujoco.mj_forward(m, data)
 
     L = len(ref.legs)
@@ -345,6 +359,10 @@ def check_plan(
             _record(rec, scene, data, table, table.index(t), t, feet_c)
         if step >= stop_at:
             break
+        if shove is not None and shove[0] <= step < shove[1]:
+            data.xfrc_applied[scene.trunk_body, 0:2] = shove[2]
+        elif shove is not None and step == shove[1]:
+            data.xfrc_applied[scene.trunk_body, 0:2] = 0.0
         mujoco.mj_step(m, data)
     sim_time = step * dt
     if controller_log is not None and ctl.log is not None:

@@ -47,7 +47,12 @@ class CheckSettings(BaseModel):
             a random horizontal velocity of ``push_velocity`` [m/s] in a direction drawn from
             this seed -- a small, reproducible disturbance, so repeated checks with different
             seeds measure how robust a verdict is (:func:`sim.check.check_robustness`).
-        push_velocity: speed of that initial push [m/s].
+        push_velocity: speed of that push [m/s].
+        push_kind: ``"start"`` the trunk starts with that velocity (before the settle, every
+            foot standing: the stance absorbs it, docs/check.md); ``"walk"`` a horizontal force
+            on the trunk for :data:`sim.check.WALK_PUSH_S` at a time drawn from the seed in the
+            middle 60 % of the plan, of the size that gives the whole robot ``push_velocity``
+            (``m v / WALK_PUSH_S``) -- a shove mid-walk, often during a two-foot support.
         stance_control: how stance forces are commanded: ``"qp"`` the stance QP (friction
             cones with the regions' μ, torque limits, tracking the plan's centroidal wrench;
             :mod:`sim.stance_qp`), ``"jt"`` the planned forces plus a least-squares
@@ -68,6 +73,7 @@ class CheckSettings(BaseModel):
     record_hz: Annotated[float, Field(ge=1, le=500)] = 30.0
     push_seed: Annotated[int, Field(ge=0)] | None = None
     push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.02
+    push_kind: Literal["start", "walk"] = "start"
     stance_control: Literal["qp", "jt"] = "jt"
 
     def resolved(self, nominal_height: float) -> CheckSettings:

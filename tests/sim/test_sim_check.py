@@ -296,3 +296,23 @@ def test_crawl_with_planned_swings_passes(littledog_crawl):
     sp = plan_swings(littledog_crawl, robots.load("littledog"))
     r = check_plan(littledog_crawl.model_copy(update={"swings": sp.swings}))
     assert r.ok, r.reason
+
+
+def test_a_pushed_walk_is_shoved_mid_walk_and_reproducibly(littledog_crawl):
+    from sim.document import CheckSettings
+
+    s = CheckSettings(push_seed=2, push_velocity=0.1, push_kind="walk", hold_s=0.0)
+    a, b = check_plan(littledog_crawl, settings=s), check_plan(littledog_crawl, settings=s)
+    assert a.recording.base_position == b.recording.base_position  # same seed, same run
+    plain = check_plan(littledog_crawl, settings=CheckSettings(hold_s=0.0))
+    pa, pp = np.array(a.recording.base_position), np.array(plain.recording.base_position)
+    gap = np.abs(pa[:, :2] - pp[:, :2]).max(axis=1)
+    first = int(np.argmax(gap > 1e-6))
+    t = np.array(a.recording.t)
+    motion_t = littledog_crawl.motion.t
+    span = motion_t[-1] - motion_t[0]
+    # nothing differs before the shove, which comes in the middle 60 % of the plan ...
+    assert motion_t[0] + 0.2 * span - 0.05 <= t[first] <= motion_t[0] + 0.8 * span + 0.05
+    # ... and moves the trunk (a pushed start's 0.1 m/s moved it 0.6 mm at 0.1 s; this crawl
+    # stands on three feet, so the shove moves it little more)
+    assert gap.max() > 1e-3
