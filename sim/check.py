@@ -281,10 +281,8 @@ def check_plan(
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
     t_ticks = table.t  # the control ticks (_prepare)
-    ctl = TrackingController(
-        scene, table, robot, gains, stance=settings.stance_control,
-        stance_kp_scale=gains.stance_kp_scale, log=controller_log is not None,
-    )  # fmt: skip
+    ctl = TrackingController(scene, table, robot, gains, stance=settings.stance_control,
+                             log=controller_log is not None)  # fmt: skip
     data = mujoco.MjData(m)
 
     # initial state: the reference at the plan's first instant

@@ -73,7 +73,7 @@ from robots.model import RobotModel
 from sim.gains import Gains
 from sim.reference import MotionReference, swing_blend
 from sim.scene import Scene
-from sim.stance_qp import contact_map, solve_stance
+from sim.stance_qp import contact_map, moment_lever, solve_stance
 
 #: stance force laws: "qp" the stance QP (sim/stance_qp.py), "jt" the projected
 #: least-squares distribution of the PD wrench on top of the planned forces
@@ -377,7 +377,6 @@ class TrackingController:
         robot: RobotModel,
         gains: Gains,
         stance: str = "qp",
-        stance_kp_scale: float = 1.0,
         log: bool = False,
     ) -> None:
         if stance not in STANCE_MODES:
@@ -389,17 +388,10 @@ class TrackingController:
         self.qp_status: dict[str, int] = {}
         m = scene.model
         self._tau_max = np.abs(m.actuator_forcerange[scene.actuators, 1]).astype(float)
-        # the position servo's stiffness per actuator; stance legs may run softer (TSID-style:
-        # the stance QP's forces, not the servo, hold the trunk)
-        self._kp = np.full(len(scene.actuators), gains.kp)
-        self._kp_stance = gains.kp * stance_kp_scale
-        self._kp_now = self._kp.copy()
         self._load_start = np.full(len(robot.legs), -(10**9))  # tick the foot's load began
         self._was_loaded = np.ones(len(robot.legs), dtype=bool)  # the robot starts standing
         self._weight = robot.mass * GRAVITY
         self.load_ramp_s = LOAD_RAMP_S
-        m.actuator_gainprm[scene.actuators, 0] = self._kp  # a shared model starts stiff
-        m.actuator_biasprm[scene.actuators, 1] = -self._kp
         self._jac = np.zeros((3, scene.model.nv))
         per_leg = [len(leg.joint_names) for leg in robot.legs]
         starts = np.cumsum([0, *per_leg])
@@ -504,18 +496,7 @@ class TrackingController:
             for l, J, e in moved:
                 dq[self.leg_cols[l]] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
-        kp = self._kp
-        if self._kp_stance != g.kp:
-            kp = self._kp.copy()
-            for l in stance:
-                kp[self.leg_cols[l]] = self._kp_stance
-            changed = kp != self._kp_now
-            if np.any(changed):
-                act = sc.actuators[changed]
-                sc.model.actuator_gainprm[act, 0] = kp[changed]
-                sc.model.actuator_biasprm[act, 1] = -kp[changed]
-                self._kp_now = kp
-        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / kp
+        data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
 
     def _stance_qp(self, data, k, stance, c, v, Js, bias) -> np.ndarray:
         """Forces of the loaded feet from the stance QP (:mod:`sim.stance_qp`) [N], (L, 3).
@@ -602,14 +583,8 @@ class TrackingController:
             return out
         W = self._correction_wrench(data, k, c, v)
         r = data.site_xpos[self._sites[stance]] - c  # (n, 3) feet from the CoM
-        n = len(stance)
-        G = np.zeros((6, 3 * n))
-        G[0, 0::3] = G[1, 1::3] = G[2, 2::3] = 1.0
-        # moment rows: [r]x for each foot
-        G[3, 1::3], G[3, 2::3] = -r[:, 2], r[:, 1]
-        G[4, 0::3], G[4, 2::3] = r[:, 2], -r[:, 0]
-        G[5, 0::3], G[5, 1::3] = -r[:, 1], r[:, 0]
-        lever = max(float(np.sqrt(np.mean(G[3:] ** 2) * 3.0)), 1e-3)  # moment rows -> forces
+        G = contact_map(r)
+        lever = moment_lever(G)  # moment rows -> forces
         G[3:] /= lever
         W[3:] /= lever
         f = G.T @ np.linalg.solve(G @ G.T + _EYE6_DAMP, W)

@@ -41,8 +41,6 @@ class Gains:
             measured best (docs/check.md, "Measured choices").
         step_max: largest such correction [m].
         f_min: smallest normal force commanded on a stance foot [N].
-        stance_kp_scale: the joint servo's stiffness on legs in loaded stance, as a fraction of
-            ``kp`` (with the stance QP, :mod:`sim.stance_qp`, the forces hold the trunk).
     """
 
     kp: float
@@ -54,7 +52,6 @@ class Gains:
     step_gain: float = 0.3
     step_max: float = 0.05
     f_min: float = 0.0
-    stance_kp_scale: float = 1.0
 
 
 #: closed-loop natural frequencies [rad/s] and damping ratio of the CoM and trunk corrections;

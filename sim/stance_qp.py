@@ -12,12 +12,13 @@ IROS 2018) and TSID's contact tasks (Del Prete et al.)::
             n_e . f_e <= f_max,e                                  (a landing foot's load ramp)
 
 * ``G = [I ...; [p_e - c]x ...]`` the contact map about the measured CoM ``c``, ``p_e`` the
-  measured contact points; ``W`` the desired centroidal wrench: the plan's (the sum of its
-  planned forces and their moments about the planned CoM, stage 2's Newton--Euler rows, thesis
-  eq. 4.4) plus the controller's CoM / attitude PD wrench;
-* ``S`` scales the moment rows by a lever (so newtons and newton-metres weigh alike);
-* ``f_ref`` the plan's forces on the loaded feet: where the wrench leaves the distribution free
-  (more than two feet down) the QP stays close to the plan's own distribution;
+  measured contact points; ``W`` the desired centroidal wrench (the caller's:
+  :class:`sim.controller.TrackingController` passes ``G f_ref``, the wrench of its
+  Jacobian-transpose forces, so the QP returns ``f_ref`` wherever that is feasible);
+* ``S`` scales the moment rows by a lever (:func:`moment_lever`: newtons and newton-metres
+  weigh alike);
+* ``f_ref`` reference forces on the loaded feet: where the wrench leaves the distribution free
+  (more than two feet down) the QP stays close to them;
 * ``mu'_e = CONE_SAFETY mu_e`` (the region's friction, kept 20 % inside), ``N`` = :data:`FACETS`;
 * ``h_e`` the leg's gravity / Coriolis torques (MuJoCo's ``qfrc_bias`` on the leg's joints) and
   ``J_e`` the foot's translational Jacobian at the measured state, so the commanded
@@ -82,6 +83,12 @@ def contact_map(r: np.ndarray) -> np.ndarray:
     return G
 
 
+def moment_lever(G: np.ndarray) -> float:
+    """The lever [m] that turns ``G``'s moment rows into forces (their RMS entry times sqrt 3),
+    so newtons and newton-metres weigh alike in a least-squares wrench."""
+    return max(float(np.sqrt(np.mean(G[3:] ** 2) * 3.0)), 1e-3)
+
+
 _ROWS_CACHE: dict[tuple[bytes, float], np.ndarray] = {}
 
 
@@ -139,7 +146,7 @@ def solve_stance(
     """
     n = len(r)
     G = contact_map(r)
-    lever = max(float(np.sqrt(np.mean(G[3:] ** 2) * 3.0)), 1e-3)
+    lever = moment_lever(G)
     s = np.array([1.0, 1.0, 1.0, 1.0 / lever, 1.0 / lever, 1.0 / lever])
     Gs, Ws = G * s[:, None], wrench * s
     H = 2.0 * (Gs.T @ Gs + ALPHA * np.eye(3 * n))
