@@ -301,9 +301,8 @@ def plates(
 
 
 def plates_end(*, length: float = 1.4, plate: float = 0.22, gap: float = 0.02) -> float:
-    """Where :func:`plates`' goal pad starts, at scale 1 [m]."""
-    pitch = plate + gap
-    return 0.35 + gap + max(1, int((length + gap) // pitch)) * pitch
+    """Where :func:`plates`' goal pad starts, at scale 1 [m] (the same grid as the stones')."""
+    return stone_field_end(stone_size=plate, gap=gap, length=length)
 
 
 def _zigzag_y(u: float, legs: int, leg: float, angle: float, side: float) -> float:

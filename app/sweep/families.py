@@ -88,9 +88,13 @@ def _stairs(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[lis
     return regions, 0.4 + steps * p["run"] + 0.6
 
 
+def _side(seed: int) -> float:
+    """Left (+1) or right (-1), drawn from the case's seed: a turn's, a detour's bridge."""
+    return -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0
+
+
 def _detour(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
-    side = -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0  # the bridge's
-    regions = builders.detour(hole=p["hole"], bridge=p["bridge"], side=side, scale=s)
+    regions = builders.detour(hole=p["hole"], bridge=p["bridge"], side=_side(seed), scale=s)
     return regions, 0.6 + p["hole"] + 0.5
 
 
@@ -103,11 +107,6 @@ def _plates(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list
     regions = builders.plates(step=p["step"], tilt=p["tilt"], mu_lo=p["mu_lo"],
                               mu_hi=p["mu_hi"], scale=s, seed=seed, **kw)  # fmt: skip
     return regions, builders.plates_end(**kw) + 0.3
-
-
-def _side(seed: int) -> float:
-    """A left (+1) or right (-1) turn drawn from the case's seed."""
-    return -1.0 if np.random.default_rng([seed, 2]).random() < 0.5 else 1.0
 
 
 def _zigzag(p: dict[str, float], s: float, seed: int, _robot: str) -> tuple[list[dict], Goal]:
