@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import cvxpy.settings as s
 import numpy as np
 from cvxpy.reductions.solvers.conic_solvers.scip_conif import SCIP
 
@@ -54,6 +55,41 @@ class StartedSCIP(SCIP):
         if start:
             self.start_stored = _add_start(model, variables, data["param_prob"], start)
         return self._solve(model, variables, constraints, data, dims)
+
+    def _add_constraints(self, model, variables: list, A, b, dims: dict) -> list:
+        """cvxpy's ``_add_constraints`` with the same rows, variables and terms in the same
+        order (so SCIP gets the same model), but the matrix is walked once: cvxpy's version
+        walks all of ``A`` once per second-order cone (40 cones x 3,000 entries per chunk:
+        1.4 s of the default scenario's 16 s stage 1, measured)."""
+        from pyscipopt.scip import quicksum
+
+        rows: dict[int, list] = {}
+        for (i, j), coef in A.items():  # the dok order cvxpy's loops see, per row
+            rows.setdefault(i, []).append((coef, variables[j]))
+        n_eq, n_leq = dims[s.EQ_DIM], dims[s.LEQ_DIM]
+        out: list = []
+        for i in range(n_eq + n_leq):
+            terms = rows.get(i)
+            if not terms:
+                out.append(None)
+                continue
+            expr = quicksum(coef * var for coef, var in terms)
+            out.append(model.addCons(expr == b[i] if i < n_eq else expr <= b[i]))
+        start = n_eq + n_leq
+        socs, links = [], []
+        for size in dims[s.SOC_DIM]:
+            cone = []
+            for i in range(start, start + size):
+                cone.append(model.addVar(obj=0, name=f"soc_t_{i}", vtype="CONTINUOUS",
+                                         lb=0 if not cone else None, ub=None))  # fmt: skip
+            for q, i in enumerate(range(start, start + size)):
+                expr = b[i] - quicksum(coef * var for coef, var in rows.get(i, []))
+                links.append(model.addCons(cone[q] == expr))
+            t = cone[0] * cone[0]
+            socs.append(model.addCons(quicksum([v * v for v in cone[1:]]) <= t))
+            variables += cone
+            start += size
+        return out + links + socs
 
 
 def _add_start(model, variables: list, param_prob, start: dict[int, np.ndarray]) -> bool:

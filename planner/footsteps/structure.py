@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
@@ -223,7 +223,9 @@ class Structure:
         return (
             self.n,
             self.N,
-            self.params,
+            # trim_reach_factor only sets trim_from, which reaches the problem as a Parameter
+            # (trim_free): the re-solve without trimming shares the chunk's compiled problem
+            replace(self.params, trim_reach_factor=None),
             h.hexdigest(),
             tuple((s.lo, s.hi) for s in self.segments),
             self.reach_model,

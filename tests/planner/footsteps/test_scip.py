@@ -99,3 +99,27 @@ def test_a_stalled_fast_search_goes_on_with_default_separation_from_its_incumben
     assert out.objective is not None
     assert out.objective <= fa.objective + sc.solver.mip_gap * abs(fa.objective) + 1e-6
     assert SOLVER.start_stored is True
+
+
+def test_the_model_scip_gets_is_cvxpys_own_row_for_row(tmp_path):
+    """StartedSCIP builds the constraints in one pass over the matrix instead of one per cone:
+    the model written out must be the one cvxpy's SCIP interface builds, byte for byte."""
+    from cvxpy.reductions.solvers.conic_solvers.scip_conif import SCIP
+    from pyscipopt import Model
+
+    sc, c, _ = _chunk("stepping_stones-littledog", 8)
+    data, _, _ = c.problem.get_problem_data(solver=SOLVER)
+
+    def written(interface, path):
+        model = Model()
+        model.hideOutput()
+        A, b, cost, dims = interface._define_data(dict(data))
+        variables = interface._create_variables(model, data, cost)
+        interface._add_constraints(model, variables, A, b, dims)
+        model.writeProblem(str(path), trans=False, verbose=False)
+        return path.read_text()
+
+    ours = written(SOLVER, tmp_path / "ours.cip")
+    theirs = written(SCIP(), tmp_path / "cvxpy.cip")
+    assert "[nonlinear]" in ours  # the cones are in it
+    assert ours == theirs
