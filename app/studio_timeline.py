@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.studio_gait import phase_stances
 from app.studio_scene import fit_yaw, swing_arc, swing_point
 from planner.plan import Plan
 from robots.frames import interp_yaw, rot2, rot_z
@@ -89,6 +90,7 @@ class Timeline:
         T = float((scenario.get("motion") or {}).get("swing_duration", 0.4))
         dt = float((scenario.get("motion") or {}).get("dt", 0.1))
         steps = plan.get("footsteps") or []
+        self._steps, self._phase_s = list(steps), T  # the phases, for the gait diagram
         n_phase = max((s["phase"] for s in steps), default=0)
         end = max(n_phase * T, dt)
         self.t = np.arange(0.0, end + 1e-9, dt)
@@ -274,11 +276,13 @@ class Timeline:
         return np.array([txy[0], txy[1], z]), yaw
 
     # ----------------------------------------------------------------- plots
-    def gait_rows(self) -> list[np.ndarray]:
-        """Per leg, a contact signal for the phase diagram: ``n_legs - i + 0.3`` in stance,
-        ``n_legs - i - 0.3`` in swing (a square wave per leg, first leg on top)."""
-        L = len(self.legs)
-        return [np.where(self._in_contact[:, i], L - i + 0.3, L - i - 0.3) for i in range(L)]
+    def stance_intervals(self) -> list[list[tuple[float, float]]]:
+        """Per leg, its stances as (touch-down, lift-off) [s], for the gait phase diagram
+        (:mod:`app.studio_gait`): with a motion the check's contact schedule (lift-off at the
+        first knot without the foot), without one the phases (one swing duration each)."""
+        if self.ref is not None:
+            return [[(s.t0, s.t1) for s in sts] for sts in self.ref.stances]
+        return phase_stances(self._steps, self.legs, self._phase_s)
 
 
 @dataclass(frozen=True)

@@ -50,14 +50,18 @@ def test_trunk_puts_the_model_com_on_the_planned_com(plan, robot):
         assert yaw == pytest.approx(0.0)  # the planned yaw of every cycle
 
 
-def test_gait_rows_are_low_exactly_in_swing(plan, robot):
+def test_stance_intervals_hold_every_contact_of_the_plan(plan, robot):
+    """The gait diagram's stances (app/studio_gait.py) cover each knot where the plan has
+    the foot in contact, and a leg's stances are one more than its steps."""
     tl = Timeline(plan, robot)
-    rows = tl.gait_rows()
-    L = len(tl.legs)
+    stances = tl.stance_intervals()
     for k, knot in enumerate(plan["motion"]["contacts"]):
-        legs_in = {c["leg"] for c in knot}
-        for i, leg in enumerate(tl.legs):
-            assert rows[i][k] == pytest.approx(L - i + (0.3 if leg in legs_in else -0.3))
+        for c in knot:
+            i = tl.leg_index[c["leg"]]
+            assert any(a <= tl.t[k] <= b for a, b in stances[i]), (c["leg"], k)
+    for i, leg in enumerate(tl.legs):
+        steps = sum(1 for s in plan["footsteps"] if s["leg"] == leg and s["phase"] > 0)
+        assert len(stances[i]) == steps + 1
 
 
 def test_footsteps_only_plan_is_timed_by_phases(plan, robot):
