@@ -328,6 +328,27 @@ def thin_labels(points, min_dist: float) -> list[int]:
     return sorted(kept)
 
 
+#: the 3D canvas the camera framing was tuned on (a 1400 × 850 page without dock) [px]
+FRAMING_CANVAS_PX = (1400.0, 850.0)
+#: what the floating control panel covers of the canvas' right side ("medium" width) [px]
+CONTROL_PANEL_PX = 330.0
+
+
+def _fit_canvas(width_px: float, height_px: float) -> tuple[float, float]:
+    """(distance factor, shift factor) framing the walk in a ``width_px`` × ``height_px``
+    canvas as it is in :data:`FRAMING_CANVAS_PX`: the camera goes back until the width clear
+    of the control panel holds what it held there (never closer), and the sideways shift
+    puts the walk in the middle of that width (the shift is a fraction of the visible width,
+    which grows with the distance and the canvas' aspect)."""
+    w0, h0 = FRAMING_CANVAS_PX
+    w, h = max(float(width_px), 1.0), max(float(height_px), 1.0)
+    free0, free = w0 - CONTROL_PANEL_PX, max(w - CONTROL_PANEL_PX, 0.25 * w)
+    back = max(1.0, (free0 / h0) / (free / h))  # the horizontal field of view ∝ width / height
+    visible = back * (w / h) / (w0 / h0)  # visible world width, relative to the tuned one
+    widen = ((w - free) / w) / (CONTROL_PANEL_PX / w0) * visible
+    return back, widen
+
+
 def camera_view(
     points,
     view: str = "oblique",
@@ -335,13 +356,18 @@ def camera_view(
     margin: float = 0.25,
     min_span: float = 0.6,
     panel_shift: float = 0.12,
+    canvas_px: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(position, look_at) [m] of a camera that frames ``points`` (N×3) with ``margin`` [m]
     around them: ``"oblique"`` from behind-left and above (the walk runs across the view),
     ``"top"`` straight down (+x to the right, +y up the screen). Spans under ``min_span`` [m]
     are framed as ``min_span`` (a robot standing still stays robot-sized). The camera is moved
     ``panel_shift`` × span to its right, so the walk sits left of the centre, clear of the
-    control panel on the right of the page."""
+    control panel on the right of the page. ``canvas_px`` (width, height) is the 3D canvas'
+    size: its part clear of the control panel (:data:`CONTROL_PANEL_PX`) narrower than on
+    the page the framing was tuned on (:data:`FRAMING_CANVAS_PX`; a docked plots panel
+    narrows the canvas) puts the camera further back, so the walk's width still fits there,
+    and the shift centres the walk in that part."""
     P = np.asarray(points, float).reshape(-1, 3)
     lo, hi = P.min(axis=0) - margin, P.max(axis=0) + margin
     c = (lo + hi) / 2
@@ -353,6 +379,9 @@ def camera_view(
         offset = span * np.array([-0.3, -0.55, 0.42])
     else:
         raise ValueError(f"unknown camera view {view!r}")
+    if canvas_px is not None:
+        back, widen = _fit_canvas(*canvas_px)
+        offset, panel_shift = offset * back, panel_shift * widen
     right = np.cross(-offset, [0.0, 0.0, 1.0])  # the view direction × up: screen right
     right[2] = 0.0
     look = c + panel_shift * span * right / np.linalg.norm(right)

@@ -123,8 +123,9 @@ class PanelMixin(StudioBase):
                 self.gui_dt = gui.add_number(
                     "Knot spacing [s]", s["motion"]["dt"], min=0.02, max=0.5, step=0.01
                 )
-        # each view's plots (app/studio/playhead.py) go in this folder
-        self.gui_plots_folder = gui.add_folder("Plots")
+        # a browser's plots are in a panel of their own (app/studio/plots.py); the studio's
+        # own (never shown) go in this hidden folder
+        self.gui_plots_folder = gui.add_folder("Plots", visible=False)
         self._view_order = self.gui_plots_folder.order - 0.5  # each browser's View folder
 
     def _builtin_name(self) -> str:

@@ -22,6 +22,7 @@ from app.studio.base import QuietWidgets
 from app.studio.layers import COM_COLOR, CONE_COLOR
 from app.studio.plots import Plots
 from app.studio.robot import DrawnRobot
+from app.studio_gait import GaitDiagram, gait_diagram, step_time
 
 log = logging.getLogger(__name__)
 
@@ -44,6 +45,11 @@ OWN_ROOTS = {
     "cones & forces": ("/plan/now/cones", "/plan/now/forces"),
 }
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
+#: the step buttons: label -> (direction, icon, hint)
+STEP_BUTTONS = {
+    "Previous step": (-1, viser.Icon.PLAYER_TRACK_PREV, "Back to the previous touch-down"),
+    "Next step": (+1, viser.Icon.PLAYER_TRACK_NEXT, "On to the next touch-down"),
+}
 
 
 class Playhead(QuietWidgets):
@@ -65,17 +71,26 @@ class Playhead(QuietWidgets):
         self.t = 0.0  # [s]
         self.playing = False
         self.speed = 1.0
+        self.loop = True  # playing past the end starts again at 0 (else it stops there)
         self.timeline = None  # the studio's timeline this playhead last showed
+        self.gait: GaitDiagram | None = None  # the gait diagram of that timeline
         gui, shown = target.gui, self.own_scope
         with studio.gui_playback_folder:
             self.gui_play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, visible=shown)
             self.gui_time = gui.add_slider(
                 "Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0, visible=shown
             )
+            self.gui_steps = {
+                label: gui.add_button(label, icon=icon, hint=hint, visible=shown)
+                for label, (_, icon, hint) in STEP_BUTTONS.items()
+            }
             self.gui_speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1x", visible=shown)
+            self.gui_loop = gui.add_checkbox(
+                "Loop", True, hint="Start again at 0 after the end", visible=shown
+            )
             self.gui_pose_note = gui.add_markdown("", visible=shown)
         with studio.gui_plots_folder:
-            self.plots = Plots(gui, shown=shown)
+            self.plots = Plots(gui, shown=shown, on_scrub=self.set_time)
         if self.own_scope:  # space plays or pauses this browser (not while typing in a box)
             self.cmd_play = gui.add_command(
                 "Play / pause", hotkey="space", icon=viser.Icon.PLAYER_PLAY
@@ -84,6 +99,9 @@ class Playhead(QuietWidgets):
         self.gui_play.on_click(self._on_play)
         self.gui_time.on_update(self._on_time)
         self.gui_speed.on_update(self._on_speed)
+        self.gui_loop.on_update(self._on_loop)
+        for label, h in self.gui_steps.items():
+            h.on_click(lambda ev, d=STEP_BUTTONS[label][0]: self._on_step(ev, d))
 
     # ----------------------------------------------------------------- widgets
     def _on_time(self, ev) -> None:
@@ -93,6 +111,31 @@ class Playhead(QuietWidgets):
 
     def _on_speed(self, ev) -> None:
         self.speed = float(self.gui_speed.value.rstrip("x"))
+
+    def _on_loop(self, ev) -> None:
+        self.loop = bool(self.gui_loop.value)
+
+    def _on_step(self, ev, direction: int) -> None:
+        st = self.studio
+        with st._lock:
+            if st.timeline is None:
+                st._notify(ev.client, "Nothing to step through", "Press Plan first.", "yellow", 4)
+                return
+            self.step(direction)
+
+    def step(self, direction: int) -> float:
+        """Pause and jump to the next (``direction`` > 0) or previous (< 0) touch-down of
+        the shown plan (the end or the start past the last or first); returns the time [s]."""
+        tl = self.studio.timeline
+        if tl is None:
+            return self.t
+        if tl is not self.timeline:
+            self.sync_slider()
+        assert self.gait is not None
+        if self.playing:
+            self.set_playing(False)
+        self.set_time(step_time(self.gait.touchdowns_s(), self.t, direction, tl.duration))
+        return self.t
 
     def _on_play(self, ev) -> None:
         st = self.studio
@@ -125,11 +168,13 @@ class Playhead(QuietWidgets):
                 self.target.scene.remove_by_name("/pick")
             if self.playing:
                 self.set_playing(False)
+            self.gait = None if tl is None else gait_diagram(tl)
             if tl is None:
                 self.plots.hide()
                 self._clear_now()
             else:
-                self.plots.show(tl, 0.0)
+                assert self.gait is not None
+                self.plots.show(tl, 0.0, self.gait)
         top = max(round(tl.duration, 2), 0.01) if tl is not None else 1.0
         self.t = min(self.t, tl.duration) if tl is not None else 0.0
         self._quiet_set(self.gui_time, round(min(self.t, top), 2))
@@ -276,10 +321,17 @@ class Playhead(QuietWidgets):
         if not self.playing or tl is None:
             return
         t = self.t + dt * self.speed
-        self.set_time(0.0 if t > tl.duration else t)
+        if t <= tl.duration:
+            self.set_time(t)
+        elif self.loop:
+            self.set_time(0.0)
+        else:  # stop at the end: Play starts again at 0
+            self.set_time(tl.duration)
+            self.set_playing(False)
 
     def remove(self) -> None:
-        for h in (self.gui_play, self.gui_time, self.gui_speed, self.gui_pose_note):
+        widgets = (self.gui_play, self.gui_time, self.gui_speed, self.gui_loop, self.gui_pose_note)
+        for h in (*widgets, *self.gui_steps.values(), self.plots):
             try:
                 h.remove()
             except Exception:

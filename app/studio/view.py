@@ -45,6 +45,8 @@ log = logging.getLogger(__name__)
 
 #: how often a following camera is moved while the robot walks [Hz]
 FOLLOW_HZ = 10.0
+#: camera reports this soon after the studio moved the camera may predate the move [s]
+AUTO_GRACE_S = 1.0
 #: μ values shown on the legend's colour scale
 MU_TICKS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2)
 
@@ -109,6 +111,17 @@ class ClientView:
                 self.gui_legend = gui.add_markdown(
                     legend_markdown(studio.legs(), studio.slope_coloured())
                 )
+        #: (preset, position [m], canvas size [px]) of the camera the studio last set; None once
+        #: the user moved it. First the shared initial camera, framed for a page without dock
+        self._auto: tuple[str, np.ndarray, tuple[float, float]] | None = (
+            "oblique",
+            np.asarray(studio.server.initial_camera.position, float),
+            geo.FRAMING_CANVAS_PX,
+        )
+        self._auto_t = time.monotonic()  # [s] when it was set
+        on_camera = getattr(client.camera, "on_update", None)  # (a test's stand-in has none)
+        if on_camera is not None:
+            on_camera(self._on_camera)
         self.gui_frame.on_click(lambda _: self.frame("oblique"))
         self.gui_top.on_click(lambda _: self.frame("top"))
         self.gui_follow.on_update(lambda _: self._on_follow())
@@ -145,11 +158,35 @@ class ClientView:
     # ----------------------------------------------------------------- camera
     def frame(self, view: str = "oblique") -> None:
         """Point this browser's camera at the walk (``"oblique"``) or straight down (``"top"``)."""
-        pos, look = geo.camera_view(self.studio.walk_points(), view)
         cam = self.client.camera
+        canvas = _canvas_px(cam)
+        pos, look = geo.camera_view(self.studio.walk_points(), view, canvas_px=canvas)
+        self._auto = (view, np.asarray(pos, float), canvas or geo.FRAMING_CANVAS_PX)
+        self._auto_t = time.monotonic()
         cam.up_direction = (0.0, 0.0, 1.0)
         cam.position = tuple(pos)  # position first: setting it carries look_at along
         cam.look_at = tuple(look)
+
+    def _on_camera(self, cam) -> None:
+        """A camera report: while the camera is where the studio last put it (the user has
+        not moved it), a canvas whose width changed (the plots panel docked beside it, a
+        window resized) is framed again for its new width."""
+        if self._auto is None:
+            return
+        view, pos, canvas0 = self._auto
+        canvas = _canvas_px(cam)
+        try:
+            moved = np.linalg.norm(np.asarray(cam.position) - pos) > 1e-3
+        except AssertionError:  # no report yet
+            return
+        if moved:  # (a report sent before the studio's last move arrives just after it)
+            if time.monotonic() - self._auto_t > AUTO_GRACE_S:
+                self._auto = None  # the user's camera from now on (until a preset)
+        elif canvas is not None and any(abs(a - b) > 0.05 * b for a, b in zip(canvas, canvas0)):
+            try:
+                self.frame(view)
+            except Exception:  # a client that just left
+                log.debug("camera of a closed client", exc_info=True)
 
     def _on_follow(self) -> None:
         self.following = bool(self.gui_follow.value)
@@ -177,6 +214,16 @@ class ClientView:
         text = legend_markdown(legs, by_slope)
         if self.gui_legend.content != text:
             self.gui_legend.content = text
+
+
+def _canvas_px(camera) -> tuple[float, float] | None:
+    """The canvas (width, height) [px] a browser's camera reported (None before its first
+    report)."""
+    try:
+        w, h = float(camera.image_width), float(camera.image_height)
+    except (AssertionError, AttributeError):
+        return None
+    return (w, h) if w > 0 and h > 0 else None
 
 
 class ViewMixin(StudioBase):

@@ -760,3 +760,89 @@ def test_a_delete_in_one_browser_keeps_the_other_browsers_region_selected(studio
     studio._on_delete(Ev(a.client))  # b's own region: b's selection goes
     assert b.selection.selected is None
     assert b.client.scene.get_handle_by_name("/edit/move") is None
+
+
+def show_posed(studio, plan: dict) -> None:
+    """Show ``plan`` and wait for its reference poses (their redraw of every view would
+    otherwise land after the test's stand-in browsers are gone)."""
+    studio.show_plan(plan)
+    assert wait_for(lambda: studio.drawn.poses is not None)
+
+
+def test_step_buttons_jump_between_touch_downs_for_one_browser_and_pause(studio, two_views):
+    a, b = two_views
+    show_posed(studio, hand_plan("flat-littledog", cycles=1))  # touch-downs 0.2 .. 0.8 s
+    dur = studio.timeline.duration
+    with studio._lock:  # the playback thread waits: no tick between the steps
+        a.playhead.set_playing(True)
+        assert a.playhead.step(+1) == pytest.approx(0.2)
+        assert not a.playhead.playing and a.playhead.gui_play.label == "Play"
+        assert a.playhead.gui_time.value == pytest.approx(0.2)
+        assert a.playhead.step(+1) == pytest.approx(0.4)
+        assert a.playhead.step(-1) == pytest.approx(0.2)
+        assert a.playhead.step(-1) == 0.0
+        assert a.playhead.step(-1) == 0.0  # the start stays the start
+        for _ in range(6):
+            a.playhead.step(+1)
+        assert a.playhead.t == pytest.approx(dur)  # the last touch-down, then the end
+        a.playhead._on_step(Ev(a.client), -1)  # the "Previous step" button's handler
+        assert a.playhead.t == pytest.approx(0.6)
+        assert b.playhead.t == 0.0  # the other browser did not move
+
+
+def test_loop_wraps_at_the_end_and_without_it_playback_stops_there(studio, two_views):
+    a, b = two_views
+    show_posed(studio, hand_plan("flat-littledog", cycles=1))
+    dur = studio.timeline.duration
+    with studio._lock:
+        assert a.playhead.loop and a.playhead.gui_loop.value
+        a.playhead.set_time(dur - 0.05)
+        a.playhead.set_playing(True)
+        a.playhead.tick(0.1)
+        assert a.playhead.t == 0.0 and a.playhead.playing  # looped
+        a.playhead.gui_loop.value = False  # the checkbox (its handler runs at once)
+        assert not a.playhead.loop and b.playhead.loop  # one browser's choice
+        a.playhead.set_time(dur - 0.05)
+        a.playhead.tick(0.1)
+        assert a.playhead.t == pytest.approx(dur) and not a.playhead.playing
+        assert a.playhead.gui_play.label == "Play"
+        a.playhead._on_play(Ev(a.client))  # Play at the end starts again at 0
+        assert a.playhead.playing and a.playhead.t == 0.0
+        a.playhead.set_playing(False)
+
+
+def test_gait_diagram_plot_has_a_bar_row_per_leg_and_the_cursor(studio, two_views):
+    from app.studio_gait import bar_rows
+
+    a, _ = two_views
+    plan = hand_plan("flat-littledog", cycles=1)
+    show_posed(studio, plan)
+    plots = a.playhead.plots
+    assert plots.panel is not None and plots.panel.visible  # docked panel of its own
+    h = plots.gait
+    legs = ("LF", "RF", "LH", "RH")
+    assert h.axes[1]["values"] == legs and h.axes[1]["splits"] == (4.0, 3.0, 2.0, 1.0)
+    bars = [s for s in h.series if "fillTo" in s]
+    assert [s["label"] for s in bars] == list(legs)
+    assert [s["fillTo"] for s in bars] == pytest.approx([3.65, 2.65, 1.65, 0.65])
+    with studio._lock:
+        a.playhead.set_time(0.3)
+        plots.update(0.3, force=True)
+    x, rows = bar_rows(a.playhead.gait)
+    k = int(np.searchsorted(x, 0.3, side="right"))
+    assert list(h.data[0][k : k + 3]) == [0.3] * 3
+    for i in range(4):  # the bars are untouched, held at the cursor
+        np.testing.assert_allclose(np.delete(h.data[1 + i], [k, k + 1, k + 2]), rows[i])
+        assert h.data[1 + i][k] == rows[i][k - 1]
+    assert list(h.data[-1][k : k + 3]) == [0.0, 1.0, 0.0]
+    # the hand plan's |k_G|_1 is about 1e-3 N m s: plotted in mN m s, readable ticks
+    assert plots.k.title == "|k_G|_1 [mN m s]"
+    k_max = float(np.max(studio.timeline.k_l1))
+    assert 0.0 < k_max < 0.1 and np.max(plots.k.data[1]) == pytest.approx(1e3 * k_max)
+    # the dock's time slider scrubs this browser's playback
+    plots.gui_time.value = 0.5
+    plots._on_time(Ev(a.client))
+    assert a.playhead.t == pytest.approx(0.5)
+    # no plan: no plots, the panel keeps its place with a note
+    studio.load_document(hand_plan("flat-go2")["scenario"])
+    assert not plots.gait.visible and plots.gui_note.visible and not plots.gui_time.visible

@@ -182,3 +182,27 @@ def test_camera_views_look_at_the_walk():
     assert np.linalg.norm(ahead) > 1.0
     small = geo.camera_view(np.zeros((1, 3)), "oblique")
     assert np.linalg.norm(small[0] - small[1]) > 0.3  # a robot standing still stays in view
+
+
+def test_a_narrower_canvas_puts_the_camera_further_back_on_the_same_line():
+    pts = np.array([[0.0, 0.0, 0.1], [2.0, 1.0, 0.1]])
+    pos, look = geo.camera_view(pts, "oblique")
+    p, lk = geo.camera_view(pts, "oblique", canvas_px=geo.FRAMING_CANVAS_PX)
+    np.testing.assert_allclose(np.r_[p, lk], np.r_[pos, look])  # as tuned
+    p, lk = geo.camera_view(pts, "oblique", canvas_px=(2000.0, 850.0))  # wider: unchanged
+    np.testing.assert_allclose(np.r_[p, lk], np.r_[pos, look])
+    # a plots panel docked beside it: 860 px wide, 530 clear of the control panel (1070
+    # on the tuned page): twice as far, on the same line
+    w0, h0 = geo.FRAMING_CANVAS_PX
+    narrow = (geo.CONTROL_PANEL_PX + (w0 - geo.CONTROL_PANEL_PX) / 2, h0)
+    p, lk = geo.camera_view(pts, "oblique", canvas_px=narrow)
+    np.testing.assert_allclose(p - lk, 2 * (pos - look))
+    # the shift puts the walk's centre in the middle of the part clear of the control panel
+    centre = np.array([1.0, 0.5, 0.1])
+    _, flat_look = geo.camera_view(pts, "oblique", panel_shift=0.0)
+    shift0, shift = np.linalg.norm(look - flat_look), np.linalg.norm(lk - flat_look)
+    assert np.allclose(flat_look, centre)
+    # on the tuned page the panel is 330 of 1400 px; here 330 of 860 px of a view twice as
+    # far and 860/850 vs 1400/850 as wide: the shift, a fraction of the visible width, is
+    # (330/860)/(330/1400) * 2 * (860/1400) = 2 times the tuned one
+    assert shift == pytest.approx(2 * shift0)

@@ -578,3 +578,52 @@ def time_slider(page):
     """The thumb of this browser's Time [s] slider (role slider, aria-valuenow)."""
     uuid = page.locator("label", has_text="Time [s]").first.get_attribute("for")
     return page.locator(f"[id='{uuid}'] [role=slider]")
+
+
+def uplot_widths(page) -> list[float]:
+    """The drawn width [CSS px] of every uPlot chart on the page."""
+    return page.evaluate(
+        "() => [...document.querySelectorAll('.uplot canvas')]"
+        ".map(c => c.getBoundingClientRect().width)"
+    )
+
+
+def test_plots_are_docked_wide_with_the_gait_diagram_step_buttons_and_loop(browser, studio):
+    from app.studio.plots import DOCK_WIDTH_PX
+
+    page = open_page(browser, studio)
+    click_button(page, "Plan")
+    wait_nodes(page, "/plan/footholds/LF")
+    page.get_by_text("Gait phase diagram").first.wait_for(timeout=WAIT_MS)
+    page.wait_for_function(
+        "() => document.querySelectorAll('.uplot canvas').length >= 3", timeout=WAIT_MS
+    )
+    widths = uplot_widths(page)
+    assert min(widths) > 0.7 * DOCK_WIDTH_PX, widths  # not ~250 px at the bottom of the panel
+    (view,) = views_of(studio, 1)
+    touchdowns = view.playhead.gait.touchdowns_s()
+    click_button(page, "Next step")
+    page.wait_for_function(
+        "(t) => [...document.querySelectorAll('[role=slider]')]"
+        ".some(s => Math.abs(+s.getAttribute('aria-valuenow') - t) < 0.006)",
+        arg=round(float(touchdowns[0]), 2),
+        timeout=WAIT_MS,
+    )
+    click_button(page, "Next step")
+    click_button(page, "Next step")
+    end = time.monotonic() + WAIT_MS / 1000
+    while time.monotonic() < end and view.playhead.t != pytest.approx(touchdowns[2]):
+        time.sleep(0.05)
+    assert view.playhead.t == pytest.approx(touchdowns[2])
+    click_button(page, "Previous step")
+    while time.monotonic() < end and view.playhead.t != pytest.approx(touchdowns[1]):
+        time.sleep(0.05)
+    assert view.playhead.t == pytest.approx(touchdowns[1])
+    assert view.playhead.loop
+    page.get_by_label("Loop", exact=True).click()
+    while time.monotonic() < end and view.playhead.loop:
+        time.sleep(0.05)
+    assert not view.playhead.loop
+    page.mouse.move(800, 500)  # no tooltip over the panel
+    shot(page, "19_plots_docked_gait_diagram.png")
+    page.close()
