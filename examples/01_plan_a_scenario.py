@@ -27,9 +27,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     scenario = load_scenario(args.scenario)  # validated: bad input names the field
+    horizon = scenario.max_footsteps or "an automatic number of"  # null: sized by the planner
     print(
         f"{scenario.name}: {scenario.robot}, {len(scenario.regions)} regions, "
-        f"up to {scenario.max_footsteps} footsteps"
+        f"up to {horizon} footsteps"
     )
 
     result = plan(scenario, progress=lambda f, msg: print(f"  [{f:4.0%}] {msg}"))

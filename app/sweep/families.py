@@ -286,7 +286,8 @@ def scenario_for(
     """The scenario document (a plain dict) of one case of ``family`` for ``robot``:
     ``params`` (every parameter given; :func:`default_params` fills the rest) at the robot's
     scale, the builder's random draws from ``seed``; goal, friction, costs and solver from
-    the family's built-in scene, the horizon scaled with the goal distance."""
+    the family's built-in scene, the horizon scaled with the goal distance (automatic where
+    the scene's is)."""
     fam = FAMILIES[family]
     p = default_params(family, robot) | {k: float(v) for k, v in params.items()}
     base = builtin.build(fam.scene, robot)
@@ -295,13 +296,15 @@ def scenario_for(
     gx, gy, gyaw = goal if isinstance(goal, tuple) else (goal, 0.0, fam.goal_yaw)
     base_goal_x = builtin.SCENES[fam.scene]["goal"][0]
     legs = len(robots.load(robot).leg_names)
-    steps = math.ceil(base["max_footsteps"] * math.hypot(gx, gy) / base_goal_x / legs) * legs
+    fixed = base["max_footsteps"]  # None: the scene's built-ins use the automatic horizon
+    auto = fam.auto_horizon or fixed is None
+    steps = 0 if auto else math.ceil(fixed * math.hypot(gx, gy) / base_goal_x / legs) * legs
     base.update(
         name=name,
         description=f"sweep case: {fam.doc}; "
         + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
         regions=regions,
         goal={"xy": [gx * s, gy * s], "yaw": gyaw},
-        max_footsteps=None if fam.auto_horizon else int(min(240, max(legs, steps))),
+        max_footsteps=None if auto else int(min(240, max(legs, steps))),
     )
     return base

@@ -28,7 +28,9 @@ SCENARIO_DIR = Path(__file__).resolve().parent
 #: scale of the scenes per robot (the builders are sized for LittleDog / BH3R)
 ROBOT_SCALE = {"littledog": 1.0, "hexapod": 1.0, "go2": 2.0}
 
-#: scene -> (builder kwargs, goal xy at scale 1, goal yaw, friction, max footsteps per robot)
+#: scene -> (builder kwargs, goal xy at scale 1, goal yaw, friction, max footsteps per robot:
+#: None is the automatic horizon, the planner's own choice from the route, used where a fixed
+#: budget ended the walk short of its goal; docs/design-notes.md, "built-ins at the goal")
 SCENES: dict[str, dict] = {
     "flat": dict(
         builder="flat",
@@ -43,8 +45,9 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=math.pi / 4,
         friction=1.0,
-        # enough steps to reach the goal (docs/design-notes.md, "stepping-stone budgets")
-        footsteps={"littledog": 84, "hexapod": 198, "go2": 112},
+        # enough steps to reach the goal (docs/design-notes.md, "stepping-stone budgets");
+        # None: the automatic horizon (go2's 112 ended 9 cm short)
+        footsteps={"littledog": 84, "hexapod": 198, "go2": None},
         description="13 stepping stones; goal 2 m ahead rotated 45 deg "
         "(thesis 5.2.1, fig. 5.1, 5.4).",
     ),
@@ -69,7 +72,7 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.5,
-        footsteps={"littledog": 80, "hexapod": 144, "go2": 80},
+        footsteps={"littledog": 80, "hexapod": None, "go2": None},
         builder_kwargs={"littledog": {"height": 0.5}},
         costs={"littledog": {"roughness_threshold": 0.01}},
         description="Rough terrain with mu = 0.5: gait transitions where the height changes "
@@ -80,7 +83,7 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.8,
-        footsteps={"littledog": 80, "hexapod": 144, "go2": 80},
+        footsteps={"littledog": None, "hexapod": None, "go2": None},
         description="Four stairs of 4 cm (scaled) up to a landing.",
     ),
     "gaps": dict(
@@ -88,7 +91,9 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=0.0,
         friction=0.8,
-        footsteps={"littledog": 72, "hexapod": 132, "go2": 72},
+        # the hexapod keeps its budget: with the automatic one (342 steps) it ends as short
+        # (docs/design-notes.md, "built-ins at the goal")
+        footsteps={"littledog": None, "hexapod": 132, "go2": None},
         description="Flat pads separated by 8 cm gaps (scaled).",
     ),
 }

@@ -10,6 +10,7 @@ import os
 import pytest
 
 from planner.fingerprint import FINGERPRINT_FORMAT, first_difference
+from planner.footsteps import FootstepParams
 from planner.scenario import Scenario
 from terrains import scenarios
 from tests.planner.fingerprints import assert_matches_golden, golden_path
@@ -60,6 +61,9 @@ HEAVY = {
     "tilted_blocks-hexapod",
 }  # fmt: skip
 OTHERS = sorted(set(scenarios.names()) - PLANNED_BY_SIM)
+#: built-ins whose plan is known to end short of the goal: the hexapod stalls at a gap of the
+#: gaps scene whatever its horizon (docs/design-notes.md, "built-ins at the goal")
+SHORT_OF_GOAL = {"gaps-hexapod"}
 ALL = os.environ.get("LEGSTUDIO_FINGERPRINTS", "") == "all"
 
 
@@ -72,3 +76,8 @@ def test_builtin_plan_matches_its_fingerprint(name):
         pytest.skip(f"{name}: stage 1 takes minutes; LEGSTUDIO_FINGERPRINTS=all compares it")
     p = plan(Scenario.model_validate(scenarios.load(name)), motion=False)
     assert_matches_golden(p, name, skip=True)
+    # the built-in does what its description says: its walk ends at the goal (9 of them ended
+    # up to 1.7 m short on fixed step budgets before 2026-12-18; docs/design-notes.md)
+    if name not in SHORT_OF_GOAL:
+        assert p.stats.goal_error_m is not None
+        assert p.stats.goal_error_m <= FootstepParams().goal_tolerance, p.message

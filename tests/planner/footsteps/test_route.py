@@ -154,7 +154,9 @@ def test_builtin_terrain_without_settings_reaches_the_goal(name):
     regions = sc.region_objects()
     res = plan_footsteps(sc, robot, regions)
     assert res.extras["horizon"] == "auto" and res.extras["route"]["straight"] is True
-    assert res.extras["max_footsteps"] >= scenarios.load(name)["max_footsteps"] * 0.9
+    fixed = scenarios.load(name)["max_footsteps"]  # None: the built-in is automatic too
+    if fixed is not None:
+        assert res.extras["max_footsteps"] >= fixed * 0.9
     assert res.extras["goal_distance_m"] <= FootstepParams().goal_tolerance
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
