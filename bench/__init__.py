@@ -16,6 +16,7 @@ SECTIONS = (
     "footsteps",
     "anytime",
     "scip",
+    "scip_model",
     "route",
     "polish",
     "motion",

@@ -1,0 +1,89 @@
+"""Building SCIP's model of a footstep chunk (planner/footsteps/scip.py, issue 11).
+
+The MIQP reaches SCIP through cvxpy's conic interface, which adds each constraint row with
+Python expressions. Per built-in, the first chunk's model is built the way cvxpy's
+``SCIP._add_constraints`` does it (one walk over the whole constraint matrix per
+second-order cone) and the way :class:`StartedSCIP` does (one walk in all), median of 5;
+both models are written out and compared byte for byte.
+``python -m bench --only scip_model``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+DEFAULT = ("stepping_stones-littledog", "flat-hexapod", "stepping_stones-go2")
+
+
+def _chunk(name: str):
+    import robots
+    from planner.footsteps import FootstepParams
+    from planner.footsteps.builder import compiled, set_parameters
+    from planner.footsteps.plan import edge_margin
+    from planner.footsteps.structure import build_structure, project_stance
+    from planner.scenario import Scenario
+    from terrains import scenarios
+
+    sc = Scenario.model_validate(scenarios.load(name))
+    robot = robots.load(sc.robot)
+    regions = sc.region_objects()
+    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
+    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
+    inset = [r.inset(edge_margin(robot)) for r in regions]
+    steps = sc.solver.chunk_footsteps or 2 * robot.n_legs
+    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw, steps,
+                         FootstepParams())  # fmt: skip
+    c = compiled(st, sc.costs)
+    set_parameters(c, st, sc.costs)
+    return c
+
+
+def _build(interface, data, path: Path | None = None) -> float:
+    from pyscipopt import Model
+
+    model = Model()
+    model.hideOutput()
+    t0 = time.perf_counter()
+    A, b, cost, dims = interface._define_data(dict(data))
+    variables = interface._create_variables(model, data, cost)
+    interface._add_constraints(model, variables, A, b, dims)
+    dt = time.perf_counter() - t0
+    if path is not None:
+        model.writeProblem(str(path), trans=False, verbose=False)
+    return dt
+
+
+def run() -> str:
+    from cvxpy.reductions.solvers.conic_solvers.scip_conif import SCIP
+
+    from planner.footsteps.scip import SOLVER
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in DEFAULT:
+            c = _chunk(name)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                data, _, _ = c.problem.get_problem_data(solver=SOLVER)
+            dims = data["dims"]
+            theirs = statistics.median(_build(SCIP(), data) for _ in range(5))
+            ours = statistics.median(_build(SOLVER, data) for _ in range(5))
+            a, b = Path(tmp, "a.cip"), Path(tmp, "b.cip")
+            _build(SCIP(), data, a)
+            _build(SOLVER, data, b)
+            same = "yes" if a.read_bytes() == b.read_bytes() else "**no**"
+            rows.append(f"| {name} | {data['A'].shape[0]:,} | {len(dims.soc):,} | "
+                        f"{theirs:.3f} | {ours:.3f} | {theirs / ours:.1f}x | {same} |")  # fmt: skip
+    return (
+        "## SCIP's model of a chunk (issue 11)\n\n"
+        "Building the first chunk's SCIP model from cvxpy's problem data (median of 5): "
+        "cvxpy's `SCIP` interface walks the whole constraint matrix once per second-order "
+        "cone; `StartedSCIP` walks it once. *Same model*: the two models written out are "
+        "byte-identical (so SCIP's search, and the fingerprints, are unchanged).\n\n"
+        "| scenario | rows | cones | cvxpy's build [s] | one pass [s] | speed-up | same model |\n"
+        "|---|---:|---:|---:|---:|---:|---|\n" + "\n".join(rows)
+    )
