@@ -45,10 +45,20 @@ OWN_ROOTS = {
     "cones & forces": ("/plan/now/cones", "/plan/now/forces"),
 }
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
-#: the step buttons: label -> (direction, icon, hint)
+#: the step buttons: label -> (direction, icon, hint, key; the arrows move viser's camera)
 STEP_BUTTONS = {
-    "Previous step": (-1, viser.Icon.PLAYER_TRACK_PREV, "Back to the previous touch-down"),
-    "Next step": (+1, viser.Icon.PLAYER_TRACK_NEXT, "On to the next touch-down"),
+    "Previous step": (
+        -1,
+        viser.Icon.PLAYER_TRACK_PREV,
+        "Back to the previous touch-down (Page Up)",
+        "pageup",
+    ),
+    "Next step": (
+        +1,
+        viser.Icon.PLAYER_TRACK_NEXT,
+        "On to the next touch-down (Page Down)",
+        "pagedown",
+    ),
 }
 
 
@@ -82,7 +92,7 @@ class Playhead(QuietWidgets):
             )
             self.gui_steps = {
                 label: gui.add_button(label, icon=icon, hint=hint, visible=shown)
-                for label, (_, icon, hint) in STEP_BUTTONS.items()
+                for label, (_, icon, hint, _key) in STEP_BUTTONS.items()
             }
             self.gui_speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1x", visible=shown)
             self.gui_loop = gui.add_checkbox(
@@ -96,6 +106,12 @@ class Playhead(QuietWidgets):
                 "Play / pause", hotkey="space", icon=viser.Icon.PLAYER_PLAY
             )
             self.cmd_play.on_trigger(self._on_play)
+            self.cmd_steps = {  # Page Up / Page Down step this browser
+                label: gui.add_command(label, hotkey=key, icon=icon)
+                for label, (_, icon, _hint, key) in STEP_BUTTONS.items()
+            }
+            for label, c in self.cmd_steps.items():
+                c.on_trigger(lambda ev, d=STEP_BUTTONS[label][0]: self._on_step(ev, d))
         self.gui_play.on_click(self._on_play)
         self.gui_time.on_update(self._on_time)
         self.gui_speed.on_update(self._on_speed)

@@ -5,7 +5,8 @@ in a wide panel of their own.
 studio hands it the shown plan's timeline (and its gait diagram) and the playback time. A
 browser's plots live in a viser panel of their own (``gui.add_panel``) docked on the left
 edge, :data:`DOCK_WIDTH_PX` wide: the user can move, float, resize or minimise it. Without a
-plan it holds a note (it stays, so the canvas beside it does not jump when a plan comes).
+plan it is minimised (a rail at the edge) and holds a note; a plan expands it again (the
+cameras of browsers that did not move theirs are framed again for the narrower canvas).
 Above the plots a time slider scrubs this browser's playback (the cursor you drag); the
 studio's own plots (never shown) stay in the hidden Plots folder.
 """
@@ -71,6 +72,7 @@ class Plots:
             ctx = self.panel.add_tab("Plots", icon=viser.Icon.CHART_LINE)
             self.panel.dock_left()
             self.panel.set_width(DOCK_WIDTH_PX)
+        self._minimised = False  # the panel was minimised by :meth:`hide` (not the user)
         with ctx:
             self.gui_note = gui.add_markdown(NO_PLAN, visible=shown)
             self.gui_time = gui.add_slider(
@@ -85,6 +87,7 @@ class Plots:
         self._data: dict[str, tuple[np.ndarray, list[Any], list[Any], bool]] = {}
         self._last = 0.0  # [s] time.monotonic() when the cursor was last sent
         self.dirty = False  # a cursor move waits to be sent (the playback thread sends it)
+        self._show_controls(False)  # no plan yet (show() follows at once if there is one)
 
     def _empty(self, title: str):
         return self._gui.add_uplot(
@@ -179,10 +182,16 @@ class Plots:
         return x, rows, series, True
 
     def _show_controls(self, plan: bool) -> None:
-        """The slider with a plan, the note without (a shown panel keeps its place: the
-        canvas beside it does not jump when a plan comes or goes)."""
+        """The slider with a plan, the note without; without a plan the panel is minimised
+        (a rail: the 3D view gets the width back), a plan expands it again if this did."""
         if not self.shown:
             return
+        if self.panel is not None and plan and self._minimised:
+            self.panel.expand()
+            self._minimised = False
+        elif self.panel is not None and not plan and not self._minimised:
+            self.panel.minimize()
+            self._minimised = True
         if self.gui_time.visible != plan:
             self.gui_time.visible = plan
         if self.gui_note.visible == plan:

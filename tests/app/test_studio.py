@@ -819,6 +819,7 @@ def test_gait_diagram_plot_has_a_bar_row_per_leg_and_the_cursor(studio, two_view
     show_posed(studio, plan)
     plots = a.playhead.plots
     assert plots.panel is not None and plots.panel.visible  # docked panel of its own
+    assert not plots._minimised  # a plan expands it
     h = plots.gait
     legs = ("LF", "RF", "LH", "RH")
     assert h.axes[1]["values"] == legs and h.axes[1]["splits"] == (4.0, 3.0, 2.0, 1.0)
@@ -843,6 +844,7 @@ def test_gait_diagram_plot_has_a_bar_row_per_leg_and_the_cursor(studio, two_view
     plots.gui_time.value = 0.5
     plots._on_time(Ev(a.client))
     assert a.playhead.t == pytest.approx(0.5)
-    # no plan: no plots, the panel keeps its place with a note
+    # no plan: no plots, the panel minimised with a note
     studio.load_document(hand_plan("flat-go2")["scenario"])
     assert not plots.gait.visible and plots.gui_note.visible and not plots.gui_time.visible
+    assert plots._minimised  # a rail: the 3D view gets the width back

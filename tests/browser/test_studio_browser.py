@@ -624,6 +624,16 @@ def test_plots_are_docked_wide_with_the_gait_diagram_step_buttons_and_loop(brows
     while time.monotonic() < end and view.playhead.loop:
         time.sleep(0.05)
     assert not view.playhead.loop
+    # Page Down / Page Up step too (the arrow keys are viser's camera's)
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.keyboard.press("PageDown")
+    while time.monotonic() < end and view.playhead.t != pytest.approx(touchdowns[2]):
+        time.sleep(0.05)
+    assert view.playhead.t == pytest.approx(touchdowns[2])
+    page.keyboard.press("PageUp")
+    while time.monotonic() < end and view.playhead.t != pytest.approx(touchdowns[1]):
+        time.sleep(0.05)
+    assert view.playhead.t == pytest.approx(touchdowns[1])
     page.mouse.move(800, 500)  # no tooltip over the panel
     shot(page, "19_plots_docked_gait_diagram.png")
     page.close()
