@@ -480,6 +480,9 @@ class Robustness:
         seeds: the push seeds, one trial each.
         ok, fell: per trial.
         reasons: per trial, the check's reason ("" when it passed).
+        worst: per trial, the threshold nearest its limit (or furthest past it) as
+            ``(name, measured / limit)`` (:class:`sim.document.Threshold`; < 1 passes), so a
+            trial that passes by a millimetre reads as such (issue 14: verdicts with margins).
     """
 
     motion: str
@@ -488,17 +491,28 @@ class Robustness:
     ok: list[bool]
     fell: list[bool]
     reasons: list[str]
+    worst: list[tuple[str, float]] = field(default_factory=list)
 
     @property
     def passed(self) -> int:
         return int(sum(self.ok))
 
+    @property
+    def worst_fraction(self) -> float | None:
+        """The largest threshold fraction over the trials (None without thresholds)."""
+        return max((f for _, f in self.worst), default=None)
+
     def summary(self) -> str:
         n = len(self.seeds)
-        return (
+        out = (
             f"{self.motion}: {self.passed}/{n} pushed starts pass, {int(sum(self.fell))}/{n} "
             f"fall (initial trunk speed {self.push_velocity:g} m/s in random directions)"
         )
+        if self.worst and len(self.worst) == n:  # every trial measured its thresholds
+            q = max(range(n), key=lambda i: self.worst[i][1])
+            name, frac = self.worst[q]
+            out += f"; nearest a threshold: {name} at {100 * frac:.0f} % (seed {self.seeds[q]})"
+        return out
 
 
 def check_robustness(
@@ -517,7 +531,7 @@ def check_robustness(
     ``surface``: the terrain as a height field, as in :func:`check_plan`."""
     base = settings or CheckSettings()
     seeds = list(range(int(trials)))
-    ok, fell, reasons = [], [], []
+    ok, fell, reasons, worst = [], [], [], []
     prep = None
     if (
         plan.status in ("optimal", "feasible")
@@ -533,7 +547,10 @@ def check_robustness(
         ok.append(bool(r.ok))
         fell.append(bool(r.fell))
         reasons.append(r.reason)
-    return Robustness(motion, float(push_velocity), seeds, ok, fell, reasons)
+        if r.thresholds:
+            t = max(r.thresholds, key=lambda t: t.fraction)
+            worst.append((t.name, float(t.fraction)))
+    return Robustness(motion, float(push_velocity), seeds, ok, fell, reasons, worst)
 
 
 def plan_notes(plan: Plan, robot, ik_error: float, motion: str = "cwc") -> list[str]:

@@ -88,6 +88,8 @@ COLUMNS: list[tuple[str, str]] = [
     ("trials", "int64"),
     ("trials_passed", "int64"),
     ("trials_fell", "int64"),
+    # the pushed starts' largest threshold fraction (sim.check.Robustness.worst_fraction)
+    ("trials_worst_fraction", "float64"),
     # the unpushed check and every pushed start passed (null without a check)
     ("passed_all", "bool"),
     ("case_wall_s", "float64"),
@@ -231,7 +233,8 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
                 rob = check_robustness(p, spec["trials"], spec["push_velocity"], m, settings,
                                        surface=surface, surface_note=note)  # fmt: skip
                 row.update(trials=len(rob.seeds), trials_passed=rob.passed,
-                           trials_fell=int(sum(rob.fell)))  # fmt: skip
+                           trials_fell=int(sum(rob.fell)),
+                           trials_worst_fraction=_finite(rob.worst_fraction))  # fmt: skip
                 row["passed_all"] = bool(r.ok) and rob.passed == len(rob.seeds)
             if p.status not in ("optimal", "feasible"):
                 row.update(outcome="no_plan", reason=f"plan {p.status}: {p.message}",

@@ -87,6 +87,9 @@ def test_local_sweep_rows_and_files(local_run):
             assert r[col] is not None and r[col] >= 0.0, col
         assert (r["foothold_fraction"] < 1.0 and r["slip_fraction"] < 1.0) or not r["check_ok"]
         assert r["passed_all"] == (r["check_ok"] and r["trials_passed"] == 1)
+        # the pushed start's margin: below 1 where it passed (and did not fall)
+        w = r["trials_worst_fraction"]
+        assert w is not None and w >= 0.0 and (w <= 1.0 or r["trials_passed"] == 0)
         assert r["horizon"] == 8 and 0.0 <= r["plan_goal_yaw_error"] < 0.25
         assert 0.0 <= r["push"] <= 0.02
         assert 0.1 <= r["p_goal_x"] <= 0.2 and r["difficulty"] == r["p_goal_x"]

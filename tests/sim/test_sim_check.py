@@ -186,6 +186,14 @@ def test_pushed_start_is_reproducible_and_robustness_counts_it(littledog_crawl):
     assert rob.seeds == [0, 1] and len(rob.ok) == len(rob.reasons) == 2
     assert rob.passed == sum(rob.ok) and all(o == (r == "") for o, r in zip(rob.ok, rob.reasons))
     assert "pushed starts pass" in rob.summary()
+    # each trial's margin: its threshold nearest the limit, as the same pushed check reports it
+    assert len(rob.worst) == 2 and "nearest a threshold" in rob.summary()
+    again = check_plan(littledog_crawl, settings=CheckSettings(push_seed=0, push_velocity=0.05))
+    t = max(again.thresholds, key=lambda t: t.fraction)
+    assert rob.worst[0] == (t.name, pytest.approx(t.fraction))
+    assert rob.worst_fraction == max(f for _, f in rob.worst)
+    for ok, fell, (_, frac) in zip(rob.ok, rob.fell, rob.worst):
+        assert ok == (frac <= 1.0 and not fell) or fell  # a pass is within every threshold
 
 
 def test_swing_apex_clears_a_raised_point_between_the_footholds():
