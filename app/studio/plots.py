@@ -120,6 +120,7 @@ class Plots:
                 rows.append(tl.zmp_margin)
                 ser.append({"label": "ZMP baseline", "stroke": "rgb(200,0,200)", "width": 2})
             self._data["margin"] = (t, rows, ser, False)
+            assert tl.k_l1 is not None  # a motion has both
             rows = [tl.k_l1]
             ser = [
                 {"label": "t [s]"},
