@@ -93,20 +93,23 @@ def horizons() -> str:
 def walk_rows(plans: list[dict]) -> str:
     rows = [
         "| scenario | status | steps | first plan [s] | final plan [s] | first→final objective "
-        "| goal error [m] | stopped by |",
-        "|---|---|---|---|---|---|---|---|",
+        "| first→final goal distance [m] | goal error [m] | stopped by |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for p in sorted(plans, key=lambda p: p["scenario"]["name"]):
         st = p["stats"]
         inc = st.get("incumbents") or []
         obj = " → ".join(f"{i['objective']:.5g}" for i in inc) if inc else "—"
+        dist = " → ".join("—" if i.get("goal_distance_m") is None else
+                          f"{i['goal_distance_m']:.3f}" for i in inc) if inc else "—"  # fmt: skip
         first = st.get("first_solution_s")
         n = sum(1 for f in p["footsteps"] if f["phase"] > 0)
         goal = st.get("goal_error_m")
         rows.append(
             f"| {p['scenario']['name']} | {p['status']} | {n} "
             f"| {'—' if first is None else f'{first:.2f}'} | {st['footstep_solve_s']:.1f} "
-            f"| {obj} | {'—' if goal is None else f'{goal:.3f}'} | {st.get('stopped_by') or '—'} |"
+            f"| {obj} | {dist} | {'—' if goal is None else f'{goal:.3f}'} "
+            f"| {st.get('stopped_by') or '—'} |"
         )
     return "\n".join(rows)
 

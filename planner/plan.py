@@ -100,7 +100,10 @@ class Stats(Doc):
     # reproducibility (issue 17): what ran, and what stopped it
     solver_settings: dict[str, Any] = {}  # MIQP solver name, version, limits, seed, params
     numerics: dict[str, Any] = {}  # the floating-point environment (numerics.report())
-    stopped_by: str | None = None  # "time_limit" when a stage-1 chunk stopped at its limit
+    # "time_limit" when a stage-1 chunk stopped at its limit; "fast_search" when a chunk's
+    # fast search stopped at its limit and SCIP's default search finished it (both: the plan
+    # depends on the machine's speed)
+    stopped_by: str | None = None
     chunks: list[dict[str, Any]] = []  # stage 1 per chunk: steps, status, gap, times, polish
     # anytime stage 1 (issue 11): footstep_solve_s is the wall time from the start of stage 1
     # to the returned plan; first_solution_s to the first complete plan (first answers)

@@ -56,6 +56,11 @@ class FirstAnswer:
     stride_m: float  # trunk stride per cycle used [m]
     tries: int  # QPs solved (one per stride tried)
     point: Point  # the solution, detached from the QP (which later solves overwrite)
+    # how far the final stance centre moved toward the chunk's goal, as a fraction of the
+    # trunk path's planned length [-] (1: all the way; a stall at a gap reads near 0)
+    progress: float = 1.0
+    planned_m: float = 0.0  # that planned length [m] (the stride times the cycles, at most
+    # the distance to the goal)
 
 
 class Point:
@@ -239,16 +244,25 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAns
             obj = _solve_fixed(pp, names, vals)
             if obj is not None and (best is None or obj < best[0] - 1e-9):
                 best = (obj, vals, stride, Point(pp))
-                if wait and _progress(st, pp, stride) >= 0.9:
+                if wait and _progress(st, pp.v, stride) >= 0.9:
                     break  # walked (nearly) the planned way: no second QP
         if best is not None:  # a shorter stride only where this one found nothing
             break
     if best is None:
         return None
-    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3])
+    done = _progress(st, best[3].v, best[2])
+    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3], done,
+                       _planned(st, best[2]))  # fmt: skip
 
 
-def _progress(st: Structure, pp: PolishProblem, stride: float) -> float:
+def _planned(st: Structure, stride: float) -> float:
+    """The trunk path's planned length of a chunk at ``stride`` [m]."""
+    c0 = st.start[:, :2].mean(axis=0)
+    g = st.goal[:, :2].mean(axis=0)
+    return min(float(np.linalg.norm(g - c0)), st.M * stride)
+
+
+def _progress(st: Structure, v, stride: float) -> float:
     """How far the solved chunk's final stance centre moved toward the goal, as a fraction
     of the trunk path's length [-] (1: all the way; 1 where there is no way to go)."""
     c0 = st.start[:, :2].mean(axis=0)
@@ -257,7 +271,7 @@ def _progress(st: Structure, pp: PolishProblem, stride: float) -> float:
     planned = min(L, st.M * stride)
     if planned < 1e-6:
         return 1.0
-    f = np.asarray(pp.v.f.value)
+    f = np.asarray(v.f.value)
     end = f[-st.n :, :2].mean(axis=0) if st.N >= st.n else c0
     return float(np.dot(end - c0, (g - c0) / L)) / planned
 

@@ -61,6 +61,16 @@ FAST_SEARCH_S = 30.0
 GOAL_YAW_CONTINUE = 0.1
 MIN_MIQP_S = 1.0
 
+#: pass 1 ("anytime"): a chunk whose first answer moves less than this fraction of its
+#: planned way (or has none) is solved by its MIQP instead, within at most :data:`QUICK_S`
+#: -- the first plan then crosses the gaps a template gait stalls at (measured 2026-12-18: 5
+#: of the 21 built-ins' first plans reached the goal; gaps-littledog's stopped at its first
+#: gap, 1.66 m short). A looser gap does not do: the chunk objective is mostly the distance
+#: still to go, so the stalled first answer was already within 5 % of the bound [-]
+STALL_PROGRESS = 0.5
+#: [s] time limit of such a chunk's MIQP in pass 1
+QUICK_S = 5.0
+
 #: the automatic horizon's ceiling [steps]: above the 240 a scenario may ask for, since the
 #: chunks plan a long walk piece by piece (a 4.3 m stone field needs ~200 LittleDog steps)
 AUTO_MAX_FOOTSTEPS = 1000
@@ -300,13 +310,14 @@ def plan_footsteps(
     if strategy == "anytime":
         # pass 1: the whole walk from first answers (no branching), a plan in a few QPs
         t1 = time.perf_counter()
-        first = walk.run(exact=False, deadline=deadline)
+        first = walk.run(exact=False, deadline=deadline, quick=True)
         if first.complete:
             walk.first_chunks = first.chunks
             walk.first_chunk_s = (time.perf_counter() - t1) / max(first.chunks, 1)
             t = time.perf_counter() - t_start
             first.result_extras["first_solution_s"] = t
-            incumbents.append({"t": round(t, 4), "objective": first.objective, "gap": None})
+            incumbents.append({"t": round(t, 4), "objective": first.objective, "gap": None,
+                               "goal_distance_m": round(first.distance, 4)})  # fmt: skip
             if on_first is not None:
                 on_first(first.result(walk, need, full, incumbents, t))
     # pass 2: every chunk's MIQP (SCIP), started from the exact plan's own stances; in
@@ -329,7 +340,8 @@ def plan_footsteps(
         final = first
     if final.status is None:  # no chunk planned (the first MIQP failed)
         raise PlanningError("footsteps", final.fatal or "stage 1 failed", final.problem)
-    incumbents.append({"t": round(t_final, 4), "objective": final.objective, "gap": final.gap})
+    incumbents.append({"t": round(t_final, 4), "objective": final.objective, "gap": final.gap,
+                       "goal_distance_m": round(final.distance, 4)})  # fmt: skip
     res = final.result(walk, need, full, incumbents, t_final)
     if first is not None and first.complete:
         res.extras["first_solution_s"] = first.result_extras["first_solution_s"]
@@ -483,11 +495,14 @@ class _Walk:
         return _Chunk(self.robot, self.regions, stance, list(stance_reg), yaw, goal,
                       list(goal_reg), goal_yaw, sc, N, self.yaw_range, final)  # fmt: skip
 
-    def run(self, *, exact: bool, deadline: float, fallback: bool = False) -> _Pass:
+    def run(self, *, exact: bool, deadline: float, fallback: bool = False,
+            quick: bool = False) -> _Pass:  # fmt: skip
         """One pass over the walk: chunks of :attr:`chunk` steps, each from the previous
         chunk's final stance toward the goal. ``exact``: each chunk's MIQP (SCIP), with the
         first answer kept where it fails if ``fallback``; otherwise first answers only (the
-        pass stops, incomplete, at a chunk without one)."""
+        pass stops, incomplete, at a chunk without one) -- with ``quick``, a chunk whose first
+        answer stalls (:data:`STALL_PROGRESS`) or is missing takes its MIQP instead
+        (:meth:`_quick_chunk`)."""
         robot, sc, params = self.robot, self.scenario, self.params
         N_total = self.N_total
         acc = _Pass(self)
@@ -512,7 +527,25 @@ class _Walk:
             log: dict = {"steps": Nc, "target": target, "first": None if fa is None else {
                 "objective": fa.objective, "solve_s": round(fa.solve_time_s, 4),
                 "stride_m": round(fa.stride_m, 4), "tries": fa.tries}}  # fmt: skip
-            if not exact:
+            # stalled: no first answer, or one that moves under STALL_PROGRESS of a way of
+            # more than a few cm (near the goal the way is short and the ratio meaningless)
+            stalled = fa is None or (fa.progress < STALL_PROGRESS
+                                     and fa.planned_m > 2 * params.goal_tolerance)  # fmt: skip
+            if not exact and quick and stalled:
+                self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: chunk {k}'s MIQP "
+                            "(its first answer stalls)")  # fmt: skip
+                before = acc.distance
+                outcome = self._quick_chunk(acc, here, deadline, log, k, fa)
+                if outcome is None:
+                    return acc
+                executed, trimmed = outcome
+                gained = before - float(np.max(np.linalg.norm(
+                    acc.stance[:, :2] - self.goal[:, :2], axis=1)))  # fmt: skip
+                if math.isfinite(before) and gained < params.goal_tolerance:
+                    # the MIQP stalls there too (a gap this robot cannot cross in a chunk:
+                    # gaps-hexapod spent 80 s on such chunks): first answers from here
+                    quick = False
+            elif not exact:
                 self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: first answer, "
                             f"chunk {k}")  # fmt: skip
                 if fa is None:
@@ -551,9 +584,19 @@ class _Walk:
         acc.complete = True
         return acc
 
-    def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, fa):
-        """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails."""
+    def _quick_chunk(self, acc: _Pass, here, deadline, log, k, fa):
+        """Pass 1's chunk ``k`` whose first answer stalls: its MIQP within :data:`QUICK_S`
+        (started from the first answer, if any), as :meth:`_exact_chunk` solves it."""
+        st, c = here.problem(self.params)
+        log["quick"] = True
+        return self._exact_chunk(acc, st, c, here, deadline, log, k, fa, cap_s=QUICK_S)
+
+    def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, fa, *,
+                     cap_s: float | None = None):  # fmt: skip
+        """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails.
+        ``cap_s``: a time limit [s] below the chunk's share of the stage's."""
         sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
+        settings = sc.solver
         N_total, Nc = self.N_total, st.N
         # share the remaining budget among the remaining chunks (twice a fair share each, so
         # a hard chunk may take longer; a chunk that times out keeps its incumbent). The
@@ -572,6 +615,8 @@ class _Walk:
         # with a first answer to fall back on, the deadline is the stage's wall time; without
         # one, a chunk gets at least 2 s (a plan needs every chunk)
         left = max(min(remaining, 2 * remaining / chunks_left), 0.0 if fa else 2.0)
+        if cap_s is not None:
+            left = min(left, cap_s)
         t0 = time.perf_counter()
         # past the stage's limit (or too little of it left for an MIQP to find anything):
         # this and every later chunk of the pass keep their first answers
@@ -583,16 +628,19 @@ class _Walk:
         else:
             start = fa.point.start_for(c.problem) if fa is not None and WARM_START else None
             fast = min(left, max(FAST_SEARCH_S, 0.25 * left))
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=fast, start=start)
+            out = solve_miqp(c.problem, settings, time_limit_s=fast, start=start)
             rest = left - (time.perf_counter() - t0)
             if out.status == "feasible" and out.limit == "timelimit" and rest > 1.0:
-                out, log["precise"] = _precise(c, out, rest, sc.solver)
+                out, log["precise"] = _precise(c, out, rest, settings)
+                # where the fast search stops depends on the machine's speed, so the plan
+                # does too (the fingerprints skip such plans): said in stats.stopped_by
+                acc.limits.append("fast_search")
         if out.status == "error" and "no incumbent" not in out.message and out.limit is None:
             # a numerical failure of the solver: retry once with the other region form
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st, c = here.problem(alt)
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
+            out = solve_miqp(c.problem, settings, time_limit_s=left)
             if out.status != "error":
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
                                     f"{other} region form")  # fmt: skip
@@ -658,7 +706,7 @@ class _Walk:
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
             st2, c2 = here.problem(alt)
-            out2 = solve_miqp(c2.problem, sc.solver, time_limit_s=left)
+            out2 = solve_miqp(c2.problem, settings, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
@@ -725,7 +773,9 @@ def stance_near(robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float):
 
 
 def _stopped_by(limits: list[str]) -> str | None:
-    """The plan's ``stats.stopped_by``: "time_limit" if a chunk hit it, else the first limit."""
+    """The plan's ``stats.stopped_by``: "time_limit" if a chunk hit it, else the first limit
+    (``"fast_search"``: a chunk's fast search reached :data:`FAST_SEARCH_S` and SCIP's default
+    search finished it; SCIP's own limit names otherwise)."""
     if not limits:
         return None
     return "time_limit" if "timelimit" in limits else limits[0]

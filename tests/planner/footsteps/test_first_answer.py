@@ -140,6 +140,28 @@ def test_scenario_without_solver_settings_plans_like_the_builtin():
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
 
+@pytest.mark.slow
+def test_first_plan_crosses_the_gaps_its_first_answers_stall_at():
+    """gaps-littledog: the template's first answers stop at the first gap (1.66 m short);
+    pass 1 hands such chunks to their MIQP, so the first plan already ends at the goal and
+    passes every stage-1 check, and the chunks it took from the first answers stay theirs."""
+    sc = Scenario.model_validate(scenarios.load("gaps-littledog"))
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    only_first = plan_first(sc, robot, regions, allow_partial=True)
+    assert only_first is None or only_first.extras["goal_distance_m"] > 0.5  # the stall
+    firsts = []
+    res = plan_footsteps(sc, robot, regions, on_first=firsts.append)
+    (first,) = firsts
+    assert first.extras["goal_distance_m"] <= FootstepParams().goal_tolerance
+    assert check_plan(first.footsteps, sc, robot, regions) == []
+    log = first.extras["chunk_log"]
+    quick = [c for c in log if c.get("quick")]
+    assert quick and all(c["chosen"] in ("miqp", "first") for c in quick)
+    assert any(c["chosen"] == "first" and not c.get("quick") for c in log)
+    assert res.extras["goal_distance_m"] <= FootstepParams().goal_tolerance
+
+
 def test_time_limit_keeps_the_first_plan_and_says_so():
     """A 0.1 s budget on the 84-step stone walk: no MIQP runs, every chunk of the exact pass
     takes its first answer, the walk is complete, marked feasible and stopped by the time
