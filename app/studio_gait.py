@@ -1,7 +1,8 @@
 """The gait phase diagram of a plan and its footstep times, as data (pure; unit-tested).
 
-A :class:`GaitDiagram` is what the thesis draws as the gait (fig. 5.3–5.5): one row per leg,
-stance as a filled bar, swing as a gap, over time [s]. It comes from the plan document:
+A :class:`GaitDiagram` is what the thesis draws as the gait (its phase diagrams, fig. 1.3,
+4.3, 5.6 and 5.8): one row per leg, stance as a filled bar, swing as a gap, over time [s],
+with stage 1's phase index above. It comes from the plan document:
 
 - a plan with a motion: the contact schedule the MuJoCo check tracks
   (:attr:`sim.reference.MotionReference.stances`, read through
@@ -35,11 +36,14 @@ class GaitDiagram:
         legs: leg names in contract order (the first is drawn on top).
         stances_s: per leg, its stances as (touch-down, lift-off) [s], in time order.
         duration_s: the plan's duration [s].
+        phase_starts_s: (phase, start [s]) of stage 1's gait phases (the thesis' phase
+            index), for a phase axis over the time axis; empty when the plan has none.
     """
 
     legs: tuple[str, ...]
     stances_s: tuple[tuple[tuple[float, float], ...], ...]
     duration_s: float
+    phase_starts_s: tuple[tuple[int, float], ...] = ()
 
     def in_stance(self, leg: int, t_s: float) -> bool:
         """Whether leg index ``leg`` is in stance at ``t_s`` [s] (at an edge: the later
@@ -79,7 +83,24 @@ def gait_diagram(timeline) -> GaitDiagram:
     stances = tuple(
         tuple((float(a), float(b)) for a, b in leg) for leg in timeline.stance_intervals()
     )
-    return GaitDiagram(tuple(timeline.legs), stances, float(timeline.duration))
+    phases = tuple((int(p), float(t)) for p, t in timeline.phase_starts())
+    return GaitDiagram(tuple(timeline.legs), stances, float(timeline.duration), phases)
+
+
+def phase_ticks(
+    diagram: GaitDiagram, max_labels: int = 12
+) -> tuple[tuple[float, ...], tuple[str, ...]]:
+    """Ticks of the phase axis: the start [s] and number of every ``k``-th phase, ``k`` the
+    smallest of 1, 2, 5, 10, 20, … that leaves at most ``max_labels`` labels."""
+    phases = diagram.phase_starts_s
+    k = 1
+    steps = (1, 2, 5)
+    i = 0
+    while len(phases) > max_labels * k:
+        i += 1
+        k = steps[i % 3] * 10 ** (i // 3)
+    kept = [(p, t) for p, t in phases if (p - 1) % k == 0]
+    return tuple(t for _, t in kept), tuple(str(p) for p, _ in kept)
 
 
 def phase_stances(steps: list[dict], legs: list[str], swing_s: float) -> list[list[tuple]]:

@@ -72,6 +72,7 @@ class Timeline:
     # ----------------------------------------------------------------- construction
     def _from_motion(self, plan: dict, motion: dict) -> None:
         self.t = np.asarray(motion["t"], dtype=float)
+        self._phase_of_knot = motion.get("phase_of_knot")  # stage 1's phase at each knot
         self.com = np.asarray(motion["com"], dtype=float)
         self.contacts: list[list[dict]] = [list(c) for c in motion["contacts"]]
         self.margin = np.asarray(motion.get("cwc_margin") or [np.nan] * len(self.t), float)
@@ -283,6 +284,22 @@ class Timeline:
         if self.ref is not None:
             return [[(s.t0, s.t1) for s in sts] for sts in self.ref.stances]
         return phase_stances(self._steps, self.legs, self._phase_s)
+
+    def phase_starts(self) -> list[tuple[int, float]]:
+        """(phase, start [s]) of every gait phase from 1 on, for the diagram's phase axis:
+        with a motion the first knot of each phase (``motion.phase_of_knot``; none in older
+        plans), without one ``(p - 1)`` swing durations."""
+        if self.ref is not None:
+            pok = self._phase_of_knot
+            if not pok or len(pok) != len(self.t):
+                return []
+            return [
+                (int(p), float(self.t[k]))
+                for k, p in enumerate(pok)
+                if p >= 1 and (k == 0 or pok[k - 1] != p)
+            ]
+        n = max((s["phase"] for s in self._steps), default=0)
+        return [(p, (p - 1) * self._phase_s) for p in range(1, n + 1)]
 
 
 @dataclass(frozen=True)

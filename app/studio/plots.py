@@ -23,15 +23,15 @@ import viser
 from viser import uplot
 
 from app import studio_scene as geo
-from app.studio_gait import BAR_HALF, GaitDiagram, bar_rows, row_base
+from app.studio_gait import BAR_HALF, GaitDiagram, bar_rows, phase_ticks, row_base
 from app.studio_timeline import Timeline
 
 #: plot-cursor refresh rate while playing [Hz]
 PLOT_HZ = 5.0
 #: width of the docked plots panel [CSS px]
 DOCK_WIDTH_PX = 540
-#: the gait diagram's height: per leg row, and for the time axis and title [CSS px]
-GAIT_ROW_PX, GAIT_AXIS_PX = 30, 70
+#: the gait diagram's height: per leg row, and for the title and the two axes [CSS px]
+GAIT_ROW_PX, GAIT_AXIS_PX = 30, 110
 #: width-to-height ratio of the margin and |k_G|₁ plots
 LINE_ASPECT = 2.4
 #: the cursor's series (its own 0..1 scale)
@@ -166,6 +166,19 @@ class Plots:
                 "size": 40,
             },
         )
+        splits, labels = phase_ticks(gait)
+        if splits:  # stage 1's phase index above the time axis (the thesis' x axis)
+            phase_axis: uplot.Axis = {
+                "scale": "x",
+                "side": 0,
+                "label": "phase",
+                "labelSize": 18,
+                "size": 24,
+                "splits": splits,
+                "values": labels,
+                "grid": {"show": False},
+            }
+            axes += (phase_axis,)
         scales: dict[str, uplot.Scale] = {
             "x": {"time": False},
             "y": {"range": (1.0 - BAR_HALF - 0.25, L + BAR_HALF + 0.25)},

@@ -119,6 +119,7 @@ class ClientView:
             geo.FRAMING_CANVAS_PX,
         )
         self._auto_t = time.monotonic()  # [s] when it was set
+        self._reported = False  # the browser has reported its camera and canvas size
         on_camera = getattr(client.camera, "on_update", None)  # (a test's stand-in has none)
         if on_camera is not None:
             on_camera(self._on_camera)
@@ -171,22 +172,29 @@ class ClientView:
         """A camera report: while the camera is where the studio last put it (the user has
         not moved it), a canvas whose width changed (the plots panel docked beside it, a
         window resized) is framed again for its new width."""
+        canvas = _canvas_px(cam)
+        first = not self._reported and canvas is not None
+        self._reported = self._reported or canvas is not None
         if self._auto is None:
             return
         view, pos, canvas0 = self._auto
-        canvas = _canvas_px(cam)
         try:
             moved = np.linalg.norm(np.asarray(cam.position) - pos) > 1e-3
         except AssertionError:  # no report yet
             return
-        if moved:  # (a report sent before the studio's last move arrives just after it)
-            if time.monotonic() - self._auto_t > AUTO_GRACE_S:
-                self._auto = None  # the user's camera from now on (until a preset)
+        if first:  # the page's first camera (viser's default or the initial one): frame it
+            self._frame_quietly(view)
+        # a report sent before the studio's last move may arrive just after it: not a move
+        elif moved and time.monotonic() - self._auto_t > AUTO_GRACE_S:
+            self._auto = None  # the user's camera from now on (until a preset)
         elif canvas is not None and any(abs(a - b) > 0.05 * b for a, b in zip(canvas, canvas0)):
-            try:
-                self.frame(view)
-            except Exception:  # a client that just left
-                log.debug("camera of a closed client", exc_info=True)
+            self._frame_quietly(view)
+
+    def _frame_quietly(self, view: str) -> None:
+        try:
+            self.frame(view)
+        except Exception:  # a client that just left
+            log.debug("camera of a closed client", exc_info=True)
 
     def _on_follow(self) -> None:
         self.following = bool(self.gui_follow.value)

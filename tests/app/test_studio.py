@@ -823,6 +823,7 @@ def test_gait_diagram_plot_has_a_bar_row_per_leg_and_the_cursor(studio, two_view
     h = plots.gait
     legs = ("LF", "RF", "LH", "RH")
     assert h.axes[1]["values"] == legs and h.axes[1]["splits"] == (4.0, 3.0, 2.0, 1.0)
+    assert h.axes[2]["side"] == 0 and h.axes[2]["values"] == ("1", "2", "3", "4")  # phases
     bars = [s for s in h.series if "fillTo" in s]
     assert [s["label"] for s in bars] == list(legs)
     assert [s["fillTo"] for s in bars] == pytest.approx([3.65, 2.65, 1.65, 0.65])

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 import robots
-from app.studio_gait import BAR_HALF, GaitDiagram, bar_rows, gait_diagram, step_time
+from app.studio_gait import (
+    BAR_HALF,
+    GaitDiagram,
+    bar_rows,
+    gait_diagram,
+    phase_ticks,
+    step_time,
+)
 from app.studio_timeline import Timeline
 from tests.app.studio_fixtures import hand_plan
 
@@ -93,3 +100,19 @@ def test_in_stance_takes_the_later_state_at_an_edge():
     assert d.in_stance(0, 0.0) and not d.in_stance(0, 0.5) and d.in_stance(0, 0.7)
     assert d.in_stance(0, 1.0)  # the end belongs to the last stance
     assert not d.in_stance(0, 0.6)
+
+
+def test_the_phase_axis_marks_each_phase_start_of_the_plan(crawl, robot):
+    # with a motion: the first knot of each phase (motion.phase_of_knot); without: (p - 1) T
+    for plan in (crawl, dict(crawl, motion=None, zmp=None)):
+        d = gait_diagram(Timeline(plan, robot))
+        assert [p for p, _ in d.phase_starts_s] == [1, 2, 3, 4]
+        np.testing.assert_allclose([t for _, t in d.phase_starts_s], [0.0, 0.2, 0.4, 0.6])
+        splits, labels = phase_ticks(d)
+        assert labels == ("1", "2", "3", "4")
+    # a long walk: every k-th phase labelled, k in 1, 2, 5, 10, ...
+    many = GaitDiagram(("A",), ((),), 10.0, tuple((p, 0.1 * p) for p in range(1, 85)))
+    splits, labels = phase_ticks(many)
+    assert labels == tuple(str(p) for p in range(1, 85, 10))
+    np.testing.assert_allclose(splits, [0.1 * p for p in range(1, 85, 10)])
+    assert phase_ticks(GaitDiagram(("A",), ((),), 1.0)) == ((), ())  # an older plan: none
