@@ -297,14 +297,16 @@ def scenario_for(
     base_goal_x = builtin.SCENES[fam.scene]["goal"][0]
     legs = len(robots.load(robot).leg_names)
     fixed = base["max_footsteps"]  # None: the scene's built-ins use the automatic horizon
-    auto = fam.auto_horizon or fixed is None
-    steps = 0 if auto else math.ceil(fixed * math.hypot(gx, gy) / base_goal_x / legs) * legs
+    horizon = None
+    if not fam.auto_horizon and fixed is not None:
+        steps = math.ceil(fixed * math.hypot(gx, gy) / base_goal_x / legs) * legs
+        horizon = int(min(240, max(legs, steps)))
     base.update(
         name=name,
         description=f"sweep case: {fam.doc}; "
         + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
         regions=regions,
         goal={"xy": [gx * s, gy * s], "yaw": gyaw},
-        max_footsteps=None if auto else int(min(240, max(legs, steps))),
+        max_footsteps=horizon,
     )
     return base

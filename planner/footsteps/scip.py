@@ -56,7 +56,7 @@ class StartedSCIP(SCIP):
             self.start_stored = _add_start(model, variables, data["param_prob"], start)
         return self._solve(model, variables, constraints, data, dims)
 
-    def _add_constraints(self, model, variables: list, A, b, dims: dict) -> list:
+    def _add_constraints(self, model, variables: list, A: Any, b, dims: dict) -> list:
         """cvxpy's ``_add_constraints`` with the same rows, variables and terms in the same
         order (so SCIP gets the same model), but the matrix is walked once: cvxpy's version
         walks all of ``A`` once per second-order cone (40 cones x 3,000 entries per chunk:

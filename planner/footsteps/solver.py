@@ -1,4 +1,4 @@
-"""The solver behind one small function (qpsolvers' one-adapter-per-backend idea).
+"""The MIQP solver behind one small function, one adapter per backend (qpsolvers' layout).
 
 ``scenario.solver.name``: ``"scip"`` (default, open source), ``"gurobi"``, ``"mosek"``
 (used only if importable and licensed: optional extras), ``"auto"`` (Gurobi, then MOSEK, then
@@ -6,6 +6,11 @@ SCIP, by availability). ``"highs"`` cannot solve a mixed-integer *quadratic* pro
 refused with a clear error. Time limit and relative gap come from
 :class:`planner.scenario.SolverSettings`; on a time-out the incumbent is returned with status
 ``"feasible"`` and its gap.
+
+Each backend is a :class:`Backend` in :data:`BACKENDS`: how to call it through cvxpy, how to
+read its proven gap, how to describe it in a plan's stats. :func:`solve_miqp` names every
+outcome the same way (:class:`SolveOutcome`) whichever backend ran; a new backend is one more
+class, not another branch in each function.
 """
 
 from __future__ import annotations
@@ -34,13 +39,105 @@ class SolveOutcome:
     limit: str | None = None  # the solver limit that stopped it ("timelimit", ...), if any
 
 
+class Backend:
+    """One MIQP solver as the planner uses it through cvxpy (subclasses below)."""
+
+    name = ""  # the scenario's name for it (``solver.name``)
+    cvxpy_name = ""  # cvxpy's (``cp.installed_solvers()``)
+
+    def available(self) -> bool:
+        return self.cvxpy_name in cp.installed_solvers()
+
+    def solve(self, problem: cp.Problem, limit: float, settings: SolverSettings,
+              scip_params: dict | None, start: dict | None) -> None:  # fmt: skip
+        """Solve ``problem`` in place within ``limit`` [s] (cvxpy raises on failure)."""
+        raise NotImplementedError
+
+    def gap(self, problem: cp.Problem) -> tuple[float | None, str | None]:
+        """The last solve's proven relative gap and the solver's own stop reason, if known."""
+        return None, None
+
+    def identity(self, settings: SolverSettings) -> dict:
+        """Version and settings as run, beyond name, time limit and gap (the plan's stats)."""
+        return {"threads": settings.threads}
+
+
+class ScipBackend(Backend):
+    """SCIP (open source) through :class:`.scip.StartedSCIP`: a start solution, the search
+    settings of :func:`scip_params_for`, one thread."""
+
+    name, cvxpy_name = "scip", "SCIP"
+
+    def solve(self, problem, limit, settings, scip_params, start) -> None:
+        params = scip_params_for(limit, settings, scip_params)
+        SOLVER.start = start
+        problem.solve(solver=SOLVER, scip_params=params, canon_backend=CANON_BACKEND)
+
+    def gap(self, problem) -> tuple[float | None, str | None]:
+        stats = problem.solver_stats
+        extra = getattr(stats, "extra_stats", None) if stats is not None else None
+        if not (isinstance(extra, dict) and "model" in extra):
+            return None, None
+        # read the gap, then drop the SCIP model at once: left to the cyclic garbage
+        # collector, pyscipopt's Model was seen to crash the process when freed
+        # ("free(): invalid pointer")
+        model = extra.pop("model")
+        try:
+            gap = float(model.getGap())
+        except Exception:
+            gap = None
+        del model
+        return (gap if gap is not None and math.isfinite(gap) else None), extra.get("scip_status")
+
+    def identity(self, settings) -> dict:
+        import pyscipopt
+
+        pkg = importlib.metadata.version("PySCIPOpt")
+        run = scip_params_for(settings.time_limit_s, settings)  # as solve() sets them
+        params = {k: v for k, v in run.items() if not k.startswith("limits/")}
+        return {"version": f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})",
+                "params": params}  # fmt: skip
+
+
+class GurobiBackend(Backend):
+    """Gurobi (commercial, optional): time limit, gap and threads as asked."""
+
+    name, cvxpy_name = "gurobi", "GUROBI"
+
+    def solve(self, problem, limit, settings, scip_params, start) -> None:
+        problem.solve(solver=cp.GUROBI, TimeLimit=limit, MIPGap=settings.mip_gap,
+                      Threads=settings.threads, canon_backend=CANON_BACKEND)  # fmt: skip
+
+    def gap(self, problem) -> tuple[float | None, str | None]:
+        stats = problem.solver_stats
+        extra = getattr(stats, "extra_stats", None) if stats is not None else None
+        try:
+            return float(extra.MIPGap), None  # type: ignore[union-attr]
+        except Exception:
+            return None, None
+
+
+class MosekBackend(Backend):
+    """MOSEK (commercial, optional): time limit, gap and threads as asked."""
+
+    name, cvxpy_name = "mosek", "MOSEK"
+
+    def solve(self, problem, limit, settings, scip_params, start) -> None:
+        problem.solve(solver=cp.MOSEK, canon_backend=CANON_BACKEND, mosek_params={
+            "MSK_DPAR_MIO_MAX_TIME": limit,
+            "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,
+            "MSK_IPAR_NUM_THREADS": settings.threads,
+        })  # fmt: skip
+
+
+#: the backends in ``"auto"``'s order of preference
+BACKENDS: dict[str, Backend] = {b.name: b for b in (GurobiBackend(), MosekBackend(),
+                                                    ScipBackend())}  # fmt: skip
+
+
 def available_solvers() -> list[str]:
-    installed = set(cp.installed_solvers())
-    out = []
-    for name, cv in (("gurobi", "GUROBI"), ("mosek", "MOSEK"), ("scip", "SCIP")):
-        if cv in installed:
-            out.append(name)
-    return out
+    """The installed (and, for cvxpy, licensed) backends, in ``"auto"``'s order."""
+    return [name for name, b in BACKENDS.items() if b.available()]
 
 
 def choose_solver(name: str) -> str:
@@ -74,7 +171,7 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
             # the status and gap ourselves) and on NaN bounds of unset Parameters
             warnings.simplefilter("ignore", UserWarning)
             warnings.simplefilter("ignore", RuntimeWarning)
-            _call(problem, name, limit, settings, scip_params, start)
+            BACKENDS[name].solve(problem, limit, settings, scip_params, start)
     except cp.error.SolverError as e:
         elapsed = time.perf_counter() - t0
         if elapsed >= 0.95 * limit:
@@ -85,7 +182,7 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
                                 limit="timelimit")  # fmt: skip
         return SolveOutcome("error", f"{name} failed: {e}", name, None, elapsed, None)
     elapsed = time.perf_counter() - t0
-    gap, native = _gap(problem, name)
+    gap, native = BACKENDS[name].gap(problem)
     st = problem.status
     if st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         return SolveOutcome("infeasible", f"{name}: the MIQP is infeasible", name, None, elapsed,
@@ -130,15 +227,7 @@ SCIP_DETERMINISTIC = {"randomization/randomseedshift": 0, "lp/threads": 1}
 def solver_identity(name: str, settings: SolverSettings) -> dict:
     """Version and settings of the MIQP solver ``name`` as run (for the plan's stats)."""
     out: dict = {"name": name, "time_limit_s": settings.time_limit_s, "mip_gap": settings.mip_gap}
-    if name == "scip":
-        import pyscipopt
-
-        pkg = importlib.metadata.version("PySCIPOpt")
-        out["version"] = f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})"
-        run = scip_params_for(settings.time_limit_s, settings)  # as _call sets them
-        out["params"] = {k: v for k, v in run.items() if not k.startswith("limits/")}
-    else:
-        out["threads"] = settings.threads
+    out.update(BACKENDS[name].identity(settings))
     out["cvxpy"] = importlib.metadata.version("cvxpy")
     return out
 
@@ -158,31 +247,6 @@ def scip_params_for(limit: float, settings: SolverSettings, extra: dict | None =
     return {**params, **SCIP_SAFE, **SCIP_DETERMINISTIC}
 
 
-def _call(problem, name, limit, settings, scip_params, start) -> None:
-    if name == "scip":
-        params = scip_params_for(limit, settings, scip_params)
-        SOLVER.start = start
-        problem.solve(solver=SOLVER, scip_params=params, canon_backend=CANON_BACKEND)
-    elif name == "gurobi":
-        problem.solve(
-            solver=cp.GUROBI,
-            TimeLimit=limit,
-            MIPGap=settings.mip_gap,
-            Threads=settings.threads,
-            canon_backend=CANON_BACKEND,
-        )
-    else:
-        problem.solve(
-            solver=cp.MOSEK,
-            canon_backend=CANON_BACKEND,
-            mosek_params={
-                "MSK_DPAR_MIO_MAX_TIME": limit,
-                "MSK_DPAR_MIO_TOL_REL_GAP": settings.mip_gap,
-                "MSK_IPAR_NUM_THREADS": settings.threads,
-            },
-        )
-
-
 def _has_values(problem: cp.Problem) -> bool:
     return all(v.value is not None for v in problem.variables())
 
@@ -193,25 +257,3 @@ def _value(problem: cp.Problem) -> float | None:
     except (TypeError, ValueError):
         return None
     return val if math.isfinite(val) else None
-
-
-def _gap(problem: cp.Problem, name: str) -> tuple[float | None, str | None]:
-    stats = problem.solver_stats
-    extra = getattr(stats, "extra_stats", None) if stats is not None else None
-    if name == "scip" and isinstance(extra, dict) and "model" in extra:
-        # read the gap, then drop the SCIP model at once: left to the cyclic garbage
-        # collector, pyscipopt's Model was seen to crash the process when freed
-        # ("free(): invalid pointer")
-        model = extra.pop("model")
-        try:
-            gap = float(model.getGap())
-        except Exception:
-            gap = None
-        del model
-        return (gap if gap is not None and math.isfinite(gap) else None), extra.get("scip_status")
-    if name == "gurobi" and extra is not None:
-        try:
-            return float(extra.MIPGap), None
-        except Exception:
-            return None, None
-    return None, None

@@ -32,3 +32,22 @@ def test_an_early_solver_error_is_a_failure():
     out = solve_miqp(_Raises(0.0), SolverSettings(), time_limit_s=30.0)  # type: ignore[arg-type]
     assert out.status == "error" and out.limit is None
     assert out.message.startswith("scip failed")
+
+
+def test_every_backend_is_one_adapter_and_auto_prefers_the_commercial_ones():
+    from planner.footsteps.solver import BACKENDS, available_solvers, choose_solver
+
+    assert list(BACKENDS) == ["gurobi", "mosek", "scip"]  # "auto"'s order
+    assert all(b.name == name for name, b in BACKENDS.items())
+    avail = available_solvers()
+    assert "scip" in avail and avail == [n for n in BACKENDS if n in avail]
+    assert choose_solver("auto") == avail[0]
+
+
+def test_the_plan_records_the_backend_as_run():
+    from planner.footsteps.solver import solver_identity
+
+    ident = solver_identity("scip", SolverSettings())
+    assert ident["name"] == "scip" and ident["version"].startswith("SCIP ")
+    assert ident["params"]["randomization/randomseedshift"] == 0  # SCIP_DETERMINISTIC
+    assert not any(k.startswith("limits/") for k in ident["params"])
