@@ -71,6 +71,13 @@ STALL_PROGRESS = 0.5
 #: [s] time limit of such a chunk's MIQP in pass 1
 QUICK_S = 5.0
 
+#: a walk whose chunks this many times in a row bring the stance no nearer their target (by
+#: less than the goal tolerance, and the yaw by less than half the yaw-rate bound) stops
+#: there, said in the message: each chunk's MIQP is optimal for its two cycles, so the next
+#: would stall the same way (measured 2026-12-18: gaps-hexapod shuffled at its second gap
+#: for 23 chunks, 100 s, with its horizon raised to 342 steps it ended where it stalled)
+STALL_CHUNKS = 2
+
 #: the automatic horizon's ceiling [steps]: above the 240 a scenario may ask for, since the
 #: chunks plan a long walk piece by piece (a 4.3 m stone field needs ~200 LittleDog steps)
 AUTO_MAX_FOOTSTEPS = 1000
@@ -508,12 +515,14 @@ class _Walk:
         acc = _Pass(self)
         chunk = self.chunk
         turning = False  # this chunk only finishes a turn the previous one would stop in
+        stalls = 0  # chunks in a row without progress toward their target
         while acc.used < N_total:
             Nc = min(chunk, N_total - acc.used)
             k = acc.chunks + 1
             here = self.chunk_spec(acc.stance, acc.stance_reg, acc.yaw, Nc)
             here.turning = turning
             yaw_before = abs(wrap_angle(acc.yaw - sc.goal.yaw))
+            to_target = _gap_to(acc.stance, acc.yaw, here)
             st, c = here.problem(params, miqp=exact)
             fa, pp = None, None
             if not exact or fallback:
@@ -534,17 +543,10 @@ class _Walk:
             if not exact and quick and stalled:
                 self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: chunk {k}'s MIQP "
                             "(its first answer stalls)")  # fmt: skip
-                before = acc.distance
                 outcome = self._quick_chunk(acc, here, deadline, log, k, fa)
                 if outcome is None:
                     return acc
                 executed, trimmed = outcome
-                gained = before - float(np.max(np.linalg.norm(
-                    acc.stance[:, :2] - self.goal[:, :2], axis=1)))  # fmt: skip
-                if math.isfinite(before) and gained < params.goal_tolerance:
-                    # the MIQP stalls there too (a gap this robot cannot cross in a chunk:
-                    # gaps-hexapod spent 80 s on such chunks): first answers from here
-                    quick = False
             elif not exact:
                 self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: first answer, "
                             f"chunk {k}")  # fmt: skip
@@ -581,6 +583,16 @@ class _Walk:
             if stop and not still:
                 break
             turning = stop  # the next chunk exists only to finish the turn
+            moved, turned = np.subtract(to_target, _gap_to(acc.stance, acc.yaw, here))
+            stuck = moved < params.goal_tolerance and turned < 0.5 * params.yaw_rate_max
+            stalls = stalls + 1 if stuck and not stop else 0
+            if stalls >= STALL_CHUNKS:
+                x, y = acc.stance[:, :2].mean(axis=0)
+                aim = "the goal" if here.final else "its way point"
+                acc.messages.append(f"the walk stalls at ({x:.2f}, {y:.2f}) m: {stalls} "
+                                    f"chunks in a row came no nearer {aim}, so planning "
+                                    "stops there")  # fmt: skip
+                break
         acc.complete = True
         return acc
 
@@ -770,6 +782,13 @@ def stance_near(robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float):
         feet[k, 2] = float(regions[r].height_at(feet[k, :2]))
         idx.append(r)
     return feet, idx
+
+
+def _gap_to(stance: np.ndarray, yaw: float, chunk: _Chunk) -> tuple[float, float]:
+    """How far ``stance`` (its largest foot distance [m]) and ``yaw`` [rad] are from the
+    stance and yaw ``chunk`` aims at."""
+    d = float(np.max(np.linalg.norm(stance[:, :2] - chunk.goal[:, :2], axis=1)))
+    return d, abs(wrap_angle(yaw - chunk.goal_yaw))
 
 
 def _stopped_by(limits: list[str]) -> str | None:

@@ -222,3 +222,24 @@ def test_trot_stances_have_a_trunk_position_only_with_the_stance_family():
     res, robot, regions = run(sc, allow_partial=True)
     assert check_plan(res.footsteps, sc, robot, regions) == []
     assert max(abs(f.yaw) for f in res.footsteps) < 0.05  # a straight walk stays straight
+
+
+@pytest.mark.slow
+def test_a_walk_that_stalls_stops_and_says_where():
+    """gaps-hexapod: the hexapod cannot get past the second pad in two-cycle chunks (each
+    chunk's MIQP is optimal standing still there). The walk stops after two such chunks with
+    the place named, instead of spending its whole horizon (23 chunks, ~100 s) on the spot."""
+    from planner.footsteps.plan import STALL_CHUNKS
+    from planner.scenario import Scenario
+    from terrains import scenarios
+
+    sc = Scenario.model_validate(scenarios.load("gaps-hexapod"))
+    robot = robots.load("hexapod")
+    regions = sc.region_objects()
+    res = plan_footsteps(sc, robot, regions)
+    assert "the walk stalls at (" in res.message and "planning stops there" in res.message
+    log = res.extras["chunk_log"]
+    assert len(log) * res.extras["chunk_log"][0]["steps"] < res.extras["max_footsteps"]
+    # the last STALL_CHUNKS chunks brought the final stance no nearer: the plan ends there
+    assert len(log) >= STALL_CHUNKS + 1
+    assert check_plan(res.footsteps, sc, robot, regions) == []
