@@ -214,6 +214,8 @@ MARGINS = [
     ("foothold_fraction", "foothold error / tolerance"),
     ("slip_fraction", "slip / tolerance"),
     ("goal_fraction", "goal error / tolerance"),
+    # the pushed starts' threshold nearest its limit, per case (sim.check.Robustness.worst)
+    ("trials_worst_fraction", "pushed starts: worst threshold fraction"),
 ]
 
 
