@@ -20,25 +20,17 @@ DEFAULT = ("stepping_stones-littledog", "flat-hexapod", "stepping_stones-go2")
 
 
 def _chunk(name: str):
+    """The first chunk's compiled MIQP of built-in ``name``, as the planner builds it (the
+    walk :func:`planner.footsteps.plan.precompile` prepares)."""
     import robots
-    from planner.footsteps import FootstepParams
-    from planner.footsteps.builder import compiled, set_parameters
-    from planner.footsteps.plan import edge_margin
-    from planner.footsteps.structure import build_structure, project_stance
+    from planner.footsteps import plan as P
     from planner.scenario import Scenario
     from terrains import scenarios
 
     sc = Scenario.model_validate(scenarios.load(name))
-    robot = robots.load(sc.robot)
-    regions = sc.region_objects()
-    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
-    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
-    inset = [r.inset(edge_margin(robot)) for r in regions]
-    steps = sc.solver.chunk_footsteps or 2 * robot.n_legs
-    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw, steps,
-                         FootstepParams())  # fmt: skip
-    c = compiled(st, sc.costs)
-    set_parameters(c, st, sc.costs)
+    walk, _, _ = P._prepare(sc, robots.load(sc.robot), sc.region_objects(), None, True, P._noop)
+    spec = walk.chunk_spec(walk.start, walk.start_reg, sc.start.yaw, walk.chunk)
+    _st, c = spec.problem(walk.params)
     return c
 
 
@@ -83,7 +75,9 @@ def run() -> str:
         "Building the first chunk's SCIP model from cvxpy's problem data (median of 5): "
         "cvxpy's `SCIP` interface walks the whole constraint matrix once per second-order "
         "cone; `StartedSCIP` walks it once. *Same model*: the two models written out are "
-        "byte-identical (so SCIP's search, and the fingerprints, are unchanged).\n\n"
+        "byte-identical (so SCIP's search, and the fingerprints, are unchanged). Every MIQP "
+        "solve builds its model anew: a walk pays this once per chunk (the default scenario "
+        "11 times, stepping_stones-hexapod 18).\n\n"
         "| scenario | rows | cones | cvxpy's build [s] | one pass [s] | speed-up | same model |\n"
         "|---|---:|---:|---:|---:|---:|---|\n" + "\n".join(rows)
     )

@@ -268,7 +268,7 @@ def _progress(st: Structure, v, stride: float) -> float:
     c0 = st.start[:, :2].mean(axis=0)
     g = st.goal[:, :2].mean(axis=0)
     L = float(np.linalg.norm(g - c0))
-    planned = min(L, st.M * stride)
+    planned = _planned(st, stride)
     if planned < 1e-6:
         return 1.0
     f = np.asarray(v.f.value)

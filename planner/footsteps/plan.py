@@ -568,8 +568,7 @@ class _Walk:
                 if outcome is None:
                     return acc
                 executed, trimmed = outcome
-            acc.distance = float(np.max(np.linalg.norm(acc.stance[:, :2] - self.goal[:, :2],
-                                                       axis=1)))  # fmt: skip
+            acc.distance = _farthest_foot(acc.stance, self.goal)
             # stop at the goal, or when the optimiser gave up a whole cycle (it prefers
             # stopping to walking on: another chunk would face the same trade-off) -- unless
             # the chunk was still turning toward a goal yaw it could not reach: a turn in place
@@ -608,7 +607,6 @@ class _Walk:
         """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails.
         ``cap_s``: a time limit [s] below the chunk's share of the stage's."""
         sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
-        settings = sc.solver
         N_total, Nc = self.N_total, st.N
         # share the remaining budget among the remaining chunks (twice a fair share each, so
         # a hard chunk may take longer; a chunk that times out keeps its incumbent). The
@@ -640,10 +638,10 @@ class _Walk:
         else:
             start = fa.point.start_for(c.problem) if fa is not None and WARM_START else None
             fast = min(left, max(FAST_SEARCH_S, 0.25 * left))
-            out = solve_miqp(c.problem, settings, time_limit_s=fast, start=start)
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=fast, start=start)
             rest = left - (time.perf_counter() - t0)
             if out.status == "feasible" and out.limit == "timelimit" and rest > 1.0:
-                out, log["precise"] = _precise(c, out, rest, settings)
+                out, log["precise"] = _precise(c, out, rest, sc.solver)
                 # where the fast search stops depends on the machine's speed, so the plan
                 # does too (the fingerprints skip such plans): said in stats.stopped_by
                 acc.limits.append("fast_search")
@@ -652,7 +650,7 @@ class _Walk:
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st, c = here.problem(alt)
-            out = solve_miqp(c.problem, settings, time_limit_s=left)
+            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
             if out.status != "error":
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
                                     f"{other} region form")  # fmt: skip
@@ -718,7 +716,7 @@ class _Walk:
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
             st2, c2 = here.problem(alt)
-            out2 = solve_miqp(c2.problem, settings, time_limit_s=left)
+            out2 = solve_miqp(c2.problem, sc.solver, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
@@ -787,8 +785,13 @@ def stance_near(robot: RobotModel, regions: list[ConvexRegion], xy, yaw: float):
 def _gap_to(stance: np.ndarray, yaw: float, chunk: _Chunk) -> tuple[float, float]:
     """How far ``stance`` (its largest foot distance [m]) and ``yaw`` [rad] are from the
     stance and yaw ``chunk`` aims at."""
-    d = float(np.max(np.linalg.norm(stance[:, :2] - chunk.goal[:, :2], axis=1)))
-    return d, abs(wrap_angle(yaw - chunk.goal_yaw))
+    return _farthest_foot(stance, chunk.goal), abs(wrap_angle(yaw - chunk.goal_yaw))
+
+
+def _farthest_foot(stance: np.ndarray, goal: np.ndarray) -> float:
+    """The largest horizontal distance of a foot of ``stance`` from its place in ``goal``
+    (both (n, 3)) [m]."""
+    return float(np.max(np.linalg.norm(stance[:, :2] - goal[:, :2], axis=1)))
 
 
 def _stopped_by(limits: list[str]) -> str | None:
