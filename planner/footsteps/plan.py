@@ -340,8 +340,11 @@ def plan_footsteps(
         # answers reach it: the first plan is the better walk. (Chunk objective sums are not
         # compared: each chunk's goal cost is measured from its own end.)
         why = "ends off the goal" if final.complete else "stops short"
-        first.messages = final.messages + [f"the first-answer plan was kept: the MIQP "
-                                           f"plan {why}"]  # fmt: skip
+        # the MIQP pass's messages are about the plan not kept: said as such (a stall of that
+        # pass read as the returned plan's), after the kept plan's own
+        said = f" ({'; '.join(final.messages)})" if final.messages else ""
+        first.messages = first.messages + [f"the first-answer plan was kept: the MIQP plan "
+                                           f"{why}{said}"]  # fmt: skip
         first.limits = final.limits
         first.solve_t += final.solve_t
         final = first
