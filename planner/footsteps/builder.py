@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cvxpy as cp
 import numpy as np
 
 from planner.footsteps.gait import gait_constraints
+from planner.footsteps.oa import OuterApproximation, TangentSquares
 from planner.footsteps.objective import TERMS, Squares
 from planner.footsteps.polish import PolishProblem
 from planner.footsteps.polish import build as build_polish
@@ -24,6 +25,7 @@ from planner.footsteps.reach import (
     step_height_constraints,
 )
 from planner.footsteps.regions import bigm_values, region_constraints
+from planner.footsteps.solver import SolveOutcome, solve_miqp
 from planner.footsteps.stance import stance_constraints
 from planner.footsteps.structure import Structure, yaw_reference
 from planner.footsteps.terrain import crowding_constraints, flat_steps, roughness_constraints
@@ -41,6 +43,27 @@ class Compiled:
     build_time_s: float
     integer_variables: int
     solves: int = 0
+    rows: list = field(default_factory=list)  # the families' constraints (no objective rows)
+    costs: Costs | None = None
+    _outer: OuterApproximation | None = None
+
+    def outer(self) -> OuterApproximation:
+        """The MILP outer approximation over this problem's variables (:mod:`.oa`; for HiGHS),
+        built on first use and kept, like the MIQP."""
+        if self._outer is None:
+            assert self.costs is not None
+            t0 = time.perf_counter()
+            self._outer = outer_approximation(self.v, self.structure, self.costs, self.rows)
+            self.build_time_s += time.perf_counter() - t0
+        return self._outer
+
+    def solve(self, settings, *, time_limit_s: float | None = None,
+              scip_params: dict | None = None,
+              start: dict | None = None) -> SolveOutcome:  # fmt: skip
+        """The chunk's MIQP by the scenario's solver (:func:`.solver.solve_miqp`); HiGHS
+        solves its outer approximation instead (:mod:`.oa`)."""
+        return solve_miqp(self.problem, settings, time_limit_s=time_limit_s,
+                          scip_params=scip_params, start=start, outer=self.outer)  # fmt: skip
 
 
 _CACHE: OrderedDict[tuple, Compiled] = OrderedDict()
@@ -64,18 +87,41 @@ FAMILIES = {
 }
 
 
+def _rows(st: Structure, costs: Costs, relaxed: bool) -> tuple[Variables, list]:
+    """Variables and constraints of every family (``relaxed``: binaries continuous)."""
+    v = make_variables(st, relaxed=relaxed)
+    return v, [c for name in st.params.families for c in FAMILIES[name](v, st, costs)]
+
+
+def _objective(v: Variables, st: Structure, costs: Costs, sq) -> cp.Expression:
+    """Every term of :data:`.objective.TERMS`, its squares collected by ``sq``."""
+    return cp.sum([term(v, st, costs, sq) for term in TERMS])
+
+
 def _families(st: Structure, costs: Costs, relaxed: bool):
     """Variables, constraints and objective of every family (``relaxed``: binaries continuous)."""
-    v = make_variables(st, relaxed=relaxed)
-    cons = [c for name in st.params.families for c in FAMILIES[name](v, st, costs)]
+    v, cons = _rows(st, costs, relaxed)
     sq = Squares(st.params.tangent_cuts)
-    objective = cp.sum([term(v, st, costs, sq) for term in TERMS])
+    objective = _objective(v, st, costs, sq)
     return v, cons + sq.constraints, objective
 
 
-def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables]:
-    v, cons, objective = _families(st, costs, relaxed=False)
-    return cp.Problem(cp.Minimize(objective), cons), v
+def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables, list]:
+    """The MIQP of ``st``, its variables and its families' rows (without the objective's)."""
+    v, cons = _rows(st, costs, relaxed=False)
+    sq = Squares(st.params.tangent_cuts)
+    objective = _objective(v, st, costs, sq)
+    return cp.Problem(cp.Minimize(objective), cons + sq.constraints), v, cons
+
+
+def outer_approximation(v: Variables, st: Structure, costs: Costs,
+                        rows: list) -> OuterApproximation:  # fmt: skip
+    """The MILP of :mod:`.oa` over the MIQP's variables ``v`` and rows: the same families,
+    each squared cost under its tangents; beside it the exact objective (plain squares)."""
+    sq = TangentSquares()
+    milp = _objective(v, st, costs, sq)
+    exact = _objective(v, st, costs, Squares(False))
+    return OuterApproximation(cp.Problem(cp.Minimize(milp), rows + sq.constraints), exact, sq)
 
 
 _POLISH: OrderedDict[tuple, PolishProblem] = OrderedDict()
@@ -110,8 +156,8 @@ def _cached(cache: OrderedDict, key: tuple, make):
 def compiled(st: Structure, costs: Costs) -> Compiled:
     def make() -> Compiled:
         t0 = time.perf_counter()
-        problem, v = assemble(st, costs)
-        return Compiled(problem, v, st, time.perf_counter() - t0, 0)
+        problem, v, rows = assemble(st, costs)
+        return Compiled(problem, v, st, time.perf_counter() - t0, 0, rows=rows, costs=costs)
 
     hit = _cached(_CACHE, (st.key(), costs.model_dump_json()), make)
     hit.structure = st

@@ -15,6 +15,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import cvxpy as cp
 import numpy as np
 
 from planner.errors import InfeasibleError, PlanningError
@@ -24,7 +25,7 @@ from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
 from planner.footsteps.route import Route, plan_route
 from planner.footsteps.scip import SOLVER, precise_params
-from planner.footsteps.solver import SolveOutcome, solve_miqp
+from planner.footsteps.solver import SolveOutcome, choose_solver
 from planner.footsteps.structure import (
     Structure,
     build_structure,
@@ -267,7 +268,10 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
         _st, c = spec.problem(walk.params)
         with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
             warnings.simplefilter("ignore", RuntimeWarning)
-            c.problem.get_problem_data(SOLVER, canon_backend=CANON_BACKEND)  # kept in c.problem
+            if choose_solver(scenario.solver.name) == "highs":  # its MILP, not the MIQP
+                c.outer().problem.get_problem_data(cp.HIGHS, canon_backend=CANON_BACKEND)
+            else:
+                c.problem.get_problem_data(SOLVER, canon_backend=CANON_BACKEND)  # kept in c.problem
 
 
 def plan_footsteps(
@@ -636,12 +640,15 @@ class _Walk:
         late = fa is not None and (acc.late or remaining <= 0.5 or left < MIN_MIQP_S)
         acc.late = late
         if late:
-            out = SolveOutcome("error", "time limit reached before the MIQP", "scip", None, 0.0,
+            out = SolveOutcome("error", "time limit reached before the MIQP",
+                               choose_solver(sc.solver.name), None, 0.0,
                                None, limit="timelimit")  # fmt: skip
         else:
             start = fa.point.start_for(c.problem) if fa is not None and WARM_START else None
             fast = min(left, max(FAST_SEARCH_S, 0.25 * left))
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=fast, start=start)
+            if choose_solver(sc.solver.name) == "highs":  # no second search to hand over to
+                fast = left
+            out = c.solve(sc.solver, time_limit_s=fast, start=start)
             rest = left - (time.perf_counter() - t0)
             if out.status == "feasible" and out.limit == "timelimit" and rest > 1.0:
                 out, log["precise"] = _precise(c, out, rest, sc.solver)
@@ -653,7 +660,7 @@ class _Walk:
             other = "hull" if params.region_formulation == "bigm" else "bigm"
             alt = FootstepParams(**{**params.__dict__, "region_formulation": other})
             st, c = here.problem(alt)
-            out = solve_miqp(c.problem, sc.solver, time_limit_s=left)
+            out = c.solve(sc.solver, time_limit_s=left)
             if out.status != "error":
                 acc.messages.append(f"chunk {k}: solver failed, solved with the "
                                     f"{other} region form")  # fmt: skip
@@ -668,6 +675,8 @@ class _Walk:
         acc.chunks += 1
         if out.limit:
             acc.limits.append(out.limit)
+        if out.solver == "highs" and c._outer is not None:  # the MILPs of its approximation
+            log["oa"] = list(c._outer.iterations)
         log.update(status=out.status, limit=out.limit, solve_s=round(wall, 4),
                    build_s=round(c.build_time_s, 4), gap=out.gap,
                    integer_variables=c.integer_variables)  # fmt: skip
@@ -719,7 +728,7 @@ class _Walk:
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
             st2, c2 = here.problem(alt)
-            out2 = solve_miqp(c2.problem, sc.solver, time_limit_s=left)
+            out2 = c2.solve(sc.solver, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
@@ -750,7 +759,7 @@ def _precise(c, out: SolveOutcome, rest: float, settings) -> tuple[SolveOutcome,
     the chunk's time; the better of the two outcomes, the variables holding its point."""
     variables = c.problem.variables()
     incumbent = {x.id: np.array(x.value) for x in variables if x.value is not None}
-    again = solve_miqp(c.problem, settings, time_limit_s=rest, scip_params=precise_params(),
+    again = c.solve(settings, time_limit_s=rest, scip_params=precise_params(),
                        start=incumbent)  # fmt: skip
     log = {"status": again.status, "solve_s": round(again.solve_time_s, 4), "gap": again.gap}
     # a proven optimum is the answer (within its gap of the incumbent, which it may exceed by

@@ -2,8 +2,9 @@
 
 ``scenario.solver.name``: ``"scip"`` (default, open source), ``"gurobi"``, ``"mosek"``
 (used only if importable and licensed: optional extras), ``"auto"`` (Gurobi, then MOSEK, then
-SCIP, by availability). ``"highs"`` cannot solve a mixed-integer *quadratic* program and is
-refused with a clear error. Time limit and relative gap come from
+SCIP, by availability). ``"highs"`` (open source) solves mixed-integer *linear* programs only:
+it gets the MIQP's outer approximation, a short sequence of MILPs whose gap is proven for the
+quadratic objective (:mod:`.oa`). Time limit and relative gap come from
 :class:`planner.scenario.SolverSettings`; on a time-out the incumbent is returned with status
 ``"feasible"`` and its gap.
 
@@ -130,9 +131,31 @@ class MosekBackend(Backend):
         })  # fmt: skip
 
 
-#: the backends in ``"auto"``'s order of preference
+class HighsBackend(Backend):
+    """HiGHS (open source, MILP only): :func:`solve_miqp` hands it the MIQP's outer
+    approximation (:mod:`.oa`) rather than the MIQP; time limit and gap as asked, one thread
+    (:data:`.oa.THREADS`)."""
+
+    name, cvxpy_name = "highs", "HIGHS"
+
+    def solve(self, problem, limit, settings, scip_params, start) -> None:
+        raise NotImplementedError("HiGHS solves the outer approximation (solve_miqp's outer)")
+
+    def identity(self, settings) -> dict:
+        import highspy
+
+        from planner.footsteps.oa import CUT_SLOTS, GRID, THREADS
+
+        return {"version": f"HiGHS {importlib.metadata.version('highspy')}",
+                "method": "outer approximation of the squared costs (planner/footsteps/oa.py)",
+                "params": {"grid_points": int(GRID.size), "cut_slots": CUT_SLOTS,
+                           "threads": THREADS, "random_seed": 0,
+                           "kHighsInf": float(highspy.kHighsInf)}}  # fmt: skip
+
+
+#: the backends in ``"auto"``'s order of preference (HiGHS last: the MIQP solvers first)
 BACKENDS: dict[str, Backend] = {b.name: b for b in (GurobiBackend(), MosekBackend(),
-                                                    ScipBackend())}  # fmt: skip
+                                                    ScipBackend(), HighsBackend())}  # fmt: skip
 
 
 def available_solvers() -> list[str]:
@@ -146,10 +169,6 @@ def choose_solver(name: str) -> str:
         if not avail:
             raise SolverUnavailableError("no mixed-integer QP solver installed (need SCIP)")
         return avail[0]
-    if name == "highs":
-        raise SolverUnavailableError(
-            "HiGHS cannot solve mixed-integer quadratic programs; use scip, gurobi or mosek"
-        )
     if name not in avail:
         raise SolverUnavailableError(
             f"solver {name!r} is not installed or not licensed; available: {', '.join(avail)}"
@@ -158,13 +177,18 @@ def choose_solver(name: str) -> str:
 
 
 def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: float | None = None,
-          scip_params: dict | None = None, start: dict | None = None) -> SolveOutcome:  # fmt: skip
+          scip_params: dict | None = None, start: dict | None = None,
+          outer=None) -> SolveOutcome:  # fmt: skip
     """Solve the footstep MIQP ``problem`` with the scenario's solver (SCIP by default); never
     raises on solver failure. ``start``: ``{variable id: value}``, a feasible point handed to
-    SCIP as its first incumbent (:mod:`.scip`; ignored by the other solvers)."""
+    SCIP as its first incumbent (:mod:`.scip`; ignored by the other solvers). ``outer``: a
+    callable returning the problem's :class:`.oa.OuterApproximation`, which HiGHS solves
+    (:meth:`.builder.Compiled.solve` passes it)."""
     name = choose_solver(settings.name)
     limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
     t0 = time.perf_counter()
+    if name == "highs":
+        return _solve_outer(outer, settings, limit, t0)
     try:
         with warnings.catch_warnings():
             # cvxpy warns "solution may be inaccurate" on SCIP's gap/time limits (we report
@@ -204,6 +228,22 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
         return SolveOutcome("error", f"{name}: time limit {limit:g} s reached with no "
                             "incumbent", name, None, elapsed, None)  # fmt: skip
     return SolveOutcome("error", f"{name}: no solution ({reason})", name, None, elapsed, None)
+
+
+def _solve_outer(outer, settings: SolverSettings, limit: float, t0: float) -> SolveOutcome:
+    """HiGHS on the outer approximation ``outer()`` (:mod:`.oa`), as a :class:`SolveOutcome`."""
+    from planner.footsteps import oa
+
+    if outer is None:
+        return SolveOutcome("error", "highs needs the problem's outer approximation (a "
+                            "formulation bug: call Compiled.solve)", "highs", None, 0.0,
+                            None)  # fmt: skip
+    approx = outer()
+    left = max(limit - (time.perf_counter() - t0), 0.0)
+    out = oa.solve(approx, time_limit_s=left, mip_gap=settings.mip_gap)
+    elapsed = time.perf_counter() - t0
+    return SolveOutcome(out.status, out.message, "highs", out.gap, elapsed, out.objective,
+                        limit=out.limit)  # fmt: skip
 
 
 #: SCIP's NLP-based heuristics call Ipopt/MUMPS with METIS ordering, which corrupts the heap

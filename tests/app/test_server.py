@@ -158,7 +158,6 @@ def _with(path: list, value) -> dict:
         # valid documents the planner refuses before solving (were 500s): checked at submit
         (_with(["start", "xy"], [50.0, 50.0]), "start"),  # a start off every region
         (_with(["goal", "xy"], [-40.0, 3.0]), "goal"),  # a goal off every region
-        (_with(["solver"], {"name": "highs"}), "solver.name"),  # no MIQP solver
         (_with(["solver"], {"name": "gurobi"}), "solver.name"),  # not installed here
     ],
 )

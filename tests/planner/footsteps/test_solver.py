@@ -37,7 +37,7 @@ def test_an_early_solver_error_is_a_failure():
 def test_every_backend_is_one_adapter_and_auto_prefers_the_commercial_ones():
     from planner.footsteps.solver import BACKENDS, available_solvers, choose_solver
 
-    assert list(BACKENDS) == ["gurobi", "mosek", "scip"]  # "auto"'s order
+    assert list(BACKENDS) == ["gurobi", "mosek", "scip", "highs"]  # "auto"'s order
     assert all(b.name == name for name, b in BACKENDS.items())
     avail = available_solvers()
     assert "scip" in avail and avail == [n for n in BACKENDS if n in avail]
@@ -51,3 +51,17 @@ def test_the_plan_records_the_backend_as_run():
     assert ident["name"] == "scip" and ident["version"].startswith("SCIP ")
     assert ident["params"]["randomization/randomseedshift"] == 0  # SCIP_DETERMINISTIC
     assert not any(k.startswith("limits/") for k in ident["params"])
+
+
+def test_highs_is_recorded_as_the_outer_approximation_it_runs():
+    from planner.footsteps.solver import choose_solver, solver_identity
+
+    assert choose_solver("highs") == "highs"  # an open MILP backend, no longer refused
+    ident = solver_identity("highs", SolverSettings(name="highs"))
+    assert ident["version"].startswith("HiGHS ") and "outer approximation" in ident["method"]
+    assert ident["params"]["threads"] == 1
+
+
+def test_highs_without_the_outer_approximation_is_a_clear_error():
+    out = solve_miqp(_Raises(0.0), SolverSettings(name="highs"))  # type: ignore[arg-type]
+    assert out.status == "error" and "outer approximation" in out.message
