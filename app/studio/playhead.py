@@ -19,6 +19,7 @@ import viser
 
 from app import studio_scene as geo
 from app.studio.base import QuietWidgets
+from app.studio.compare import foothold_errors
 from app.studio.layers import COM_COLOR, CONE_COLOR
 from app.studio.plots import Plots
 from app.studio.robot import DrawnRobot
@@ -84,6 +85,7 @@ class Playhead(QuietWidgets):
         self.loop = True  # playing past the end starts again at 0 (else it stops there)
         self.timeline = None  # the studio's timeline this playhead last showed
         self.gait: GaitDiagram | None = None  # the gait diagram of that timeline
+        self.check: dict | None = None  # the studio's check whose errors the plots show
         gui, shown = target.gui, self.own_scope
         with studio.gui_playback_folder:
             self.gui_play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY, visible=shown)
@@ -185,6 +187,7 @@ class Playhead(QuietWidgets):
             if self.playing:
                 self.set_playing(False)
             self.gait = None if tl is None else gait_diagram(tl)
+            self.check = None  # the plots start without one (sync_check adds it)
             if tl is None:
                 self.plots.hide()
                 self._clear_now()
@@ -224,6 +227,24 @@ class Playhead(QuietWidgets):
             else:
                 mine.show_sim(st._robot_model(), src._rec, self.layers["MuJoCo check"])
 
+    def sync_check(self) -> None:
+        """The plots follow the studio's check: its per-leg foothold errors after a check,
+        none without one (a new plan drops its check)."""
+        check, tl = self.studio.check, self.studio.timeline
+        if check is self.check:
+            return
+        self.check = check
+        if check is None or tl is None:
+            self.plots.set_check(None)
+            return
+        names = {th.get("name"): th for th in check.get("thresholds") or []}
+        limit = names.get("foothold_error_m", {}).get("limit")
+        self.plots.set_check(
+            foothold_errors(check, tl.legs),
+            tl.duration,
+            None if limit is None else 1000.0 * float(limit),
+        )
+
     def set_pose_note(self, note: str | None) -> None:
         if note is not None and self.gui_pose_note.content != note:
             self.gui_pose_note.content = note
@@ -245,6 +266,7 @@ class Playhead(QuietWidgets):
         """Catch up with the document (plan, robots) and redraw at this view's own time."""
         self.sync_slider()
         self.sync_robot()
+        self.sync_check()
         if self.studio.timeline is None:
             self.pose_at_start()
         else:

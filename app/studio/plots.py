@@ -1,5 +1,5 @@
-"""The plots (gait phase diagram, CWC margin, |k_G|₁) with a cursor at the playback time,
-in a wide panel of their own.
+"""The plots (gait phase diagram, CWC margin, |k_G|₁ and, after a MuJoCo check, the
+per-leg foothold error) with a cursor at the playback time, in a wide panel of their own.
 
 :class:`Plots` owns its widgets, the plotted series and when the cursor was last sent; the
 studio hands it the shown plan's timeline (and its gait diagram) and the playback time. A
@@ -23,6 +23,7 @@ import viser
 from viser import uplot
 
 from app import studio_scene as geo
+from app.studio.compare import error_steps
 from app.studio_gait import BAR_HALF, GaitDiagram, bar_rows, phase_ticks, row_base
 from app.studio_timeline import Timeline
 
@@ -81,11 +82,13 @@ class Plots:
             self.gait = self._empty("Gait phase diagram: stance (bars) / swing (gaps)")
             self.margin = self._empty("CWC margin")
             self.k = self._empty("|k_G|_1 [N m s]")
+            self.foothold = self._empty("MuJoCo check: foothold error [mm] per touch-down")
         self._scrubbing = False  # the slider is being set from code
         self.gui_time.on_update(self._on_time)
         #: plot key -> (t [s], rows, uPlot series, hold) of the shown plan
         self._data: dict[str, tuple[np.ndarray, list[Any], list[Any], bool]] = {}
         self._last = 0.0  # [s] time.monotonic() when the cursor was last sent
+        self._t_now = 0.0  # [s] the cursor's time
         self.dirty = False  # a cursor move waits to be sent (the playback thread sends it)
         self._show_controls(False)  # no plan yet (show() follows at once if there is one)
 
@@ -141,6 +144,39 @@ class Plots:
             self.gui_time.max = top
         self._show_controls(True)
         self.update(t_now, force=True)
+
+    def set_check(
+        self,
+        series: dict[str, tuple[np.ndarray, np.ndarray]] | None,
+        duration_s: float = 0.0,
+        tolerance_mm: float | None = None,
+    ) -> None:
+        """Plot a MuJoCo check's foothold errors (per leg: planned touch-down times [s],
+        errors [mm], :func:`app.studio.compare.foothold_errors`; legs in contract order, so
+        in the footholds' colours), each leg a step line holding its last touch-down's error,
+        with the check's tolerance dashed; None: no check (the plot goes)."""
+        if not self.shown:
+            return
+        if series is None:
+            self._data.pop("foothold", None)
+        else:
+            x, rows = error_steps(series, duration_s)
+            ser: list[Any] = [{"label": "t [s]"}] + [
+                {
+                    "label": leg,
+                    "stroke": "rgb({},{},{})".format(*geo.leg_color(i)),
+                    "width": 2,
+                    "points": NO_POINTS,
+                }
+                for i, leg in enumerate(series)
+            ]
+            if tolerance_mm is not None:
+                rows.append(np.full(len(x), float(tolerance_mm)))
+                ser.append(
+                    {"label": "tolerance", "stroke": "rgb(200,0,0)", "width": 1, "dash": [4, 4]}
+                )
+            self._data["foothold"] = (x, rows, ser, True)
+        self.update(self._t_now, force=True)
 
     def _gait_data(self, gait: GaitDiagram) -> tuple[np.ndarray, list[Any], list[Any], bool]:
         """The gait diagram's uPlot set-up (axes, scales, height by leg count) and data."""
@@ -214,7 +250,7 @@ class Plots:
     def hide(self) -> None:
         """No plan: no plots, the note says why."""
         self._data, self.dirty = {}, False
-        for h in (self.gait, self.margin, self.k):
+        for h in (self.gait, self.margin, self.k, self.foothold):
             h.visible = False
         self._show_controls(False)
 
@@ -224,13 +260,15 @@ class Plots:
         if not self.shown:  # never shown (the studio's own playhead): nothing to send
             self.dirty = False
             return
+        self._t_now = t_now
         now = time.monotonic()
         if not force and now - self._last < 1.0 / PLOT_HZ:
             self.dirty = True
             return
         self._last = now
         self.dirty = False
-        for key, h in (("gait", self.gait), ("margin", self.margin), ("k", self.k)):
+        plots = (("gait", self.gait), ("margin", self.margin), ("k", self.k))
+        for key, h in plots + (("foothold", self.foothold),):
             if key not in self._data:
                 h.visible = False
                 continue

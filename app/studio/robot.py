@@ -15,6 +15,7 @@ import numpy as np
 
 import robots
 from app.studio.base import StudioBase
+from app.studio.compare import sim_offset, stance_width
 from app.studio.layers import SIM_COLOR
 from app.studio_timeline import ReferencePoses, Timeline, reference_poses
 from robots.frames import rot_z, yaw_quat_wxyz
@@ -64,6 +65,10 @@ class DrawnRobot:
         self.sim_urdf: Any = None  # the check's recorded robot (ViserUrdf at /sim)
         self._rec: dict | None = None  # the check's recording
         self._sim_t = np.zeros(0)  # [s] its sample times
+        #: where the recorded robot is drawn: beside the plan's ("offset"), over it
+        #: ("overlay"), or "hidden" (app/studio/compare.py; a browser's choice)
+        self.sim_mode = "offset"
+        self._sim_width = 0.0  # [m] the recorded robot's nominal stance width
 
     def ensure(self, robot, visible: bool) -> tuple[bool, str | None]:
         """(Re)create the scene model and IK of ``robot`` if it is not the one drawn.
@@ -152,21 +157,26 @@ class DrawnRobot:
             mesh_color_override=(*SIM_COLOR, 0.6),
         )
         self._rec, self._sim_t = rec, np.asarray(rec["t"], float)
+        nominal = np.array([leg.nominal_foot_B for leg in robot.legs], float)
+        self._sim_width = stance_width(nominal, robot.foot_radius)
 
     def clear_sim(self) -> None:
         self.target.scene.remove_by_name("/sim")
         self.sim_urdf, self._rec = None, None
 
     def pose_sim(self, t: float) -> None:
-        """The recorded robot at the recording's sample nearest after ``t`` [s]."""
+        """The recorded robot at the recording's sample nearest after ``t`` [s], moved
+        sideways in the ``"offset"`` mode (:func:`app.studio.compare.sim_offset`)."""
         rec = self._rec
         if self.sim_urdf is None or rec is None:
             return
         k = int(np.clip(np.searchsorted(self._sim_t, t), 0, len(self._sim_t) - 1))
         node = self.target.scene.get_handle_by_name("/sim")
         if node is not None:
-            node.position = tuple(rec["base_position"][k])
-            node.wxyz = tuple(rec["base_quaternion"][k])
+            wxyz = rec["base_quaternion"][k]
+            shift = sim_offset(self.sim_mode, wxyz, self._sim_width)
+            node.position = tuple(float(v) for v in np.asarray(rec["base_position"][k]) + shift)
+            node.wxyz = tuple(wxyz)
         q = dict(zip(rec["joint_names"], rec["joint_positions"][k], strict=False))
         names = self.sim_urdf.get_actuated_joint_names()
         self.sim_urdf.update_cfg(np.array([q.get(n, 0.0) for n in names]))

@@ -24,6 +24,7 @@ import viser
 
 from app import studio_scene as geo
 from app.studio.base import StudioBase
+from app.studio.compare import SIM_MODES
 from app.studio.layers import (
     COM_COLOR,
     CONE_COLOR,
@@ -103,6 +104,15 @@ class ClientView:
             self.gui_frame = gui.add_button("Frame the walk", icon=viser.Icon.FOCUS_CENTERED)
             self.gui_top = gui.add_button("Top view", icon=viser.Icon.MAP_2)
             self.gui_follow = gui.add_checkbox("Follow the robot", False)
+            #: the check's recorded robot: beside the plan's, over it, or hidden
+            self.sim_mode = "offset" if self.layers["MuJoCo check"] else "hidden"
+            self.gui_sim = gui.add_dropdown(
+                "Simulation",
+                SIM_MODES,
+                initial_value=self.sim_mode,
+                hint="The MuJoCo check's robot (orange): offset to the left of the plan's "
+                "robot, drawn over it, or hidden",
+            )
             with gui.add_folder("Layers", expand_by_default=False):
                 self.gui_layers = {
                     name: gui.add_checkbox(name, self.layers[name]) for name in LAYERS
@@ -126,6 +136,7 @@ class ClientView:
         self.gui_frame.on_click(lambda _: self.frame("oblique"))
         self.gui_top.on_click(lambda _: self.frame("top"))
         self.gui_follow.on_update(lambda _: self._on_follow())
+        self.gui_sim.on_update(lambda _: self.set_sim_mode(str(self.gui_sim.value)))
         for name, h in self.gui_layers.items():
             h.on_update(lambda _, name=name, h=h: self.set_layer(name, bool(h.value)))
         for name, on in self.layers.items():
@@ -133,12 +144,40 @@ class ClientView:
                 self._hide(name)
         self.selection = Selection(studio, client)
         self.playhead = Playhead(studio, client, self.layers, client=client)
+        self.playhead.drawn.sim_mode = self._shown_mode
         self.playhead.refresh()  # its own robot, at the start or at 0 of the shown plan
+
+    # ----------------------------------------------------------------- simulation
+    @property
+    def _shown_mode(self) -> str:
+        """How the recorded robot is placed when shown (hidden: where it was last shown)."""
+        return self.sim_mode if self.sim_mode != "hidden" else self._last_shown
+
+    _last_shown = "offset"
+
+    def set_sim_mode(self, mode: str) -> None:
+        """Draw the check's recorded robot beside the plan's robot (``"offset"``), over it
+        (``"overlay"``), or not at all (``"hidden"``: the *MuJoCo check* layer off), in this
+        browser only."""
+        if mode not in SIM_MODES:
+            raise ValueError(f"simulation mode {mode!r}: choose one of {SIM_MODES}")
+        self.sim_mode = mode
+        if mode != "hidden":
+            self._last_shown = mode
+            self.playhead.drawn.sim_mode = mode
+        if self.gui_sim.value != mode:
+            self.gui_sim.value = mode
+        if self.layers["MuJoCo check"] != (mode != "hidden"):
+            self.set_layer("MuJoCo check", mode != "hidden")
+        if self.studio.timeline is not None:
+            self.playhead.set_time(self.playhead.t)  # the recorded robot where it now goes
 
     # ----------------------------------------------------------------- layers
     def set_layer(self, name: str, on: bool) -> None:
         """Show or hide layer ``name`` in this browser only."""
         self.layers[name] = on
+        if name == "MuJoCo check" and on != (self.sim_mode != "hidden"):
+            self.set_sim_mode(self._last_shown if on else "hidden")
         self.playhead.set_layer(name, on)  # its own robot, CoM now, cones (client.scene)
         if on:
             for h in self._shadows.pop(name, []):

@@ -113,7 +113,10 @@ def hand_plan(scenario: str | dict = "flat-littledog", step: float = 0.06, cycle
 
 
 def hand_check(plan: dict) -> dict:
-    """A check document whose recording replays the plan's own trunk (nominal joints)."""
+    """A check document whose recording replays the plan's own trunk (nominal joints); its
+    touch-downs land 2 mm x (leg index + 1) ahead of their footholds (the gait diagram's
+    touch-downs after the first stance)."""
+    from app.studio_gait import gait_diagram
     from app.studio_timeline import Timeline
     from robots.frames import yaw_quat_wxyz
 
@@ -127,6 +130,25 @@ def hand_check(plan: dict) -> dict:
         quat.append(yaw_quat_wxyz(yaw).tolist())
         feet.append(tl.feet_at(float(t)).tolist())
     n = len(tl.t)
+    touchdowns = []
+    for leg_i, stances in enumerate(gait_diagram(tl).stances_s):
+        for t_td, _ in stances:
+            if t_td <= 0.0:
+                continue  # the initial stance is not a touch-down
+            planned = tl.feet_at(float(t_td) + 1e-6)[leg_i]
+            err = 0.002 * (leg_i + 1)
+            touchdowns.append(
+                {
+                    "leg": tl.legs[leg_i],
+                    "footstep": -1,
+                    "t_planned": float(t_td),
+                    "t_actual": float(t_td),
+                    "planned": planned.tolist(),
+                    "actual": (planned + [err, 0.0, 0.0]).tolist(),
+                    "error_m": err,
+                }
+            )
+    worst = max((td["error_m"] for td in touchdowns), default=0.0)
     rec = {
         "rate_hz": 10.0,
         "joint_names": names,
@@ -147,11 +169,21 @@ def hand_check(plan: dict) -> dict:
         "ok": True,
         "reached_goal": True,
         "fell": False,
-        "max_foothold_error_m": 0.004,
+        "max_foothold_error_m": worst,
         "max_slip_m": 0.001,
         "sim_time_s": tl.duration,
         "wall_time_s": 1.0,
         "recording": rec,
+        "touchdowns": touchdowns,
+        "thresholds": [
+            {
+                "name": "foothold_error_m",
+                "measured": worst,
+                "limit": 0.03,
+                "margin": 0.03 - worst,
+                "fraction": worst / 0.03,
+            }
+        ],
     }
 
 
