@@ -173,7 +173,13 @@ class Plots:
             if tolerance_mm is not None:
                 rows.append(np.full(len(x), float(tolerance_mm)))
                 ser.append(
-                    {"label": "tolerance", "stroke": "rgb(200,0,0)", "width": 1, "dash": [4, 4]}
+                    {
+                        "label": "tolerance",
+                        "stroke": "rgb(200,0,0)",
+                        "width": 1,
+                        "dash": [4, 4],
+                        "points": NO_POINTS,
+                    }
                 )
             self._data["foothold"] = (x, rows, ser, True)
         self.update(self._t_now, force=True)
