@@ -17,6 +17,7 @@ SECTIONS = (
     "anytime",
     "scip",
     "scip_model",
+    "highs",
     "route",
     "polish",
     "motion",

@@ -34,10 +34,12 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import cvxpy as cp
 import numpy as np
+from cvxpy.reductions.solvers.conic_solvers.highs_conif import HIGHS
 
 #: the fixed tangent points of every squared residual [m, rad or phase index]: 0 and ±32
 #: geometric steps from 0.1 mm to 8 (the largest residuals: a goal several metres away)
@@ -50,6 +52,7 @@ CUT_SLOTS = 4
 @dataclass
 class _Square:
     y: cp.Variable  # the residuals, a copy of the squared expression
+    e: cp.Variable  # their epigraph variables, e ≥ y² at the optimum
     cuts: list[tuple[cp.Parameter, cp.Parameter]]  # (a, a²) per slot
 
 
@@ -81,7 +84,7 @@ class TangentSquares:
             self.constraints += [e >= 2 * cp.multiply(slope, y) - offset,
                                  e >= -2 * cp.multiply(slope, y) - offset]  # fmt: skip
             cuts.append((slope, offset))
-        self.squares.append(_Square(y, cuts))
+        self.squares.append(_Square(y, e, cuts))
         return cp.sum(e)
 
     def reset(self) -> None:
@@ -127,9 +130,77 @@ class OAOutcome:
 THREADS = 1
 
 
-def solve(oa: OuterApproximation, *, time_limit_s: float, mip_gap: float) -> OAOutcome:
+class StartedHiGHS(HIGHS):
+    """cvxpy's HiGHS interface plus an optional start solution (:attr:`start`, values by
+    cvxpy variable id, as :class:`.scip.StartedSCIP` takes one), handed to HiGHS as a sparse
+    (partial) solution before it runs: HiGHS completes it (an LP with its integers fixed) into
+    its first incumbent. cvxpy's interface builds and runs the ``Highs`` object in one method,
+    so the start is set by wrapping ``Highs.run`` for that one call (:func:`_run_with`)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.start: dict[int, np.ndarray] | None = None
+
+    def name(self) -> str:
+        return "LEGSTUDIO_HIGHS"
+
+    def solve_via_data(self, data, warm_start: bool, verbose: bool, solver_opts,
+                       solver_cache=None):  # fmt: skip
+        start, self.start = self.start, None
+        if not start:
+            return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
+        cols = data[cp.settings.PARAM_PROB].var_id_to_col
+        idx, vals = [], []
+        for var_id, value in start.items():
+            col = cols.get(var_id)
+            if col is None:
+                continue
+            flat = np.ravel(np.asarray(value, dtype=float), order="F")  # cvxpy's column order
+            ok = np.isfinite(flat)
+            idx.extend((col + np.flatnonzero(ok)).tolist())
+            vals.extend(flat[ok].tolist())
+        with _run_with(np.asarray(idx, dtype=np.int32), np.asarray(vals, dtype=float)):
+            return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
+
+
+@contextmanager
+def _run_with(idx: np.ndarray, vals: np.ndarray):
+    """``highspy.Highs.run`` sets the partial solution ``(idx, vals)`` first, for this block."""
+    import highspy
+
+    run = highspy.Highs.run
+
+    def started(h, *args, **kwargs):
+        h.setSolution(int(idx.size), idx, vals)
+        return run(h, *args, **kwargs)
+
+    highspy.Highs.run = started  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        highspy.Highs.run = run  # type: ignore[method-assign]
+
+
+SOLVER = StartedHiGHS()
+
+
+def _feasible_start(oa: OuterApproximation, point: dict[int, np.ndarray]) -> dict:
+    """``point`` (the last MILP's) with every epigraph variable at its square, ``e = y²``: a
+    point of the next MILP (the tangents under-estimate), whose objective is the exact one."""
+    out = dict(point)
+    for sq in oa.squares.squares:
+        y = np.asarray(point[sq.y.id], dtype=float)
+        out[sq.e.id] = y * y
+    return out
+
+
+def solve(
+    oa: OuterApproximation, *, time_limit_s: float, mip_gap: float, start: dict | None = None
+) -> OAOutcome:
     """Iterate MILP → exact objective → tangents at the solution until the gap closes, the
-    cut slots run out or ``time_limit_s`` passes; the variables hold the best point found."""
+    cut slots run out or ``time_limit_s`` passes; the variables hold the best point found.
+    ``start`` (values by variable id, e.g. the chunk's first answer) starts the first MILP;
+    each later one starts from the best point so far (:func:`_feasible_start`)."""
     t0 = time.perf_counter()
     oa.squares.reset()
     oa.iterations = []
@@ -146,7 +217,10 @@ def solve(oa: OuterApproximation, *, time_limit_s: float, mip_gap: float) -> OAO
             with warnings.catch_warnings():  # "solution may be inaccurate" on a time limit
                 warnings.simplefilter("ignore", UserWarning)
                 warnings.simplefilter("ignore", RuntimeWarning)
-                oa.problem.solve(solver=cp.HIGHS, canon_backend=cp.CPP_CANON_BACKEND,
+                SOLVER.start = (
+                    start if it == 0 else (_feasible_start(oa, best) if best is not None else None)
+                )
+                oa.problem.solve(solver=SOLVER, canon_backend=cp.CPP_CANON_BACKEND,
                                  time_limit=float(left), mip_rel_gap=mip_gap / 4,
                                  threads=THREADS, random_seed=0, output_flag=False)  # fmt: skip
         except cp.error.SolverError as e:  # type: ignore[attr-defined]

@@ -15,7 +15,6 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 
 from planner.errors import InfeasibleError, PlanningError
@@ -258,6 +257,7 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
     (by running pass 1) and the chunk MIQPs of every chunk length the walk uses. Replans that
     change only start or goal then compile nothing (app/warm.py does this in the job runner's
     fork server)."""
+    from planner.footsteps.oa import SOLVER as HIGHS_SOLVER
     from planner.footsteps.solver import CANON_BACKEND
 
     walk, _, _ = _prepare(scenario, robot, regions, None, True, _noop)
@@ -269,7 +269,7 @@ def precompile(scenario: Scenario, robot: RobotModel, regions: list[ConvexRegion
         with warnings.catch_warnings():  # cvxpy's NaN bounds of Parameter products
             warnings.simplefilter("ignore", RuntimeWarning)
             if choose_solver(scenario.solver.name) == "highs":  # its MILP, not the MIQP
-                c.outer().problem.get_problem_data(cp.HIGHS, canon_backend=CANON_BACKEND)
+                c.outer().problem.get_problem_data(HIGHS_SOLVER, canon_backend=CANON_BACKEND)
             else:
                 c.problem.get_problem_data(SOLVER, canon_backend=CANON_BACKEND)  # kept in c.problem
 

@@ -181,14 +181,14 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
           outer=None) -> SolveOutcome:  # fmt: skip
     """Solve the footstep MIQP ``problem`` with the scenario's solver (SCIP by default); never
     raises on solver failure. ``start``: ``{variable id: value}``, a feasible point handed to
-    SCIP as its first incumbent (:mod:`.scip`; ignored by the other solvers). ``outer``: a
-    callable returning the problem's :class:`.oa.OuterApproximation`, which HiGHS solves
-    (:meth:`.builder.Compiled.solve` passes it)."""
+    SCIP or HiGHS as its first incumbent (:mod:`.scip`, :mod:`.oa`; ignored by the others).
+    ``outer``: a callable returning the problem's :class:`.oa.OuterApproximation`, which
+    HiGHS solves (:meth:`.builder.Compiled.solve` passes it)."""
     name = choose_solver(settings.name)
     limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
     t0 = time.perf_counter()
     if name == "highs":
-        return _solve_outer(outer, settings, limit, t0)
+        return _solve_outer(outer, settings, limit, t0, start)
     try:
         with warnings.catch_warnings():
             # cvxpy warns "solution may be inaccurate" on SCIP's gap/time limits (we report
@@ -230,7 +230,8 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
     return SolveOutcome("error", f"{name}: no solution ({reason})", name, None, elapsed, None)
 
 
-def _solve_outer(outer, settings: SolverSettings, limit: float, t0: float) -> SolveOutcome:
+def _solve_outer(outer, settings: SolverSettings, limit: float, t0: float,
+                 start: dict | None) -> SolveOutcome:  # fmt: skip
     """HiGHS on the outer approximation ``outer()`` (:mod:`.oa`), as a :class:`SolveOutcome`."""
     from planner.footsteps import oa
 
@@ -240,7 +241,7 @@ def _solve_outer(outer, settings: SolverSettings, limit: float, t0: float) -> So
                             None)  # fmt: skip
     approx = outer()
     left = max(limit - (time.perf_counter() - t0), 0.0)
-    out = oa.solve(approx, time_limit_s=left, mip_gap=settings.mip_gap)
+    out = oa.solve(approx, time_limit_s=left, mip_gap=settings.mip_gap, start=start)
     elapsed = time.perf_counter() - t0
     return SolveOutcome(out.status, out.message, "highs", out.gap, elapsed, out.objective,
                         limit=out.limit)  # fmt: skip
