@@ -335,7 +335,12 @@ def plan_footsteps(
     # "anytime" each chunk also has its first answer, kept where the MIQP fails or times out
     final = walk.run(exact=True, deadline=deadline, fallback=strategy == "anytime")
     t_final = time.perf_counter() - t_start
-    if (
+    if first is not None and first.complete and final.late_at_start:
+        first.messages = first.messages + ["time limit reached before the MIQP pass: the "
+                                           "first-answer plan is the plan"]  # fmt: skip
+        first.limits = first.limits + ["timelimit"]
+        final = first
+    elif (
         first is not None
         and first.complete
         and (final.status is None or not final.complete or (first.reached and not final.reached))
@@ -399,6 +404,7 @@ class _Pass:
         self.limits: list[str] = []
         self.result_extras: dict = {}
         self.late = False  # the stage's time ran out during this pass (first answers since)
+        self.late_at_start = False  # ... before its first chunk (the MIQP pass stopped there)
         self.complete = False  # every chunk planned (the walk ends at the goal or the horizon)
         self.fatal: str | None = None
         self.problem = None
@@ -639,6 +645,12 @@ class _Walk:
         # this and every later chunk of the pass keep their first answers
         late = fa is not None and (acc.late or remaining <= 0.5 or left < MIN_MIQP_S)
         acc.late = late
+        if late and acc.chunks == 0 and self.first_chunks:
+            # the MIQP pass has no time for its first chunk: it would be first answers only,
+            # without pass 1's MIQP chunks (those of stalled first answers). Pass 1's plan is
+            # the answer; the caller keeps it
+            acc.late_at_start = True
+            return None
         if late:
             out = SolveOutcome("error", "time limit reached before the MIQP",
                                choose_solver(sc.solver.name), None, 0.0,

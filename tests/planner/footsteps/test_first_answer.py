@@ -6,6 +6,7 @@ pass with the first plan kept and said so."""
 from __future__ import annotations
 
 import copy
+import time
 
 import numpy as np
 import pytest
@@ -163,17 +164,49 @@ def test_first_plan_crosses_the_gaps_its_first_answers_stall_at():
 
 
 def test_time_limit_keeps_the_first_plan_and_says_so():
-    """A 0.1 s budget on the 84-step stone walk: no MIQP runs, every chunk of the exact pass
-    takes its first answer, the walk is complete, marked feasible and stopped by the time
-    limit (said once in the message)."""
+    """A 0.1 s budget on the 84-step stone walk: the MIQP pass has no time for its first
+    chunk, so pass 1's plan (first answers) is returned as it was drawn, complete, marked
+    feasible and stopped by the time limit (said once in the message)."""
     sc = builtin("stepping_stones-littledog")
     robot = robots.load("littledog")
     regions = sc.region_objects()
-    res = plan_footsteps(sc, robot, regions, time_limit_s=0.1)
+    firsts = []
+    res = plan_footsteps(sc, robot, regions, time_limit_s=0.1, on_first=firsts.append)
     assert res.status == "feasible"
     assert res.extras["stopped_by"] == "time_limit"
-    assert res.message.count("time limit reached before chunk 1: first answers from here") == 1
+    assert res.message.count("time limit reached before the MIQP pass") == 1
     assert all(c["chosen"] == "first" for c in res.extras["chunk_log"])
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    (first,) = firsts  # the plan returned is the one drawn first
+    assert [f.position for f in res.footsteps] == [f.position for f in first.footsteps]
+
+
+def test_a_late_miqp_pass_keeps_pass_1s_miqp_chunks(monkeypatch):
+    """gaps-littledog's first answers stall at its first gap, so pass 1 solves that chunk by
+    its MIQP. Made to use up the stage's time there (the quick chunk then waits for the
+    deadline), pass 1 ends on first answers and the MIQP pass has no time for its first chunk:
+    pass 1's plan is returned with its MIQP chunk (a pass 2 of first answers alone would
+    redo that chunk as its stalled first answer)."""
+    from planner.footsteps import plan as P
+
+    quick = P._Walk._quick_chunk
+
+    def slow_quick(self, acc, here, deadline, log, k, fa):
+        out = quick(self, acc, here, deadline, log, k, fa)
+        time.sleep(max(0.0, deadline - time.perf_counter()))
+        return out
+
+    monkeypatch.setattr(P._Walk, "_quick_chunk", slow_quick)
+    sc = builtin("gaps-littledog")
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    firsts = []
+    res = plan_footsteps(sc, robot, regions, time_limit_s=12.0, on_first=firsts.append)
+    log = res.extras["chunk_log"]
+    assert any(c.get("quick") and c["chosen"] == "miqp" for c in log), log
+    assert "time limit reached before the MIQP pass" in res.message
+    (first,) = firsts
+    assert [f.position for f in res.footsteps] == [f.position for f in first.footsteps]
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
 
