@@ -7,16 +7,86 @@ user dragging the goal gizmo would), presses Plan and waits until the plan layer
 have been redrawn. The latency is split into the job (queue + worker + solve, as the runner
 reports it) and the studio's own part (edit, submit, result hand-over, drawing the plan,
 IK-posing the robot). A second table times the display alone on the same plan document.
+
+Then the page in headless Chromium (Playwright, /usr/bin/chromium with the browser tests'
+flags: software WebGL, SwiftShader), 1400 x 850 px, one browser connected:
+
+* page load → first frame: ``page.goto`` until the first animation frame after the one in
+  which the scene's terrain regions and robot exist as three.js objects (an init script
+  watches every frame; ``performance.now()`` counts from the navigation's start);
+* draw time of a 200-step plan (50 crawl cycles of 2 cm on flat-littledog, the hand-built plan
+  of tests/app/studio_fixtures.py with its motion): the time in ``Studio.show_plan`` (which
+  sends the nodes to the browser) and from its call until the page holds the plan's nodes as
+  three.js objects (footholds, swing arcs, step labels, CoM path, robot posed);
+* playback with every layer on (that plan, a check recording of it shown too, so the
+  simulated robot is drawn): frames the page renders per second while it plays (rAF count
+  over 6 s) and how many of those frames show a new robot pose.
 """
 
 from __future__ import annotations
 
+import os
 import socket
 import statistics
 import time
 
 SCENARIO = "stepping_stones-littledog"
 REPEATS = 5
+#: page loads and 200-step draws timed in the browser (median)
+BROWSER_REPEATS = 3
+#: [s] playback measured for
+PLAY_S = 6.0
+#: every animation frame: the first one after the regions and the robot are three.js objects
+FIRST_FRAME_JS = """(() => {
+  const look = () => {
+    const m = window.__viserMutable;
+    const ok = m && m.nodeRefFromName["/robot"] &&
+      Object.keys(m.nodeRefFromName).some((k) => k.startsWith("/terrain/region_"));
+    if (ok && window.__sceneAt === undefined) window.__sceneAt = performance.now();
+    else if (window.__sceneAt !== undefined) { window.__firstFrame = performance.now(); return; }
+    requestAnimationFrame(look);
+  };
+  requestAnimationFrame(look);
+})();"""
+#: the plan's nodes the page must hold (three.js objects) for the plan to be drawn
+PLAN_NODES = (
+    "/plan/footholds/LF",
+    "/plan/footholds/RH",
+    "/plan/swings/RH",
+    "/plan/com",
+    "/plan/zmp/zmp",
+)
+#: and its last step's label (the first and last are always drawn; a label is drawn by
+#: viser's label renderer, not a three.js object: the scene tree is asked)
+PLAN_LABEL = "/plan/order/step_200"
+IN_TREE = (
+    """(n) => !!window.__viserSceneTree && window.__viserSceneTree.getState()[n] !== undefined"""
+)
+#: the nodes are in the page's scene tree and mounted as three.js objects other than the ones
+#: stashed by STASH (viser keeps a removed node's last object in ``nodeRefFromName``)
+HAS_NODES = """(names) => { const m = window.__viserMutable, t = window.__viserSceneTree;
+  if (!m || !t) return false;
+  const tree = t.getState(), old = window.__stash || {};
+  return names.every((n) => tree[n] !== undefined && m.nodeRefFromName[n] != null
+    && m.nodeRefFromName[n] !== old[n]); }"""
+STASH = """(names) => { const m = window.__viserMutable; window.__stash = {};
+  for (const n of names) window.__stash[n] = m.nodeRefFromName[n]; }"""
+GONE = """(names) => { const t = window.__viserSceneTree;
+  return !!t && names.every((n) => t.getState()[n] === undefined); }"""
+#: frames rendered and frames showing a new robot pose over ``ms``
+PLAY_JS = """(ms) => new Promise((done) => {
+  const m = window.__viserMutable; let frames = 0, moved = 0, last = null;
+  const t0 = performance.now();
+  const tick = () => {
+    frames += 1;
+    const o = m.nodeRefFromName["/robot"];
+    const p = o ? o.position.x + "," + o.position.y + "," + o.position.z : null;
+    if (p !== last) { moved += 1; last = p; }
+    if (performance.now() - t0 < ms) requestAnimationFrame(tick);
+    else done({frames, moved, s: (performance.now() - t0) / 1000});
+  };
+  requestAnimationFrame(tick);
+})"""
 
 
 def _free_port() -> int:
@@ -25,9 +95,91 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def browser_rows(studio) -> tuple[list[str], dict[str, float]]:
+    """The page in headless Chromium: load → first frame, a 200-step plan drawn, playback
+    with every layer on (module docstring). Returns the section's lines and the medians."""
+    from playwright.sync_api import sync_playwright
+
+    from terrains import scenarios as builtin
+    from tests.app.studio_fixtures import hand_check, hand_plan
+    from tests.browser.test_studio_browser import ARGS, CHROMIUM
+
+    url = f"http://127.0.0.1:{studio.server.get_port()}"
+    studio.load_document(builtin.load("flat-littledog"))
+    plan = hand_plan("flat-littledog", step=0.02, cycles=50)
+    n_steps = sum(1 for f in plan["footsteps"] if f["phase"] > 0)
+    assert n_steps == 200, n_steps
+    loads, shows, drawn = [], [], []
+    load_avg = os.getloadavg()[0]  # the machine is shared: how busy it was
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            for _ in range(BROWSER_REPEATS):  # a fresh page each time: load -> first frame
+                page = browser.new_page(viewport={"width": 1400, "height": 850})
+                page.add_init_script(FIRST_FRAME_JS)
+                page.goto(url)
+                page.wait_for_function("() => window.__firstFrame !== undefined", timeout=300_000)
+                loads.append(page.evaluate("() => window.__firstFrame") / 1000)
+                page.close()
+            page = browser.new_page(viewport={"width": 1400, "height": 850})
+            page.goto(url)
+            page.wait_for_function(HAS_NODES, arg=["/robot"], timeout=300_000)
+            for i in range(BROWSER_REPEATS):
+                if i:  # the plan goes (its nodes leave the page), then it is drawn again
+                    studio.load_document(builtin.load("flat-littledog"))
+                    page.wait_for_function(GONE, arg=[*PLAN_NODES, PLAN_LABEL], timeout=300_000)
+                page.evaluate(STASH, list(PLAN_NODES))
+                t0 = time.perf_counter()
+                studio.show_plan(plan)
+                shows.append(time.perf_counter() - t0)
+                page.wait_for_function(
+                    HAS_NODES, arg=list(PLAN_NODES), polling="raf", timeout=300_000
+                )
+                page.wait_for_function(IN_TREE, arg=PLAN_LABEL, polling="raf", timeout=300_000)
+                drawn.append(time.perf_counter() - t0)
+            studio.show_check(hand_check(plan))  # the simulated robot: every layer has nodes
+            page.wait_for_function(HAS_NODES, arg=["/sim"], timeout=300_000)
+            assert all(studio.layers.values())
+            idle = page.evaluate(PLAY_JS, PLAY_S * 1000)  # the same scene, paused
+            page.get_by_role("button", name="Play", exact=True).click()
+            play = page.evaluate(PLAY_JS, PLAY_S * 1000)
+            page.get_by_role("button", name="Pause", exact=True).click()
+            page.close()
+        finally:
+            browser.close()
+    fps, poses = play["frames"] / play["s"], play["moved"] / play["s"]
+    med = statistics.median
+    idle_fps = idle["frames"] / idle["s"]
+    medians = {"load": med(loads), "drawn": med(drawn), "fps": fps, "idle_fps": idle_fps}
+    return [
+        "",
+        "### The page in headless Chromium",
+        "",
+        "Playwright with /usr/bin/chromium (the browser tests' flags: software WebGL through "
+        "SwiftShader, no GPU), 1400 × 850 px, one browser connected; median of "
+        f"{BROWSER_REPEATS}. The 200-step plan: 50 crawl cycles of 2 cm on flat-littledog "
+        "(the hand-built plan of tests/app/studio_fixtures.py, with its motion).",
+        "",
+        "| measure | value |",
+        "|---|---:|",
+        f"| page load → first frame with the terrain and robot drawn [s] | {med(loads):.2f} |",
+        f"| 200-step plan: time in `show_plan` (scene sent) [s] | {med(shows):.2f} |",
+        f"| 200-step plan: `show_plan` called → the page holds its nodes [s] | {med(drawn):.2f} |",
+        f"| playback, every layer on: frames rendered per second | {fps:.1f} |",
+        f"| playback: frames per second showing a new robot pose | {poses:.1f} |",
+        f"| the same scene paused: frames rendered per second | {idle_fps:.1f} |",
+        "",
+        "Page loads [s]: "
+        + ", ".join(f"{x:.2f}" for x in loads)
+        + "; 200-step draws [s]: "
+        + ", ".join(f"{x:.2f}" for x in drawn)
+        + f"; playback over {play['s']:.1f} s: {play['frames']} frames, {play['moved']} poses; "
+        f"load average {load_avg:.1f} on 2 cores when it started.",
+    ], medians
+
+
 def run() -> str:
     import copy
-    import os
 
     import viser
 
@@ -71,17 +223,17 @@ def run() -> str:
             status = plan.get("status", f"job {info.state}: {info.error}")
             if i > 0:
                 rows.append((total, job_s, status, studio.scene_version > version, plan, first))
+        disp = []
+        if last_plan and last_plan.get("footsteps"):
+            for _ in range(REPEATS):
+                t0 = time.perf_counter()
+                studio.show_plan(last_plan)
+                disp.append(time.perf_counter() - t0)
+        browser, browser_medians = browser_rows(studio)
     finally:
         studio.close()
         runner.shutdown()
-
-    disp = []
-    if last_plan and last_plan.get("footsteps"):
-        for _ in range(REPEATS):
-            t0 = time.perf_counter()
-            studio.show_plan(last_plan)
-            disp.append(time.perf_counter() - t0)
-    server.stop()
+        server.stop()
 
     firsts = [r[5] for r in rows if r[5] is not None]
     med_first = statistics.median(firsts) if firsts else float("nan")
@@ -121,6 +273,21 @@ def run() -> str:
         "final plan's latency is "
         f"{100 * med_job / med:.0f} % the planning job (stage 1 MIQP and stage 2), the rest is "
         "the studio.",
+    ]
+    lines += browser + [
+        "",
+        "What they mean: a new browser shows the scene about "
+        f"{browser_medians['load']:.0f} s after it opens the page, a 200-step plan is in it "
+        f"{browser_medians['drawn']:.0f} s after the studio starts sending it (the studio's own "
+        "part is the time in `show_plan`), and while it plays with every layer on the page "
+        f"renders {browser_medians['fps']:.1f} frames a second. All of this is software WebGL "
+        "(SwiftShader: the CPU rasterises every pixel) on a shared 2-core machine, which is "
+        "slow: these are upper bounds on the wait and a lower bound on the frame rate, not what "
+        "a desktop browser with a GPU shows. The same scene paused renders "
+        f"{browser_medians['idle_fps']:.0f} frames a second, so what slows playback is not "
+        "rasterising the scene but what changes in it every frame (the robot's link poses, "
+        "the CoM marker, cones and forces made again, the plots' cursor; which of them costs "
+        "most was not isolated).",
     ]
     return "\n".join(lines)
 
