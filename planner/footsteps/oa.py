@@ -146,6 +146,7 @@ class StartedHiGHS(HIGHS):
 
     def solve_via_data(self, data, warm_start: bool, verbose: bool, solver_opts,
                        solver_cache=None):  # fmt: skip
+        _quiet_banner()
         start, self.start = self.start, None
         if not start:
             return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
@@ -161,6 +162,33 @@ class StartedHiGHS(HIGHS):
             vals.extend(flat[ok].tolist())
         with _run_with(np.asarray(idx, dtype=np.int32), np.asarray(vals, dtype=float)):
             return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
+
+
+_BANNER_DONE = False
+
+
+def _quiet_banner() -> None:
+    """HiGHS prints its copyright banner on stdout (C level) when the process makes its first
+    ``Highs`` object, whatever its options: made here once with stdout sent to /dev/null, so
+    ``legstudio plan`` and the server's output carry no solver banner."""
+    global _BANNER_DONE
+    if _BANNER_DONE:
+        return
+    import os
+    import sys
+
+    import highspy
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        _BANNER_DONE = True
 
 
 @contextmanager
