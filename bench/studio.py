@@ -11,16 +11,18 @@ IK-posing the robot). A second table times the display alone on the same plan do
 Then the page in headless Chromium (Playwright, /usr/bin/chromium with the browser tests'
 flags: software WebGL, SwiftShader), 1400 x 850 px, one browser connected:
 
-* page load → first frame: ``page.goto`` until the first animation frame after the one in
-  which the scene's terrain regions and robot exist as three.js objects (an init script
-  watches every frame; ``performance.now()`` counts from the navigation's start);
+* page load → first frame: ``page.goto`` until the first WebGL render after the scene's
+  terrain regions and robot exist as three.js objects (an init script watches every
+  animation frame and the renderer's frame count; ``performance.now()`` counts from the
+  navigation's start);
 * draw time of a 200-step plan (50 crawl cycles of 2 cm on flat-littledog, the hand-built plan
   of tests/app/studio_fixtures.py with its motion): the time in ``Studio.show_plan`` (which
   sends the nodes to the browser) and from its call until the page holds the plan's nodes as
   three.js objects (footholds, swing arcs, step labels, CoM path, robot posed);
 * playback with every layer on (that plan, a check recording of it shown too, so the
-  simulated robot is drawn): frames the page renders per second while it plays (rAF count
-  over 6 s) and how many of those frames show a new robot pose.
+  simulated robot is drawn): WebGL renders per second while it plays (the renderer's frame
+  count over 6 s; viser renders on demand), how many animation frames show a new robot pose,
+  and the renders per second of the same scene paused.
 """
 
 from __future__ import annotations
@@ -36,14 +38,21 @@ REPEATS = 5
 BROWSER_REPEATS = 3
 #: [s] playback measured for
 PLAY_S = 6.0
-#: every animation frame: the first one after the regions and the robot are three.js objects
+#: every animation frame: the first WebGL render after the one in which the terrain regions
+#: and the robot are three.js objects
 FIRST_FRAME_JS = """(() => {
   const look = () => {
-    const m = window.__viserMutable;
-    const ok = m && m.nodeRefFromName["/robot"] &&
+    const m = window.__viserMutable, tp = window.__viserTestpoints;
+    const ok = m && tp && m.nodeRefFromName["/robot"] &&
       Object.keys(m.nodeRefFromName).some((k) => k.startsWith("/terrain/region_"));
-    if (ok && window.__sceneAt === undefined) window.__sceneAt = performance.now();
-    else if (window.__sceneAt !== undefined) { window.__firstFrame = performance.now(); return; }
+    if (ok && window.__sceneAt === undefined) {
+      window.__sceneAt = performance.now();
+      window.__render0 = tp.rendererInfo.render.frame;
+    } else if (window.__sceneAt !== undefined
+               && tp.rendererInfo.render.frame > window.__render0) {
+      window.__firstFrame = performance.now();
+      return;
+    }
     requestAnimationFrame(look);
   };
   requestAnimationFrame(look);
@@ -73,17 +82,20 @@ STASH = """(names) => { const m = window.__viserMutable; window.__stash = {};
   for (const n of names) window.__stash[n] = m.nodeRefFromName[n]; }"""
 GONE = """(names) => { const t = window.__viserSceneTree;
   return !!t && names.every((n) => t.getState()[n] === undefined); }"""
-#: frames rendered and frames showing a new robot pose over ``ms``
+#: over ``ms``: the page's animation frames, its WebGL renders (viser renders on demand: a
+#: change in the scene, or its heartbeat), and the animation frames showing a new robot pose
 PLAY_JS = """(ms) => new Promise((done) => {
-  const m = window.__viserMutable; let frames = 0, moved = 0, last = null;
-  const t0 = performance.now();
+  const m = window.__viserMutable, info = window.__viserTestpoints.rendererInfo;
+  let frames = 0, moved = 0, last = null;
+  const t0 = performance.now(), r0 = info.render.frame;
   const tick = () => {
     frames += 1;
     const o = m.nodeRefFromName["/robot"];
     const p = o ? o.position.x + "," + o.position.y + "," + o.position.z : null;
     if (p !== last) { moved += 1; last = p; }
     if (performance.now() - t0 < ms) requestAnimationFrame(tick);
-    else done({frames, moved, s: (performance.now() - t0) / 1000});
+    else done({frames, moved, renders: info.render.frame - r0,
+               s: (performance.now() - t0) / 1000});
   };
   requestAnimationFrame(tick);
 })"""
@@ -147,9 +159,9 @@ def browser_rows(studio) -> tuple[list[str], dict[str, float]]:
             page.close()
         finally:
             browser.close()
-    fps, poses = play["frames"] / play["s"], play["moved"] / play["s"]
+    fps, poses = play["renders"] / play["s"], play["moved"] / play["s"]
     med = statistics.median
-    idle_fps = idle["frames"] / idle["s"]
+    idle_fps = idle["renders"] / idle["s"]
     medians = {"load": med(loads), "drawn": med(drawn), "fps": fps, "idle_fps": idle_fps}
     return [
         "",
@@ -165,15 +177,16 @@ def browser_rows(studio) -> tuple[list[str], dict[str, float]]:
         f"| page load → first frame with the terrain and robot drawn [s] | {med(loads):.2f} |",
         f"| 200-step plan: time in `show_plan` (scene sent) [s] | {med(shows):.2f} |",
         f"| 200-step plan: `show_plan` called → the page holds its nodes [s] | {med(drawn):.2f} |",
-        f"| playback, every layer on: frames rendered per second | {fps:.1f} |",
-        f"| playback: frames per second showing a new robot pose | {poses:.1f} |",
-        f"| the same scene paused: frames rendered per second | {idle_fps:.1f} |",
+        f"| playback, every layer on: frames rendered (WebGL renders) per second | {fps:.1f} |",
+        f"| playback: animation frames per second showing a new robot pose | {poses:.1f} |",
+        f"| the same scene paused: WebGL renders per second (viser's heartbeat) | {idle_fps:.1f} |",
         "",
         "Page loads [s]: "
         + ", ".join(f"{x:.2f}" for x in loads)
         + "; 200-step draws [s]: "
         + ", ".join(f"{x:.2f}" for x in drawn)
-        + f"; playback over {play['s']:.1f} s: {play['frames']} frames, {play['moved']} poses; "
+        + f"; playback over {play['s']:.1f} s: {play['renders']} renders, {play['frames']} "
+        f"animation frames, {play['moved']} poses; "
         f"load average {load_avg:.1f} on 2 cores when it started.",
     ], medians
 
@@ -283,11 +296,11 @@ def run() -> str:
         f"renders {browser_medians['fps']:.1f} frames a second. All of this is software WebGL "
         "(SwiftShader: the CPU rasterises every pixel) on a shared 2-core machine, which is "
         "slow: these are upper bounds on the wait and a lower bound on the frame rate, not what "
-        "a desktop browser with a GPU shows. The same scene paused renders "
-        f"{browser_medians['idle_fps']:.0f} frames a second, so what slows playback is not "
-        "rasterising the scene but what changes in it every frame (the robot's link poses, "
-        "the CoM marker, cones and forces made again, the plots' cursor; which of them costs "
-        "most was not isolated).",
+        "a desktop browser with a GPU shows. viser renders on demand: paused, the page draws "
+        f"only on its heartbeat ({browser_medians['idle_fps']:.1f} renders a second); playing, "
+        "every new robot pose is a full render of the scene (200 footholds, swing arcs, labels, "
+        "CoM and ZMP paths, two robots), so the frame rate is how many software renders of "
+        "that scene a core manages while the studio sends 30 poses a second.",
     ]
     return "\n".join(lines)
 
