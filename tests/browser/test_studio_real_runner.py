@@ -117,7 +117,8 @@ def test_real_plan_drawn_feet_stand_on_their_footholds(browser, real_studio):
     not a loose one. The browser's playhead is moved on the server
     (its own ``Playhead.set_time``, as its slider would) and each reading waits until the
     page has applied the robot's new pose. Then the MuJoCo check runs and the page shows
-    its robot offset to the left and the foothold error plot."""
+    its robot offset to the left and the foothold error plot, and *Simulation: overlay*
+    picked in the page puts that robot where it really was."""
     st = real_studio
     page = open_page(browser, st)
     assert _wait(lambda: len(st.views) == 1)
@@ -183,3 +184,13 @@ def test_real_plan_drawn_feet_stand_on_their_footholds(browser, real_studio):
     assert sim[1] - rec["base_position"][k][1] > 0.15  # beside the plan's robot, to its left
     title.scroll_into_view_if_needed()
     shot(page, "21_check_offset_foothold_errors.png")
+    # "Simulation: overlay" picked in the page: the check's robot where it really was
+    page.get_by_label("Simulation", exact=True).click()
+    page.get_by_role("option", name="overlay", exact=True).click()
+    page.wait_for_function(
+        "(y) => { const p = (" + WORLD_POSITIONS + ")(['/sim']); "
+        "return p && Math.abs(p['/sim'][1] - y) < 1e-6; }",
+        arg=float(rec["base_position"][k][1]),
+        timeout=WAIT_MS,
+    )
+    assert view.sim_mode == "overlay" and view.layers["MuJoCo check"]
