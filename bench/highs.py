@@ -64,6 +64,21 @@ def _plan(sc: Scenario):
     return res, wall
 
 
+def _both(name: str, steps: int | None, limit: float, *, warm: bool):
+    """``name`` planned by SCIP, then by HiGHS: (SCIP result, its wall time [s], HiGHS result,
+    its wall time [s], HiGHS's MILPs over all chunks). ``warm``: each backend plans once
+    untimed first, so the timed run compiles nothing."""
+    row = {}
+    for solver in SOLVERS:
+        if warm:
+            _plan(_scenario(name, solver, steps, limit))
+        res, wall = _plan(_scenario(name, solver, steps, limit))
+        row[solver] = (res, wall)
+    (a, ta), (b, tb) = row["scip"], row["highs"]
+    its = sum(len(c.get("oa") or []) for c in b.extras.get("chunk_log", []))
+    return a, ta, b, tb, its
+
+
 def _obj(a, b) -> str:
     fa = "—" if a.objective is None else f"{a.objective:.1f}"
     fb = "—" if b.objective is None else f"{b.objective:.1f}"
@@ -85,13 +100,7 @@ def horizons() -> str:
     for name in SCENES:
         print(name, flush=True)
         for N in HORIZONS:
-            row = {}
-            for solver in SOLVERS:
-                _plan(_scenario(name, solver, N, TIME_LIMIT))  # compiles the structure
-                res, wall = _plan(_scenario(name, solver, N, TIME_LIMIT))
-                its = sum(len(c.get("oa") or []) for c in res.extras.get("chunk_log", []))
-                row[solver] = (res, wall, its)
-            (a, ta, _), (b, tb, its) = row["scip"], row["highs"]
+            a, ta, b, tb, its = _both(name, N, TIME_LIMIT, warm=True)
             out.append(
                 f"| {name} | {N} | {ta:.2f} | {a.status} / {_gap(a.gap)} | {tb:.2f} | "
                 f"{b.status} / {_gap(b.gap)} | {its} | {_obj(a, b)} | {tb / ta:.2f} |"
@@ -108,12 +117,7 @@ def walks() -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for name in WALKS:
-        row = {}
-        for solver in SOLVERS:
-            res, wall = _plan(_scenario(name, solver, None, 60.0))
-            its = sum(len(c.get("oa") or []) for c in res.extras.get("chunk_log", []))
-            row[solver] = (res, wall, its)
-        (a, ta, _), (b, tb, its) = row["scip"], row["highs"]
+        a, ta, b, tb, its = _both(name, None, 60.0, warm=False)
         out.append(
             f"| {name} | {ta:.2f} | {a.status} | {tb:.2f} | {b.status} | {its} | "
             f"{_obj(a, b)} | {tb / ta:.2f} |"

@@ -57,6 +57,12 @@ class Compiled:
             self.build_time_s += time.perf_counter() - t0
         return self._outer
 
+    @property
+    def outer_iterations(self) -> list[dict] | None:
+        """The MILPs of the last HiGHS solve (:attr:`.oa.OuterApproximation.iterations`),
+        None where HiGHS never solved this problem."""
+        return None if self._outer is None else list(self._outer.iterations)
+
     def solve(self, settings, *, time_limit_s: float | None = None,
               scip_params: dict | None = None,
               start: dict | None = None) -> SolveOutcome:  # fmt: skip
@@ -87,31 +93,25 @@ FAMILIES = {
 }
 
 
-def _rows(st: Structure, costs: Costs, relaxed: bool) -> tuple[Variables, list]:
-    """Variables and constraints of every family (``relaxed``: binaries continuous)."""
-    v = make_variables(st, relaxed=relaxed)
-    return v, [c for name in st.params.families for c in FAMILIES[name](v, st, costs)]
-
-
 def _objective(v: Variables, st: Structure, costs: Costs, sq) -> cp.Expression:
     """Every term of :data:`.objective.TERMS`, its squares collected by ``sq``."""
     return cp.sum([term(v, st, costs, sq) for term in TERMS])
 
 
 def _families(st: Structure, costs: Costs, relaxed: bool):
-    """Variables, constraints and objective of every family (``relaxed``: binaries continuous)."""
-    v, cons = _rows(st, costs, relaxed)
+    """Variables, the rows of every family, the objective and its squares' own rows
+    (``Squares`` epigraphs; none by default) -- ``relaxed``: binaries continuous."""
+    v = make_variables(st, relaxed=relaxed)
+    rows = [c for name in st.params.families for c in FAMILIES[name](v, st, costs)]
     sq = Squares(st.params.tangent_cuts)
     objective = _objective(v, st, costs, sq)
-    return v, cons + sq.constraints, objective
+    return v, rows, objective, sq.constraints
 
 
 def assemble(st: Structure, costs: Costs) -> tuple[cp.Problem, Variables, list]:
     """The MIQP of ``st``, its variables and its families' rows (without the objective's)."""
-    v, cons = _rows(st, costs, relaxed=False)
-    sq = Squares(st.params.tangent_cuts)
-    objective = _objective(v, st, costs, sq)
-    return cp.Problem(cp.Minimize(objective), cons + sq.constraints), v, cons
+    v, rows, objective, square_rows = _families(st, costs, relaxed=False)
+    return cp.Problem(cp.Minimize(objective), rows + square_rows), v, rows
 
 
 def outer_approximation(v: Variables, st: Structure, costs: Costs,
@@ -132,8 +132,8 @@ def compiled_polish(st: Structure, costs: Costs) -> PolishProblem:
     its start/goal Parameters are set here."""
 
     def make() -> PolishProblem:
-        v, cons, objective = _families(st, costs, relaxed=True)
-        return build_polish(st, v, cons, objective, st.params.polish_weight)
+        v, rows, objective, square_rows = _families(st, costs, relaxed=True)
+        return build_polish(st, v, rows + square_rows, objective, st.params.polish_weight)
 
     hit = _cached(_POLISH, (st.key(), costs.model_dump_json()), make)
     _set(hit.v, st, costs)

@@ -41,6 +41,8 @@ import cvxpy as cp
 import numpy as np
 from cvxpy.reductions.solvers.conic_solvers.highs_conif import HIGHS
 
+from planner.footsteps.scip import start_columns
+
 #: the fixed tangent points of every squared residual [m, rad or phase index]: 0 and ±32
 #: geometric steps from 0.1 mm to 8 (the largest residuals: a goal several metres away)
 GRID = np.concatenate([-np.geomspace(1e-4, 8.0, 32)[::-1], [0.0], np.geomspace(1e-4, 8.0, 32)])
@@ -150,17 +152,8 @@ class StartedHiGHS(HIGHS):
         start, self.start = self.start, None
         if not start:
             return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
-        cols = data[cp.settings.PARAM_PROB].var_id_to_col
-        idx, vals = [], []
-        for var_id, value in start.items():
-            col = cols.get(var_id)
-            if col is None:
-                continue
-            flat = np.ravel(np.asarray(value, dtype=float), order="F")  # cvxpy's column order
-            ok = np.isfinite(flat)
-            idx.extend((col + np.flatnonzero(ok)).tolist())
-            vals.extend(flat[ok].tolist())
-        with _run_with(np.asarray(idx, dtype=np.int32), np.asarray(vals, dtype=float)):
+        idx, vals = start_columns(data[cp.settings.PARAM_PROB], start)
+        with _run_with(idx, vals):
             return super().solve_via_data(data, warm_start, verbose, solver_opts, solver_cache)
 
 

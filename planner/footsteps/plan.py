@@ -687,8 +687,8 @@ class _Walk:
         acc.chunks += 1
         if out.limit:
             acc.limits.append(out.limit)
-        if out.solver == "highs" and c._outer is not None:  # the MILPs of its approximation
-            log["oa"] = list(c._outer.iterations)
+        if out.solver == "highs" and c.outer_iterations is not None:  # its MILPs
+            log["oa"] = c.outer_iterations
         log.update(status=out.status, limit=out.limit, solve_s=round(wall, 4),
                    build_s=round(c.build_time_s, 4), gap=out.gap,
                    integer_variables=c.integer_variables)  # fmt: skip

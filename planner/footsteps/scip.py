@@ -92,18 +92,29 @@ class StartedSCIP(SCIP):
         return out + links + socs
 
 
-def _add_start(model, variables: list, param_prob, start: dict[int, np.ndarray]) -> bool:
-    """Give SCIP ``start`` (values by cvxpy variable id) as a partial solution."""
+def start_columns(param_prob, start: dict[int, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The solver columns and values of ``start`` (values by cvxpy variable id, cvxpy's
+    column order): variables cvxpy eliminated and non-finite values are left out. SCIP's and
+    HiGHS's start solutions (:mod:`.oa`) are both set from it."""
     cols = param_prob.var_id_to_col
-    sol = model.createPartialSol()
+    idx: list[int] = []
+    vals: list[float] = []
     for var_id, value in start.items():
         col = cols.get(var_id)
         if col is None:  # eliminated by cvxpy (zero-sized): nothing to set
             continue
         flat = np.ravel(np.asarray(value, dtype=float), order="F")  # cvxpy's column order
-        for j, x in enumerate(flat):
-            if np.isfinite(x):
-                model.setSolVal(sol, variables[col + j], float(x))
+        ok = np.isfinite(flat)
+        idx.extend((col + np.flatnonzero(ok)).tolist())
+        vals.extend(flat[ok].tolist())
+    return np.asarray(idx, dtype=np.int32), np.asarray(vals, dtype=float)
+
+
+def _add_start(model, variables: list, param_prob, start: dict[int, np.ndarray]) -> bool:
+    """Give SCIP ``start`` (values by cvxpy variable id) as a partial solution."""
+    sol = model.createPartialSol()
+    for j, x in zip(*start_columns(param_prob, start)):
+        model.setSolVal(sol, variables[int(j)], float(x))
     return bool(model.addSol(sol))
 
 

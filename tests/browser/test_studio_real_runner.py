@@ -9,12 +9,14 @@ against the plan's footholds, and runs the MuJoCo check of that plan.
 from __future__ import annotations
 
 import json
-import time
+import os
 
 import numpy as np
 import pytest
 
+from tests.app.test_studio import wait_for
 from tests.browser.test_studio_browser import (
+    CHROMIUM,
     WAIT_MS,
     click_button,
     free_port,
@@ -23,7 +25,10 @@ from tests.browser.test_studio_browser import (
     wait_nodes,
 )
 
-pytestmark = pytest.mark.browser
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} not installed"),
+]
 
 #: a stance foot drawn farther than this from its planned foothold fails [m]
 FOOT_TOL_M = 0.005
@@ -83,15 +88,6 @@ def real_studio(tmp_path):
     runner.shutdown()
 
 
-def _wait(cond, timeout_s: float = WAIT_MS / 1000) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def _foot_nodes(view) -> dict[str, str]:
     """Each leg's foot frame's scene name under the browser's own /robot (the URDF link
     frame at the foot-sphere centre, robots/mjcf.py)."""
@@ -121,14 +117,14 @@ def test_real_plan_drawn_feet_stand_on_their_footholds(browser, real_studio):
     picked in the page puts that robot where it really was."""
     st = real_studio
     page = open_page(browser, st)
-    assert _wait(lambda: len(st.views) == 1)
+    assert wait_for(lambda: len(st.views) == 1, WAIT_MS / 1000)
     (view,) = st.views.values()
     click_button(page, "Plan")
-    assert _wait(lambda: st.jobs_handled > 0, 300), "the plan job did not finish"
+    assert wait_for(lambda: st.jobs_handled > 0, 300), "the plan job did not finish"
     assert st.plan is not None and st.plan["status"] in ("optimal", "feasible"), st.gui_status
     wait_nodes(page, "/plan/footholds/LF", "/plan/footholds/RH")
     # the drawn robot takes the check's reference once computed: sample after that
-    assert _wait(lambda: view.playhead.drawn.poses is not None, 120)
+    assert wait_for(lambda: view.playhead.drawn.poses is not None, 120)
     tl = st.timeline
     assert tl is not None and tl.planned_motion
     gait = view.playhead.gait
@@ -164,7 +160,7 @@ def test_real_plan_drawn_feet_stand_on_their_footholds(browser, real_studio):
     # the MuJoCo check of that plan: its robot offset to the left, the foothold error plot
     handled = st.jobs_handled
     click_button(page, "Check in MuJoCo")
-    assert _wait(lambda: st.jobs_handled > handled, 300), "the check job did not finish"
+    assert wait_for(lambda: st.jobs_handled > handled, 300), "the check job did not finish"
     assert st.check is not None and st.check.get("touchdowns"), st.gui_status.content
     wait_nodes(page, "/sim")
     title = page.get_by_text("MuJoCo check: foothold error [mm] per touch-down")
