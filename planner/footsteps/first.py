@@ -19,8 +19,10 @@ stops SCIP (a time limit, a failure) still leaves a walkable plan:
    :mod:`.gait`), one phase per colour (a trot for a quadruped, a tripod for a hexapod), and
    the thesis' terrain rule -- a cycle with a step that rises or drops more than the roughness
    threshold ``γ_z`` is a crawl (one leg at a time: left side hind to front, then the right).
-4. **Trimming.** Cycles after the one whose trunk target is the goal are trimmed where the
-   trim window allows it (eq. 3.13).
+4. **Trimming.** Cycles after the one whose trunk target is the goal, and whose reference
+   yaw is the goal's, are trimmed where the trim window allows it (eq. 3.13): a turn in place
+   is at the goal's position from the first cycle, and trimming there left the yaw nothing
+   to turn with (no first answer, so pass 1 waited for the chunk's MIQP).
 5. **Roughness indicators** from the regions' heights at the nominal places (eq. 4.3–4.4).
 
 With these fixed, the polish QP of the structure (:mod:`.polish`: every constraint family,
@@ -137,6 +139,10 @@ def choose(st: Structure, stride: float, threshold: float,
     L = float(np.linalg.norm(g - c0))
     d = (g - c0) / L if L > 1e-9 else np.zeros(2)
     yaw = yaw_reference(st)
+    # the first cycle whose reference yaw is the goal's: a walk is at its goal only once it
+    # has turned too (a turn in place is at the goal's position from the first cycle on)
+    turned = np.flatnonzero(np.abs(yaw - st.goal_yaw) <= 1e-9)
+    yaw_cycle = int(turned[0]) if turned.size else M
     # yaw segments: the one holding the reference yaw among those the cycle may use
     mask = st.segment_mask()
     seg = np.zeros((M, len(st.segments)))
@@ -155,7 +161,7 @@ def choose(st: Structure, stride: float, threshold: float,
     goal_cycle = M
     for m in range(M):
         s = min(L, (m + 1) * stride)
-        if s >= L - 1e-9 and goal_cycle == M:
+        if s >= L - 1e-9 and m >= yaw_cycle and goal_cycle == M:
             goal_cycle = m
         x = c0 + s * d
         Rm = rot2(float(yaw[m]))

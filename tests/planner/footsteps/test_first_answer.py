@@ -98,6 +98,23 @@ def test_first_answer_on_random_stepping_stones(seed):
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
 
+def test_a_turn_in_place_has_first_answers():
+    """A turn in place is at the goal's position from its first cycle; the first answer
+    trims only after the reference yaw is the goal's, so every chunk has one (before, the
+    first two chunks of a 1.86 rad turn had none and pass 1 waited for their MIQPs) and the
+    walk ends at the goal yaw, within the checks."""
+    robot_id = "littledog"
+    sc = flat_scenario(robot_id, yaw=1.8645, steps=None)
+    sc = sc.model_copy(update={"solver": sc.solver.model_copy(update={"chunk_footsteps": 8})})
+    robot = robots.load(robot_id)
+    regions = sc.region_objects()
+    res = plan_first(sc, robot, regions)
+    assert res is not None, "a chunk of the turn has no first answer"
+    assert all(c["chosen"] == "first" for c in res.extras["chunk_log"])
+    assert res.extras["goal_yaw_error"] < 0.02
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
 def test_first_answer_is_a_feasible_point_of_the_miqp():
     """Its objective is what the MIQP's objective says at that point, and it is no better
     than the MIQP's optimum (the MIQP is exact)."""
