@@ -53,6 +53,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from planner.errors import LegstudioError, ScenarioError
+from planner.scenario import AUTO_BUDGET_MAX_S
 
 log = logging.getLogger(__name__)
 
@@ -278,16 +279,19 @@ def default_time_limit(kind: str, payload: Any) -> float:
     """The default wall-time limit of a job [s]: the scenario's solver limit × 2 + margin.
 
     The pipeline may run the MIQP in receding-horizon chunks and then the motion SOCP, so the
-    solver limit alone is not a bound on the job; a check job gets a fixed 300 s.
+    solver limit alone is not a bound on the job; a check job gets a fixed 300 s. A scenario
+    whose ``time_limit_s`` is null (automatic) has its budget chosen by the planner from the
+    walk (at most ``AUTO_BUDGET_MAX_S``), so its job is bounded by that ceiling.
     """
     if kind == "plan":
         try:
             if hasattr(payload, "solver"):  # a Scenario
-                t = float(payload.solver.time_limit_s)
+                limit = payload.solver.time_limit_s
             else:
-                t = float(payload.get("solver", {}).get("time_limit_s", 30.0))
+                limit = payload.get("solver", {}).get("time_limit_s")
+            t = float(limit) if limit is not None else AUTO_BUDGET_MAX_S
         except (AttributeError, TypeError, ValueError):
-            t = 30.0
+            t = AUTO_BUDGET_MAX_S
         return 2.0 * t + TIME_LIMIT_MARGIN_S
     return 300.0
 

@@ -87,7 +87,8 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
             solver=fs.solver,
             gap=fs.gap,
             objective=fs.objective,
-            solver_settings=solver_identity(fs.solver, scenario.solver)
+            solver_settings=solver_identity(fs.solver, _budgeted(scenario, x),
+                                            auto_limit=scenario.solver.time_limit_s is None)
             if fs.solver and "Clarabel" not in fs.solver else {},
             numerics=numerics.report(),
             stopped_by=x.get("stopped_by"),
@@ -150,3 +151,10 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
     result.message = "; ".join(msgs)
     report(1.0, "done")
     return result
+
+
+def _budgeted(scenario: Scenario, extras: dict):
+    """The scenario's solver settings with the stage-1 budget as used (``time_limit_s`` null:
+    the automatic one)."""
+    budget = extras.get("time_limit_s", scenario.solver.time_limit_s)
+    return scenario.solver.model_copy(update={"time_limit_s": budget})

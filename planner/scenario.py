@@ -106,11 +106,20 @@ class MotionSettings(StrictModel):
     enabled: bool = True
 
 
+#: the automatic stage-1 budget's ceiling (``SolverSettings.time_limit_s`` null) [s]: the
+#: planner sizes the budget from the walk (planner/footsteps/plan.py auto_budget); here, so
+#: that the job runner can bound a job without importing the solvers
+AUTO_BUDGET_MAX_S = 900.0
+
+
 class SolverSettings(StrictModel):
     """Solver choice and limits. ``name='auto'`` picks Gurobi, then MOSEK, then SCIP."""
 
     name: Literal["auto", "scip", "gurobi", "mosek", "highs"] = "scip"
-    time_limit_s: Annotated[float, Field(gt=0, le=3600)] = 30.0
+    # wall time of the whole stage 1 [s]; null (the default): automatic, from the robot and the
+    # trunk's route (planner/footsteps/plan.py auto_budget; plan stats.solver_settings says
+    # what was used)
+    time_limit_s: Annotated[float, Field(gt=0, le=3600)] | None = None
     mip_gap: Annotated[float, Field(ge=0, le=1.0)] = 1e-3  # relative optimality gap
     threads: Annotated[int, Field(ge=1, le=64)] = 2
     # receding horizon: steps per chunk; null: automatic (two gait cycles) with "anytime",

@@ -137,6 +137,7 @@ class StudioBase(QuietWidgets):
     gui_horizon: Any
     gui_costs: dict[str, Any]
     gui_solver: Any
+    gui_auto_time: Any
     gui_time_limit: Any
     gui_gap: Any
     gui_motion_on: Any

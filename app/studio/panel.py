@@ -107,8 +107,13 @@ class PanelMixin(StudioBase):
                     ("auto", "scip", "gurobi", "mosek", "highs"),
                     initial_value=s["solver"]["name"],
                 )
+                limit = s["solver"].get("time_limit_s")  # null: the planner sizes it
+                self.gui_auto_time = gui.add_checkbox(
+                    "Automatic time limit", limit is None,
+                    hint="time_limit_s null: stage 1's budget from the robot and the route",
+                )  # fmt: skip
                 self.gui_time_limit = gui.add_number(
-                    "Time limit [s]", s["solver"]["time_limit_s"], min=0.1, max=3600.0
+                    "Time limit [s]", limit or 30.0, min=0.1, max=3600.0, disabled=limit is None
                 )
                 self.gui_gap = gui.add_number(
                     "MIP gap", s["solver"]["mip_gap"], min=0.0, max=1.0, step=1e-4
@@ -156,7 +161,8 @@ class PanelMixin(StudioBase):
             (self.gui_auto_horizon, s["max_footsteps"] is None),
             (self.gui_horizon, s["max_footsteps"] or self.gui_horizon.value),
             (self.gui_solver, s["solver"]["name"]),
-            (self.gui_time_limit, s["solver"]["time_limit_s"]),
+            (self.gui_auto_time, s["solver"].get("time_limit_s") is None),
+            (self.gui_time_limit, s["solver"].get("time_limit_s") or self.gui_time_limit.value),
             (self.gui_gap, s["solver"]["mip_gap"]),
             (self.gui_motion_on, s["motion"]["enabled"]),
             (self.gui_swing, s["motion"]["swing_duration"]),
@@ -167,3 +173,4 @@ class PanelMixin(StudioBase):
             if h.value != v:
                 h.value = v
         self.gui_horizon.disabled = s["max_footsteps"] is None
+        self.gui_time_limit.disabled = s["solver"].get("time_limit_s") is None

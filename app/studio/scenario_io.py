@@ -37,6 +37,7 @@ class ScenarioMixin(StudioBase):
             self.gui_auto_horizon,
             self.gui_horizon,
             self.gui_solver,
+            self.gui_auto_time,
             self.gui_time_limit,
             self.gui_gap,
             self.gui_motion_on,
@@ -241,9 +242,11 @@ class ScenarioMixin(StudioBase):
         self.gui_horizon.disabled = auto
         for k, h in self.gui_costs.items():
             s["costs"][k] = float(h.value)
+        auto_time = bool(self.gui_auto_time.value)
+        self.gui_time_limit.disabled = auto_time
         s["solver"].update(
             name=self.gui_solver.value,
-            time_limit_s=float(self.gui_time_limit.value),
+            time_limit_s=None if auto_time else float(self.gui_time_limit.value),
             mip_gap=float(self.gui_gap.value),
         )
         swing = float(self.gui_swing.value)

@@ -36,7 +36,7 @@ from planner.footsteps.structure import (
 )
 from planner.plan import Footstep
 from planner.results import FootstepResult
-from planner.scenario import Scenario
+from planner.scenario import AUTO_BUDGET_MAX_S, Scenario
 from robots.frames import rot2, wrap_angle
 from robots.model import RobotModel
 from terrains.region import ConvexRegion
@@ -54,11 +54,12 @@ WARM_START = True
 #: chunks close in under 10 s, so 30 s keeps their search (and fingerprints) as it is [s]
 FAST_SEARCH_S = 30.0
 
-#: an MIQP given less than this with a first answer to fall back on is not started [s]
-#: (measured: SCIP with 0.05-0.25 s found no incumbent on a hexapod chunk)
 #: [rad] a chunk that ends farther than this from the goal yaw while still turning toward it
 #: (by at least half the yaw-rate bound) does not end the walk (_Walk.run)
 GOAL_YAW_CONTINUE = 0.1
+
+#: an MIQP given less than this with a first answer to fall back on is not started [s]
+#: (measured: SCIP with 0.05-0.25 s found no incumbent on a hexapod chunk)
 MIN_MIQP_S = 1.0
 
 #: pass 1 ("anytime"): a chunk whose first answer moves less than this fraction of its
@@ -86,6 +87,17 @@ AUTO_MAX_FOOTSTEPS = 1000
 #: reach's stride (first.STRIDES) and slow down on way points; 1.25 left a 4.3 m stone field
 #: 0.47 m short
 AUTO_HORIZON_FACTOR = 1.6
+
+#: the automatic stage-1 budget (``solver.time_limit_s`` null, :func:`auto_budget`): seconds
+#: per chunk of two gait cycles for a quadruped, (n/4)² of it for a robot with n legs (the
+#: chunk MIQP grows with the legs' stance triples, planner/footsteps/stance.py). Calibrated on
+#: the built-ins' hand-set budgets for their 2 m-scale stone walks: LittleDog 120 s over ~13
+#: chunks, go2 180 s over ~15, the hexapod 420 s over ~18 (9, 12 and 23 s a chunk). A 30 s
+#: budget, the default before, left a 1.6 m hexapod zigzag over plates 1.06 m short of its
+#: goal (its MIQPs reach it in 70 s) [s]
+AUTO_BUDGET_CHUNK_S = 10.0
+#: the automatic budget's floor [s] (its ceiling: planner.scenario.AUTO_BUDGET_MAX_S)
+AUTO_BUDGET_MIN_S = 30.0
 
 #: terrains with more regions than this plan each chunk over the regions its steps may use
 #: (a window), not over all of them: every region adds binaries and rows to every step, and
@@ -209,6 +221,7 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
                  _chunk_length(scenario, robot, N_total), report, N_total, route,
                  yaw_range)  # fmt: skip
     walk.notes = notes
+    walk.cycles = walk_cycles(probe, route, scenario)
     return walk, need, full
 
 
@@ -221,13 +234,30 @@ def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
     Planning stops at the goal, so a horizon too long costs nothing but the bound; the
     built-ins' hand-set horizons are 0.4-0.6 of this (measured 2026-12-18)."""
     n = robot.n_legs
-    if route is not None:
-        cycles = route.cycles
-    else:
-        d = math.dist(scenario.start.xy, scenario.goal.xy)
-        turn = abs(scenario.goal.yaw - scenario.start.yaw) / probe.params.yaw_rate_max
-        cycles = d / max(probe.max_stride, 1e-3) + turn
+    cycles = walk_cycles(probe, route, scenario)
     return int(min(AUTO_MAX_FOOTSTEPS, n * (math.ceil(AUTO_HORIZON_FACTOR * cycles) + 2)))
+
+
+def walk_cycles(probe: Structure, route: Route | None, scenario: Scenario) -> float:
+    """The gait cycles the walk needs by estimate: the route's (:mod:`.route`), or without
+    one the straight walk at the reach's stride plus the turn at the yaw-rate bound."""
+    if route is not None:
+        return float(route.cycles)
+    d = math.dist(scenario.start.xy, scenario.goal.xy)
+    turn = abs(scenario.goal.yaw - scenario.start.yaw) / probe.params.yaw_rate_max
+    return d / max(probe.max_stride, 1e-3) + turn
+
+
+def auto_budget(robot: RobotModel, cycles: float, chunk: int) -> float:
+    """Stage 1's wall-time budget of a scenario without ``solver.time_limit_s`` (null) [s]:
+    :data:`AUTO_BUDGET_CHUNK_S` × (n/4)² per chunk of ``chunk`` steps the walk's ``cycles``
+    (:func:`walk_cycles`) take, between :data:`AUTO_BUDGET_MIN_S` and
+    :data:`planner.scenario.AUTO_BUDGET_MAX_S`. A budget is a limit: a walk whose chunks
+    close their gaps sooner ends sooner, and the first plan comes as early as ever."""
+    n = robot.n_legs
+    chunks = math.ceil(max(cycles, 1.0) * n / max(chunk, n))
+    per_chunk = AUTO_BUDGET_CHUNK_S * (n / 4) ** 2
+    return float(min(AUTO_BUDGET_MAX_S, max(AUTO_BUDGET_MIN_S, per_chunk * chunks)))
 
 
 def plan_first(
@@ -296,7 +326,8 @@ def plan_footsteps(
         allow_partial: plan even when ``max_footsteps`` provably cannot reach the goal (the
             plan then ends short of it); otherwise that raises :class:`InfeasibleError`.
         time_limit_s: overall budget of the stage, wall time (default
-            ``scenario.solver.time_limit_s``); when it runs out the remaining chunks keep
+            ``scenario.solver.time_limit_s``, automatic where that is null:
+            :func:`stage_budget`); when it runs out the remaining chunks keep
             their first answers ("anytime") and the plan says it was stopped.
         on_first: called with the first complete plan (strategy "anytime", pass 1) as soon
             as it exists, before the exact MIQPs run.
@@ -312,7 +343,7 @@ def plan_footsteps(
     """
     report = progress or _noop
     walk, need, full = _prepare(scenario, robot, regions, params, allow_partial, report)
-    budget = float(time_limit_s if time_limit_s is not None else scenario.solver.time_limit_s)
+    budget = stage_budget(scenario, robot, walk, time_limit_s)
     t_start = time.perf_counter()
     deadline = t_start + budget
     strategy = scenario.solver.strategy
@@ -362,10 +393,22 @@ def plan_footsteps(
     incumbents.append({"t": round(t_final, 4), "objective": final.objective, "gap": final.gap,
                        "goal_distance_m": round(final.distance, 4)})  # fmt: skip
     res = final.result(walk, need, full, incumbents, t_final)
+    res.extras["time_limit_s"] = budget
     if first is not None and first.complete:
         res.extras["first_solution_s"] = first.result_extras["first_solution_s"]
     report(0.7, "footsteps: done")
     return res
+
+
+def stage_budget(scenario: Scenario, robot: RobotModel, walk: _Walk,
+                 time_limit_s: float | None = None) -> float:  # fmt: skip
+    """Stage 1's wall-time budget [s]: ``time_limit_s``, else the scenario's
+    ``solver.time_limit_s``, else automatic (:func:`auto_budget` over the walk's cycles)."""
+    if time_limit_s is not None:
+        return float(time_limit_s)
+    if scenario.solver.time_limit_s is not None:
+        return float(scenario.solver.time_limit_s)
+    return auto_budget(robot, walk.cycles, walk.chunk)
 
 
 def _chunk_length(scenario: Scenario, robot: RobotModel, N_total: int) -> int:
@@ -499,6 +542,7 @@ class _Walk:
         self.notes: list[str] = []  # said in the plan's message (e.g. why there is no route)
         self.first_chunks = 0  # chunks of pass 1's complete plan (0: none)
         self.first_chunk_s = 0.0  # [s] pass 1's wall time per chunk
+        self.cycles = 0.0  # the gait cycles the walk needs by estimate (walk_cycles)
 
     def chunk_spec(self, stance, stance_reg, yaw: float, N: int) -> _Chunk:
         """The chunk of ``N`` steps from ``stance``: aimed at the goal where it is in sight of

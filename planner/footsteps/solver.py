@@ -94,7 +94,7 @@ class ScipBackend(Backend):
         import pyscipopt
 
         pkg = importlib.metadata.version("PySCIPOpt")
-        run = scip_params_for(settings.time_limit_s, settings)  # as solve() sets them
+        run = scip_params_for(single_limit(settings), settings)  # as solve() sets them
         params = {k: v for k, v in run.items() if not k.startswith("limits/")}
         return {"version": f"SCIP {pyscipopt.Model().version()} (PySCIPOpt {pkg})",
                 "params": params}  # fmt: skip
@@ -185,7 +185,7 @@ def solve_miqp(problem: cp.Problem, settings: SolverSettings, *, time_limit_s: f
     ``outer``: a callable returning the problem's :class:`.oa.OuterApproximation`, which
     HiGHS solves (:meth:`.builder.Compiled.solve` passes it)."""
     name = choose_solver(settings.name)
-    limit = float(time_limit_s if time_limit_s is not None else settings.time_limit_s)
+    limit = float(time_limit_s if time_limit_s is not None else single_limit(settings))
     t0 = time.perf_counter()
     if name == "highs":
         return _solve_outer(outer, settings, limit, t0, start)
@@ -265,9 +265,13 @@ SCIP_SAFE = {
 SCIP_DETERMINISTIC = {"randomization/randomseedshift": 0, "lp/threads": 1}
 
 
-def solver_identity(name: str, settings: SolverSettings) -> dict:
-    """Version and settings of the MIQP solver ``name`` as run (for the plan's stats)."""
+def solver_identity(name: str, settings: SolverSettings, *, auto_limit: bool = False) -> dict:
+    """Version and settings of the MIQP solver ``name`` as run (for the plan's stats);
+    ``auto_limit``: ``settings.time_limit_s`` is the automatic stage-1 budget (the scenario's
+    was null), said by ``time_limit_auto``."""
     out: dict = {"name": name, "time_limit_s": settings.time_limit_s, "mip_gap": settings.mip_gap}
+    if auto_limit:
+        out["time_limit_auto"] = True
     out.update(BACKENDS[name].identity(settings))
     out["cvxpy"] = importlib.metadata.version("cvxpy")
     return out
@@ -277,6 +281,16 @@ def solver_identity(name: str, settings: SolverSettings) -> dict:
 #: (COO) fails on them (``coo_mul_elem``: "truth value of an array ... is ambiguous") once the
 #: big-M bounds are Parameters multiplying variables (24-step horizons); C++ is also faster
 CANON_BACKEND = cp.CPP_CANON_BACKEND
+
+
+#: the time limit of one MIQP solved outside a walk whose scenario leaves ``time_limit_s``
+#: null (automatic: the walk's budget is the planner's, planner/footsteps/plan.py) [s]
+SINGLE_SOLVE_S = 30.0
+
+
+def single_limit(settings: SolverSettings) -> float:
+    """``settings.time_limit_s``, or :data:`SINGLE_SOLVE_S` where it is null [s]."""
+    return float(settings.time_limit_s if settings.time_limit_s is not None else SINGLE_SOLVE_S)
 
 
 def scip_params_for(limit: float, settings: SolverSettings, extra: dict | None = None) -> dict:

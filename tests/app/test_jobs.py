@@ -211,3 +211,17 @@ def test_cancel_a_real_solve_within_a_second(runner):
     assert runner.cancel(job).state == "cancelled"
     assert time.monotonic() - t0 < 1.0
     assert not _alive(info.pid)
+
+
+def test_default_job_limit_follows_the_stage_budget():
+    """A plan job's limit: twice the scenario's stage-1 limit plus the margin; a null limit
+    (automatic, sized by the planner) is bounded by the automatic budget's ceiling."""
+    from app.jobs import TIME_LIMIT_MARGIN_S, default_time_limit
+    from planner.scenario import AUTO_BUDGET_MAX_S
+
+    assert default_time_limit("plan", {"solver": {"time_limit_s": 60}}) == 120 + TIME_LIMIT_MARGIN_S
+    auto = 2 * AUTO_BUDGET_MAX_S + TIME_LIMIT_MARGIN_S
+    assert default_time_limit("plan", {"solver": {}}) == auto
+    assert default_time_limit("plan", {"solver": {"time_limit_s": None}}) == auto
+    assert default_time_limit("plan", {"solver": "nonsense"}) == auto
+    assert default_time_limit("check", {}) == 300.0

@@ -348,6 +348,24 @@ def test_automatic_horizon_box(studio):
     assert studio.scenario["max_footsteps"] == 40 and not studio.gui_horizon.disabled
 
 
+def test_automatic_time_limit_box(studio):
+    """'Automatic time limit' writes solver.time_limit_s null (the planner sizes stage 1's
+    budget from the walk) and greys the number out; unticked, the number is the limit."""
+    from types import SimpleNamespace
+    from unittest.mock import MagicMock
+
+    assert studio.scenario["solver"]["time_limit_s"] is not None  # the built-in sets its own
+    assert not studio.gui_auto_time.value and not studio.gui_time_limit.disabled
+    studio.gui_auto_time.value = True
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["solver"]["time_limit_s"] is None and studio.gui_time_limit.disabled
+    studio.gui_auto_time.value = False
+    studio.gui_time_limit.value = 45.0
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["solver"]["time_limit_s"] == 45.0
+    assert not studio.gui_time_limit.disabled
+
+
 def test_drawn_robot_takes_the_checks_reference_pose(studio):
     studio.show_plan(hand_plan("flat-littledog"))
     assert wait_for(lambda: studio._poses is not None)

@@ -17,9 +17,9 @@ import robots
 from planner.footsteps import FootstepParams, plan_footsteps
 from planner.footsteps.builder import compiled_polish
 from planner.footsteps.first import choose, first_answer, gait_groups
-from planner.footsteps.plan import edge_margin, plan_first
+from planner.footsteps.plan import AUTO_BUDGET_MIN_S, auto_budget, edge_margin, plan_first
 from planner.footsteps.structure import build_structure, neighbour_pairs, project_stance
-from planner.scenario import Scenario
+from planner.scenario import AUTO_BUDGET_MAX_S, Scenario
 from terrains import builders, scenarios
 from tests.planner.footsteps.footstep_cases import builtin, flat_scenario
 from tests.planner.plan_checks import check_plan
@@ -156,6 +156,23 @@ def test_scenario_without_solver_settings_plans_like_the_builtin():
     assert res.extras["strategy"] == "anytime"
     assert np.isfinite(res.extras["goal_error_m"]) and res.extras["goal_yaw_error"] < 1e-6
     assert check_plan(res.footsteps, sc, robot, regions) == []
+    # the budget was the automatic one (time_limit_s null), sized from the route
+    assert sc.solver.time_limit_s is None
+    route = res.extras["route"]
+    assert route is not None
+    expect = auto_budget(robot, route["cycles"], 2 * robot.n_legs)
+    assert res.extras["time_limit_s"] == pytest.approx(expect)
+
+
+def test_automatic_budget_grows_with_the_walk_and_the_legs():
+    """Known answers: 10 s a two-cycle chunk for four legs, (6/4)² of it for six, between the
+    30 s floor and the ceiling; a hexapod's 36-cycle walk gets about the built-in's 420 s."""
+    dog, hexapod = robots.load("littledog"), robots.load("hexapod")
+    assert auto_budget(dog, 2.0, 8) == AUTO_BUDGET_MIN_S  # one chunk: the floor
+    assert auto_budget(dog, 26.0, 8) == pytest.approx(130.0)  # 13 chunks x 10 s
+    assert auto_budget(hexapod, 36.0, 12) == pytest.approx(18 * 22.5)
+    assert auto_budget(hexapod, 1e4, 12) == AUTO_BUDGET_MAX_S
+    assert auto_budget(dog, 27.0, 8) > auto_budget(dog, 26.0, 8)
 
 
 @pytest.mark.slow
