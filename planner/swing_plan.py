@@ -161,22 +161,10 @@ class LegPoser:
         resid = np.zeros(S)
         for i in range(S):
             base, yaw = trunk[i]
-            R = rot_z(yaw)
-            target = (feet[i] - base) @ R
-            leg = self.legs[l]
-            resid[i] = leg.solve(target, IK_ITERATIONS if i else IK_RESEED_ITERATIONS)
-            pin.forwardKinematics(self.model, self.data, leg.q)
-            oMi = self.data.oMi
-            Mf = oMi[sh.foot_joint]
-            f_B = Mf.rotation @ sh.foot_point + Mf.translation
-            foot_W[i] = base + R @ f_B
-            for j, c in enumerate(sh.shank):
-                M = oMi[c.joint]
-                caps_a[i, j] = base + R @ (M.rotation @ c.a + M.translation)
-                caps_b[i, j] = base + R @ (M.rotation @ c.b + M.translation)
-            for j, (jid, pts) in enumerate(sh.hulls):
-                M = oMi[jid]
-                hull_W[j][i] = base + (pts @ M.rotation.T + M.translation) @ R.T
+            posed = self.pose(l, feet[i], base, yaw, IK_ITERATIONS if i else IK_RESEED_ITERATIONS)
+            foot_W[i], caps_a[i], caps_b[i], resid[i] = posed.foot, posed.a, posed.b, posed.resid
+            for j, H in enumerate(posed.hulls):
+                hull_W[j][i] = H
         cf = np.full(S, np.inf)
         cs = np.full(S, np.inf)
         radii = np.array([c.radius for c in sh.shank])
@@ -188,6 +176,42 @@ class LegPoser:
             for H in hull_W:
                 cs = np.minimum(cs, pr.signed_distance(H).min(axis=1))
         return cf, cs, resid
+
+    def pose(self, l: int, foot: np.ndarray, base: np.ndarray, yaw: float,
+             iterations: int = IK_ITERATIONS) -> Posed:  # fmt: skip
+        """Leg ``l`` posed by its IK with the foot at ``foot`` under the level trunk at
+        ``base`` (world [m]) and ``yaw`` [rad]: its shapes in the world frame."""
+        sh = self.shapes[l]
+        R = rot_z(yaw)
+        leg = self.legs[l]
+        resid = leg.solve((np.asarray(foot, float) - base) @ R, iterations)
+        pin.forwardKinematics(self.model, self.data, leg.q)
+        oMi = self.data.oMi
+        Mf = oMi[sh.foot_joint]
+        a, b = np.zeros((len(sh.shank), 3)), np.zeros((len(sh.shank), 3))
+        for j, c in enumerate(sh.shank):
+            M = oMi[c.joint]
+            a[j] = base + R @ (M.rotation @ c.a + M.translation)
+            b[j] = base + R @ (M.rotation @ c.b + M.translation)
+        hulls = [base + (pts @ oMi[jid].rotation.T + oMi[jid].translation) @ R.T
+                 for jid, pts in sh.hulls]  # fmt: skip
+        foot_W = base + R @ (Mf.rotation @ sh.foot_point + Mf.translation)
+        radii = np.array([c.radius for c in sh.shank])
+        return Posed(foot_W, a, b, radii, hulls, float(resid))
+
+
+@dataclass
+class Posed:
+    """One leg's shapes as posed (:meth:`LegPoser.pose`), world frame [m]: the foot-sphere
+    centre, the shank capsules' segments ``a -> b`` (C, 3) and radii (C,), the meshes' hull
+    vertices (one (k, 3) array each), and the IK residual."""
+
+    foot: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    radii: np.ndarray
+    hulls: list[np.ndarray]
+    resid: float
 
 
 def _near(prisms: list[Prism], pts: np.ndarray, pad: float) -> list[Prism]:

@@ -72,6 +72,16 @@ class FootstepParams:
     # each, so rough steps are taken alone (a crawl where the height changes). Off: the check's
     # controller falls on those crawls (docs/design-notes.md, "crowding"; issue 14)
     crowding: bool = False
+    # stance keep-out (keepout.py): the parts of each region where a standing leg's shank
+    # would come within ``keepout_margin`` [m] of another region are cut off before planning
+    # (issue 14: shanks in stance touching a neighbouring plate were 12 of the 15 CWC failures
+    # of the LittleDog plates study). 2.5 cm, not 1 cm: the check's trunk deviates from the
+    # planned posture by ~2 cm, and at 1 cm a shank with 2 cm planned clearance still touched.
+    # Off by default: measured on 22 of those terrains it cut the CWC falls from 12 to 7 but
+    # passed 36 of 50 instead of 35 (the walks that no longer fall land 3.1-4.7 cm off their
+    # footholds instead; docs/design-notes.md, "stance keep-out")
+    stance_keepout: bool = False
+    keepout_margin: float = 0.025
 
     @property
     def families(self) -> tuple[str, ...]:

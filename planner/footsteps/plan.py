@@ -20,6 +20,7 @@ import numpy as np
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
+from planner.footsteps.keepout import keep_out
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
 from planner.footsteps.route import Route, plan_route
@@ -186,13 +187,21 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     goal, goal_reg = project_stance(robot, regions, scenario.goal.xy, scenario.goal.yaw, "goal")
     # footholds keep off the region edges (the start stance is given, so it may lie nearer)
     margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
+    solids = regions
     regions = [r.inset(margin) for r in regions]
     sy, gy = scenario.start.yaw, scenario.goal.yaw
+    notes: list[str] = []
+    if params.stance_keepout:  # and off where a standing shank would touch another region
+        ko = keep_out(regions, solids, robot, walk_yaw_range(sy, gy, params),
+                      params.keepout_margin)  # fmt: skip
+        regions = ko.regions
+        notes += ko.summary()
     probe = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                             robot.n_legs, params)  # fmt: skip
     found = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
     route = found if isinstance(found, Route) else None
-    notes = [] if route is not None else [found.reason + "; the chunks aim straight at the goal"]
+    if route is None:
+        notes.append(found.reason + "; the chunks aim straight at the goal")
     yaw_range = walk_yaw_range(sy, gy, params)
     if route is not None:  # the yaws the route turns through, with the walk's margin
         yaw_range = (min(yaw_range[0], float(route.yaw.min()) - params.yaw_margin),
@@ -783,11 +792,19 @@ class _Walk:
             # some legs stopped but the walk goes on in another chunk: chunks must be whole
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})
+            # the re-solve shares this chunk's compiled problem (Structure.key), so a failed
+            # one leaves its variables without values: keep them to put back (a 2.7 rad turn
+            # on stones whose chunk had no trim-free solution crashed the polish here)
+            kept = [(x, x.value) for x in c.problem.variables()]
             st2, c2 = here.problem(alt)
             out2 = c2.solve(sc.solver, time_limit_s=left)
             acc.solve_t += out2.solve_time_s
             if out2.status in ("optimal", "feasible"):
                 c, st, out = c2, st2, out2
+            else:
+                for x, val in kept:
+                    x.value = val
+                set_parameters(c, st, sc.costs)
         chosen = c  # the point read out: the MIQP's, or its polish (integers fixed)
         polish_log = None
         if params.polish_weight > 0:

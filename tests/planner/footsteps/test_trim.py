@@ -50,3 +50,43 @@ def test_a_turn_in_place_reaches_its_goal_yaw():
     assert res.status in ("optimal", "feasible"), res.message
     final = max(res.footsteps, key=lambda f: f.phase)
     assert final.yaw == pytest.approx(1.8645, abs=0.01)
+
+
+def test_a_failed_resolve_without_trimming_keeps_the_chunks_own_solution(monkeypatch):
+    """A chunk that trims some legs while the walk goes on is solved again without trimming,
+    in the same compiled problem (Structure.key). Where that re-solve fails, the chunk keeps
+    its own solution: before, the failed solve had wiped its variables and the polish
+    crashed ("cannot reshape array of size 1", a 2.7 rad turn on stones in the issue-14
+    study). Here every re-solve is made to fail the same way."""
+    from planner.footsteps import plan as footplan
+    from planner.footsteps.plan import plan_footsteps
+    from planner.footsteps.solver import SolveOutcome
+    from tests.planner.plan_checks import check_plan
+
+    real = footplan._Chunk.problem
+    retried = []
+
+    class Failing:
+        def __init__(self, c):
+            self.c = c
+
+        def __getattr__(self, name):
+            return getattr(self.c, name)
+
+        def solve(self, *args, **kwargs):
+            retried.append(1)
+            for x in self.c.problem.variables():
+                x.value = None  # what a failed solve leaves behind
+            return SolveOutcome("infeasible", "made to fail", "scip", None, 0.0, None)
+
+    def problem(self, params, miqp=True):
+        st, c = real(self, params, miqp)
+        return (st, Failing(c)) if params.trim_reach_factor == 1e-9 and c is not None else (st, c)
+
+    monkeypatch.setattr(footplan._Chunk, "problem", problem)
+    sc = regions_scenario("littledog", builders.flat(), goal=(0.0, 0.0), yaw=1.8645, steps=None)
+    robot = robots.load("littledog")
+    res = plan_footsteps(sc, robot, sc.region_objects())
+    assert retried, "no chunk was re-solved without trimming"
+    assert res.status in ("optimal", "feasible"), res.message
+    assert check_plan(res.footsteps, sc, robot, sc.region_objects()) == []
