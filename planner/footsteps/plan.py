@@ -761,6 +761,17 @@ class _Walk:
             acc.objective += fa.objective
             log["chosen"] = "first"
             return acc.add(fa.point, st, robot)
+        if out.status == "infeasible" and acc.chunks > 1:
+            # infeasible from where the chunks before it ended: a dead end of the receding
+            # horizon, not of the scenario (a 2.7 rad turn on stones: chunk 1's first answer
+            # left no 8-step chunk, and the whole plan was refused). The pass stops there; pass
+            # 2's chunks end elsewhere, and a plan that stops short says so
+            acc.messages.append(f"chunk {k}: no footholds from where chunk {k - 1} ended "
+                                "(a dead end of the receding horizon); the plan stops "
+                                "there")  # fmt: skip
+            acc.statuses.append("feasible")
+            acc.complete = False
+            return None
         if out.status == "infeasible":
             raise InfeasibleError(
                 "footsteps",

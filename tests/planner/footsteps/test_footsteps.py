@@ -243,3 +243,39 @@ def test_a_walk_that_stalls_stops_and_says_where():
     # the last STALL_CHUNKS chunks brought the final stance no nearer: the plan ends there
     assert len(log) >= STALL_CHUNKS + 1
     assert check_plan(res.footsteps, sc, robot, regions) == []
+
+
+def test_a_dead_end_after_the_first_chunk_stops_the_plan_short_not_refuses_it(monkeypatch):
+    """A chunk after the first that has no solution from where the chunks before it ended is a
+    dead end of the receding horizon, not a proof that the scenario is infeasible: the plan
+    stops there, says so, and what it planned is a valid plan (before, the whole plan was
+    refused as infeasible: a 2.7 rad turn on stones in the issue-14 study). The first chunk's
+    infeasibility is still the scenario's."""
+    from planner.footsteps import builder
+    from planner.footsteps.solver import SolveOutcome
+
+    real = builder.Compiled.solve
+    calls = []
+
+    def solve(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            return real(self, *args, **kwargs)
+        for x in self.problem.variables():
+            x.value = None
+        return SolveOutcome("infeasible", "made infeasible", "scip", None, 0.0, None)
+
+    monkeypatch.setattr(builder.Compiled, "solve", solve)
+    sc = flat_scenario("littledog", goal=(0.6, 0.0), steps=None)
+    sc = sc.model_copy(update={"solver": sc.solver.model_copy(
+        update={"strategy": "exact", "chunk_footsteps": 8})})  # fmt: skip
+    robot = robots.load("littledog")
+    res = plan_footsteps(sc, robot, sc.region_objects())
+    assert "chunk 2: no footholds from where chunk 1 ended" in res.message
+    assert res.status == "feasible" and res.extras["chunks"] == 2
+    assert 0 < len(res.footsteps) - robot.n_legs <= 8
+    assert check_plan(res.footsteps, sc, robot, sc.region_objects()) == []
+    calls.clear()
+    calls.append(1)  # now the first chunk is infeasible too: the scenario's problem
+    with pytest.raises(InfeasibleError, match="chunk 1"):
+        plan_footsteps(sc, robot, sc.region_objects())
