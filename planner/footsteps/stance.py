@@ -50,6 +50,7 @@ import math
 
 import cvxpy as cp
 import numpy as np
+import scipy.sparse as sp
 
 from planner.footsteps.reach import box_rows, nominal_offset
 from planner.footsteps.structure import Structure
@@ -98,9 +99,16 @@ def compatible_triples(st: Structure) -> list[tuple[tuple[int, int], ...]]:
 
 
 def _disc_constraints(v: Variables, st: Structure, chord: float) -> list[cp.Constraint]:
+    """The disc model's rows (module docstring), one matrix constraint for all triples.
+
+    Row ``(q, foot a of leg k, side s)``, in that order: ``P_s · (X_q - F_a + R(θ_m) p_k) <=
+    ρ_k - shrink``, with ``P_s · R(θ_m) p_k = cos_m (P_s · p_k) + sin_m (P_s × p_k)`` (the
+    piecewise-linear sin/cos of cycle ``m``). Built from selection matrices rather than one
+    expression per foot: the hexapod's 300 triples made 900 constraints whose compilation was
+    most of a chunk's (flat-hexapod: 1.7 s to build, 5.5 s to compile, measured 2026-12-18)."""
     S = STANCE_SIDES
     ang = 2 * np.pi * np.arange(S) / S
-    P = np.column_stack([np.cos(ang), np.sin(ang)])
+    Pc, Ps = np.cos(ang), np.sin(ang)
     rho = st.disc_radius * math.cos(math.pi / STAGE2_SIDES) * math.cos(math.pi / S)
     rho = rho * st.params.stance_fraction
     nom = float(np.max(np.linalg.norm(st.nominal_xy, axis=1)))
@@ -109,13 +117,36 @@ def _disc_constraints(v: Variables, st: Structure, chord: float) -> list[cp.Cons
     if not trips:
         return []
     X = cp.Variable((len(trips), 2), name="trunk_xy")
-    cons: list[cp.Constraint] = []
+    # one entry j per (triple, foot), in the order the rows are wanted
+    q_of, row_of, leg_of, cyc_of = [], [], [], []
     for q, (*feet, (m, _)) in enumerate(trips):
-        m = min(m, st.M - 1)
         for a, k in feet:
-            centre = v.F[a, :2] - nominal_offset(v, st, k, m)
-            cons.append(P @ (X[q] - centre) <= float(rho[k]) - shrink)
-    return cons
+            q_of.append(q)
+            row_of.append(a)
+            leg_of.append(k)
+            cyc_of.append(min(m, st.M - 1))
+    J = len(q_of)
+    cols = np.arange(J)
+
+    def select(idx: list[int], width: int) -> sp.csr_matrix:
+        return sp.csr_matrix((np.ones(J), (cols, np.asarray(idx))), shape=(J, width))
+
+    F = v.F[:, :2]
+    d = select(q_of, len(trips)) @ X - select(row_of, F.shape[0]) @ F  # X_q - F_a, (J, 2)
+    cyc = select(cyc_of, st.M)
+    cos, sin = cyc @ v.cos, cyc @ v.sin  # (J,)
+    px, py = st.nominal_xy[leg_of, 0], st.nominal_xy[leg_of, 1]
+    C_cos = np.outer(Pc, px) + np.outer(Ps, py)  # P_s · p_k, (S, J)
+    C_sin = np.outer(Ps, px) - np.outer(Pc, py)  # P_s × p_k
+    ones = np.ones((S, 1))
+    lhs = (
+        Pc[:, None] @ cp.reshape(d[:, 0], (1, J), order="F")
+        + Ps[:, None] @ cp.reshape(d[:, 1], (1, J), order="F")
+        + cp.multiply(C_cos, ones @ cp.reshape(cos, (1, J), order="F"))
+        + cp.multiply(C_sin, ones @ cp.reshape(sin, (1, J), order="F"))
+    )
+    rhs = np.repeat((rho[leg_of] - shrink)[None, :], S, axis=0)
+    return [lhs <= rhs]  # (S, J): column-major, so side fastest within each (q, foot)
 
 
 def stance_constraints(v: Variables, st: Structure) -> list[cp.Constraint]:
