@@ -78,13 +78,12 @@ class LegCloud:
 
 @dataclass
 class KeepOut:
-    """The regions with their blocked parts cut off (same order and count as given), and a
-    note per region cut or left whole."""
+    """The regions with their blocked parts cut off (same order and count as given), the
+    regions cut, and those a cut would have taken most of (left whole)."""
 
     regions: list[ConvexRegion]
     cut: list[int]
-    notes: list[str]
-    whole: list[int] = field(default_factory=list)  # regions a cut would have taken most of
+    whole: list[int] = field(default_factory=list)
 
     def summary(self) -> list[str]:
         """What the plan's message says of it (nothing when nothing was cut)."""
@@ -158,7 +157,7 @@ def keep_out(regions: list[ConvexRegion], solids: list[ConvexRegion], robot: Rob
     radii = np.concatenate([c.radii for c in clouds])
     low = float(offsets[..., 2].min() - radii.max())  # the lowest shape above the foot centre
     out = list(regions)
-    cut, notes, whole = [], [], []
+    cut, whole = [], []
     for i, reg in enumerate(regions):
         cuts = []
         for q, solid in enumerate(solids):
@@ -174,19 +173,15 @@ def keep_out(regions: list[ConvexRegion], solids: list[ConvexRegion], robot: Rob
                 cuts.append(_half_plane(polys[i], solid_xy[q], blocked))
         if not cuts:
             continue
-        xy = clip_xy(reg.vertices[:, :2], np.array([c[0] for c in cuts]),
-                     np.array([c[1] for c in cuts]))  # fmt: skip
+        A, b = np.array([c[0] for c in cuts]), np.array([c[1] for c in cuts])
+        xy = clip_xy(reg.vertices[:, :2], A, b)
         area = float(shapely.Polygon(xy).area) if len(xy) >= 3 else 0.0
         if area < MIN_AREA_FRACTION * reg.area_xy:
-            notes.append(f"region {i}: a standing shank would touch a neighbour from most of "
-                         f"it ({100 * (1 - area / reg.area_xy):.0f} %); kept whole")  # fmt: skip
             whole.append(i)
             continue
-        out[i] = _clipped(reg, np.array([c[0] for c in cuts]), np.array([c[1] for c in cuts]))
+        out[i] = _clipped(reg, xy)
         cut.append(i)
-        notes.append(f"region {i}: {100 * (1 - area / reg.area_xy):.0f} % cut off, where a "
-                     "standing shank would touch a neighbour")  # fmt: skip
-    res = KeepOut(out, cut, notes, whole)
+    res = KeepOut(out, cut, whole)
     if len(_CACHE) > 16:
         _CACHE.clear()
     _CACHE[key] = res
@@ -252,10 +247,10 @@ def _half_plane(poly, other_poly, blocked: np.ndarray) -> tuple[np.ndarray, floa
     return n, float((blocked @ n).min()) - 0.5 * GRID
 
 
-def _clipped(reg: ConvexRegion, A: np.ndarray, b: np.ndarray) -> ConvexRegion:
-    """``reg`` cut by ``A p <= b``: the clipped polygon without the collinear or repeated
+def _clipped(reg: ConvexRegion, xy: np.ndarray) -> ConvexRegion:
+    """``reg`` cut to its clipped polygon ``xy`` (x-y), without the collinear or repeated
     vertices a clip can leave, on the region's plane."""
-    poly = shapely.Polygon(clip_xy(reg.vertices[:, :2], A, b)).simplify(1e-7)
+    poly = shapely.Polygon(xy).simplify(1e-7)
     xy = np.asarray(shapely.geometry.polygon.orient(poly, 1.0).exterior.coords)[:-1]
     return ConvexRegion.from_vertices(np.column_stack([xy, reg.height_at(xy)]), reg.mu)
 

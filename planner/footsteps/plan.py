@@ -202,6 +202,7 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     route = found if isinstance(found, Route) else None
     if route is None:
         notes.append(found.reason + "; the chunks aim straight at the goal")
+    cycles = walk_cycles(probe, route, scenario)  # the horizon's and the budget's basis
     yaw_range = walk_yaw_range(sy, gy, params)
     if route is not None:  # the yaws the route turns through, with the walk's margin
         yaw_range = (min(yaw_range[0], float(route.yaw.min()) - params.yaw_margin),
@@ -209,7 +210,7 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     N_total = scenario.max_footsteps
     auto = N_total is None
     if auto:
-        N_total = auto_horizon(robot, probe, route, scenario)
+        N_total = auto_horizon(robot, cycles)
     full = build_structure(
         robot, regions, start, start_reg, sy, goal, goal_reg, gy, N_total, params, yaw_range,
     )  # fmt: skip
@@ -230,12 +231,11 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
                  _chunk_length(scenario, robot, N_total), report, N_total, route,
                  yaw_range)  # fmt: skip
     walk.notes = notes
-    walk.cycles = walk_cycles(probe, route, scenario)
+    walk.cycles = cycles
     return walk, need, full
 
 
-def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
-                 scenario: Scenario) -> int:  # fmt: skip
+def auto_horizon(robot: RobotModel, cycles: float) -> int:
     """The horizon of a scenario without ``max_footsteps`` (null: automatic) [steps]: the
     route's gait cycles (:mod:`.route`, the lattice's estimate) times
     :data:`AUTO_HORIZON_FACTOR` and two cycles spare, in whole cycles; without a route, the
@@ -243,7 +243,6 @@ def auto_horizon(robot: RobotModel, probe: Structure, route: Route | None,
     Planning stops at the goal, so a horizon too long costs nothing but the bound; the
     built-ins' hand-set horizons are 0.4-0.6 of this (measured 2026-12-18)."""
     n = robot.n_legs
-    cycles = walk_cycles(probe, route, scenario)
     return int(min(AUTO_MAX_FOOTSTEPS, n * (math.ceil(AUTO_HORIZON_FACTOR * cycles) + 2)))
 
 
