@@ -87,7 +87,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
             print(f"  {note}; checking on the regions' prisms", file=sys.stderr)
     from sim.document import CheckSettings
 
-    settings = CheckSettings(stance_control=args.stance, push_kind=args.push_kind)
+    settings = CheckSettings(stance_control=args.stance, push_kind=args.push_kind,
+                             early_touch=args.early_touch)  # fmt: skip
     result = check_plan(plan_doc, settings, motion=args.motion, surface=surface,
                         surface_note=note)  # fmt: skip
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
@@ -295,6 +296,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="start",
         help="start: a pushed start's trunk velocity before the settle; walk: a 0.1 s shove "
         "on the trunk mid-walk giving the robot that speed (docs/check.md)",
+    )
+    sc.add_argument(
+        "--early-touch",
+        choices=("hold", "drive"),
+        default="hold",
+        help="a swinging foot that touches the ground early: hold it where it touches, or "
+        "drive it on along its swing (the check before 2026-12-18; docs/check.md)",
     )
     sc.set_defaults(func=_cmd_check)
 

@@ -282,7 +282,8 @@ def check_plan(
     rec_every = max(1, int(round(1.0 / (settings.record_hz * dt))))
     t_ticks = table.t  # the control ticks (_prepare)
     ctl = TrackingController(scene, table, robot, gains, stance=settings.stance_control,
-                             log=controller_log is not None)  # fmt: skip
+                             log=controller_log is not None,
+                             early_touch=settings.early_touch)  # fmt: skip
     data = mujoco.MjData(m)
 
     # initial state: the reference at the plan's first instant
@@ -453,6 +454,7 @@ def check_plan(
         min_cwc_margin_planned=float(min(margins)) if margins else None,
         plan_notes=notes,
         stance_ticks=dict(sorted(ctl.qp_status.items())),
+        early_touch_ticks=int(ctl.early_holds),
         thresholds=[
             _threshold("goal_error_m", goal_err, tol_goal),
             _threshold("goal_yaw_error", yaw_err, settings.goal_yaw_tolerance),

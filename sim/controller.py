@@ -37,6 +37,12 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 * trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
   (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
   (:func:`trunk_attitude`).
+* early touch-down -- a swinging foot that touches the terrain before its planned touch-down
+  is not driven on into it: where the leg's joint target would put the foot below the point
+  where it touches (at the measured trunk pose), the target is raised to that point.
+  Without it the servo kept extending the leg along the rest of its swing, threw the trunk
+  up and the other feet off the ground, and they landed again centimetres off their
+  footholds (``CheckSettings.early_touch``; docs/check.md, "Early touch-downs");
 * touch-down -- a planned stance foot that has not touched yet aims half a foot radius below
   its foothold (:data:`TOUCHDOWN_DEPTH_R`), so a foot lagging its swing still lands in a
   one-knot stance;
@@ -98,6 +104,8 @@ LANDING_BLEND_S = 0.3
 #: normal force capped at a ramp from 0 to the robot's weight), so a landing does not throw the
 #: trunk up and the other feet off the ground (docs/check.md, "The stance QP")
 LOAD_RAMP_S = 0.02
+#: what a swinging foot that touches the terrain early does (CheckSettings.early_touch)
+EARLY_TOUCH_MODES = ("hold", "drive")
 
 
 @dataclass
@@ -378,9 +386,12 @@ class TrackingController:
         gains: Gains,
         stance: str = "qp",
         log: bool = False,
+        early_touch: str = "hold",
     ) -> None:
         if stance not in STANCE_MODES:
             raise ValueError(f"stance must be one of {STANCE_MODES}, got {stance!r}")
+        if early_touch not in EARLY_TOUCH_MODES:
+            raise ValueError(f"early_touch must be one of {EARLY_TOUCH_MODES}, got {early_touch!r}")
         self.scene, self.table, self.gains = scene, table, gains
         self.stance_mode = stance
         #: per tick (t index, loaded legs, commanded forces (n, 3), normals, mus, QP status)
@@ -403,6 +414,9 @@ class TrackingController:
         ]
         self._all_dofs = np.asarray(scene.joint_dof)
         self._sites = np.asarray(scene.foot_sites)
+        self._qpos = np.asarray(scene.joint_qpos)
+        self.early_touch_hold = early_touch == "hold"
+        self.early_holds = 0  # control ticks at which a swinging foot was held (a statistic)
         # the trunk-attitude reference rotations of every tick, once (Rodrigues, vectorised)
         self._R_tilt = None if table.tilt is None else _exp3_many(table.tilt)
         self.tau_ff = np.zeros(len(scene.joint_dof))
@@ -480,6 +494,8 @@ class TrackingController:
                 tau[self.leg_cols[l]] -= forces[l] @ J
             o = self.offset[l]
             e = np.array([o[0], o[1], 0.0])
+            if not stance_now[l] and touching is not None and touching[l] and self.early_touch_hold:
+                e[2] = self._early_touch(data, k, l, J)
             if stance_now[l] and not self._landed[l]:
                 e = e - self.touchdown_depth * tb.normal[k, l]
             if e[0] != 0.0 or e[1] != 0.0 or e[2] != 0.0:
@@ -497,6 +513,18 @@ class TrackingController:
                 dq[self.leg_cols[l]] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
+
+    def _early_touch(self, data: mujoco.MjData, k: int, l: int, J: np.ndarray) -> float:
+        """The upward foot offset [m] (world z) that keeps swinging leg ``l``, touching the
+        terrain, from being driven on into it: where the joint target ``q_ref`` would put the
+        foot, at the measured trunk pose (to first order ``p + J (q_ref - q)``), below the
+        foot's measured height, the difference; else 0."""
+        cols = self.leg_cols[l]
+        below = -float(J[2] @ (self.table.q[k][cols] - data.qpos[self._qpos[cols]]))
+        if below <= 0.0:
+            return 0.0
+        self.early_holds += 1
+        return below
 
     def _stance_qp(self, data, k, stance, c, v, Js, bias) -> np.ndarray:
         """Forces of the loaded feet from the stance QP (:mod:`sim.stance_qp`) [N], (L, 3).

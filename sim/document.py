@@ -57,6 +57,11 @@ class CheckSettings(BaseModel):
             cones with the regions' μ, torque limits, tracking the plan's centroidal wrench;
             :mod:`sim.stance_qp`), ``"jt"`` the planned forces plus a least-squares
             correction projected into the cones (the check's law before 2026-12-18).
+        early_touch: a swinging foot that touches the terrain before its planned touch-down:
+            ``"hold"`` its joint target is raised to where it touches, so the leg is not driven
+            on into the ground (:meth:`sim.controller.TrackingController._early_touch`);
+            ``"drive"`` it follows the rest of its swing regardless (the check's behaviour
+            before 2026-12-18; docs/check.md, "Early touch-downs").
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -75,6 +80,7 @@ class CheckSettings(BaseModel):
     push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.02
     push_kind: Literal["start", "walk"] = "start"
     stance_control: Literal["qp", "jt"] = "jt"
+    early_touch: Literal["hold", "drive"] = "hold"
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""
@@ -171,6 +177,9 @@ class CheckResult(BaseModel):
     # how: "qp" (friction and torque rows held), "qp_no_torque" (torque rows dropped to stay
     # feasible), "infeasible" (the projected feed-forward used instead)
     stance_ticks: dict[str, int] = {}
+    #: control ticks at which a swinging foot touched the terrain before its planned
+    #: touch-down and was held where it touched (``settings.early_touch = "hold"``)
+    early_touch_ticks: int = 0
 
     def threshold(self, name: str) -> Threshold:
         """The :class:`Threshold` called ``name`` (KeyError if the check did not measure it)."""

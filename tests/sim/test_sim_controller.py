@@ -43,3 +43,68 @@ def test_qp_forces_stay_in_their_cones_at_every_tick(robot_id, step, gait):
 def test_the_stance_law_is_named_in_the_check_settings():
     with pytest.raises(ValueError, match="stance_control"):
         CheckSettings(stance_control="pd")  # type: ignore[arg-type]
+
+
+def _swing_state(phase: str):
+    """A trot's controller, MuJoCo data at the reference of a tick where one leg swings (its
+    reference descending, ``phase="down"``, or rising, ``"up"``) with that leg's joints where
+    the reference had them 5 ticks earlier (the foot above, or below, its reference)."""
+    import mujoco
+
+    from robots.frames import yaw_quat_wxyz
+    from sim.check import _prepare
+
+    robot = robots.load("littledog")
+    plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.04, cycles=2, gait="trot")
+    prep = _prepare(plan, robot, CheckSettings().resolved(robot.nominal_height), "cwc")
+    tb, scene = prep.table, prep.scene
+    z = tb.feet[:, :, 2]
+    sign = -1.0 if phase == "down" else 1.0
+    k, l = next((k, l) for k in range(5, len(tb.t)) for l in range(4)
+                if not tb.stance[k - 5 : k + 1, l].any()
+                and sign * (z[k, l] - z[k - 5, l]) > 0.004)  # fmt: skip
+    data = mujoco.MjData(scene.model)
+    data.qpos[:] = scene.start_qpos
+    data.qpos[0:3] = tb.base[k]
+    data.qpos[3:7] = yaw_quat_wxyz(float(tb.yaw[k]))
+    data.qpos[scene.joint_qpos] = tb.q[k]
+    cols = np.arange(3 * l, 3 * l + 3)  # LittleDog: three joints per leg, legs in order
+    data.qpos[scene.joint_qpos[cols]] = tb.q[k - 5][cols]
+    mujoco.mj_forward(scene.model, data)
+    jac = np.zeros((3, scene.model.nv))
+    mujoco.mj_jacSite(scene.model, data, jac, None, scene.foot_sites[l])
+    J = jac[:, scene.joint_dof[cols]]
+    touching = np.zeros(4, dtype=bool)
+    touching[l] = True
+
+    def ctrl(mode: str):
+        from sim.controller import TrackingController
+
+        ctl = TrackingController(scene, tb, robot, prep.gains, stance="jt", early_touch=mode)
+        ctl.control(data, k, touching)
+        return np.array(data.ctrl[scene.actuators][cols]), ctl.early_holds
+
+    q_leg = data.qpos[scene.joint_qpos[cols]].copy()
+    return ctrl, J, tb.q[k][cols], q_leg
+
+
+def test_a_swinging_foot_that_touches_early_is_held_where_it_touches():
+    ctrl, J, q_ref, q = _swing_state("down")
+    # driven on, the target would put the foot > 4 mm below where it touches
+    assert J[2] @ (q_ref - q) < -0.004
+    held, n_held = ctrl("hold")
+    driven, n_driven = ctrl("drive")
+    assert (n_held, n_driven) == (1, 0)
+    # the hold moves the target by exactly the missing height, straight up (first order)
+    target = q_ref + (held - driven)
+    assert J[2] @ (target - q) == pytest.approx(0.0, abs=2e-4)
+    np.testing.assert_allclose(J[:2] @ (held - driven), 0.0, atol=2e-4)
+
+
+def test_a_rising_foot_touching_the_ground_is_not_held():
+    ctrl, J, q_ref, q = _swing_state("up")
+    assert J[2] @ (q_ref - q) > 0.004  # its target is above it: nothing drives it down
+    held, n_held = ctrl("hold")
+    driven, _ = ctrl("drive")
+    assert n_held == 0
+    np.testing.assert_array_equal(held, driven)
