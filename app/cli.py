@@ -144,8 +144,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise ScenarioError("--address", "joins a Ray cluster: give --engine ray too")
     spec = load_sweep(args.spec)
     workers = args.workers or 1
+    if args.plans_from and not Path(args.plans_from, "cases").is_dir():
+        raise ScenarioError("--plans-from", f"{args.plans_from} is not a sweep's OUTDIR "
+                            "(it has no cases/ folder)")  # fmt: skip
     s = run_sweep(spec, args.output, engine=args.engine, workers=workers,
-                  address=args.address, base_dir=Path(args.spec).resolve().parent)  # fmt: skip
+                  address=args.address, base_dir=Path(args.spec).resolve().parent,
+                  plans_from=args.plans_from)  # fmt: skip
     counts: dict[str, int] = {}
     for r in s.rows:
         counts[r["outcome"]] = counts.get(r["outcome"], 0) + 1
@@ -347,6 +351,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_int,
         default=None,
         help="cases at once (default 1; a cluster runs one per CPU)",
+    )
+    sw.add_argument(
+        "--plans-from",
+        default=None,
+        metavar="OUTDIR",
+        help="a finished sweep of the same cases: check its plans instead of planning again "
+        "(a case whose scenario differs is planned anew)",
     )
     sw.set_defaults(func=_cmd_sweep)
     st = sub.add_parser(

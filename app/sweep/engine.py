@@ -95,6 +95,8 @@ COLUMNS: list[tuple[str, str]] = [
     ("case_wall_s", "float64"),
     ("engine", "string"),
     ("worker", "string"),
+    # "planned" in this sweep, "reused" from --plans-from (the check alone ran)
+    ("plan_source", "string"),
     ("attempts", "int64"),
 ]
 COLUMN_NAMES = [c for c, _ in COLUMNS]
@@ -109,7 +111,7 @@ FRACTIONS = {
 #: are compared)
 RUN_COLUMNS = frozenset(
     {"footstep_solve_s", "footstep_build_s", "motion_solve_s", "first_solution_s",
-     "check_wall_s", "case_wall_s", "engine", "worker", "attempts"}
+     "check_wall_s", "case_wall_s", "engine", "worker", "attempts", "plan_source"}
 )  # fmt: skip
 
 
@@ -180,10 +182,14 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
     from sim.document import CheckSettings
 
     files = {"scenario.json": json.dumps(case.scenario, indent=1) + "\n"}
-    common = {"engine": engine, "worker": worker}
+    common = {"engine": engine, "worker": worker, "plan_source": "planned"}
     try:
         scenario = parse_scenario(case.scenario)
-        p = plan(scenario)
+        p = reused_plan(case, scenario)
+        if p is None:
+            p = plan(scenario)
+        else:
+            common["plan_source"] = "reused"
     except ScenarioError as e:
         return CaseResult(failed_rows(case, sweep, "invalid", f"{e.field}: {e.reason}", **common),
                           files)  # fmt: skip
@@ -248,6 +254,22 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
     for row in rows:
         row["case_wall_s"] = wall
     return CaseResult(rows, files)
+
+
+def reused_plan(case: Case, scenario) -> Any:
+    """The plan document of ``case.plan_from`` (a finished sweep's case, ``legstudio sweep
+    --plans-from``), or None when there is none, it cannot be read, or it plans another
+    scenario than the case's (the case is then planned anew)."""
+    if not case.plan_from:
+        return None
+    from planner.plan import Plan
+
+    try:
+        p = Plan.model_validate_json(Path(case.plan_from).read_text())
+    except (OSError, ValueError):
+        return None
+    same = p.scenario.model_dump(mode="json") == scenario.model_dump(mode="json")
+    return p if same else None
 
 
 def _error(e: BaseException) -> str:
@@ -523,6 +545,7 @@ def run_sweep(
     stream: TextIO | None = None,
     diagnostics: dict[str, str] | None = None,
     limit: int | None = None,
+    plans_from: str | os.PathLike | None = None,
 ) -> SweepSummary:
     """Run (or resume) a sweep into ``outdir``; see the module docstring.
 
@@ -534,6 +557,9 @@ def run_sweep(
         report: also write ``report.html``.
         diagnostics: test hooks by case id (see :class:`~app.sweep.spec.Case`).
         limit: run at most this many of the unfinished cases (a partial run).
+        plans_from: a finished sweep's OUTDIR: each case whose plan is there, for the same
+            scenario, is checked on that plan instead of being planned again (a changed
+            check or controller re-measured on the same plans, in a fraction of the time).
 
     Ctrl+C stops the workers, writes the tables of what finished and re-raises
     KeyboardInterrupt."""
@@ -542,6 +568,9 @@ def run_sweep(
     cases = expand(spec, base_dir)
     for c in cases:
         c.diagnostic = (diagnostics or {}).get(c.id)
+        if plans_from is not None:
+            f = case_dir(Path(plans_from), c) / "plan.json"
+            c.plan_from = str(f.resolve()) if f.is_file() else None
     prepare_outdir(out, spec)
     todo = [c for c in cases if finished(out, c) is None]
     if limit is not None:

@@ -205,6 +205,9 @@ class Case:
     check: dict
     time_limit_s: float
     diagnostic: str | None = field(default=None, compare=False)
+    #: a plan document to check instead of planning (``legstudio sweep --plans-from``); used
+    #: only when its scenario is the case's
+    plan_from: str | None = field(default=None, compare=False)
 
 
 def _draw(v: Value, rng: np.random.Generator) -> float:

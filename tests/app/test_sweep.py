@@ -195,6 +195,30 @@ def test_cli_sweep_of_a_finished_folder(local_run, tmp_path, capsys):
     assert "--address" in capsys.readouterr().err  # a cluster address without --engine ray
 
 
+def test_plans_from_a_finished_sweep_are_checked_not_planned(local_run, tmp_path):
+    """--plans-from: every case with a plan there is checked on it (the same rows, the plan's
+    own stage-1 times, the plan file copied); the crashed case had none and is planned; a
+    sweep whose scenarios differ plans anew."""
+    out, local = local_run
+    s = run_sweep(parse_sweep(TINY), tmp_path / "re", workers=1, plans_from=out,
+                  progress=False, report=False)  # fmt: skip
+    for old, new in zip(local.rows, s.rows):
+        if old["case_id"] == CRASH:
+            assert new["plan_source"] == "planned" and new["outcome"] in ("ok", "failed")
+            continue
+        assert new["plan_source"] == "reused"
+        assert new["footstep_solve_s"] == old["footstep_solve_s"]  # not planned again
+        name = Path("cases", old["case_id"], "plan.json")
+        assert (tmp_path / "re" / name).read_text() == (out / name).read_text()
+    keep = [i for i, r in enumerate(local.rows) if r["case_id"] != CRASH]
+    assert _same([s.rows[i] for i in keep]) == _same([local.rows[i] for i in keep])
+    other = run_sweep(parse_sweep(_tiny(max_footsteps=12)), tmp_path / "other", plans_from=out,
+                      progress=False, report=False, limit=1)  # fmt: skip
+    assert {r["plan_source"] for r in other.rows} == {"planned"}
+    assert main(["sweep", str(ROOT / "docs/studies/issue14/plates.json"), "-o",
+                 str(tmp_path / "x"), "--plans-from", str(tmp_path)]) == 2  # fmt: skip
+
+
 @pytest.mark.parametrize(
     "change, field",
     [
