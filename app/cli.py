@@ -303,10 +303,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sc.add_argument(
         "--early-touch",
-        choices=("hold", "drive"),
-        default="hold",
-        help="a swinging foot that touches the ground early: hold it where it touches, or "
-        "drive it on along its swing (the check before 2026-12-18; docs/check.md)",
+        choices=("drive", "hold"),
+        default="drive",
+        help="a swinging foot that touches the ground early: drive it on along its swing "
+        "(default), or hold it where it touches (docs/check.md, 'Early touch-downs')",
     )
     sc.set_defaults(func=_cmd_check)
 

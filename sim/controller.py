@@ -37,12 +37,14 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 * trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
   (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
   (:func:`trunk_attitude`).
-* early touch-down -- a swinging foot that touches the terrain before its planned touch-down
-  is not driven on into it: where the leg's joint target would put the foot below the point
-  where it touches (at the measured trunk pose), the target is raised to that point.
-  Without it the servo kept extending the leg along the rest of its swing, threw the trunk
-  up and the other feet off the ground, and they landed again centimetres off their
-  footholds (``CheckSettings.early_touch``; docs/check.md, "Early touch-downs");
+* early touch-down (``CheckSettings.early_touch = "hold"``; the default ``"drive"`` does
+  nothing) -- a swinging foot that touches the terrain in the second half of its swing
+  (:data:`EARLY_TOUCH_BLEND`) is not driven on into it: where the leg's joint target
+  would put the foot below the point where it touches (at the measured trunk pose), the
+  target is raised to that point. Without it the servo kept extending the leg along the
+  rest of its swing, threw the trunk up and the other feet off the ground, and they landed
+  again centimetres off their footholds (``CheckSettings.early_touch``; docs/check.md,
+  "Early touch-downs");
 * touch-down -- a planned stance foot that has not touched yet aims half a foot radius below
   its foothold (:data:`TOUCHDOWN_DEPTH_R`), so a foot lagging its swing still lands in a
   one-knot stance;
@@ -106,6 +108,10 @@ LANDING_BLEND_S = 0.3
 LOAD_RAMP_S = 0.02
 #: what a swinging foot that touches the terrain early does (CheckSettings.early_touch)
 EARLY_TOUCH_MODES = ("hold", "drive")
+#: ... once its swing is this far along horizontally (swing_blend): the touch-down half. A
+#: foot still on the ground as its swing starts (a late touch-down's target below it) is
+#: lifted as planned; held there it was raised by up to 2 cm at lift-off (go2, ZMP motion)
+EARLY_TOUCH_BLEND = 0.5
 
 
 @dataclass
@@ -386,7 +392,7 @@ class TrackingController:
         gains: Gains,
         stance: str = "qp",
         log: bool = False,
-        early_touch: str = "hold",
+        early_touch: str = "drive",
     ) -> None:
         if stance not in STANCE_MODES:
             raise ValueError(f"stance must be one of {STANCE_MODES}, got {stance!r}")
@@ -494,7 +500,8 @@ class TrackingController:
                 tau[self.leg_cols[l]] -= forces[l] @ J
             o = self.offset[l]
             e = np.array([o[0], o[1], 0.0])
-            if not stance_now[l] and touching is not None and touching[l] and self.early_touch_hold:
+            if (not stance_now[l] and touching is not None and touching[l]
+                    and self.early_touch_hold and tb.blend[k, l] >= EARLY_TOUCH_BLEND):  # fmt: skip
                 e[2] = self._early_touch(data, k, l, J)
             if stance_now[l] and not self._landed[l]:
                 e = e - self.touchdown_depth * tb.normal[k, l]

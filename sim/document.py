@@ -57,11 +57,12 @@ class CheckSettings(BaseModel):
             cones with the regions' μ, torque limits, tracking the plan's centroidal wrench;
             :mod:`sim.stance_qp`), ``"jt"`` the planned forces plus a least-squares
             correction projected into the cones (the check's law before 2026-12-18).
-        early_touch: a swinging foot that touches the terrain before its planned touch-down:
-            ``"hold"`` its joint target is raised to where it touches, so the leg is not driven
-            on into the ground (:meth:`sim.controller.TrackingController._early_touch`);
-            ``"drive"`` it follows the rest of its swing regardless (the check's behaviour
-            before 2026-12-18; docs/check.md, "Early touch-downs").
+        early_touch: a swinging foot that touches the terrain in the second half of its swing:
+            ``"drive"`` (default) it follows the rest of its swing regardless; ``"hold"`` its
+            joint target is raised to where it touches, so the leg is not driven on into the
+            ground (:meth:`sim.controller.TrackingController._early_touch`). Measured in
+            docs/check.md, "Early touch-downs": LittleDog passes more often with "hold", go2's
+            ZMP walks far less often, so the default stays the one the studies used.
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -80,7 +81,7 @@ class CheckSettings(BaseModel):
     push_velocity: Annotated[float, Field(ge=0, le=1.0)] = 0.02
     push_kind: Literal["start", "walk"] = "start"
     stance_control: Literal["qp", "jt"] = "jt"
-    early_touch: Literal["hold", "drive"] = "hold"
+    early_touch: Literal["hold", "drive"] = "drive"
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""

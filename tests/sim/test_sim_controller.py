@@ -77,14 +77,20 @@ def _swing_state(phase: str):
     touching = np.zeros(4, dtype=bool)
     touching[l] = True
 
-    def ctrl(mode: str):
-        from sim.controller import TrackingController
+    from sim.controller import TrackingController
 
+    def ctrl(mode: str):
         ctl = TrackingController(scene, tb, robot, prep.gains, stance="jt", early_touch=mode)
         ctl.control(data, k, touching)
         return np.array(data.ctrl[scene.actuators][cols]), ctl.early_holds
 
+    def raise_m() -> float:  # the hold's own rule, whatever the swing's progress
+        ctl = TrackingController(scene, tb, robot, prep.gains, stance="jt")
+        return ctl._early_touch(data, k, l, J)
+
     q_leg = data.qpos[scene.joint_qpos[cols]].copy()
+    ctrl.raise_m = raise_m  # type: ignore[attr-defined]
+    ctrl.blend = float(tb.blend[k, l])  # type: ignore[attr-defined]
     return ctrl, J, tb.q[k][cols], q_leg
 
 
@@ -108,3 +114,13 @@ def test_a_rising_foot_touching_the_ground_is_not_held():
     driven, _ = ctrl("drive")
     assert n_held == 0
     np.testing.assert_array_equal(held, driven)
+    assert ctrl.raise_m() == 0.0  # not for its progress alone: nothing to raise
+
+
+def test_the_hold_acts_in_the_touch_down_half_of_a_swing_only():
+    from sim.controller import EARLY_TOUCH_BLEND
+
+    down, _, _, _ = _swing_state("down")
+    up, _, _, _ = _swing_state("up")
+    assert down.blend >= EARLY_TOUCH_BLEND > up.blend
+    assert down.raise_m() > 0.004
