@@ -380,7 +380,11 @@ def test_ray_gives_the_local_rows(local_run, tmp_path):
     assert {r["engine"] for r in s.rows} == {"ray"}
     keep = [i for i, r in enumerate(local.rows) if r["case_id"] != CRASH]
     assert [s.rows[i]["case_id"] for i in keep][-1] == ONCE  # the retried case compared too
-    assert _same([s.rows[i] for i in keep]) == _same([local.rows[i] for i in keep])
+    ray_rows, local_rows = _same([s.rows[i] for i in keep]), _same([local.rows[i] for i in keep])
+    diff = [(a["case_id"], a["motion"], k, a[k], b.get(k)) for a, b in zip(ray_rows, local_rows)
+            for k in a if a[k] != b.get(k)]  # fmt: skip
+    assert not diff, diff  # (case, motion, column, Ray's, local's): what differs, if anything
+    assert ray_rows == local_rows
     crashed = [r for r in s.rows if r["case_id"] == CRASH]
     assert [r["outcome"] for r in crashed] == ["crashed", "crashed"]
     assert crashed[0]["attempts"] == 3 and "3 attempts" in crashed[0]["reason"]
