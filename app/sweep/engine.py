@@ -35,11 +35,15 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from app.io import atomic_write_text
 from app.sweep.families import PARAM_NAMES
 from app.sweep.spec import Case, Sweep, expand
+
+if TYPE_CHECKING:  # the planner's documents load in the workers, not with this module
+    from planner.plan import Plan
+    from planner.scenario import Scenario
 
 #: the results table's columns and their types (pyarrow names); ``p_<name>`` are the family
 #: parameters (null where the family has no such parameter)
@@ -256,13 +260,13 @@ def run_case(case: Case, sweep: str, engine: str = "local", worker: str = "") ->
     return CaseResult(rows, files)
 
 
-def reused_plan(case: Case, scenario) -> Any:
+def reused_plan(case: Case, scenario: Scenario) -> Plan | None:
     """The plan document of ``case.plan_from`` (a finished sweep's case, ``legstudio sweep
     --plans-from``), or None when there is none, it cannot be read, or it plans another
     scenario than the case's (the case is then planned anew)."""
     if not case.plan_from:
         return None
-    from planner.plan import Plan
+    from planner.plan import Plan  # at run time here, in the worker
 
     try:
         p = Plan.model_validate_json(Path(case.plan_from).read_text())

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -45,30 +47,39 @@ def test_the_stance_law_is_named_in_the_check_settings():
         CheckSettings(stance_control="pd")  # type: ignore[arg-type]
 
 
-def _swing_state(phase: str):
+def _swing_state(phase: str) -> SimpleNamespace:
     """A trot's controller, MuJoCo data at the reference of a tick where one leg swings (its
     reference descending, ``phase="down"``, or rising, ``"up"``) with that leg's joints where
-    the reference had them 5 ticks earlier (the foot above, or below, its reference)."""
+    the reference had them 5 ticks earlier (the foot above, or below, its reference).
+
+    Returns ``ctrl(mode)`` (that leg's actuator commands and the controller's hold count, the
+    foot touching the ground), ``raise_m()`` (the hold's own rule, whatever the swing's
+    progress), the swing's ``blend``, the foot Jacobian ``J`` and the leg's ``q_ref``, ``q``."""
     import mujoco
 
     from robots.frames import yaw_quat_wxyz
     from sim.check import _prepare
+    from sim.controller import TrackingController
 
     robot = robots.load("littledog")
     plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.04, cycles=2, gait="trot")
     prep = _prepare(plan, robot, CheckSettings().resolved(robot.nominal_height), "cwc")
     tb, scene = prep.table, prep.scene
+
+    def controller(mode: str = "drive") -> TrackingController:
+        return TrackingController(scene, tb, robot, prep.gains, stance="jt", early_touch=mode)
+
     z = tb.feet[:, :, 2]
     sign = -1.0 if phase == "down" else 1.0
     k, l = next((k, l) for k in range(5, len(tb.t)) for l in range(4)
                 if not tb.stance[k - 5 : k + 1, l].any()
                 and sign * (z[k, l] - z[k - 5, l]) > 0.004)  # fmt: skip
+    cols = controller().leg_cols[l]
     data = mujoco.MjData(scene.model)
     data.qpos[:] = scene.start_qpos
     data.qpos[0:3] = tb.base[k]
     data.qpos[3:7] = yaw_quat_wxyz(float(tb.yaw[k]))
     data.qpos[scene.joint_qpos] = tb.q[k]
-    cols = np.arange(3 * l, 3 * l + 3)  # LittleDog: three joints per leg, legs in order
     data.qpos[scene.joint_qpos[cols]] = tb.q[k - 5][cols]
     mujoco.mj_forward(scene.model, data)
     jac = np.zeros((3, scene.model.nv))
@@ -77,25 +88,21 @@ def _swing_state(phase: str):
     touching = np.zeros(4, dtype=bool)
     touching[l] = True
 
-    from sim.controller import TrackingController
-
-    def ctrl(mode: str):
-        ctl = TrackingController(scene, tb, robot, prep.gains, stance="jt", early_touch=mode)
+    def ctrl(mode: str) -> tuple[np.ndarray, int]:
+        ctl = controller(mode)
         ctl.control(data, k, touching)
         return np.array(data.ctrl[scene.actuators][cols]), ctl.early_holds
 
-    def raise_m() -> float:  # the hold's own rule, whatever the swing's progress
-        ctl = TrackingController(scene, tb, robot, prep.gains, stance="jt")
-        return ctl._early_touch(data, k, l, J)
-
-    q_leg = data.qpos[scene.joint_qpos[cols]].copy()
-    ctrl.raise_m = raise_m  # type: ignore[attr-defined]
-    ctrl.blend = float(tb.blend[k, l])  # type: ignore[attr-defined]
-    return ctrl, J, tb.q[k][cols], q_leg
+    return SimpleNamespace(
+        ctrl=ctrl, raise_m=lambda: controller()._early_touch(data, k, l, J),
+        blend=float(tb.blend[k, l]), J=J, q_ref=tb.q[k][cols],
+        q=data.qpos[scene.joint_qpos[cols]].copy(),
+    )  # fmt: skip
 
 
 def test_a_swinging_foot_that_touches_early_is_held_where_it_touches():
-    ctrl, J, q_ref, q = _swing_state("down")
+    sw = _swing_state("down")
+    ctrl, J, q_ref, q = sw.ctrl, sw.J, sw.q_ref, sw.q
     # driven on, the target would put the foot > 4 mm below where it touches
     assert J[2] @ (q_ref - q) < -0.004
     held, n_held = ctrl("hold")
@@ -108,19 +115,19 @@ def test_a_swinging_foot_that_touches_early_is_held_where_it_touches():
 
 
 def test_a_rising_foot_touching_the_ground_is_not_held():
-    ctrl, J, q_ref, q = _swing_state("up")
+    sw = _swing_state("up")
+    ctrl, J, q_ref, q = sw.ctrl, sw.J, sw.q_ref, sw.q
     assert J[2] @ (q_ref - q) > 0.004  # its target is above it: nothing drives it down
     held, n_held = ctrl("hold")
     driven, _ = ctrl("drive")
     assert n_held == 0
     np.testing.assert_array_equal(held, driven)
-    assert ctrl.raise_m() == 0.0  # not for its progress alone: nothing to raise
+    assert sw.raise_m() == 0.0  # not for its progress alone: nothing to raise
 
 
 def test_the_hold_acts_in_the_touch_down_half_of_a_swing_only():
     from sim.controller import EARLY_TOUCH_BLEND
 
-    down, _, _, _ = _swing_state("down")
-    up, _, _, _ = _swing_state("up")
+    down, up = _swing_state("down"), _swing_state("up")
     assert down.blend >= EARLY_TOUCH_BLEND > up.blend
     assert down.raise_m() > 0.004
