@@ -50,24 +50,36 @@ def cones(zero: int, nonneg: int, soc: Sequence[int] = ()) -> list:
     return out + [clarabel.SecondOrderConeT(int(d)) for d in soc]
 
 
-def settings() -> clarabel.DefaultSettings:
-    """The settings of every solve (see module docstring)."""
+def settings(tol: float | None = None) -> clarabel.DefaultSettings:
+    """The settings of every solve (see module docstring); ``tol``: Clarabel's gap,
+    feasibility and KKT-ratio tolerances, all set to it (:func:`tight_options`)."""
     s = clarabel.DefaultSettings()
     s.verbose = False
     s.max_threads = 1
+    for name, value in tight_options(tol).items():
+        setattr(s, name, value)
     return s
 
 
-def solve(P, q, A, b, cone_list: list) -> ConicSolution:
+def tight_options(tol: float | None) -> dict[str, float]:
+    """Clarabel's tolerances for a solve whose point, not only its objective, must be exact:
+    ``tol`` for the absolute and relative gap, feasibility and the KKT ratio (nothing where
+    ``tol`` is None: Clarabel's 1e-8). The same options through cvxpy (``solve(**options)``)."""
+    if tol is None:
+        return {}
+    return {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "tol_ktratio": tol}
+
+
+def solve(P, q, A, b, cone_list: list, tol: float | None = None) -> ConicSolution:
     """Solve one problem in Clarabel's standard form; never raises on solver failure.
 
     ``P`` may be ``None`` (an LP / SOCP without quadratic term); only its upper triangle is
-    read (Clarabel's convention)."""
+    read (Clarabel's convention). ``tol``: tighter tolerances (:func:`tight_options`)."""
     n = len(q)
     P = sp.csc_matrix((n, n)) if P is None else sp.triu(sp.csc_matrix(P), format="csc")
     t0 = time.perf_counter()
-    sol = clarabel.DefaultSolver(P, np.asarray(q, float), sp.csc_matrix(A),
-                                 np.asarray(b, float), cone_list, settings()).solve()  # fmt: skip
+    q, b = np.asarray(q, float), np.asarray(b, float)
+    sol = clarabel.DefaultSolver(P, q, sp.csc_matrix(A), b, cone_list, settings(tol)).solve()
     dt = time.perf_counter() - t0
     st = str(sol.status)
     accuracy = {"Solved": "full", "AlmostSolved": "reduced"}.get(st, "")

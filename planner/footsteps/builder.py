@@ -17,7 +17,7 @@ import numpy as np
 from planner.footsteps.gait import gait_constraints
 from planner.footsteps.oa import OuterApproximation, TangentSquares
 from planner.footsteps.objective import TERMS, Squares
-from planner.footsteps.polish import PolishProblem
+from planner.footsteps.polish import PolishProblem, foothold_bounds
 from planner.footsteps.polish import build as build_polish
 from planner.footsteps.reach import (
     plan_order_reach_constraints,
@@ -137,6 +137,7 @@ def compiled_polish(st: Structure, costs: Costs) -> PolishProblem:
 
     hit = _cached(_POLISH, (st.key(), costs.model_dump_json()), make)
     _set(hit.v, st, costs)
+    hit.bounds = foothold_bounds(st)
     return hit
 
 

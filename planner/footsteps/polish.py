@@ -37,6 +37,8 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
+from planner import conic
+from planner.footsteps.fixedqp import FIXED_QP_TOL, Reducer
 from planner.footsteps.reach import nominal_offset
 from planner.footsteps.solver import CANON_BACKEND
 from planner.footsteps.structure import Structure
@@ -69,16 +71,35 @@ class PolishProblem:
     v: Variables
     fixed: list[tuple[cp.Variable, cp.Parameter]]
     objective: cp.Expression
+    reducer: Reducer | None = None
+    #: (lo, hi) of the footholds (N, 3) [m] over the chunk's allowed regions (set per chunk by
+    #: builder.compiled_polish); the reduction drops the rows they prove redundant
+    bounds: tuple[np.ndarray, np.ndarray] | None = None
 
     def solve(self) -> str:
         """Solve the QP with the binaries as their Parameters hold them (Clarabel, one thread,
-        compiled once): ``""`` when it has a point, else why not."""
+        compiled once): ``""`` when it has a point, else why not. The reduced QP of
+        :mod:`.fixedqp` first; the whole problem through cvxpy where it does not apply."""
+        if self.reducer is not None:
+            got = self.reducer.solve(self.bounds)
+            if got is not None:
+                return got
+            self.reducer.stats.fallbacks += 1
+        return self.solve_whole()
+
+    def solve_whole(self) -> str:
+        """The whole QP through cvxpy (no reduction): ``""`` when it has a point."""
         try:
             with warnings.catch_warnings():  # "may be inaccurate": the status says so; cvxpy's
                 # bound propagation warns on the NaN bounds of Parameter products (solver.py)
                 warnings.simplefilter("ignore", UserWarning)
                 warnings.simplefilter("ignore", RuntimeWarning)
-                self.problem.solve(solver=cp.CLARABEL, max_threads=1, canon_backend=CANON_BACKEND)
+                self.problem.solve(
+                    solver=cp.CLARABEL,
+                    max_threads=1,
+                    canon_backend=CANON_BACKEND,
+                    **conic.tight_options(FIXED_QP_TOL),
+                )
         except cp.error.SolverError as e:  # type: ignore[attr-defined]
             return str(e)
         if self.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or self.v.f.value is None:
@@ -106,7 +127,18 @@ def build(st: Structure, v: Variables, cons: list, objective: cp.Expression,
         extra.append(x == p)
     term = nominal_stance_term(v, st)
     prob = cp.Problem(cp.Minimize(objective + weight * term), cons + extra)
-    return PolishProblem(prob, v, fixed, objective)
+    return PolishProblem(prob, v, fixed, objective, Reducer(prob, fixed, v.f, v.seg))
+
+
+def foothold_bounds(st: Structure) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi), each (N, 3) [m]: every step's foothold box, the bounding box of its allowed
+    regions (``st.bbox``) and their height range (``st.zrange``) -- the box the big-M values
+    are computed over (regions.bigm_values)."""
+    bx = np.asarray(st.bbox, dtype=float).reshape(st.N, 4)
+    z = np.asarray(st.zrange, dtype=float).reshape(st.N, 2)
+    lo = np.column_stack([bx[:, 0], bx[:, 2], z[:, 0]])
+    hi = np.column_stack([bx[:, 1], bx[:, 3], z[:, 1]])
+    return lo, hi
 
 
 def polish(pp: PolishProblem, miqp: Variables) -> PolishOutcome:

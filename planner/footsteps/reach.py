@@ -98,7 +98,7 @@ def box_rows(v: Variables, st: Structure, w, lo, hi, m: int, wmax: float) -> lis
     # (tight; a big-M version, G_k w ≤ h_k + M (1 - σ_k), relaxes the box by M/2 whenever the
     # LP splits σ between two segments, e.g. at θ = 0 on a straight walk)
     K = len(segs)
-    Wk = cp.Variable((K, 2))
+    Wk = cp.Variable((K, 2), name=f"segw{m}")  # fixedqp.py finds the copies by this name
     cons = [cp.sum(Wk, axis=0) == w]
     per = len(h) // K
     for q in range(K):
