@@ -46,8 +46,10 @@ TINY = {
     # stage 1 solves these in ~1-3 s; a limit that binds (a loaded machine) would make the
     # plans depend on the speed of the run, and the engines' rows differ. The case limit too:
     # at 120 s, Ray's first case (cold workers importing everything, both cores busy with the
-    # other test worker) timed out in CI where the local engine's finished
-    "limits": {"plan_time_s": 30, "case_time_s": 600},
+    # other test worker) timed out in CI where the local engine's finished. Stage 1's 30 s bound
+    # too, once (2026-12-18, a full run beside a study: five processes on two cores): Ray's
+    # flat-0000 stopped at the limit "feasible" where the local engine's was "optimal"
+    "limits": {"plan_time_s": 120, "case_time_s": 600},
 }
 CRASH = "f0-flat-0002-littledog"  # its worker aborts (SIGABRT)
 ONCE = "f0-flat-0001-littledog"  # on Ray, its first worker aborts
