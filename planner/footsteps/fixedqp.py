@@ -76,7 +76,6 @@ class Reducer:
                  f: cp.Variable, seg: cp.Variable | None) -> None:  # fmt: skip
         self.problem, self.fixed, self.f, self.seg = problem, fixed, f, seg
         self.stats = ReduceStats()
-        self._offsets: dict[int, int] | None = None
         self._copies = [
             (int(m.group(1)), x)
             for x in problem.variables()
@@ -84,6 +83,8 @@ class Reducer:
         ]
 
     def _offsets_of(self, inverse_data) -> dict[int, int] | None:
+        """Each variable's first column in the solver's data (the matrix-stuffing step of
+        cvxpy's chain: the one whose map holds the original footholds ``f``)."""
         for d in inverse_data:
             offs = getattr(d, "var_offsets", None)
             if offs and hasattr(d, "minimize") and self.f.id in offs:
@@ -117,10 +118,10 @@ class Reducer:
             o = offs[x.id]
             fixed[o : o + x.size] = True
             xf[o : o + x.size] = np.asarray(p.value, dtype=float).flatten(order="F")
-        seg_val = None
+        seg_val = None  # the yaw-segment selectors the cycles use (M, S)
         if self.seg is not None:
-            sp_ = next((p for x, p in self.fixed if x is self.seg), None)
-            seg_val = None if sp_ is None else np.asarray(sp_.value, dtype=float)
+            seg_fix = next((p for x, p in self.fixed if x is self.seg), None)
+            seg_val = None if seg_fix is None else np.asarray(seg_fix.value, dtype=float)
         if seg_val is not None:
             for m, x in self._copies:  # x: (K, 2), column-major offsets
                 if x.id not in offs or m >= seg_val.shape[0]:
