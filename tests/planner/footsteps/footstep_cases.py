@@ -84,12 +84,10 @@ def regions_scenario(robot: str, regions: list[dict], goal=(0.0, 0.0), yaw=0.0, 
     return flat_scenario(robot, goal=goal, yaw=yaw, steps=steps, regions=regions, **extra)
 
 
-def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
-    """The MIQP of ``sc``'s whole horizon as one chunk, the way plan_footsteps builds its
-    first exact chunk (start and goal stances projected on the regions, the regions inset by
-    the edge margin, the builder's compiled problem with its Parameters set), solved by the
-    scenario's solver (SCIP's default separation, no polish: the families' own optimum).
-    Fails the test unless the solver proves an optimum."""
+def first_structure(sc: Scenario, params: FootstepParams | None = None) -> Structure:
+    """The structure of ``sc``'s whole horizon as one chunk, the way plan_footsteps builds its
+    first chunk: start and goal stances projected on the regions, the regions inset by the
+    edge margin."""
     params = params or FootstepParams()
     robot = robots.load(sc.robot)
     regions = sc.region_objects()
@@ -97,8 +95,17 @@ def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
     goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
     margin = params.edge_margin if params.edge_margin is not None else edge_margin(robot)
     inset = [r.inset(margin) for r in regions]
-    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw,
-                         sc.max_footsteps, params)  # fmt: skip
+    return build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw,
+                           sc.max_footsteps, params)  # fmt: skip
+
+
+def solve_chunk(sc: Scenario, params: FootstepParams | None = None) -> Chunk:
+    """The MIQP of ``sc``'s whole horizon as one chunk, the way plan_footsteps builds its
+    first exact chunk (start and goal stances projected on the regions, the regions inset by
+    the edge margin, the builder's compiled problem with its Parameters set), solved by the
+    scenario's solver (SCIP's default separation, no polish: the families' own optimum).
+    Fails the test unless the solver proves an optimum."""
+    st = first_structure(sc, params)
     c = compiled(st, sc.costs)
     set_parameters(c, st, sc.costs)
     # SCIP's default separation: the tests read the MIQP's own point (scip.precise_params)

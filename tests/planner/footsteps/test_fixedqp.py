@@ -6,26 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import robots
-from planner.footsteps import FootstepParams
 from planner.footsteps.builder import compiled_polish
 from planner.footsteps.first import _names, _solve_fixed, choose
-from planner.footsteps.plan import edge_margin
-from planner.footsteps.structure import build_structure, project_stance
-from tests.planner.footsteps.footstep_cases import builtin
+from tests.planner.footsteps.footstep_cases import builtin, first_structure
 
 
 def _chunk(name: str, steps: int = 8):
     """The first chunk of built-in ``name``: its structure, its polish problem, and the first
     answer's integer choice at 0.8 of the stride the reach allows."""
     sc = builtin(name, steps=steps)
-    robot = robots.load(sc.robot)
-    regions = sc.region_objects()
-    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
-    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
-    inset = [r.inset(edge_margin(robot)) for r in regions]
-    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw, steps,
-                         FootstepParams())  # fmt: skip
+    st = first_structure(sc)
     pp = compiled_polish(st, sc.costs)
     vals = choose(st, 0.8 * st.max_stride, sc.costs.roughness_threshold)
     return st, pp, vals, sc

@@ -6,27 +6,18 @@ import numpy as np
 import pytest
 
 import robots
-from planner.footsteps import FootstepParams
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import first_answer
-from planner.footsteps.plan import edge_margin
 from planner.footsteps.scip import SOLVER, precise_params, search_params
 from planner.footsteps.solver import solve_miqp
-from planner.footsteps.structure import build_structure, project_stance
 from planner.scenario import SolverSettings
-from tests.planner.footsteps.footstep_cases import builtin
+from tests.planner.footsteps.footstep_cases import builtin, first_structure
 
 
 def _chunk(name: str, steps: int):
     """The first chunk of built-in ``name`` as plan_footsteps builds it, with its first answer."""
     sc = builtin(name, steps=steps)
-    robot = robots.load(sc.robot)
-    regions = sc.region_objects()
-    start, sr = project_stance(robot, regions, sc.start.xy, sc.start.yaw, "start")
-    goal, gr = project_stance(robot, regions, sc.goal.xy, sc.goal.yaw, "goal")
-    inset = [r.inset(edge_margin(robot)) for r in regions]
-    st = build_structure(robot, inset, start, sr, sc.start.yaw, goal, gr, sc.goal.yaw, steps,
-                         FootstepParams())  # fmt: skip
+    st = first_structure(sc)
     pp = compiled_polish(st, sc.costs)
     fa = first_answer(st, pp, sc.costs.roughness_threshold)
     assert fa is not None
