@@ -47,15 +47,7 @@ from planner.plan import Plan, Swing
 from planner.swing import planned_swing_point, swing_point
 from planner.swing_clearance import LegShapes, Prism, leg_shapes, prisms_of, segment_distance
 from robots.frames import rot_z
-from robots.ik import (
-    IK_DAMPING,
-    IK_ITERATIONS,
-    IK_RESEED,
-    IK_RESEED_ITERATIONS,
-    IK_STEP,
-    IK_TOL,
-    LegIK,
-)
+from robots.ik import IK_ITERATIONS, IK_RESEED, IK_RESEED_ITERATIONS, IK_TOL, LegIK, ik_step
 from robots.model import RobotModel
 
 MARGIN = 0.01  # [m] clearance every sample of a moving foot keeps, foot and shank
@@ -91,8 +83,8 @@ class SwingResult:
 
 
 class _OneLeg:
-    """:class:`robots.ik.LegIK`'s damped least squares for one leg alone (the same model,
-    limits, knee branch, step clip and reseed; the legs are independent chains), ten times
+    """:class:`robots.ik.LegIK`'s iteration for one leg alone (the same model, limits, knee
+    branch, step (:func:`robots.ik.ik_step`) and reseed; the legs are independent chains), ten times
     cheaper than solving every leg per sample."""
 
     def __init__(self, ik: LegIK, l: int) -> None:
@@ -113,9 +105,8 @@ class _OneLeg:
             err = float(np.sqrt(e @ e))
             if err < IK_TOL or it == iterations:
                 return err
-            Jl = J[:3, self.vi]
-            dq = Jl.T @ np.linalg.solve(Jl @ Jl.T + IK_DAMPING**2 * np.eye(3), e)
-            dq = np.minimum(np.maximum(dq, -IK_STEP), IK_STEP)
+            dq = ik_step(J[None, :3, self.vi], e[None], q[self.qi][None], self.lower[None],
+                         self.upper[None])[0]  # fmt: skip
             q[self.qi] = np.minimum(np.maximum(q[self.qi] + dq, self.lower), self.upper)
         raise AssertionError("unreachable")
 

@@ -1,13 +1,15 @@
 """Per-leg inverse kinematics of a robot's foot frames: the one leg IK of legstudio.
 
 The MuJoCo check (:mod:`sim.controller`) solves its reference with it, so its behaviour decides
-verdicts; the studio poses its drawn robot with the same class. Damped least squares per leg
-on the foot-frame position (pinocchio, the robot's own URDF with a free-flyer root kept at
-identity, so the targets are in the trunk frame ``B``), warm-started from the previous call,
-steps clipped to :data:`IK_STEP` and joints to their limits, each knee kept on its nominal side
-(:data:`KNEE_MARGIN`), a leg left more than :data:`IK_RESEED` off solved again from the nominal
-stance. A foot out of reach ends at the closest point the iteration finds; :meth:`LegIK.solve`
-returns the worst residual so callers can report it.
+verdicts; the studio poses its drawn robot with the same class. Levenberg-Marquardt per leg
+(:func:`ik_step`: damped least squares whose damping grows with the error) on the foot-frame
+position (pinocchio, the robot's own URDF with a free-flyer root kept at identity, so the
+targets are in the trunk frame ``B``), warm-started from the previous call, steps scaled to
+at most :data:`IK_STEP` per joint and joints clipped to their limits, each knee kept on its
+nominal side (:data:`KNEE_MARGIN`), a leg left more than :data:`IK_RESEED` off solved again
+from the nominal stance. A foot out of reach converges to the nearest point the leg reaches
+(within 0.1 mm of a bounded optimiser's, tests/robots/test_ik.py); :meth:`LegIK.solve` returns
+the worst residual so callers can report it.
 
 Units: m, rad.
 """
@@ -23,12 +25,59 @@ from robots.derive import load_pinocchio
 from robots.model import RobotModel
 
 IK_ITERATIONS = 4  # damped least-squares steps per call (warm-started)
-IK_DAMPING = 1e-3  # lambda of the damped least squares [m]
+IK_DAMPING = 1e-3  # lambda of the damped least squares [m] (plus the error: ik_step)
 IK_TOL = 1e-5  # [m] foot error at which the iteration stops
 IK_STEP = 0.2  # [rad] largest joint change per damped least-squares step
 IK_RESEED = 1e-3  # [m] leg error beyond which IK restarts from the nominal stance
 IK_RESEED_ITERATIONS = 60
 KNEE_MARGIN = 0.05  # [rad] the knee keeps this far from straight, on its nominal side
+
+
+_EYE3 = np.eye(3)
+
+
+def ik_step(
+    J: np.ndarray,
+    E: np.ndarray,
+    q: np.ndarray | None = None,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+) -> np.ndarray:
+    """One Levenberg-Marquardt step per leg: ``dq = Jᵀ (J Jᵀ + (λ² + |e|²) I)⁻¹ e`` for
+    Jacobians ``J`` (L, 3, n) and foot errors ``E`` (L, 3) [m], each leg's step scaled down
+    (direction kept) so no joint moves more than :data:`IK_STEP`; (L, n) [rad]. Given the
+    joints ``q`` and their limits (each (L, n)), a joint at a limit that the step would push
+    beyond it is left out of the step (its Jacobian column removed, the step solved again),
+    so the others do the work instead of losing it to the clip.
+
+    The error-dependent damping (Sugihara, "Solvability-unconcerned inverse kinematics by the
+    Levenberg-Marquardt method", IEEE T-RO 2011) and the active limits make a target out of
+    reach converge to the nearest point the leg reaches: with the constant damping alone, and
+    each joint's step clipped on its own, a LittleDog foot 5 mm beyond its reach stalled
+    15.9 mm off (measured 2026-12-24; the nearest reachable point is 5.0 mm off), and the
+    check's reference put the foot there. Near a solution ``|e|² → 0`` and the step is the
+    damped least-squares one.
+    """
+    L, _, n = J.shape
+    lam = (IK_DAMPING**2 + (E * E).sum(axis=1))[:, None, None] * _EYE3
+    Jf, free = J, None
+    while True:
+        Jt = np.swapaxes(Jf, 1, 2)
+        dq = (Jt @ np.linalg.solve(Jf @ Jt + lam, E[:, :, None]))[:, :, 0]
+        if q is None or lower is None or upper is None:
+            break
+        out = ((q <= lower + 1e-9) & (dq < 0)) | ((q >= upper - 1e-9) & (dq > 0))
+        if free is not None:
+            out &= free > 0
+        if not out.any():  # the common case: no joint pushed beyond a limit
+            break
+        free = np.ones((L, n)) if free is None else free
+        free[out] = 0.0
+        Jf = J * free[:, None, :]
+    big = np.abs(dq).max()
+    if big > IK_STEP:
+        dq = dq * np.minimum(1.0, IK_STEP / np.maximum(np.abs(dq).max(axis=1), 1e-300))[:, None]
+    return dq
 
 
 class LegIK:
@@ -84,9 +133,11 @@ class LegIK:
                     self.lower[i] = max(self.lower[i], KNEE_MARGIN)
 
     def _iterate(self, q: np.ndarray, feet_B: np.ndarray, iterations: int) -> np.ndarray:
-        """Damped least-squares steps on ``q`` in place; returns each leg's foot error [m]."""
+        """Levenberg-Marquardt steps (:func:`ik_step`) on ``q`` in place; returns each leg's
+        foot error [m]."""
         m, d = self.model, self.data
-        damp = IK_DAMPING**2 * np.eye(3)
+        L = len(self.frames)
+        lo, hi = self.lower.reshape(L, -1), self.upper.reshape(L, -1)
         for it in range(iterations + 1):
             pin.forwardKinematics(m, d, q)
             pin.updateFramePlacements(m, d)
@@ -99,12 +150,10 @@ class LegIK:
                 pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)[:3, v]
                 for f, v in zip(self.frames, self.v_idx)
             ])  # fmt: skip
-            Jt = J.transpose(0, 2, 1)
-            y = np.linalg.solve(J @ Jt + damp, E[:, :, None])
+            qa = q[self.all_q]
+            dq = ik_step(J, E, qa.reshape(L, -1), lo, hi)
             # np.minimum/np.maximum: np.clip costs ~6 us a call on these small arrays
-            dq = np.minimum(np.maximum((Jt @ y)[:, :, 0], -IK_STEP), IK_STEP)
-            q[self.all_q] = np.minimum(np.maximum(q[self.all_q] + dq.reshape(-1), self.lower),
-                                       self.upper)  # fmt: skip
+            q[self.all_q] = np.minimum(np.maximum(qa + dq.reshape(-1), self.lower), self.upper)
         raise AssertionError("unreachable")
 
     def foot_positions_B(self) -> np.ndarray:
@@ -128,12 +177,12 @@ class LegIK:
     ) -> tuple[np.ndarray, float]:
         """Joint positions putting each foot-frame origin at ``feet_B`` (trunk frame) [rad].
 
-        Damped least squares ``dq = J^T (J J^T + lambda^2 I)^-1 e`` per leg (the legs'
-        3 x n blocks solved as one batch), warm-started from the previous call, steps clipped
-        to :data:`IK_STEP` and joints to their limits. A leg left more than :data:`IK_RESEED` m off
-        (a target out of reach pulls the warm start onto a joint limit or the wrong knee
-        branch) is solved again from the nominal stance and keeps the better answer.
-        Returns the joints (``joint_names`` order) and the largest remaining foot error [m].
+        Levenberg-Marquardt steps (:func:`ik_step`) per leg (the legs' 3 x n blocks solved as
+        one batch), warm-started from the previous call, joints clipped to their limits. A leg
+        left more than :data:`IK_RESEED` m off (a target out of reach pulls the warm start onto
+        a joint limit or the wrong knee branch) is solved again from the nominal stance and
+        keeps the better answer. Returns the joints (``joint_names`` order) and the largest
+        remaining foot error [m].
         """
         q = self.q
         err = self._iterate(q, feet_B, iterations)
