@@ -88,7 +88,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from sim.document import CheckSettings
 
     settings = CheckSettings(stance_control=args.stance, push_kind=args.push_kind,
-                             early_touch=args.early_touch)  # fmt: skip
+                             early_touch=args.early_touch,
+                             trunk_attitude=args.trunk_attitude)  # fmt: skip
     result = check_plan(plan_doc, settings, motion=args.motion, surface=surface,
                         surface_note=note)  # fmt: skip
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
@@ -307,6 +308,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="drive",
         help="a swinging foot that touches the ground early: drive it on along its swing "
         "(default), or hold it where it touches (docs/check.md, 'Early touch-downs')",
+    )
+    sc.add_argument(
+        "--trunk-attitude",
+        choices=("full", "momentum", "terrain", "level"),
+        default="full",
+        help="the trunk's attitude reference: against the swing legs' momentum and onto the "
+        "plane of the feet (full, default), one of them, or level as planned",
     )
     sc.set_defaults(func=_cmd_check)
 

@@ -220,7 +220,10 @@ def _prepare(plan: Plan, robot: RobotModel, settings: CheckSettings, motion: str
     n_steps = int(round((ref.t_end + settings.hold_s - t_begin) / dt))
     ctrl_every = max(1, int(round(1.0 / (settings.control_hz * dt))))
     t_ticks = t_begin + np.arange(n_steps // ctrl_every + 1) * ctrl_every * dt
-    table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks)
+    att = settings.trunk_attitude
+    table = control_table(ref, LegIK(robot, scene.names.joints), t_ticks,
+                          attitude=att in ("full", "momentum"),
+                          terrain=att in ("full", "terrain"))  # fmt: skip
     return _Prepared(robot, gains, scene, ref, table)
 
 

@@ -131,3 +131,19 @@ def test_the_hold_acts_in_the_touch_down_half_of_a_swing_only():
     down, up = _swing_state("down"), _swing_state("up")
     assert down.blend >= EARLY_TOUCH_BLEND > up.blend
     assert down.raise_m() > 0.004
+
+
+def test_the_trunk_attitude_reference_is_the_settings_choice():
+    from sim.check import _prepare
+
+    robot = robots.load("littledog")
+    plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.04, cycles=1, gait="trot")
+    tilts = {}
+    for att in ("level", "momentum", "full"):
+        s = CheckSettings(trunk_attitude=att).resolved(robot.nominal_height)
+        tilts[att] = np.abs(_prepare(plan, robot, s, "cwc").table.tilt).max()
+    assert tilts["level"] == 0.0  # the planned trunk: level at the cycle yaw
+    assert tilts["momentum"] > 1e-3  # turned against the swinging legs
+    assert tilts["full"] > 1e-3
+    with pytest.raises(ValueError, match="trunk_attitude"):
+        CheckSettings(trunk_attitude="tilted")  # type: ignore[arg-type]
