@@ -212,13 +212,18 @@ def _cdd_facets(Y: np.ndarray, row_order=None) -> np.ndarray:
     return -arr[:, 1:]
 
 
-def _qhull_facets(Y: np.ndarray) -> np.ndarray:
-    """Fallback: facets through the origin of conv({0} ∪ generators) (Qhull, no joggle);
-    Qhull triangulates non-simplicial facets, so equal normals are merged."""
-    from scipy.spatial import ConvexHull
+def _qhull_facets(Y: np.ndarray, wide: bool = False) -> np.ndarray:
+    """Facets through the origin of conv({0} ∪ generators) (Qhull, no joggle); Qhull
+    triangulates non-simplicial facets, so equal normals are merged. ``wide``: allow Qhull's
+    wide merges (option ``Q12``), which a nearly degenerate stance needs (below)."""
+    from scipy.spatial import ConvexHull, QhullError
 
     pts = np.vstack([np.zeros(Y.shape[0]), Y.T])
-    eq = ConvexHull(pts).equations  # n·y + off <= 0 inside
+    try:
+        hull = ConvexHull(pts, qhull_options="Qx Q12") if wide else ConvexHull(pts)
+    except QhullError as e:
+        raise RuntimeError(str(e).splitlines()[0]) from None
+    eq = hull.equations  # n·y + off <= 0 inside
     C = eq[np.abs(eq[:, -1]) < 1e-9, :-1]
     C = C / np.linalg.norm(C, axis=1, keepdims=True)
     same = np.triu(C @ C.T > 1.0 - 1e-10, k=1)  # unit normals closer than ~1e-5 rad
@@ -236,13 +241,25 @@ def _span_facets(Y: np.ndarray, method: str = "qhull") -> np.ndarray:
     finds and an LP confirms), sometimes an empty one, sometimes "numerical inconsistency".
     ``method="cdd"`` keeps the double description for comparison (tests, bench). Every
     answer is verified: every generator satisfies every facet, at least dim facets.
+
+    Last resort, Qhull with wide merges allowed: a four-foot LittleDog stance on one flat stone
+    of a zigzag (issue 14's study, f0-zigzag-0015) stopped Qhull with a "wide merge" topology
+    error and left cdd with 3 facets that 13 % of the generators violate, so stage 2 crashed.
+    With ``Q12`` Qhull gives 25 facets, each supported by generators of rank 5, and the
+    cone they bound is the generators' (tests/planner/test_cwc.py).
     """
     Y = Y / np.linalg.norm(Y, axis=0, keepdims=True)
     dim = Y.shape[0]
-    methods = ["qhull", None] if method == "qhull" else [None, cdd.RowOrderType.MIN_INDEX]
+    if method == "qhull":
+        methods = ["qhull", None, "qhull-wide"]
+    else:
+        methods = [None, cdd.RowOrderType.MIN_INDEX]
     for m in methods:
         try:
-            C = _qhull_facets(Y) if m == "qhull" else _cdd_facets(Y, m)
+            if m in ("qhull", "qhull-wide"):
+                C = _qhull_facets(Y, wide=m == "qhull-wide")
+            else:
+                C = _cdd_facets(Y, m)
         except (RuntimeError, ValueError):
             continue
         C = C[np.linalg.norm(C, axis=1) > 1e-12]

@@ -201,3 +201,31 @@ def test_bad_cone_inputs_are_refused():
         cwc.friction_cone_edges([0, 0, 1], 0.0, 4)
     with pytest.raises(ValueError, match="at least one contact"):
         cwc.compute_cwc(np.zeros((0, 3)), np.zeros((0, 3)), [], 4)
+
+
+def test_a_nearly_degenerate_stance_from_a_study_gets_its_exact_facets():
+    """Three feet 0.14 mm off a line on one flat stone and a fourth behind (issue 14's zigzag
+    study, f0-zigzag-0015, LittleDog): Qhull stopped with a "wide merge" topology error, cdd
+    returned 3 facets that generators violate, and stage 2 crashed. The facets found now
+    (Qhull with wide merges, planner.cwc._span_facets) bound exactly the generated cone."""
+    P = np.array([[0.4469455923883821, 0.1929436848105476, 0.004643508983],
+                  [0.44680205763295544, 0.058874867923754896, 0.004643508983],
+                  [0.21950640431454468, 0.008003061813612523, 0.0],
+                  [0.4468020417495627, -0.04008420709672888, 0.004643508983]])  # fmt: skip
+    N = np.tile([0.0, 0.0, 1.0], (4, 1))
+    cwc._local_cone.cache_clear()
+    C = cwc.compute_cwc(P, N, [1.0] * 4, 4)
+    W = C.generators
+    scale = np.linalg.norm(W, axis=0).max()
+    An = C.A / np.linalg.norm(C.A, axis=1, keepdims=True)
+    assert C.rank == 6 and np.max(An @ W) <= 1e-7 * scale
+    for a in An:
+        tight = np.abs(a @ W) <= 1e-7 * scale
+        assert np.linalg.matrix_rank(W[:, tight], tol=1e-7 * scale) == 5
+    # complete: the facets' cone has no point the generators do not make
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        r = linprog(-rng.normal(size=6), A_ub=An, b_ub=np.zeros(len(An)),
+                    bounds=[(-1, 1)] * 6, method="highs")  # fmt: skip
+        assert r.status == 0
+        assert in_cone_lp(W, r.x) <= 1e-7 * max(np.linalg.norm(r.x), 1e-12)
