@@ -312,9 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument(
         "--trunk-attitude",
         choices=("full", "momentum", "terrain", "level"),
-        default="full",
-        help="the trunk's attitude reference: against the swing legs' momentum and onto the "
-        "plane of the feet (full, default), one of them, or level as planned",
+        default="level",
+        help="the trunk's attitude reference: level as planned (default), or turned against "
+        "the swing legs' momentum and onto the plane of the feet (full), or one of them",
     )
     sc.set_defaults(func=_cmd_check)
 

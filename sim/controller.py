@@ -34,9 +34,11 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   from that correction to where the foot actually landed (time constant
   :data:`LANDING_BLEND_S`), so a landing error does not become a lasting trunk error. Joint
   offsets ``J^+ dx``.
-* trunk attitude -- level at the planned yaw, tilted onto the plane of the feet
-  (:func:`terrain_attitude`) and turned against the swing legs' angular momentum
-  (:func:`trunk_attitude`).
+* trunk attitude -- level at the planned yaw, as the plan has it (``CheckSettings.
+  trunk_attitude = "level"``, the default since 2026-12-24); ``"full"`` tilts it onto the
+  plane of the feet (:func:`terrain_attitude`) and turns it against the swing legs' angular
+  momentum (:func:`trunk_attitude`), which helped while the leg IK stalled short of targets
+  out of reach and now costs LittleDog's walks (docs/check.md, "Trunk attitude").
 * early touch-down (``CheckSettings.early_touch = "hold"``; the default ``"drive"`` does
   nothing) -- a swinging foot that touches the terrain in the second half of its swing
   (:data:`EARLY_TOUCH_BLEND`) is not driven on into it: where the leg's joint target
@@ -180,14 +182,14 @@ def control_table(
     t_ticks: np.ndarray,
     ik_rate: float = IK_RATE,
     rolling: bool = True,
-    attitude: bool = True,
-    terrain: bool = True,
+    attitude: bool = False,
+    terrain: bool = False,
 ) -> ControlTable:
     """Sample the reference at ``t_ticks``; IK at ``ik_rate`` Hz over the plan, interpolated.
 
     ``rolling``: stance feet roll on their spheres (module docstring). ``attitude``: the
-    trunk turns against the legs' angular momentum (:func:`trunk_attitude`; on by default,
-    docs/check.md, "Measured choices"). ``terrain``: the trunk follows the plane of the feet
+    trunk turns against the legs' angular momentum (:func:`trunk_attitude`; off by default,
+    docs/check.md, "Trunk attitude"). ``terrain``: the trunk follows the plane of the feet
     (:func:`terrain_attitude`).
     """
     L = len(ref.legs)

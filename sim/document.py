@@ -63,11 +63,12 @@ class CheckSettings(BaseModel):
             ground (:meth:`sim.controller.TrackingController._early_touch`). Measured in
             docs/check.md, "Early touch-downs": LittleDog passes more often with "hold", go2's
             ZMP walks far less often, so the default stays the one the studies used.
-        trunk_attitude: the trunk's attitude reference: ``"full"`` (default) turned against
-            the swing legs' angular momentum (:func:`sim.controller.trunk_attitude`) and
-            tilted onto the plane of the feet (:func:`sim.controller.terrain_attitude`);
-            ``"momentum"`` or ``"terrain"`` one of them; ``"level"`` the planned trunk (level,
-            at the cycle yaw). Measured in docs/check.md, "Trunk attitude".
+        trunk_attitude: the trunk's attitude reference: ``"level"`` (default) the planned
+            trunk, level at the cycle yaw; ``"full"`` turned against the swing legs' angular
+            momentum (:func:`sim.controller.trunk_attitude`) and tilted onto the plane of the
+            feet (:func:`sim.controller.terrain_attitude`), the default before 2026-12-24;
+            ``"momentum"`` or ``"terrain"`` one of them. Measured in docs/check.md, "Trunk
+            attitude".
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -87,7 +88,7 @@ class CheckSettings(BaseModel):
     push_kind: Literal["start", "walk"] = "start"
     stance_control: Literal["qp", "jt"] = "jt"
     early_touch: Literal["hold", "drive"] = "drive"
-    trunk_attitude: Literal["full", "momentum", "terrain", "level"] = "full"
+    trunk_attitude: Literal["full", "momentum", "terrain", "level"] = "level"
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""

@@ -49,7 +49,10 @@ def test_check_runs_on_the_source_surface_and_walks(stairs):
     assert not Path(p.scenario.terrain.file).is_absolute()
     assert (plan_path.parent / p.scenario.terrain.file).resolve() == path("stairs_landing")
     out = root / "plans" / "stairs.check.json"
-    assert main(["check", str(plan_path), "-o", str(out)]) == 0
+    # this walk stands with the trunk tilted onto the plane of its feet ("full"; "terrain"
+    # passes too) and falls with the default level trunk (docs/check.md, "Trunk attitude and
+    # the leg IK": no setting wins everywhere); this test is about the surface, so it says so
+    assert main(["check", str(plan_path), "-o", str(out), "--trunk-attitude", "full"]) == 0
     r = json.loads(out.read_text())
     assert r["surface"].startswith("heightmap ") and r["surface"].endswith("stairs_landing.npy")
     assert r["reached_goal"] and not r["fell"], r["reason"]
