@@ -10,6 +10,7 @@ import argparse
 import math
 import os
 import sys
+import typing
 from pathlib import Path
 
 from planner.errors import LegstudioError, ScenarioError
@@ -272,10 +273,16 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument(
         "--motion", choices=("cwc", "zmp"), default="cwc", help="stage 2 or the ZMP baseline"
     )
+    from sim.document import CheckSettings
+
+    def setting(name: str) -> dict:
+        """``choices`` and ``default`` of a :class:`CheckSettings` field (one source)."""
+        field = CheckSettings.model_fields[name]
+        return {"choices": typing.get_args(field.annotation), "default": field.default}
+
     sc.add_argument(
         "--stance",
-        choices=("jt", "qp"),
-        default="jt",
+        **setting("stance_control"),
         help="stance law: jt the planned forces with a least-squares correction, qp the stance "
         "force QP (friction cones, torque limits; docs/check.md)",
     )
@@ -297,22 +304,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sc.add_argument(
         "--push-kind",
-        choices=("start", "walk"),
-        default="start",
+        **setting("push_kind"),
         help="start: a pushed start's trunk velocity before the settle; walk: a 0.1 s shove "
         "on the trunk mid-walk giving the robot that speed (docs/check.md)",
     )
     sc.add_argument(
         "--early-touch",
-        choices=("drive", "hold"),
-        default="drive",
+        **setting("early_touch"),
         help="a swinging foot that touches the ground early: drive it on along its swing "
         "(default), or hold it where it touches (docs/check.md, 'Early touch-downs')",
     )
     sc.add_argument(
         "--trunk-attitude",
-        choices=("full", "momentum", "terrain", "level"),
-        default="level",
+        **setting("trunk_attitude"),
         help="the trunk's attitude reference: level as planned (default), or turned against "
         "the swing legs' momentum and onto the plane of the feet (full), or one of them",
     )

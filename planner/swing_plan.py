@@ -105,9 +105,10 @@ class _OneLeg:
             err = float(np.sqrt(e @ e))
             if err < IK_TOL or it == iterations:
                 return err
-            dq = ik_step(J[None, :3, self.vi], e[None], q[self.qi][None], self.lower[None],
+            qa = q[self.qi]
+            dq = ik_step(J[None, :3, self.vi], e[None], qa[None], self.lower[None],
                          self.upper[None])[0]  # fmt: skip
-            q[self.qi] = np.minimum(np.maximum(q[self.qi] + dq, self.lower), self.upper)
+            q[self.qi] = np.minimum(np.maximum(qa + dq, self.lower), self.upper)
         raise AssertionError("unreachable")
 
     def solve(self, target: np.ndarray, iterations: int) -> float:

@@ -74,9 +74,9 @@ def ik_step(
         free = np.ones((L, n)) if free is None else free
         free[out] = 0.0
         Jf = J * free[:, None, :]
-    big = np.abs(dq).max()
-    if big > IK_STEP:
-        dq = dq * np.minimum(1.0, IK_STEP / np.maximum(np.abs(dq).max(axis=1), 1e-300))[:, None]
+    big = np.abs(dq).max(axis=1)  # each leg's largest joint step
+    if big.max() > IK_STEP:
+        dq = dq * np.minimum(1.0, IK_STEP / np.maximum(big, 1e-300))[:, None]
     return dq
 
 

@@ -119,7 +119,7 @@ def test_a_handwritten_walk_motion_is_physical(planned):
 
 
 @pytest.mark.slow
-def test_a_handwritten_walk_stands_in_physics(planned, tmp_path):
+def test_a_handwritten_walk_stands_in_physics(planned):
     from sim.check import check_plan as sim_check
 
     *_, p = planned
