@@ -23,7 +23,7 @@ lint: setup
 	$(BIN)/pyright
 
 test: lint
-	$(BIN)/python -m pytest -n 2 --timeout 900 -q --durations=15
+	$(BIN)/python -m pytest -n 2 --dist worksteal --timeout 900 -q --durations=15
 
 # the committed fingerprints of every built-in scenario (tests/golden/fingerprints/, issue 17);
 # regenerate after a change of results and explain the diff in the commit

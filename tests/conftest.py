@@ -17,6 +17,16 @@ settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _builtin_plans_folder(tmp_path_factory, worker_id):
+    """The run's folder of shared built-in plans (tests/builtin_plans.py): under xdist the
+    parent of the worker's temporary folder, which the run's workers share."""
+    from tests import builtin_plans
+
+    base = tmp_path_factory.getbasetemp()
+    builtin_plans.FOLDER = (base if worker_id == "master" else base.parent) / "builtin-plans"
+
+
 @pytest.fixture(scope="module")
 def _chromium():
     """Headless Debian Chromium through Playwright (no browser download), one per test module:

@@ -13,6 +13,7 @@ import pytest
 from tests.app.studio_fixtures import FakeRunner
 from tests.browser.test_studio_browser import (
     CHROMIUM,
+    HEAVY_SCENE_DPR,
     NODES,
     WAIT_MS,
     click_button,
@@ -56,7 +57,7 @@ def test_an_uploaded_heightmap_shows_its_surface_and_regions(browser, studio):
     from terrains import data
 
     ex = data.EXAMPLES["stones_course"]
-    page = open_page(browser, studio)
+    page = open_page(browser, studio, dpr=HEAVY_SCENE_DPR)  # a 171 x 91 cell surface mesh
     page.set_viewport_size({"width": 1400, "height": 1000})  # the terrain folder in the shot
     origin = "{},{}".format(*ex["origin"])
     text_input(page, "Origin X,Y [m]").fill(origin)
@@ -98,7 +99,7 @@ def test_an_uploaded_heightmap_shows_its_surface_and_regions(browser, studio):
     click_button(page, "Grow region (click)")
     wait_until(lambda: studio.growing, "grow mode did not start")
     # the grey surface shows where the stone's region was (shot() waits for the camera)
-    shot(page, "16_terrain_file_grow.png")
+    shot(page, "16_terrain_file_grow.png", dpr=HEAVY_SCENE_DPR)
     (client,) = [v.client for v in studio.views.values()]
     fx, fy = screen_of(client.camera, stone)
     box = page.locator("canvas").first.bounding_box()

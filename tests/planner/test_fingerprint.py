@@ -15,12 +15,13 @@ from planner.scenario import Scenario
 from terrains import scenarios
 from tests.planner.fingerprints import assert_matches_golden, golden_path
 
-#: built-ins planned (and compared) by tests/sim/test_sim_scenarios.py; not
-#: stepping_stones-littledog and rough-littledog: their physics tests are strict xfails (known
-#: defects), which would hide a fingerprint mismatch, so they are compared here
+#: built-ins planned (and compared, before any physics, so no xfail of a walk can hide a
+#: mismatch) by tests/sim/test_sim_scenarios.py, through the run's shared plans
+#: (tests/builtin_plans.py)
 PLANNED_BY_SIM = {
-    "flat-littledog", "flat-go2", "flat-hexapod",
-    "tilted_blocks-littledog", "tilted_blocks-go2", "stepping_stones-go2",
+    "flat-littledog", "flat-go2", "flat-hexapod", "rough-littledog",
+    "stepping_stones-littledog", "tilted_blocks-littledog", "tilted_blocks-go2",
+    "stepping_stones-go2",
 }  # fmt: skip
 
 

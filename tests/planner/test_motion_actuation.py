@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -22,13 +21,10 @@ from planner.motion import actuation, kinematics, solve_motion
 from planner.motion.params import MotionParams
 from planner.motion.schedule import build_schedule
 from planner.plan import Plan
-from planner.scenario import Scenario
 from planner.swing import swing_blend
 from planner.templates import case
 from robots.derive import load_pinocchio
 from sim.reference import MotionReference
-
-SCENARIOS = Path(__file__).resolve().parents[2] / "terrains" / "scenarios"
 
 
 def test_straight_leg_lever_arms():
@@ -179,16 +175,11 @@ def test_too_weak_joints_are_infeasible_naming_the_limits():
     assert "effort limits" in res.message and "torque_fraction=0.05" in res.message
 
 
-def _built_in(name: str):
-    from planner.pipeline import plan
-
-    sc = Scenario.model_validate_json((SCENARIOS / f"{name}.json").read_text())
-    return plan(sc)
-
-
 @pytest.fixture(scope="module", params=["flat-littledog", "stepping_stones-littledog"])
 def built_in(request):
-    p = _built_in(request.param)
+    from tests.builtin_plans import builtin_plan
+
+    p = builtin_plan(request.param)
     assert p.status in ("optimal", "feasible") and p.motion is not None, p.message
     return p
 

@@ -7,18 +7,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import terrains.scenarios as S
-from planner.pipeline import plan
-from planner.scenario import Scenario
+from tests.builtin_plans import builtin_plan
 
 G = np.array([0.0, 0.0, -9.81])
 
 
 @pytest.fixture(scope="module")
 def flat_plan():
-    sc = Scenario.model_validate(S.load("flat-littledog"))
-    sc = sc.model_copy(update={"solver": sc.solver.model_copy(update={"time_limit_s": 20.0})})
-    p = plan(sc)
+    p = builtin_plan("flat-littledog")
     if p.motion is None:
         pytest.fail(f"no motion: {p.status} {p.message}")
     return p
@@ -52,8 +48,7 @@ def test_flat_stage1_plan_newton_euler_and_contacts(flat_plan):
 
 @pytest.fixture(scope="module")
 def rough_plan():
-    sc = Scenario.model_validate(S.load("rough-littledog"))
-    p = plan(sc)
+    p = builtin_plan("rough-littledog")
     if p.motion is None or p.zmp is None or len(p.footsteps) <= 8:
         pytest.fail(f"stage 1 gave no usable rough plan: {p.status} {p.message}")
     return p

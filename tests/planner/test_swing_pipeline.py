@@ -8,18 +8,17 @@ import numpy as np
 import pytest
 
 import robots
-from planner.pipeline import plan
 from planner.plan import Plan
-from planner.scenario import Scenario
 from planner.swing import planned_swing_point
 from planner.swing_plan import MARGIN
 from sim.reference import MotionReference
 from terrains import scenarios
+from tests.builtin_plans import builtin_plan
 
 
 @pytest.fixture(scope="module")
 def flat_plan() -> Plan:
-    p = plan(Scenario.model_validate(scenarios.load("flat-littledog")))
+    p = builtin_plan("flat-littledog")
     assert p.status in ("optimal", "feasible"), p.message
     return p
 

@@ -19,6 +19,7 @@ from planner.motion.zmp import plan_zmp
 from planner.scenario import Scenario
 from sim.check import check_plan
 from terrains import scenarios
+from tests.builtin_plans import builtin_plan
 from tests.planner.fingerprints import assert_matches_golden
 from tests.sim.handmade import crawl_plan
 
@@ -56,11 +57,9 @@ def _with_margin(r, fraction: float) -> None:
 
 
 def _plan_builtin(name: str):
-    """Stage 1 + stage 2 on a built-in scenario, its footsteps compared with the committed
-    fingerprint first (tests/golden/fingerprints/)."""
-    from planner.pipeline import plan
-
-    p = plan(_scenario(name))
+    """Stage 1 + stage 2 on a built-in scenario (once per test run: tests/builtin_plans.py),
+    its footsteps compared with the committed fingerprint first (tests/golden/fingerprints/)."""
+    p = builtin_plan(name)
     assert p.status in ("optimal", "feasible"), p.message
     assert_matches_golden(p, name)
     return p
