@@ -48,6 +48,9 @@ log = logging.getLogger(__name__)
 FOLLOW_HZ = 10.0
 #: camera reports this soon after the studio moved the camera may predate the move [s]
 AUTO_GRACE_S = 1.0
+#: a reported canvas of the same aspect ratio as the page's layout, to this fraction, is that
+#: layout at another resolution, not a new layout (see ClientView.layout_px)
+SAME_ASPECT = 0.01
 #: μ values shown on the legend's colour scale
 MU_TICKS = (0.2, 0.4, 0.6, 0.8, 1.0, 1.2)
 
@@ -130,6 +133,8 @@ class ClientView:
         )
         self._auto_t = time.monotonic()  # [s] when it was set
         self._reported = False  # the browser has reported its camera and canvas size
+        #: the canvas size [px] the framing uses (:meth:`_note_canvas`)
+        self.layout_px: tuple[float, float] | None = None
         on_camera = getattr(client.camera, "on_update", None)  # (a test's stand-in has none)
         if on_camera is not None:
             on_camera(self._on_camera)
@@ -199,7 +204,7 @@ class ClientView:
     def frame(self, view: str = "oblique") -> None:
         """Point this browser's camera at the walk (``"oblique"``) or straight down (``"top"``)."""
         cam = self.client.camera
-        canvas = _canvas_px(cam)
+        canvas = self._note_canvas(_canvas_px(cam))
         pos, look = geo.camera_view(self.studio.walk_points(), view, canvas_px=canvas)
         self._auto = (view, np.asarray(pos, float), canvas or geo.FRAMING_CANVAS_PX)
         self._auto_t = time.monotonic()
@@ -211,7 +216,7 @@ class ClientView:
         """A camera report: while the camera is where the studio last put it (the user has
         not moved it), a canvas whose width changed (the plots panel docked beside it, a
         window resized) is framed again for its new width."""
-        canvas = _canvas_px(cam)
+        canvas = self._note_canvas(_canvas_px(cam))
         first = not self._reported and canvas is not None
         self._reported = self._reported or canvas is not None
         if self._auto is None:
@@ -228,6 +233,28 @@ class ClientView:
             self._auto = None  # the user's camera from now on (until a preset)
         elif canvas is not None and any(abs(a - b) > 0.05 * b for a, b in zip(canvas, canvas0)):
             self._frame_quietly(view)
+
+    def _note_canvas(self, reported: tuple[float, float] | None) -> tuple[float, float] | None:
+        """The canvas size the framing uses, given the one the browser just reported.
+
+        viser reports the canvas in drawing-buffer pixels, CSS size times the page's
+        device-pixel ratio, and that ratio changes on its own: viser's adaptive resolution
+        lowers it by up to a quarter while frames are slow (software WebGL), and a page may
+        fix it (``?fixedDpr=``). A report with the layout's aspect ratio is the same layout
+        at another resolution and keeps the layout's size, so the walk is not framed again
+        (nor framed otherwise by the next preset) for a change nobody sees; another aspect
+        ratio is a new layout (the plots panel docked, the window resized). Not knowable from
+        the report: the ratio itself (viser does not send it), so a high-density screen's
+        first report reads as a larger canvas, and a layout changed at a lowered resolution
+        as a smaller one."""
+        if reported is None:
+            return self.layout_px
+        old = self.layout_px
+        if old is None or abs(reported[0] / reported[1] - old[0] / old[1]) > SAME_ASPECT * (
+            old[0] / old[1]
+        ):
+            self.layout_px = reported
+        return self.layout_px
 
     def _frame_quietly(self, view: str) -> None:
         try:

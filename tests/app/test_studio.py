@@ -606,6 +606,40 @@ def test_a_browsers_view_hides_layers_for_itself_and_moves_its_own_camera(studio
     assert d[2] / np.linalg.norm(d) > 0.99
 
 
+def test_a_change_of_resolution_alone_does_not_move_the_camera(studio):
+    """viser reports the canvas in drawing-buffer pixels, and its adaptive resolution lowers
+    them by up to a quarter on a slow page: the same layout, so the camera stays framed as
+    it was, and a preset frames for the layout; a docked plots panel (another aspect ratio)
+    is framed again."""
+    from types import SimpleNamespace
+
+    from app.studio.view import ClientView
+
+    studio.show_plan(hand_plan("flat-littledog"))
+    cam = FakeCamera()
+    scene = FakeScene(studio.server.scene)
+    client = SimpleNamespace(gui=studio.server.gui, scene=scene, camera=cam)
+    view = ClientView(studio, client, order=1000.0)
+
+    def report(w: float, h: float) -> np.ndarray:
+        cam.image_width, cam.image_height = w, h
+        view._on_camera(cam)
+        return np.asarray(cam.position, float)
+
+    framed = report(1400.0, 850.0)  # the first report frames the walk
+    assert view.layout_px == (1400.0, 850.0)
+    np.testing.assert_allclose(report(1050.0, 637.5), framed)  # 3/4 resolution: unmoved
+    assert view.layout_px == (1400.0, 850.0)
+    view.frame("oblique")  # a preset at the lowered resolution frames for the layout
+    np.testing.assert_allclose(cam.position, framed)
+    look = np.asarray(cam.look_at, float)
+    docked = report(900.0, 850.0)  # the plots panel docked: a narrower canvas
+    assert view.layout_px == (900.0, 850.0)
+    # framed again, further back from the walk
+    far, near = np.linalg.norm(docked - np.asarray(cam.look_at)), np.linalg.norm(framed - look)
+    assert far > 1.1 * near, (far, near)
+
+
 @pytest.fixture
 def two_views(studio):
     """Two stand-in browsers (ClientView): each scene a server of its own (as a client's
