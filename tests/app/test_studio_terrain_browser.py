@@ -19,6 +19,8 @@ from tests.browser.test_studio_browser import (
     click_button,
     free_port,
     open_page,
+    report_canvas,
+    set_dpr,
     shot,
     wait_nodes,
 )
@@ -57,8 +59,12 @@ def test_an_uploaded_heightmap_shows_its_surface_and_regions(browser, studio):
     from terrains import data
 
     ex = data.EXAMPLES["stones_course"]
-    page = open_page(browser, studio, dpr=HEAVY_SCENE_DPR)  # a 171 x 91 cell surface mesh
+    page = open_page(browser, studio)
     page.set_viewport_size({"width": 1400, "height": 1000})  # the terrain folder in the shot
+    report_canvas(page)
+    wait_until(lambda: [(v.layout_px or (0, 0))[1] for v in studio.views.values()] == [1000.0],
+               "the new canvas size did not reach the studio")  # fmt: skip
+    set_dpr(page, HEAVY_SCENE_DPR)  # the layout framed: a 171 x 91 cell surface mesh ahead
     origin = "{},{}".format(*ex["origin"])
     text_input(page, "Origin X,Y [m]").fill(origin)
     text_input(page, "Min height [m]").fill(str(ex["min_height"]))

@@ -36,12 +36,11 @@ ARGS = [
 WAIT_MS = 90_000  # slow 2-core CI with software WebGL
 SETTLE_S = 3.0  # before a screenshot (not a correctness wait)
 #: a device-pixel ratio for the 3-D canvas of a page that a test drives through a heavy scene
-#: (viser's ``fixedDpr``): software WebGL pays per pixel, and Playwright's actionability checks
-#: wait for frames; the heightmap upload test took 131 s at 1 and 39 s at 0.25 (2026-12-24,
-#: the same load). Not the default: viser reports the canvas size in drawing-buffer pixels and
-#: the studio frames the walk for it, so a page at 0.25 is framed as a small canvas until
-#: :func:`shot` reports it again at full size; clicks at fixed screen fractions would land
-#: elsewhere than at 1.
+#: (viser's ``fixedDpr``, :func:`set_dpr`): software WebGL pays per pixel, and Playwright's
+#: actionability checks wait for frames; the heightmap upload test took 131 s at 1 and 39 s at
+#: 0.25 (2026-12-24, the same load). Set it once the page's layout is final: the studio frames
+#: the walk for the canvas size the page reported first at that layout (viser reports
+#: drawing-buffer pixels; a change of resolution alone is not a new layout, view.py).
 HEAVY_SCENE_DPR = 0.25
 
 pytestmark = [
@@ -71,10 +70,9 @@ def studio():
     server.stop()
 
 
-def open_page(browser, studio, dpr: float = 1.0):
-    """A page of the studio with its scene drawn (``dpr``: the canvas' device-pixel ratio)."""
+def open_page(browser, studio):
     page = browser.new_page(viewport={"width": 1400, "height": 850})
-    page.goto(studio.url if dpr == 1.0 else f"{studio.url}/?fixedDpr={dpr}")
+    page.goto(studio.url)
     n = len(studio.scenario["regions"])
     page.wait_for_function(
         f"() => ({NODES})().filter(k => k.startsWith('/terrain/region_')).length === {n}"
@@ -91,7 +89,15 @@ def wait_nodes(page, *names: str) -> None:
 
 #: the canvas' drawing buffer at ``dpr`` times its CSS size (to a pixel)
 CANVAS_AT = """(dpr) => { const c = window.__viserMutable && window.__viserMutable.canvas;
-  return !!c && Math.abs(c.width - Math.round(c.clientWidth * dpr)) <= 1; }"""
+  return !!c && Math.abs(c.width - Math.round(c.clientWidth * dpr)) <= 1
+    && Math.abs(c.height - Math.round(c.clientHeight * dpr)) <= 1; }"""
+
+
+def report_canvas(page) -> None:
+    """Send the studio this page's camera with its canvas' size once the drawing buffer has
+    the page's size (viser's report on a resize can carry the buffer's old size)."""
+    page.wait_for_function(CANVAS_AT, arg=1.0, timeout=WAIT_MS)
+    page.evaluate("() => window.__viserMutable.sendCamera()")
 
 
 def set_dpr(page, dpr: float) -> None:
@@ -101,15 +107,12 @@ def set_dpr(page, dpr: float) -> None:
 
 
 def shot(page, name: str, dpr: float = 1.0) -> None:
-    """The page's picture in docs/screenshots/. A page at another ``dpr`` (:func:`open_page`)
-    is drawn at full resolution for it and its camera reported again, so the studio frames
-    the walk for the full-size canvas (a change of resolution alone reports nothing)."""
+    """The page's picture in docs/screenshots/, drawn at full resolution (a page driven at
+    another ``dpr``, :func:`set_dpr`, goes back to it after the picture)."""
     SHOTS.mkdir(parents=True, exist_ok=True)
     if dpr != 1.0:
         set_dpr(page, 1.0)
-        page.evaluate("() => window.__viserMutable.sendCamera()")
-    # the state was awaited already; this lets the framing arrive and software WebGL finish
-    # the camera's fade-in
+    # the state was awaited already; this only lets software WebGL finish the camera fade-in
     time.sleep(SETTLE_S)
     page.screenshot(path=str(SHOTS / name))
     if dpr != 1.0:
