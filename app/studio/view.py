@@ -151,6 +151,10 @@ class ClientView:
         self.playhead = Playhead(studio, client, self.layers, client=client)
         self.playhead.drawn.sim_mode = self._shown_mode
         self.playhead.refresh()  # its own robot, at the start or at 0 of the shown plan
+        if on_camera is not None and _canvas_px(client.camera) is not None:
+            # viser connects a client once its first camera report is in, before this view
+            # listens: that report is the page's first, framed for its canvas like later ones
+            self._on_camera(client.camera)
 
     # ----------------------------------------------------------------- simulation
     @property

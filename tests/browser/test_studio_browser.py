@@ -243,7 +243,14 @@ def test_two_clients_agree_and_a_second_plan_is_refused(browser, studio):
     click_button(a, "Plan")
     a.get_by_text("Planning").first.wait_for(timeout=WAIT_MS)
     click_button(b, "Plan")  # while the first runs
-    b.get_by_text("A plan is already running").first.wait_for(timeout=WAIT_MS)
+    # the notice closes itself after 6 s, which a loaded machine can spend before the page
+    # draws it (CI-like load, 2026-12-24): read it from the studio's record of what it sent
+    # (as the drawn-region test does); the page shows it where it still can
+    deadline = time.monotonic() + WAIT_MS / 1000
+    refused = "A plan is already running"
+    while not any(t == refused for t, _ in studio.notices) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert any(t == refused for t, _ in studio.notices), studio.notices
     shot(b, "06_second_plan_refused.png")
     assert len(studio.runner.jobs) == 1
     studio.runner.gate.set()
