@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import os
-import time
 
 import numpy as np
 import pytest
@@ -23,6 +22,7 @@ from tests.browser.test_studio_browser import (
     set_dpr,
     shot,
     wait_nodes,
+    wait_until,
 )
 
 pytestmark = [
@@ -46,13 +46,6 @@ def text_input(page, label: str):
     """viser 1.1.1's text inputs: the label's ``for`` does not name the input; the input
     follows its label."""
     return page.locator(f"xpath=//label[normalize-space()='{label}']/following::input[1]")
-
-
-def wait_until(cond, what: str) -> None:
-    end = time.monotonic() + WAIT_MS / 1000
-    while not cond() and time.monotonic() < end:
-        time.sleep(0.05)
-    assert cond(), what
 
 
 def test_an_uploaded_heightmap_shows_its_surface_and_regions(browser, studio):

@@ -106,6 +106,19 @@ def set_dpr(page, dpr: float) -> None:
     page.wait_for_function(CANVAS_AT, arg=dpr, timeout=WAIT_MS)
 
 
+def wait_until(cond, what: str) -> None:
+    """Wait up to WAIT_MS for ``cond()`` on the studio's side; fail with ``what``."""
+    end = time.monotonic() + WAIT_MS / 1000
+    while not cond() and time.monotonic() < end:
+        time.sleep(0.05)
+    assert cond(), what
+
+
+def wait_notice(studio, title: str) -> None:
+    """Wait until the studio has sent a notice titled ``title`` (its record of them)."""
+    wait_until(lambda: any(t == title for t, _ in studio.notices), str(studio.notices))
+
+
 def shot(page, name: str, dpr: float = 1.0) -> None:
     """The page's picture in docs/screenshots/, drawn at full resolution (a page driven at
     another ``dpr``, :func:`set_dpr`, goes back to it after the picture)."""
@@ -175,10 +188,7 @@ def test_drawn_region_appears_and_is_used_by_the_next_plan(browser, studio):
     wait_nodes(page, f"/terrain/region_{n}")
     # the notice closes itself after 3 s, which a loaded machine can spend on wait_nodes alone:
     # read it from the studio's record of what it sent the browser
-    deadline = time.monotonic() + WAIT_MS / 1000
-    while not any(t == "Region added" for t, _ in studio.notices) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert any(t == "Region added" for t, _ in studio.notices), studio.notices
+    wait_notice(studio, "Region added")
     shot(page, "04_region_drawn.png")
     assert len(studio.scenario["regions"]) == n + 1
     # undo and redo round-trip the drawn region (the buttons say what they would do)
@@ -246,11 +256,7 @@ def test_two_clients_agree_and_a_second_plan_is_refused(browser, studio):
     # the notice closes itself after 6 s, which a loaded machine can spend before the page
     # draws it (CI-like load, 2026-12-24): read it from the studio's record of what it sent
     # (as the drawn-region test does); the page shows it where it still can
-    deadline = time.monotonic() + WAIT_MS / 1000
-    refused = "A plan is already running"
-    while not any(t == refused for t, _ in studio.notices) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert any(t == refused for t, _ in studio.notices), studio.notices
+    wait_notice(studio, "A plan is already running")
     shot(b, "06_second_plan_refused.png")
     assert len(studio.runner.jobs) == 1
     studio.runner.gate.set()
