@@ -12,6 +12,7 @@ All lengths in metres (world frame, z up).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,6 +124,19 @@ class ConvexRegion:
     def contains_xy(self, xy, tol: float = 1e-7) -> bool:
         """Is the horizontal point inside the polygon's projection (within ``tol`` m)?"""
         return bool(np.all(self.A_xy @ np.asarray(xy, dtype=float)[:2] <= self.b_xy + tol))
+
+    @functools.cached_property
+    def edges_xy(self) -> tuple[list[tuple[float, float, float]], list[tuple[float, ...]]]:
+        """The polygon in plain floats, for point queries in loops: the rows
+        ``(a0, a1, b + 1e-7)`` of :attr:`A_xy` x ≤ :attr:`b_xy` (:meth:`contains_xy`'s default
+        tolerance) and each edge ``(x0, y0, dx, dy, dx² + dy²)`` [m, m²]."""
+        rows = [(float(a[0]), float(a[1]), float(b) + 1e-7) for a, b in zip(self.A_xy, self.b_xy)]
+        V = self.vertices[:, :2].tolist()
+        edges = []
+        for (x0, y0), (x1, y1) in zip(V, V[1:] + V[:1]):
+            dx, dy = x1 - x0, y1 - y0
+            edges.append((x0, y0, dx, dy, dx * dx + dy * dy))
+        return rows, edges
 
     def contains(self, p, tol: float = 1e-6) -> bool:
         """Is the 3-D point inside the region and on its plane (within ``tol`` m)?"""

@@ -26,9 +26,10 @@ What. Clarabel gets the same QP over the free columns only:
    hold) re-solves the whole problem through cvxpy, so the reduction can cost time, never
    correctness.
 
-The solution goes back through cvxpy's own inversion chain (``Problem.unpack_results``), so the
-variables, the objective's value and the problem's status read exactly as after
-``Problem.solve``.
+The solution is written into the problem's variables as cvxpy's inversion chain would
+(each variable's column-major slice of the solver's vector; ``Problem.unpack_results`` itself
+where a variable is not a plain column of the data), so the variables read exactly as after
+``Problem.solve``; the problem's own status and value are not updated (nothing reads them).
 """
 
 from __future__ import annotations
@@ -176,11 +177,48 @@ class Reducer:
         x = xf.copy()
         x[free] = sol.x
         obj = 0.5 * float(x @ (P @ x)) + float(q @ x)
+        self.stats.solves += 1
+        if self._assign(x, offs, inv):
+            return ""
         raw = SimpleNamespace(status=sol.solver_status, x=x, z=None, s=None, obj_val=obj,
                               solve_time=sol.solve_s, iterations=sol.iterations)  # fmt: skip
         with warnings.catch_warnings():  # "may be inaccurate" on AlmostSolved: its status
             # says so (conic.py); the whole problem's solve silences it the same way
             warnings.simplefilter("ignore", UserWarning)
             self.problem.unpack_results(raw, chain, inv)
-        self.stats.solves += 1
         return ""
+
+    def _assign(self, x: np.ndarray, offs: dict[int, int], inverse_data) -> bool:
+        """Set every variable of the problem from the solver's vector ``x`` as cvxpy's
+        inversion chain would: a plain variable is the column-major slice at its offset; a
+        ``nonneg`` one (``beta``, ``crowd``) was replaced by cvxpy's attribute reduction with
+        a plain copy, whose slice it reads projected (``Leaf.project``, as
+        ``cvx_attr2constr.recover_value_for_leaf`` does). False, nothing set, where a
+        variable is neither (the caller then unpacks through cvxpy). This skips the chain's
+        evaluation of the whole objective (the polish term included), which nothing reads:
+        7 ms of a 25 ms first-answer QP."""
+        columns = self._column_ids(offs, inverse_data)
+        if columns is None:
+            return False
+        for v, cid, project in columns:
+            o = offs[cid]
+            val = x[o : o + v.size].reshape(v.shape, order="F")
+            v.save_value(v.project(val) if project else val)  # as Problem.unpack does
+        return True
+
+    def _column_ids(self, offs: dict[int, int], inverse_data) -> list | None:
+        """``[(variable, id of its columns in the data, project?)]``, or None (above)."""
+        new_of: dict = {}
+        for d in inverse_data:  # the attribute reduction's (id2new_var, id2old_var, cons)
+            if isinstance(d, tuple) and len(d) == 3 and isinstance(d[0], dict):
+                new_of.update(d[0])
+        out = []
+        for v in self.problem.variables():
+            attrs = {k for k, a in v.attributes.items() if not (a is None or a is False)}
+            if not attrs and v.id in offs:
+                out.append((v, v.id, False))
+            elif attrs <= {"nonneg", "nonpos"} and v.id in new_of and new_of[v.id].id in offs:
+                out.append((v, new_of[v.id].id, True))
+            else:
+                return None
+        return out

@@ -72,17 +72,22 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
     return float(shapely.distance(shapely.Polygon(a), shapely.Polygon(b)))
 
 
-def point_region_distance(p: np.ndarray, reg: ConvexRegion) -> float:
-    if reg.contains_xy(p):
+def point_region_distance(p, reg: ConvexRegion) -> float:
+    """Horizontal distance of the point ``p`` (x, y) from the region's polygon [m] (0 inside,
+    as :meth:`ConvexRegion.contains_xy` says): the nearest of its edges. In plain floats over
+    the region's cached edges (:attr:`ConvexRegion.edges_xy`): pass 1 asks thousands of times
+    (:func:`.first.choose`), and numpy's per-call overhead was 0.5 s of a 1 s first plan."""
+    x, y = float(p[0]), float(p[1])
+    rows, edges = reg.edges_xy
+    if all(a0 * x + a1 * y <= b for a0, a1, b in rows):
         return 0.0
-    V = reg.vertices[:, :2]
-    out = math.inf
-    for i in range(len(V)):
-        q0, q1 = V[i], V[(i + 1) % len(V)]
-        d = q1 - q0
-        t = np.clip(np.dot(p - q0, d) / np.dot(d, d), 0.0, 1.0)
-        out = min(out, float(np.linalg.norm(p - (q0 + t * d))))
-    return out
+    best = math.inf
+    for x0, y0, dx, dy, dd in edges:
+        wx, wy = x - x0, y - y0
+        t = min(max((wx * dx + wy * dy) / dd, 0.0), 1.0)
+        rx, ry = wx - t * dx, wy - t * dy
+        best = min(best, rx * rx + ry * ry)
+    return math.sqrt(best)
 
 
 def neighbour_pairs(robot: RobotModel) -> list[tuple[int, int]]:

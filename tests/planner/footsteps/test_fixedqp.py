@@ -78,3 +78,23 @@ def test_a_box_that_does_not_hold_falls_back_to_the_whole_problem():
     assert pp.reducer.stats.fallbacks == fallbacks + 1
     assert obj == pytest.approx(good[0], rel=1e-6)
     assert np.max(np.abs(np.array(pp.v.f.value) - f)) < 2e-5
+
+
+@pytest.mark.parametrize("name", ["stepping_stones-littledog", "stepping_stones-hexapod"])
+def test_the_solution_is_written_into_every_variable_as_cvxpys_inversion_writes_it(
+    name, monkeypatch
+):
+    """The reducer sets the variables itself (``Reducer._assign``, the nonneg ones projected)
+    instead of cvxpy's ``unpack_results``: the same values, bit for bit, in every variable."""
+    st, pp, vals, _ = _chunk(name)
+    names = _names(pp)
+    variables = sorted(pp.problem.variables(), key=lambda x: x.id)
+    assert any(x.attributes["nonneg"] for x in variables), "no nonneg variable: no known answer"
+    assert _solve_fixed(pp, names, vals) is not None
+    direct = [np.array(x.value, copy=True) for x in variables]
+    monkeypatch.setattr(type(pp.reducer), "_assign", lambda *_: False)  # cvxpy's inversion
+    for x in variables:
+        x.value = None
+    assert _solve_fixed(pp, names, vals) is not None
+    for x, d in zip(variables, direct):
+        assert np.array_equal(np.array(x.value), d), f"{x.name()} differs"
