@@ -9,7 +9,8 @@ stops SCIP (a time limit, a failure) still leaves a walkable plan:
    straight line, ``stride`` [m] per cycle (a fraction of :attr:`Structure.max_stride`, the
    stride the reach allows), stopping at the goal; the yaw of cycle ``m`` is the reference yaw
    (:func:`.structure.yaw_reference`, the yaw the objective pulls to), so its sin/cos segment
-   is fixed.
+   is fixed -- or, where every stride stalls there, turned by :data:`YAW_OFFSET` of a segment
+   either way (a trunk crossing a gap diagonally).
 2. **Regions.** Each step's foothold goes to an allowed region holding its nominal place
    (eq. 3.3: trunk position + R(θ) p_k) among those within one step bound of the leg's
    previous region (ties: the lower height change); where the place is in a gap, the foot
@@ -28,8 +29,9 @@ stops SCIP (a time limit, a failure) still leaves a walkable plan:
 With these fixed, the polish QP of the structure (:mod:`.polish`: every constraint family,
 the objective plus the pull toward the nominal stance, compiled once per walk) gives the
 footholds and yaws. If it is infeasible (the straight line crosses a hole wider than a step,
-or the stride is too long for a region sequence), shorter strides are tried; the first answer
-is then None and the exact MIQP is the only source of the chunk.
+or the stride is too long for a region sequence), shorter strides are tried -- as they are where
+the answer stalls (:data:`STALL_PROGRESS`), the lowest objective kept. With none feasible the
+first answer is None and the exact MIQP is the only source of the chunk.
 """
 
 from __future__ import annotations
@@ -47,6 +49,30 @@ from robots.frames import rot2
 
 #: stride per cycle tried in turn, as fractions of ``Structure.max_stride`` [-]
 STRIDES = (0.8, 0.55, 0.35)
+
+#: an answer that moves under this fraction of its planned way (of more than a few cm)
+#: stalls: :func:`first_answer` then tries the shorter strides too, and pass 1 of the walk
+#: (planner/footsteps/plan.py) solves a chunk whose first answer still stalls by its MIQP.
+#: Measured 2026-12-25 on a hand-made LittleDog field of 9 cm stones with 4 cm gaps: at 0.8
+#: of the stride every foot waited on its stone (the chunk moved 1.9 cm), at 0.35 one foot
+#: per side crossed (12.3 cm, objective 23332 against 28186); the longer stride's answer had
+#: been kept, and 8 of the 10 chunks of pass 1 went to their MIQPs (27 s to the first plan) [-]
+STALL_PROGRESS = 0.5
+
+#: where every stride stalls with the trunk at the reference yaw, the search turns it by this
+#: fraction of a yaw segment (``FootstepParams.yaw_segment``) either way [-]. Measured
+#: 2026-12-25 on tilted_blocks-go2's third chunk (the front feet to cross a 0.212 m gap, go2's
+#: stance discs allow 0.225 m): at the reference yaw every stride stalled (objective 208093,
+#: 20 % of the way); turned 0.1 rad, 184902 and 2.2 times the way, the trunk then yawing to
+#: 0.39 rad as the chunk's MIQP does
+YAW_OFFSET = 0.25
+
+#: the search past a chunk's first feasible answer (shorter strides, the turned trunk) solves
+#: at most this many constraint rows in all, counted in the reduced QPs Clarabel sees (a work
+#: budget that does not depend on the machine's speed, so neither does the plan): ~30 more QPs
+#: for LittleDog (~1200 rows each), two for the hexapod, whose disc stance triples keep ~15000
+#: rows and 0.15-1 s a QP (a chunk's MIQP in pass 1 takes up to 5 s, :data:`.plan.QUICK_S`) [-]
+EXTRA_ROWS = 30_000
 
 
 @dataclass
@@ -126,11 +152,13 @@ def crawl_order(st: Structure) -> list[int]:
     return sorted(range(st.n), key=lambda k: (P[k, 1] < 0, P[k, 0]))
 
 
-def choose(st: Structure, stride: float, threshold: float,
-           wait: bool = True) -> dict[str, np.ndarray]:  # fmt: skip
+def choose(st: Structure, stride: float, threshold: float, wait: bool = True,
+           yaw_offset: float = 0.0) -> dict[str, np.ndarray]:  # fmt: skip
     """The integer values of the first answer at trunk stride ``stride`` [m] (module doc),
     keyed like :func:`.polish.integer_variables` (``seg``, ``H``, ``t``, ``T``, ``dz_up``,
-    ``dz_down``), plus ``targets`` (N, 2): the nominal places used [m]."""
+    ``dz_down``), plus ``targets`` (N, 2): the nominal places used [m]. ``yaw_offset``
+    [rad] turns the trunk of every cycle from the reference yaw (the nominal places and the
+    yaw segments follow; the goal cycle and trimming still go by the reference yaw)."""
     n, N, M = st.n, st.N, st.M
     R = len(st.regions)
     dist = st.extras["region_distance"]
@@ -143,6 +171,7 @@ def choose(st: Structure, stride: float, threshold: float,
     # has turned too (a turn in place is at the goal's position from the first cycle on)
     turned = np.flatnonzero(np.abs(yaw - st.goal_yaw) <= 1e-9)
     yaw_cycle = int(turned[0]) if turned.size else M
+    yaw = yaw + yaw_offset
     # yaw segments: the one holding the reference yaw among those the cycle may use
     mask = st.segment_mask()
     seg = np.zeros((M, len(st.segments)))
@@ -231,34 +260,60 @@ def _seg_distance(g, yaw: float) -> float:
     return max(g.lo - yaw, yaw - g.hi, 0.0)
 
 
-def first_answer(st: Structure, pp: PolishProblem, threshold: float) -> FirstAnswer | None:
+def first_answer(st: Structure, pp: PolishProblem, threshold: float,
+                 stall: float = STALL_PROGRESS) -> FirstAnswer | None:  # fmt: skip
     """Choose the integers (module doc) and solve the chunk's polish QP with them fixed.
 
     ``pp`` must be the polish problem of ``st`` with its Parameters set
-    (:func:`.builder.compiled_polish`); the answer's point is a copy (:class:`Point`)."""
+    (:func:`.builder.compiled_polish`); the answer's point is a copy (:class:`Point`).
+    The strides of :data:`STRIDES` are tried in turn: a shorter one where the longer found
+    nothing, or where its best answer stalls (moves under ``stall`` of its planned way, a way
+    longer than twice the goal tolerance), the lowest objective kept."""
     t0 = time.perf_counter()
     names = _names(pp)
     best: tuple[float, dict, float, Point] | None = None
     tries = 0
-    for frac in STRIDES:
-        stride = frac * st.max_stride
-        for wait in (True, False):
-            vals = choose(st, stride, threshold, wait)
-            if best is not None and all(np.array_equal(vals[k], best[1][k]) for k in names):
-                continue
-            tries += 1
-            obj = _solve_fixed(pp, names, vals)
-            if obj is not None and (best is None or obj < best[0] - 1e-9):
-                best = (obj, vals, stride, Point(pp))
-                if wait and _progress(st, pp.v, stride) >= 0.9:
-                    break  # walked (nearly) the planned way: no second QP
-        if best is not None:  # a shorter stride only where this one found nothing
+    yaw_step = YAW_OFFSET * st.params.yaw_segment
+    extra = None  # the rows solved when the search went past its first answer
+    offsets = (0.0, -yaw_step, yaw_step) if yaw_step > 0 else (0.0,)
+    for offset in offsets:  # the turned trunk only where the straight one stalls
+        for frac in STRIDES:
+            stride = frac * st.max_stride
+            for wait in (True, False):
+                vals = choose(st, stride, threshold, wait, offset)
+                if best is not None and all(np.array_equal(vals[k], best[1][k]) for k in names):
+                    continue
+                if best is not None and extra is None:
+                    extra = _solved_rows(pp)
+                if extra is not None and _solved_rows(pp) - extra >= EXTRA_ROWS:
+                    break  # the search's work budget is spent: the best so far
+                tries += 1
+                obj = _solve_fixed(pp, names, vals)
+                if obj is not None and (best is None or obj < best[0] - 1e-9):
+                    best = (obj, vals, stride, Point(pp))
+                    if wait and _progress(st, pp.v, stride) >= 0.9:
+                        break  # walked (nearly) the planned way: no second QP
+            if best is not None and not _stalls(st, best[3].v, best[2], stall):
+                break
+        if best is not None and not _stalls(st, best[3].v, best[2], stall):
             break
     if best is None:
         return None
     done = _progress(st, best[3].v, best[2])
     return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3], done,
                        _planned(st, best[2]))  # fmt: skip
+
+
+def _solved_rows(pp: PolishProblem) -> int:
+    """Rows of the reduced QPs solved so far for ``pp`` (:class:`.fixedqp.ReduceStats`)."""
+    return 0 if pp.reducer is None else pp.reducer.stats.solved_rows
+
+
+def _stalls(st: Structure, v, stride: float, stall: float) -> bool:
+    """Does the answer ``v`` at ``stride`` move under ``stall`` of its planned way, a way of
+    more than twice the goal tolerance (nearer the goal the ratio says nothing)?"""
+    planned = _planned(st, stride)
+    return planned > 2 * st.params.goal_tolerance and _progress(st, v, stride) < stall
 
 
 def _planned(st: Structure, stride: float) -> float:

@@ -68,6 +68,7 @@ class ReduceStats:
     proven_infeasible: int = 0  # integer choices refuted by a row without free columns
     fallbacks: int = 0  # solves that went through cvxpy's whole problem instead
     rows: list[tuple[int, int]] = field(default_factory=list)  # (rows before, after), last few
+    solved_rows: int = 0  # rows of every reduced QP Clarabel solved, in all (a work count)
 
 
 class Reducer:
@@ -166,6 +167,7 @@ class Reducer:
             P2, q2, A2[keep], b2[keep], conic.cones(kz, int(keep.sum()) - kz), tol=FIXED_QP_TOL
         )
         self.stats.rows = ([*self.stats.rows, (A.shape[0], int(keep.sum()))])[-8:]
+        self.stats.solved_rows += int(keep.sum())
         if sol.status == "infeasible":
             self.stats.solves += 1
             return "infeasible"

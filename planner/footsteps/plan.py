@@ -19,6 +19,7 @@ import numpy as np
 
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
+from planner.footsteps.first import STALL_PROGRESS as FIRST_STALL
 from planner.footsteps.first import first_answer
 from planner.footsteps.keepout import keep_out
 from planner.footsteps.params import FootstepParams
@@ -64,12 +65,13 @@ GOAL_YAW_CONTINUE = 0.1
 MIN_MIQP_S = 1.0
 
 #: pass 1 ("anytime"): a chunk whose first answer moves less than this fraction of its
-#: planned way (or has none) is solved by its MIQP instead, within at most :data:`QUICK_S`
+#: planned way (or has none; first.STALL_PROGRESS, where the first answer's own search tries
+#: shorter strides first) is solved by its MIQP instead, within at most :data:`QUICK_S`
 #: -- the first plan then crosses the gaps a template gait stalls at (measured 2026-12-18: 5
 #: of the 21 built-ins' first plans reached the goal; gaps-littledog's stopped at its first
 #: gap, 1.66 m short). A looser gap does not do: the chunk objective is mostly the distance
 #: still to go, so the stalled first answer was already within 5 % of the bound [-]
-STALL_PROGRESS = 0.5
+STALL_PROGRESS = FIRST_STALL
 #: [s] time limit of such a chunk's MIQP in pass 1
 QUICK_S = 5.0
 
@@ -592,7 +594,7 @@ class _Walk:
             fa, pp = None, None
             if not exact or fallback:
                 pp = compiled_polish(st, sc.costs)
-                fa = first_answer(st, pp, sc.costs.roughness_threshold)
+                fa = first_answer(st, pp, sc.costs.roughness_threshold, STALL_PROGRESS)
             target = (
                 "goal"
                 if here.final

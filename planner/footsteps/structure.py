@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
+import shapely.ops
 
 from planner.errors import InfeasibleError, ScenarioError
 from planner.footsteps.params import FootstepParams
@@ -460,13 +461,21 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
         if b not in seen:
             # the reachable region nearest the goal region: where the walk is blocked
             last = min(seen, key=lambda r: (dist[r, b], r))
-            cx, cy = struct.regions[last].centroid[:2]
+            # where the walk is blocked: region last's point nearest the leg's goal foothold,
+            # and the goal region's point nearest that one
+            here = shapely.Polygon(struct.regions[last].vertices[:, :2])
+            there = shapely.Polygon(struct.regions[b].vertices[:, :2])
+            near = shapely.ops.nearest_points(here, shapely.Point(struct.goal[k, :2]))[0]
+            far = shapely.ops.nearest_points(there, near)[0]
             raise InfeasibleError(
                 "footsteps",
                 f"the goal region {b} of leg {k} cannot be reached from its start region {a}: "
                 f"no region within a step ({struct.step_bound[k]:.3f} m, height change "
-                f"≤ Δz_max = {dz:.3f} m) of region {last} (x = {cx:.2f} m, y = {cy:.2f} m) "
-                f"toward the goal; region {last} is {dist[last, b]:.3f} m from the goal region",
+                f"≤ Δz_max = {dz:.3f} m) of region {last} toward the goal; region {last} "
+                f"(its edge at x = {near.x + 0.0:.2f} m, y = {near.y + 0.0:.2f} m) is "
+                f"{dist[last, b]:.3f} m from the goal region (at x = {far.x + 0.0:.2f} m, "
+                f"y = {far.y + 0.0:.2f} m), measured between the regions as the footholds "
+                "use them (inset by the edge margin)",
             )
         own = max(own, hops)
         steps = 0 if own == 0 else k + (own - 1) * n + 1

@@ -115,6 +115,63 @@ def test_a_turn_in_place_has_first_answers():
     assert check_plan(res.footsteps, sc, robot, regions) == []
 
 
+def _stone_field(seed: int) -> Scenario:
+    """A LittleDog field of 9 cm stones 13 cm apart (4 cm gaps, raised 0-3 cm, jittered 1 cm)
+    between two slabs, the goal diagonally across it and turned 0.4 rad."""
+
+    def rect(x0, x1, y0, y1, z=0.0):
+        return {"vertices": [[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]]}
+
+    rng = np.random.default_rng(seed)
+    regions = [rect(-0.35, 0.25, -0.3, 0.3)]
+    for i in range(6):
+        for j in range(-3, 5):
+            dx, dy, z = rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(0, 0.03)
+            x, y = 0.32 + 0.13 * i + dx, 0.13 * j + dy
+            regions.append(rect(x, x + 0.09, y, y + 0.09, z))
+    regions.append(rect(1.12, 1.7, -0.2, 0.8))
+    return Scenario.model_validate({
+        "robot": "littledog", "friction": 0.6, "regions": regions,
+        "start": {"xy": [0.0, 0.0], "yaw": 0.0}, "goal": {"xy": [1.35, 0.35], "yaw": 0.4},
+    })  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", [3, 5])
+def test_a_stalling_first_answer_searches_on(seed, monkeypatch):
+    """On stones as wide as the gaps, the template's 0.8 stride puts the feet's nominal places
+    in gaps, so each foot waits on its stone and the chunk hardly moves. The first answer then
+    tries the shorter strides and the turned trunk (first.STALL_PROGRESS, YAW_OFFSET): on
+    every chunk of pass 1 it is at least as good as the search that stops at the first stride
+    with an answer (``stall=0``), and on some chunk that search stalls where this one walks."""
+    import planner.footsteps.plan as plan_mod
+
+    sc = _stone_field(seed)
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    chunks = []
+    real = plan_mod.first_answer
+
+    def spy(st, pp, threshold, stall):
+        chunks.append(st)
+        return real(st, pp, threshold, stall)
+
+    monkeypatch.setattr(plan_mod, "first_answer", spy)
+    res = plan_first(sc, robot, regions)
+    assert res is not None, "a chunk has no first answer"
+    assert check_plan(res.footsteps, sc, robot, regions) == []
+    rescued = 0
+    for st in chunks:
+        pp = compiled_polish(st, sc.costs)
+        plain = first_answer(st, pp, sc.costs.roughness_threshold, stall=0.0)
+        searched = first_answer(st, pp, sc.costs.roughness_threshold)
+        assert plain is not None and searched is not None
+        assert searched.objective <= plain.objective + 1e-9
+        if plain.progress < 0.5 and searched.progress >= 0.5:
+            assert searched.objective < plain.objective
+            rescued += 1
+    assert rescued, "no chunk of this field stalls at the template's stride: no known answer"
+
+
 def test_first_answer_is_a_feasible_point_of_the_miqp():
     """Its objective is what the MIQP's objective says at that point, and it is no better
     than the MIQP's optimum (the MIQP is exact)."""

@@ -162,9 +162,11 @@ def test_unreachable_goal_region_is_infeasible():
     with pytest.raises(InfeasibleError) as e:
         run(sc)
     assert "cannot be reached" in e.value.reason
-    # the blocking region is named, with where it is
-    assert "of region 0 (x = 0.00 m, y = 0.00 m) toward the goal" in e.value.reason
-    assert "1.050 m from the goal region" in e.value.reason  # both inset by 2.5 cm
+    # the blocking region is named, with where the gap is (LF's side of the walk, y = 6 cm;
+    # both regions inset by 2.5 cm)
+    assert "of region 0 toward the goal" in e.value.reason
+    assert "region 0 (its edge at x = 0.48 m, y = 0.06 m)" in e.value.reason, e.value.reason
+    assert "1.050 m from the goal region (at x = 1.52 m, y = 0.06 m)" in e.value.reason
 
 
 # --- structure: geometry used for pruning ------------------------------------------------
