@@ -143,8 +143,10 @@ def test_a_stalling_first_answer_searches_on(seed, monkeypatch):
     tries the shorter strides and the turned trunk (first.STALL_PROGRESS, YAW_OFFSET): on
     every chunk of pass 1 it is at least as good as the search that stops at the first stride
     with an answer (``stall=0``), and on some chunk that search stalls where this one walks."""
+    import planner.footsteps.first as first_mod
     import planner.footsteps.plan as plan_mod
 
+    budget = first_mod.EXTRA_ROWS
     sc = _stone_field(seed)
     robot = robots.load("littledog")
     regions = sc.region_objects()
@@ -169,6 +171,13 @@ def test_a_stalling_first_answer_searches_on(seed, monkeypatch):
         if plain.progress < 0.5 and searched.progress >= 0.5:
             assert searched.objective < plain.objective
             rescued += 1
+            # the search past the first feasible answer is bounded by its work budget: with
+            # none, it stops at that answer
+            monkeypatch.setattr(first_mod, "EXTRA_ROWS", 0)
+            capped = first_answer(st, pp, sc.costs.roughness_threshold)
+            monkeypatch.setattr(first_mod, "EXTRA_ROWS", budget)
+            assert capped is not None and capped.tries < searched.tries
+            assert capped.objective >= searched.objective - 1e-9
     assert rescued, "no chunk of this field stalls at the template's stride: no known answer"
 
 
