@@ -67,11 +67,12 @@ STALL_PROGRESS = 0.5
 #: 0.39 rad as the chunk's MIQP does
 YAW_OFFSET = 0.25
 
-#: the search past a chunk's first feasible answer (shorter strides, the turned trunk) solves
-#: at most this many constraint rows in all, counted in the reduced QPs Clarabel sees (a work
-#: budget that does not depend on the machine's speed, so neither does the plan): ~30 more QPs
-#: for LittleDog (~1200 rows each), two for the hexapod, whose disc stance triples keep ~15000
-#: rows and 0.15-1 s a QP (a chunk's MIQP in pass 1 takes up to 5 s, :data:`.plan.QUICK_S`) [-]
+#: the search past a chunk's first feasible answer (shorter strides, the turned trunk), or,
+#: with none at the reference yaw, the turned trunk's search, solves at most this many
+#: constraint rows in all, counted in the reduced QPs Clarabel sees (a work budget that does
+#: not depend on the machine's speed, so neither does the plan): ~30 more QPs for LittleDog
+#: (~1200 rows each), two for the hexapod, whose disc stance triples keep ~15000 rows and
+#: 0.15-1 s a QP (a chunk's MIQP in pass 1 takes up to 5 s, :data:`.plan.QUICK_S`) [-]
 EXTRA_ROWS = 30_000
 
 
@@ -274,7 +275,8 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float,
     best: tuple[float, dict, float, Point] | None = None
     tries = 0
     yaw_step = YAW_OFFSET * st.params.yaw_segment
-    extra = None  # the rows solved when the search went past its first answer
+    extra = None  # the rows solved when the search went past its first answer (or, with
+    # no answer at the reference yaw, began turning the trunk)
     offsets = (0.0, -yaw_step, yaw_step) if yaw_step > 0 else (0.0,)
     for offset in offsets:  # the turned trunk only where the straight one stalls
         for frac in STRIDES:
@@ -283,8 +285,8 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float,
                 vals = choose(st, stride, threshold, wait, offset)
                 if best is not None and all(np.array_equal(vals[k], best[1][k]) for k in names):
                     continue
-                if best is not None and extra is None:
-                    extra = _solved_rows(pp)
+                if extra is None and (best is not None or offset != 0.0):
+                    extra = _solved_rows(pp)  # past the first answer, or turning the trunk
                 if extra is not None and _solved_rows(pp) - extra >= EXTRA_ROWS:
                     break  # the search's work budget is spent: the best so far
                 tries += 1
