@@ -272,12 +272,16 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float,
     longer than twice the goal tolerance), the lowest objective kept."""
     t0 = time.perf_counter()
     names = _names(pp)
-    best: tuple[float, dict, float, Point] | None = None
+    best: tuple[float, dict, float, Point, float] | None = None  # ..., progress
     tries = 0
     yaw_step = YAW_OFFSET * st.params.yaw_segment
     extra = None  # the rows solved when the search went past its first answer (or, with
     # no answer at the reference yaw, began turning the trunk)
     offsets = (0.0, -yaw_step, yaw_step) if yaw_step > 0 else (0.0,)
+
+    def settled() -> bool:  # an answer that walks: no further stride or turn
+        return best is not None and not answer_stalls(best[4], _planned(st, best[2]), stall, st)
+
     for offset in offsets:  # the turned trunk only where the straight one stalls
         for frac in STRIDES:
             stride = frac * st.max_stride
@@ -288,21 +292,24 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float,
                 if extra is None and (best is not None or offset != 0.0):
                     extra = _solved_rows(pp)  # past the first answer, or turning the trunk
                 if extra is not None and _solved_rows(pp) - extra >= EXTRA_ROWS:
-                    break  # the search's work budget is spent: the best so far
+                    return _answer(st, best, t0, tries)  # the work budget is spent
                 tries += 1
                 obj = _solve_fixed(pp, names, vals)
                 if obj is not None and (best is None or obj < best[0] - 1e-9):
-                    best = (obj, vals, stride, Point(pp))
-                    if wait and _progress(st, pp.v, stride) >= 0.9:
+                    done = _progress(st, pp.v, stride)
+                    best = (obj, vals, stride, Point(pp), done)
+                    if wait and done >= 0.9:
                         break  # walked (nearly) the planned way: no second QP
-            if best is not None and not _stalls(st, best[3].v, best[2], stall):
-                break
-        if best is not None and not _stalls(st, best[3].v, best[2], stall):
-            break
+            if settled():
+                return _answer(st, best, t0, tries)
+    return _answer(st, best, t0, tries)
+
+
+def _answer(st: Structure, best, t0: float, tries: int) -> FirstAnswer | None:
+    """The search's best ``(objective, integers, stride, point, progress)`` as an answer."""
     if best is None:
         return None
-    done = _progress(st, best[3].v, best[2])
-    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3], done,
+    return FirstAnswer(best[0], time.perf_counter() - t0, best[2], tries, best[3], best[4],
                        _planned(st, best[2]))  # fmt: skip
 
 
@@ -311,11 +318,11 @@ def _solved_rows(pp: PolishProblem) -> int:
     return 0 if pp.reducer is None else pp.reducer.stats.solved_rows
 
 
-def _stalls(st: Structure, v, stride: float, stall: float) -> bool:
-    """Does the answer ``v`` at ``stride`` move under ``stall`` of its planned way, a way of
-    more than twice the goal tolerance (nearer the goal the ratio says nothing)?"""
-    planned = _planned(st, stride)
-    return planned > 2 * st.params.goal_tolerance and _progress(st, v, stride) < stall
+def answer_stalls(progress: float, planned: float, stall: float, st: Structure) -> bool:
+    """Does an answer that moved ``progress`` of its planned way of ``planned`` [m] stall: move
+    under ``stall`` of a way of more than twice the goal tolerance (nearer the goal the ratio
+    says nothing)? The rule of :func:`first_answer`'s search and of pass 1's MIQP hand-over."""
+    return planned > 2 * st.params.goal_tolerance and progress < stall
 
 
 def _planned(st: Structure, stride: float) -> float:

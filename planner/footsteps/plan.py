@@ -20,7 +20,7 @@ import numpy as np
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import STALL_PROGRESS as FIRST_STALL
-from planner.footsteps.first import first_answer
+from planner.footsteps.first import answer_stalls, first_answer
 from planner.footsteps.keepout import keep_out
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
@@ -605,8 +605,7 @@ class _Walk:
                 "stride_m": round(fa.stride_m, 4), "tries": fa.tries}}  # fmt: skip
             # stalled: no first answer, or one that moves under STALL_PROGRESS of a way of
             # more than a few cm (near the goal the way is short and the ratio meaningless)
-            stalled = fa is None or (fa.progress < STALL_PROGRESS
-                                     and fa.planned_m > 2 * params.goal_tolerance)  # fmt: skip
+            stalled = fa is None or answer_stalls(fa.progress, fa.planned_m, STALL_PROGRESS, st)
             if not exact and quick and stalled:
                 self.report(0.05 + 0.2 * acc.used / N_total, f"footsteps: chunk {k}'s MIQP "
                             "(its first answer stalls)")  # fmt: skip
