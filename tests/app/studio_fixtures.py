@@ -202,11 +202,18 @@ class FakeInfo:
         return self.state in ("done", "failed", "cancelled")
 
 
+#: the longest a gated job waits for its gate [s]: longer than any test's wait for a page, so a
+#: held job cannot finish on its own while a loaded machine is still clicking the second Plan
+#: (it did at 30 s: the second click then started a job instead of being refused)
+GATE_S = 600.0
+
+
 @dataclass
 class FakeRunner:
     """The JobRunner API (submit/get/cancel/wait) answering ``hand_plan`` of the payload.
 
-    ``gate`` (an Event) holds each job in ``running`` until set, to test a second Plan;
+    ``gate`` (an Event) holds each job in ``running`` until set (at most ``GATE_S``), to test
+    a second Plan;
     ``edit_plan`` (plan -> plan), if set, changes each answered plan (a missed goal, ...).
     """
 
@@ -229,7 +236,7 @@ class FakeRunner:
             if on_update:
                 on_update(info)
             if self.gate is not None:
-                self.gate.wait(30)
+                self.gate.wait(GATE_S)
             time.sleep(self.delay_s)
             if info.state == "cancelled":
                 return

@@ -37,6 +37,8 @@ def studio():
     runner = FakeRunner()
     st = Studio(server, runner, "flat-littledog")
     yield st
+    if runner.gate is not None:  # a held job of a failed test
+        runner.gate.set()
     st.close()
     server.stop()
 

@@ -66,6 +66,8 @@ def studio():
     )
     st.url = f"http://127.0.0.1:{server.get_port()}"
     yield st
+    if runner.gate is not None:  # a held job of a failed test
+        runner.gate.set()
     st.close()
     server.stop()
 
@@ -252,7 +254,8 @@ def test_two_clients_agree_and_a_second_plan_is_refused(browser, studio):
     b = open_page(browser, studio)
     click_button(a, "Plan")
     a.get_by_text("Planning").first.wait_for(timeout=WAIT_MS)
-    click_button(b, "Plan")  # while the first runs
+    wait_until(lambda: len(studio.runner.jobs) == 1, "a's plan was not submitted")
+    click_button(b, "Plan")  # while the first runs (held by the gate)
     # the notice closes itself after 6 s, which a loaded machine can spend before the page
     # draws it (CI-like load, 2026-12-24): read it from the studio's record of what it sent
     # (as the drawn-region test does); the page shows it where it still can
