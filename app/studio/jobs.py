@@ -207,6 +207,9 @@ class JobsMixin(StudioBase):
                 return
             self.plan = plan
             self.plan_revision = self.revision if revision is None else revision
+            used = (plan.get("stats") or {}).get("max_footsteps")
+            if self.scenario.get("max_footsteps") is None and isinstance(used, int):
+                self.gui_horizon.value = min(240, used)  # the automatic horizon, greyed out
             self.drawn.clear_sim()  # a check belongs to the plan it ran
             self.check = None
             self.timeline = Timeline(plan, self._robot_model())

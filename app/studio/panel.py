@@ -90,7 +90,8 @@ class PanelMixin(StudioBase):
             auto = s["max_footsteps"] is None  # null: the planner sizes it from the route
             self.gui_auto_horizon = gui.add_checkbox(
                 "Automatic horizon", auto,
-                hint="max_footsteps null: as many steps as the trunk's route needs",
+                hint="max_footsteps null: as many steps as the trunk's route needs (the "
+                "slider shows the last plan's)",
             )  # fmt: skip
             self.gui_horizon = gui.add_slider(
                 "Max footsteps", 1, 240, 1, s["max_footsteps"] or 24, disabled=auto

@@ -10,7 +10,6 @@ robot's scale (``terrains.scenarios.ROBOT_SCALE``) multiplies them.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -43,15 +42,12 @@ class Family:
     the :data:`Goal` (most families ignore the robot: the terrain is the same for every robot
     at its scale; ``turn`` puts stones under the robot's own start and goal feet)."""
 
-    scene: str  # the built-in scene whose goal, friction, horizon and solver it starts from
+    scene: str  # the built-in scene whose goal, friction, costs and solver it starts from
     params: dict[str, Param]
     difficulty: str  # the parameter that measures how hard a case is
     build: Callable[[dict[str, float], float, int, str], tuple[list[dict], Goal]]
     doc: str = ""
     goal_yaw: float = 0.0
-    # the case's horizon: the built-in's scaled with the goal distance, or automatic (null,
-    # sized from the trunk's route) where the walk is longer than the straight line
-    auto_horizon: bool = False
 
 
 def _flat(p: dict[str, float], s: float, _seed: int, _robot: str) -> tuple[list[dict], Goal]:
@@ -208,7 +204,6 @@ FAMILIES: dict[str, Family] = {
         build=_detour,
         doc="a hole across the straight walk, a bridge beside it on a random side "
         "(terrains.builders.detour)",
-        auto_horizon=True,
     ),
     "plates": Family(
         scene="rough",
@@ -224,9 +219,6 @@ FAMILIES: dict[str, Family] = {
         difficulty="tilt",
         build=_plates,
         doc="rough tilted plates (terrains.builders.plates), three rows, μ per plate",
-        # the rough scene's horizon scaled stops go2 and the hexapod short of the goal
-        # (measured: 0.8 m and 0.56 m short at the defaults), steep plates shorten the strides
-        auto_horizon=True,
     ),
     "zigzag": Family(
         scene="stepping_stones",
@@ -244,7 +236,6 @@ FAMILIES: dict[str, Family] = {
         build=_zigzag,
         doc="stepping stones along a zigzag turning left and right, the first turn's side "
         "drawn per case (terrains.builders.zigzag)",
-        auto_horizon=True,
     ),
     "turn": Family(
         scene="turn_90",
@@ -262,7 +253,6 @@ FAMILIES: dict[str, Family] = {
         build=_turn,
         doc="a turn in place on flat ground or stones, the goal at the start rotated left or "
         "right (terrains.builders.turn_ground)",
-        auto_horizon=True,
     ),
 }
 
@@ -286,27 +276,20 @@ def scenario_for(
     """The scenario document (a plain dict) of one case of ``family`` for ``robot``:
     ``params`` (every parameter given; :func:`default_params` fills the rest) at the robot's
     scale, the builder's random draws from ``seed``; goal, friction, costs and solver from
-    the family's built-in scene, the horizon scaled with the goal distance (automatic where
-    the scene's is)."""
+    the family's built-in scene, the horizon automatic (the planner sizes it from the trunk's
+    route, as for the built-ins; the sweep's ``max_footsteps`` can set one)."""
     fam = FAMILIES[family]
     p = default_params(family, robot) | {k: float(v) for k, v in params.items()}
     base = builtin.build(fam.scene, robot)
     s = builtin.ROBOT_SCALE[robot]
     regions, goal = fam.build(p, s, seed, robot)
     gx, gy, gyaw = goal if isinstance(goal, tuple) else (goal, 0.0, fam.goal_yaw)
-    base_goal_x = builtin.SCENES[fam.scene]["goal"][0]
-    legs = len(robots.load(robot).leg_names)
-    fixed = base["max_footsteps"]  # None: the scene's built-ins use the automatic horizon
-    horizon = None
-    if not fam.auto_horizon and fixed is not None:
-        steps = math.ceil(fixed * math.hypot(gx, gy) / base_goal_x / legs) * legs
-        horizon = int(min(240, max(legs, steps)))
     base.update(
         name=name,
         description=f"sweep case: {fam.doc}; "
         + ", ".join(f"{k}={v:g}" for k, v in sorted(p.items())),
         regions=regions,
         goal={"xy": [gx * s, gy * s], "yaw": gyaw},
-        max_footsteps=horizon,
+        max_footsteps=None,
     )
     return base

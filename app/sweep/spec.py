@@ -142,8 +142,8 @@ class Sweep(_Strict):
     motions: Annotated[list[Literal["cwc", "zmp"]], Field(min_length=1)] = ["cwc", "zmp"]
     check: CheckSpec = CheckSpec()
     limits: Limits = Limits()
-    # stage 1's horizon of every case; null: the family's (the scene's, scaled with the goal);
-    # "auto": the planner's automatic horizon (sized from the trunk's route)
+    # stage 1's horizon of every case; null or "auto": the planner's automatic horizon (sized
+    # from the trunk's route, as the families' scenes have); a number sets it
     max_footsteps: Annotated[int, Field(ge=1, le=240)] | Literal["auto"] | None = None
 
     @field_validator("robots")

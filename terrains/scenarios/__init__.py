@@ -28,16 +28,18 @@ SCENARIO_DIR = Path(__file__).resolve().parent
 #: scale of the scenes per robot (the builders are sized for LittleDog / BH3R)
 ROBOT_SCALE = {"littledog": 1.0, "hexapod": 1.0, "go2": 2.0}
 
-#: scene -> (builder kwargs, goal xy at scale 1, goal yaw, friction, max footsteps per robot:
-#: None is the automatic horizon, the planner's own choice from the route, used where a fixed
-#: budget ended the walk short of its goal; docs/design-notes.md, "built-ins at the goal")
+#: scene -> (builder kwargs, goal xy at scale 1, goal yaw, friction, description). Every
+#: built-in leaves its horizon and its chunks to the planner (``max_footsteps: null``, no
+#: ``solver.chunk_footsteps``), as a scenario written by hand does: measured 2026-12-25 on
+#: all 21, the automatic horizon's final plans are the hand-set budgets' (20 bit-identical, one
+#: an equal-objective tie) and its first plans reach the goal where the budgets' ended short
+#: (docs/design-notes.md, "built-ins at the goal")
 SCENES: dict[str, dict] = {
     "flat": dict(
         builder="flat",
         goal=(0.6, 0.0),
         yaw=0.0,
         friction=1.0,
-        footsteps={"littledog": 32, "hexapod": 48, "go2": 32},
         description="Straight walk on flat ground with mu = 1 (thesis 5.3.1, fig. 5.6-5.7).",
     ),
     "stepping_stones": dict(
@@ -45,9 +47,6 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=math.pi / 4,
         friction=1.0,
-        # enough steps to reach the goal (docs/design-notes.md, "stepping-stone budgets");
-        # None: the automatic horizon (go2's 112 ended 9 cm short)
-        footsteps={"littledog": 84, "hexapod": 198, "go2": None},
         description="13 stepping stones; goal 2 m ahead rotated 45 deg "
         "(thesis 5.2.1, fig. 5.1, 5.4).",
     ),
@@ -56,7 +55,6 @@ SCENES: dict[str, dict] = {
         goal=(0.3, 0.0),
         yaw=math.pi / 2,
         friction=1.0,
-        footsteps={"littledog": 24, "hexapod": 36, "go2": 24},
         description="Goal in front of the robot rotated 90 deg (thesis 5.2.1, fig. 5.2).",
     ),
     "tilted_blocks": dict(
@@ -64,7 +62,6 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=0.0,
         friction=1.0,
-        footsteps={"littledog": 72, "hexapod": 180, "go2": 112},
         description="Two tilted blocks, 4 regions, goal 2 m ahead (thesis 5.2.1, fig. 5.3, 5.5).",
     ),
     "rough": dict(
@@ -72,7 +69,6 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.5,
-        footsteps={"littledog": 80, "hexapod": None, "go2": None},
         builder_kwargs={"littledog": {"height": 0.5}},
         costs={"littledog": {"roughness_threshold": 0.01}},
         description="Rough terrain with mu = 0.5: gait transitions where the height changes "
@@ -83,7 +79,6 @@ SCENES: dict[str, dict] = {
         goal=(2.2, 0.0),
         yaw=0.0,
         friction=0.8,
-        footsteps={"littledog": None, "hexapod": None, "go2": None},
         description="Four stairs of 4 cm (scaled) up to a landing.",
     ),
     "gaps": dict(
@@ -91,23 +86,19 @@ SCENES: dict[str, dict] = {
         goal=(2.0, 0.0),
         yaw=0.0,
         friction=0.8,
-        # the hexapod keeps its budget: with the automatic one (342 steps) it ends as short
-        # (docs/design-notes.md, "built-ins at the goal")
-        footsteps={"littledog": None, "hexapod": 132, "go2": None},
         description="Flat pads separated by 8 cm gaps (scaled).",
     ),
 }
 
 ROBOTS_PER_SCENE = ("littledog", "hexapod", "go2")
 
-#: stage-1 solver settings per robot: receding-horizon chunks of two gait cycles (measured in
-#: BENCHMARKS.md: chunks of 2 cycles solve in seconds where one long MIQP takes minutes) and
-#: an overall time budget for the whole walk [s]
+#: stage-1 solver settings per robot: the time budget of the whole walk [s] (the chunks are
+#: the planner's: two gait cycles, planner/footsteps/plan.py)
 SOLVER = {
-    "littledog": {"chunk_footsteps": 8, "time_limit_s": 120.0},
+    "littledog": {"time_limit_s": 120.0},
     # the hexapod's long stone walk needs minutes (docs/design-notes.md, "time budgets")
-    "hexapod": {"chunk_footsteps": 12, "time_limit_s": 420.0},
-    "go2": {"chunk_footsteps": 8, "time_limit_s": 180.0},
+    "hexapod": {"time_limit_s": 420.0},
+    "go2": {"time_limit_s": 180.0},
 }
 
 
@@ -127,7 +118,7 @@ def build(scene: str, robot: str) -> dict:
         "friction": spec["friction"],
         "start": {"xy": [0.0, 0.0], "yaw": 0.0},
         "goal": {"xy": [gx * s, gy * s], "yaw": spec["yaw"]},
-        "max_footsteps": spec["footsteps"][robot],
+        "max_footsteps": None,  # the automatic horizon
         "solver": dict(SOLVER[robot]),
         **({"costs": spec["costs"][robot]} if robot in spec.get("costs", {}) else {}),
     }

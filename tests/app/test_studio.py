@@ -335,19 +335,24 @@ def test_the_route_is_drawn_where_it_leaves_the_straight_line(studio):
 
 def test_automatic_horizon_box(studio):
     """'Automatic horizon' writes max_footsteps null (the planner sizes the horizon from the
-    route) and greys the slider out; unticked, the slider's value is the horizon again."""
+    route) and greys the slider out, which then shows the horizon the last plan used;
+    unticked, the slider's value is the horizon again."""
     from types import SimpleNamespace
     from unittest.mock import MagicMock
 
-    assert studio.scenario["max_footsteps"] is not None  # the built-in sets its own
-    assert not studio.gui_auto_horizon.value and not studio.gui_horizon.disabled
-    studio.gui_auto_horizon.value = True
-    studio._on_settings(SimpleNamespace(client=MagicMock()))
-    assert studio.scenario["max_footsteps"] is None and studio.gui_horizon.disabled
+    assert studio.scenario["max_footsteps"] is None  # the built-ins are automatic
+    assert studio.gui_auto_horizon.value and studio.gui_horizon.disabled
+    plan = hand_plan(studio.scenario)
+    plan["stats"]["max_footsteps"] = 36
+    studio.show_plan(plan)
+    assert studio.gui_horizon.value == 36 and studio.gui_horizon.disabled
     studio.gui_auto_horizon.value = False
     studio.gui_horizon.value = 40
     studio._on_settings(SimpleNamespace(client=MagicMock()))
     assert studio.scenario["max_footsteps"] == 40 and not studio.gui_horizon.disabled
+    studio.gui_auto_horizon.value = True
+    studio._on_settings(SimpleNamespace(client=MagicMock()))
+    assert studio.scenario["max_footsteps"] is None and studio.gui_horizon.disabled
 
 
 def test_automatic_time_limit_box(studio):

@@ -271,12 +271,12 @@ def test_cases_are_reproducible_and_scenarios_repeat_with_perturbations():
 
 def test_automatic_horizon_for_every_case():
     """``max_footsteps: "auto"`` leaves every case's horizon to the planner (null); a number
-    sets it; null keeps the family's (the scene's, scaled with the goal)."""
+    sets it; null keeps the family's, automatic like its built-in scene's."""
     auto = expand(parse_sweep(_tiny(max_footsteps="auto")))
     assert all(c.scenario["max_footsteps"] is None for c in auto)
     assert all(c.scenario["max_footsteps"] == 8 for c in expand(parse_sweep(_tiny())))
     family = expand(parse_sweep(_tiny(max_footsteps=None)))
-    assert all(isinstance(c.scenario["max_footsteps"], int) for c in family)
+    assert all(c.scenario["max_footsteps"] is None for c in family)
 
 
 def test_pushed_starts_are_the_default_and_the_new_families_turn():
