@@ -215,10 +215,12 @@ def run() -> str:
             job = studio.request_plan()
             assert job is not None
             first = None  # edit -> the anytime first plan drawn (scene_version moves)
+            first_goal = None  # that plan's goal error [m]
             end = time.monotonic() + 900
             while time.monotonic() < end:
                 if first is None and studio.scene_version > version:
                     first = time.perf_counter() - t0
+                    first_goal = ((studio.plan or {}).get("stats") or {}).get("goal_error_m")
                 info = runner.get(job)
                 if info.final:
                     break
@@ -235,7 +237,9 @@ def run() -> str:
             last_plan = plan or last_plan
             status = plan.get("status", f"job {info.state}: {info.error}")
             if i > 0:
-                rows.append((total, job_s, status, studio.scene_version > version, plan, first))
+                rows.append(
+                    (total, job_s, status, studio.scene_version > version, plan, first, first_goal)
+                )
         disp = []
         if last_plan and last_plan.get("footsteps"):
             for _ in range(REPEATS):
@@ -250,6 +254,8 @@ def run() -> str:
 
     firsts = [r[5] for r in rows if r[5] is not None]
     med_first = statistics.median(firsts) if firsts else float("nan")
+    goals = [r[6] for r in rows if r[6] is not None]
+    first_goal = f"{max(goals):.3f}" if goals else "—"
     med = statistics.median(r[0] for r in rows)
     med_job = statistics.median(r[1] for r in rows)
     p = rows[-1][4]
@@ -261,11 +267,13 @@ def run() -> str:
         f"Default scenario `{SCENARIO}`: edit (goal moved 1 cm) → Plan → scene updated, real job "
         f"runner and pipeline, median of {REPEATS} (after one warm-up). Target ≤ 1 s.",
         "",
-        "| edit → first plan drawn [s] | edit → final plan drawn [s] | of which the job [s] "
+        "| edit → first plan drawn [s] | its goal error [m] (largest) "
+        "| edit → final plan drawn [s] | of which the job [s] "
         "| studio's own part [s] | plan status | steps | footstep solve [s] | motion solve [s] "
         "| scene redrawn |",
-        "|---:|---:|---:|---:|---|---:|---:|---:|---|",
-        f"| {med_first:.2f} | {med:.2f} | {med_job:.2f} | {med - med_job:.3f} | {rows[-1][2]} "
+        "|---:|---:|---:|---:|---:|---|---:|---:|---:|---|",
+        f"| {med_first:.2f} | {first_goal} | {med:.2f} | {med_job:.2f} | {med - med_job:.3f} "
+        f"| {rows[-1][2]} "
         f"| {n_steps} | "
         f"{st.get('footstep_solve_s', 0):.2f} | {st.get('motion_solve_s', 0):.2f} | "
         f"{all(r[3] for r in rows)} |",
@@ -279,7 +287,7 @@ def run() -> str:
             "|---:|",
             f"| {statistics.median(disp):.3f} |",
         ]
-    target = "meets" if med_first <= 1.0 else "misses"
+    target = "meets" if med_first <= 1.0 else f"misses (×{med_first:.1f})"
     lines += [
         "",
         f"The studio {target} the 1 s target for the first plan drawn on this scenario; the "
