@@ -200,7 +200,11 @@ def walks() -> str:
     for name in scenarios.names():
         doc = scenarios.load(name)
         plans.append(plan(Scenario.model_validate(doc), motion=False).model_dump(mode="json"))
-        doc = {**doc, "solver": {**doc.get("solver", {}), "strategy": "exact"}}
+        # the exact strategy in chunks of two gait cycles, as the anytime one plans (its
+        # null chunk would be one MIQP over the whole automatic horizon)
+        chunk = 2 * robots.load(doc["robot"]).n_legs
+        doc = {**doc, "solver": {**doc.get("solver", {}), "strategy": "exact",
+                                 "chunk_footsteps": chunk}}  # fmt: skip
         exact.append(plan(Scenario.model_validate(doc), motion=False).model_dump(mode="json"))
     return walk_rows(plans, exact)
 

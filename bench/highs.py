@@ -36,6 +36,8 @@ def _scenario(name: str, solver: str, steps: int | None, limit: float) -> Scenar
     if steps is not None:
         doc["max_footsteps"] = steps
         doc["solver"] = {"chunk_footsteps": steps}
+    else:  # a whole walk: chunks of two gait cycles (the exact strategy's null is one MIQP)
+        doc.setdefault("solver", {})["chunk_footsteps"] = 2 * robots.load(doc["robot"]).n_legs
     doc.setdefault("solver", {}).update(name=solver, strategy="exact", time_limit_s=limit)
     return Scenario.model_validate(doc)
 
