@@ -24,7 +24,7 @@ import robots
 from planner.errors import PlanningError
 from planner.footsteps import builder as _builder
 from planner.footsteps import plan_footsteps
-from planner.footsteps.plan import plan_first
+from planner.footsteps.plan import auto_chunk, plan_first
 from planner.scenario import Scenario
 from terrains import scenarios
 
@@ -202,7 +202,7 @@ def walks() -> str:
         plans.append(plan(Scenario.model_validate(doc), motion=False).model_dump(mode="json"))
         # the exact strategy in chunks of two gait cycles, as the anytime one plans (its
         # null chunk would be one MIQP over the whole automatic horizon)
-        chunk = 2 * robots.load(doc["robot"]).n_legs
+        chunk = auto_chunk(robots.load(doc["robot"]))
         doc = {**doc, "solver": {**doc.get("solver", {}), "strategy": "exact",
                                  "chunk_footsteps": chunk}}  # fmt: skip
         exact.append(plan(Scenario.model_validate(doc), motion=False).model_dump(mode="json"))

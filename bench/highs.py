@@ -19,6 +19,7 @@ import time
 import robots
 from planner.errors import PlanningError
 from planner.footsteps import plan_footsteps
+from planner.footsteps.plan import auto_chunk
 from planner.scenario import Scenario
 from terrains import scenarios
 
@@ -33,12 +34,12 @@ SOLVERS = ("scip", "highs")
 
 def _scenario(name: str, solver: str, steps: int | None, limit: float) -> Scenario:
     doc = scenarios.load(name)
-    if steps is not None:
+    if steps is not None:  # one chunk over the horizon
         doc["max_footsteps"] = steps
         doc["solver"] = {"chunk_footsteps": steps}
-    else:  # a whole walk: chunks of two gait cycles (the exact strategy's null is one MIQP)
-        doc.setdefault("solver", {})["chunk_footsteps"] = 2 * robots.load(doc["robot"]).n_legs
-    doc.setdefault("solver", {}).update(name=solver, strategy="exact", time_limit_s=limit)
+    else:  # a whole walk in the anytime strategy's chunks (the exact one's null is one MIQP)
+        doc.setdefault("solver", {})["chunk_footsteps"] = auto_chunk(robots.load(doc["robot"]))
+    doc["solver"].update(name=solver, strategy="exact", time_limit_s=limit)
     return Scenario.model_validate(doc)
 
 

@@ -12,6 +12,7 @@ from app.studio.base import StudioBase
 from app.studio.status import _advice, plan_status
 from app.studio_timeline import Timeline
 from planner.errors import LegstudioError
+from planner.scenario import MAX_FOOTSTEPS
 
 log = logging.getLogger(__name__)
 
@@ -209,7 +210,8 @@ class JobsMixin(StudioBase):
             self.plan_revision = self.revision if revision is None else revision
             used = (plan.get("stats") or {}).get("max_footsteps")
             if self.scenario.get("max_footsteps") is None and isinstance(used, int):
-                self.gui_horizon.value = min(240, used)  # the automatic horizon, greyed out
+                # the automatic horizon, greyed out (the slider ends at the scenario's bound)
+                self.gui_horizon.value = min(MAX_FOOTSTEPS, used)
             self.drawn.clear_sim()  # a check belongs to the plan it ran
             self.check = None
             self.timeline = Timeline(plan, self._robot_model())

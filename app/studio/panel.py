@@ -11,6 +11,7 @@ import viser
 
 import robots
 from app.studio.base import StudioBase
+from planner.scenario import MAX_FOOTSTEPS
 from terrains import scenarios as builtin
 
 log = logging.getLogger(__name__)
@@ -94,7 +95,7 @@ class PanelMixin(StudioBase):
                 "slider shows the last plan's)",
             )  # fmt: skip
             self.gui_horizon = gui.add_slider(
-                "Max footsteps", 1, 240, 1, s["max_footsteps"] or 24, disabled=auto
+                "Max footsteps", 1, MAX_FOOTSTEPS, 1, s["max_footsteps"] or 24, disabled=auto
             )
             with gui.add_folder("Costs", expand_by_default=False):
                 self.gui_costs = {

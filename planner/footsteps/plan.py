@@ -421,6 +421,11 @@ def stage_budget(scenario: Scenario, robot: RobotModel, walk: _Walk,
     return auto_budget(robot, walk.cycles, walk.chunk)
 
 
+def auto_chunk(robot: RobotModel) -> int:
+    """The automatic chunk of the anytime strategy [steps]: two gait cycles."""
+    return 2 * robot.n_legs
+
+
 def _chunk_length(scenario: Scenario, robot: RobotModel, N_total: int) -> int:
     """Steps per chunk: ``solver.chunk_footsteps``, or automatic (null): two gait cycles, the
     chunk of the built-in scenarios (thesis §5.2 concatenates sets of 4 n_l footsteps; two
@@ -429,7 +434,7 @@ def _chunk_length(scenario: Scenario, robot: RobotModel, N_total: int) -> int:
     n = robot.n_legs
     chunk = scenario.solver.chunk_footsteps
     if chunk is None:
-        chunk = 2 * n if scenario.solver.strategy == "anytime" else N_total
+        chunk = auto_chunk(robot) if scenario.solver.strategy == "anytime" else N_total
     return max(n, int(math.ceil(chunk / n)) * n)  # whole cycles, so plan order concatenates
 
 
