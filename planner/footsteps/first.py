@@ -262,14 +262,16 @@ def _seg_distance(g, yaw: float) -> float:
 
 
 def first_answer(st: Structure, pp: PolishProblem, threshold: float,
-                 stall: float = STALL_PROGRESS) -> FirstAnswer | None:  # fmt: skip
+                 stall: float = STALL_PROGRESS, max_tries: int | None = None,
+                 ) -> FirstAnswer | None:  # fmt: skip
     """Choose the integers (module doc) and solve the chunk's polish QP with them fixed.
 
     ``pp`` must be the polish problem of ``st`` with its Parameters set
     (:func:`.builder.compiled_polish`); the answer's point is a copy (:class:`Point`).
     The strides of :data:`STRIDES` are tried in turn: a shorter one where the longer found
     nothing, or where its best answer stalls (moves under ``stall`` of its planned way, a way
-    longer than twice the goal tolerance), the lowest objective kept."""
+    longer than twice the goal tolerance), the lowest objective kept. ``max_tries``: at most
+    that many QPs (None: as many as the search takes, within :data:`EXTRA_ROWS`)."""
     t0 = time.perf_counter()
     names = _names(pp)
     best: tuple[float, dict, float, Point, float] | None = None  # ..., progress
@@ -293,6 +295,8 @@ def first_answer(st: Structure, pp: PolishProblem, threshold: float,
                     extra = _solved_rows(pp)  # past the first answer, or turning the trunk
                 if extra is not None and _solved_rows(pp) - extra >= EXTRA_ROWS:
                     return _answer(st, best, t0, tries)  # the work budget is spent
+                if max_tries is not None and tries >= max_tries:
+                    return _answer(st, best, t0, tries)
                 tries += 1
                 obj = _solve_fixed(pp, names, vals)
                 if obj is not None and (best is None or obj < best[0] - 1e-9):

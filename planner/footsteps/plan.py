@@ -20,7 +20,7 @@ import numpy as np
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import STALL_PROGRESS as FIRST_STALL
-from planner.footsteps.first import answer_stalls, first_answer
+from planner.footsteps.first import FirstAnswer, answer_stalls, first_answer
 from planner.footsteps.keepout import keep_out
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
@@ -47,6 +47,10 @@ Progress = Callable[[float, str], None]
 
 #: hand each chunk's first answer to SCIP as its start solution (:mod:`.scip`)
 WARM_START = True
+
+#: pass 2's MIQP start: a chunk pass 1 did not plan gets a first answer of at most this many
+#: QPs (the first stride, waiting and not), not the whole search (_Walk.first_answer)
+START_TRIES = 2
 
 #: SCIP's fast search (separation off, :func:`.scip.search_params`) gets at least this long,
 #: or a quarter of the chunk's time; stopped there with an incumbent, the chunk goes on with
@@ -142,6 +146,12 @@ class _Chunk:
     # the walk goes on turning toward the goal yaw (_Walk.run): the first cycle is not trimmed,
     # since an all-trimmed cycle's yaw is free in the MIQP and would turn the trunk unseen
     turning: bool = False
+
+    def key(self) -> tuple:
+        """What makes two chunks the same problem (pass 1's and pass 2's first chunk): the
+        stance, its regions and yaw, the target and the length."""
+        return (self.stance.tobytes(), tuple(self.stance_reg), self.yaw, self.goal.tobytes(),
+                tuple(self.goal_reg), self.goal_yaw, self.N, self.final, self.turning)  # fmt: skip
 
     def problem(self, params: FootstepParams, miqp: bool = True):
         """The chunk's structure and its compiled MIQP with the parameters set (the first
@@ -558,6 +568,9 @@ class _Walk:
         self.first_chunks = 0  # chunks of pass 1's complete plan (0: none)
         self.first_chunk_s = 0.0  # [s] pass 1's wall time per chunk
         self.cycles = 0.0  # the gait cycles the walk needs by estimate (walk_cycles)
+        # the first answers pass 1 found, by chunk (_Chunk.key): pass 2's chunk that starts
+        # where pass 1's did (always the first) reuses its answer instead of searching again
+        self.answers: dict[tuple, FirstAnswer | None] = {}
 
     def chunk_spec(self, stance, stance_reg, yaw: float, N: int) -> _Chunk:
         """The chunk of ``N`` steps from ``stance``: aimed at the goal where it is in sight of
@@ -573,6 +586,36 @@ class _Walk:
                 goal_yaw = t_yaw
         return _Chunk(self.robot, self.regions, stance, list(stance_reg), yaw, goal,
                       list(goal_reg), goal_yaw, sc, N, self.yaw_range, final)  # fmt: skip
+
+    def first_answer(self, here: _Chunk, st: Structure, pp, *, search: bool):
+        """Chunk ``here``'s first answer (:func:`.first.first_answer`; ``pp`` its polish
+        problem, parameters set). ``search``: the whole search (shorter strides, the turned
+        trunk where the answer stalls), as pass 1 needs it, kept by chunk; otherwise (pass 2's
+        MIQP start and fallback) pass 1's answer where the chunk is the same, else the answer
+        of at most :data:`START_TRIES` QPs (the first stride, or None): the search's QPs cost
+        pass 2 as much time as its MIQPs on gaps-go2 (5.1 s of 12.8 s; 2026-12-25) and did not
+        make them faster, and a chunk that falls back on its answer searches then
+        (:meth:`searched`)."""
+        key = here.key()
+        if key in self.answers:
+            return self.answers[key]
+        thr = self.scenario.costs.roughness_threshold
+        if search:
+            fa = first_answer(st, pp, thr, STALL_PROGRESS)
+        else:
+            fa = first_answer(st, pp, thr, 0.0, max_tries=START_TRIES)
+        if search:
+            self.answers[key] = fa
+        return fa
+
+    def searched(self, here: _Chunk, st: Structure, fa):
+        """``fa``, or where it is pass 2's unsearched answer, the searched one (the chunk keeps
+        its first answer: the MIQP failed or the time is up)."""
+        key = here.key()
+        if key in self.answers:
+            return self.answers[key]
+        return self.first_answer(here, st, compiled_polish(st, self.scenario.costs),
+                                 search=True) or fa  # fmt: skip
 
     def run(self, *, exact: bool, deadline: float, fallback: bool = False,
             quick: bool = False) -> _Pass:  # fmt: skip
@@ -599,7 +642,7 @@ class _Walk:
             fa, pp = None, None
             if not exact or fallback:
                 pp = compiled_polish(st, sc.costs)
-                fa = first_answer(st, pp, sc.costs.roughness_threshold, STALL_PROGRESS)
+                fa = self.first_answer(here, st, pp, search=not exact)
             target = (
                 "goal"
                 if here.final
@@ -679,6 +722,7 @@ class _Walk:
         ``cap_s``: a time limit [s] below the chunk's share of the stage's."""
         sc, params, robot, n = self.scenario, self.params, self.robot, self.robot.n_legs
         N_total, Nc = self.N_total, st.N
+        st0 = st  # the structure the first answer is of (a retry below may rebuild st)
         # share the remaining budget among the remaining chunks (twice a fair share each, so
         # a hard chunk may take longer; a chunk that times out keeps its incumbent). The
         # limit depends on the time spent, but SCIP's search does not depend on its limit
@@ -753,6 +797,7 @@ class _Walk:
         acc.chunk_log.append(log)
         use_first = fa is not None and out.status in ("infeasible", "error")
         if use_first:
+            fa = self.searched(here, st0, fa)
             # the MIQP failed where a feasible point exists (a time-out without incumbent,
             # a numerical failure; "infeasible" here is the solver's error, the first answer
             # proves feasibility): the first answer is the chunk

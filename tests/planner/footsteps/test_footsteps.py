@@ -281,3 +281,59 @@ def test_a_dead_end_after_the_first_chunk_stops_the_plan_short_not_refuses_it(mo
     calls.append(1)  # now the first chunk is infeasible too: the scenario's problem
     with pytest.raises(InfeasibleError, match="chunk 1"):
         plan_footsteps(sc, robot, sc.region_objects())
+
+
+def test_a_chunk_whose_miqp_fails_keeps_the_searched_first_answer(monkeypatch):
+    """Pass 2 starts each MIQP from a first answer of at most START_TRIES QPs, not the whole
+    search of pass 1 (or pass 1's own answer where the chunk is pass 1's: chunk 1); a chunk
+    whose MIQP then fails runs the search and keeps that answer, and the plan is valid."""
+    from planner.footsteps import builder
+    from planner.footsteps import plan as footplan
+    from planner.footsteps.solver import SolveOutcome
+
+    calls = []  # (max_tries, tries of the answer)
+    real_first, real_solve = footplan.first_answer, builder.Compiled.solve
+
+    def first_answer(st, pp, thr, stall=0.5, max_tries=None):
+        fa = real_first(st, pp, thr, stall, max_tries=max_tries)
+        calls.append((max_tries, None if fa is None else fa.tries))
+        return fa
+
+    solves = []
+
+    def solve(self, *args, **kwargs):
+        solves.append(1)
+        if len(solves) == 1:  # chunk 1's MIQP: pass 2 now walks apart from pass 1
+            return real_solve(self, *args, **kwargs)
+        for x in self.problem.variables():
+            x.value = None
+        return SolveOutcome("error", "no incumbent (made up)", "scip", None, 0.0, None,
+                            limit="timelimit")  # fmt: skip
+
+    real_run = footplan._Walk.run
+
+    def run(self, *, exact, **kw):
+        if exact:  # pass 2's chunks as if pass 1 had planned none of them (on flat ground the
+            # MIQP's integers are the first answer's, so its chunks are pass 1's)
+            self.answers.clear()
+        return real_run(self, exact=exact, **kw)
+
+    sc = flat_scenario("littledog", goal=(0.6, 0.0), steps=None)
+    robot = robots.load("littledog")
+    regions = sc.region_objects()
+    monkeypatch.setattr(footplan, "first_answer", first_answer)
+    monkeypatch.setattr(builder.Compiled, "solve", solve)
+    monkeypatch.setattr(footplan._Walk, "run", run)
+    res = plan_footsteps(sc, robot, regions)
+    assert len(solves) >= 2 and "chunk 2: no incumbent (made up); its first answer kept" in (
+        res.message
+    )
+    starts = [i for i, (m, _) in enumerate(calls) if m is not None]
+    assert starts, "pass 2 searched instead of taking a short first answer"
+    assert all(calls[i][1] is None or calls[i][1] <= footplan.START_TRIES for i in starts)
+    # chunk 1's MIQP solved; every later one failed: its short answer is followed by the
+    # search's (max_tries None)
+    assert len(starts) >= 2
+    assert all(i + 1 < len(calls) and calls[i + 1][0] is None for i in starts[1:])
+    assert res.extras["chunk_log"][1]["chosen"] == "first"
+    assert check_plan(res.footsteps, sc, robot, regions) == []
