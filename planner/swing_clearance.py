@@ -71,9 +71,10 @@ class Prism:
         P = p.reshape(-1, 3)
         S = P @ self.A.T - self.b  # (M, F)
         inside = S.max(axis=1)
-        # a face is nearest where the point's projection onto its plane lies on the face
-        Q = P[:, None, :] - S[:, :, None] * self.A[None]  # (M, F, 3)
-        on_face = (np.einsum("mfk,gk->mfg", Q, self.A) - self.b).max(axis=2) <= 1e-9
+        # a face is nearest where the point's projection onto its plane lies on the face: the
+        # projection q_f = p - S_f a_f has a_g . q_f - b_g = S_g - S_f (a_f . a_g) for face g
+        AA = self.A @ self.A.T  # (F, F)
+        on_face = (S[:, None, :] - S[:, :, None] * AA[None]).max(axis=2) <= 1e-9
         face = np.where(on_face & (S > 0), S, np.inf).min(axis=1)
         # else an edge (or its end, a vertex)
         d = self.e1 - self.e0  # (E, 3)
@@ -117,10 +118,11 @@ def _segment_search(prism: Prism, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         hi = np.where(left, d, hi)
         lo = np.where(left, lo, c)
         c_new, d_new = hi - g * (hi - lo), lo + g * (hi - lo)
-        fc_new = f(np.where(left, c_new, d))  # where left, d becomes the old c
-        fd_new = f(np.where(left, c, d_new))
+        # one new point per segment: where left the old c becomes d (its value known) and c is
+        # new; elsewhere the old d becomes c and d is new
+        f_new = f(np.where(left, c_new, d_new))
         c, d = np.where(left, c_new, d), np.where(left, c, d_new)
-        fc, fd = np.where(left, fc_new, fd), np.where(left, fc, fd_new)
+        fc, fd = np.where(left, f_new, fd), np.where(left, fc, f_new)
     ends = np.minimum(prism.signed_distance(a), prism.signed_distance(b))
     return np.minimum(np.minimum(fc, fd), ends)
 
