@@ -84,6 +84,26 @@ class Prism:
         out = np.where(inside <= 0, inside, np.minimum(face, edge))
         return out.reshape(p.shape[:-1])
 
+    def min_distance(self, p: np.ndarray) -> np.ndarray:
+        """The smallest signed distance of each group of points ``p`` (S, k, 3) to the prism
+        [m], (S,): :meth:`signed_distance` of the points that can be nearest only. Each
+        point's largest face-plane distance is a lower bound of its signed distance (exact
+        inside: the faces' rows are unit), so a point whose bound exceeds the distance of its
+        group's point of smallest bound is not measured (a mesh hull's ~100 vertices per
+        sample cost the swing planner most of its time on go2)."""
+        p = np.asarray(p, float)
+        n_s, k = p.shape[:2]
+        lb = (p.reshape(-1, 3) @ self.A.T - self.b).max(axis=1).reshape(n_s, k)
+        rows = np.arange(n_s)
+        upper = self.signed_distance(p[rows, lb.argmin(axis=1)])
+        cand = lb <= upper[:, None]
+        cand[rows, lb.argmin(axis=1)] = False  # measured already
+        out = upper.copy()
+        si, ki = np.nonzero(cand)
+        if len(si):
+            np.minimum.at(out, si, self.signed_distance(p[si, ki]))
+        return out
+
 
 def prisms_of(regions: list[ConvexRegion], depth: float = PRISM_DEPTH) -> list[Prism]:
     return [Prism.of(r, depth) for r in regions]

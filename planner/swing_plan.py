@@ -166,7 +166,7 @@ class LegPoser:
                 d = segment_distance(pr, caps_a.reshape(-1, 3), caps_b.reshape(-1, 3))
                 cs = np.minimum(cs, (d.reshape(S, -1) - radii).min(axis=1))
             for H in hull_W:
-                cs = np.minimum(cs, pr.signed_distance(H).min(axis=1))
+                cs = np.minimum(cs, pr.min_distance(H))
         return cf, cs, resid
 
     def pose(self, l: int, foot: np.ndarray, base: np.ndarray, yaw: float,

@@ -113,6 +113,21 @@ def test_prism_depth_is_the_checks():
     assert PRISM_DEPTH == EXTRUDE_DEPTH
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(-0.4, 0.4), st.floats(-0.4, 0.4))
+def test_prism_min_distance_is_the_smallest_of_every_points(seed, sx, sy):
+    """``Prism.min_distance`` (the swing planner's mesh-hull clearance, which skips points its
+    face-plane bound rules out) equals the smallest ``signed_distance`` of each group, inside,
+    outside and across the prism's boundary."""
+    xy = np.array([[-0.1, -0.08], [0.12, -0.1], [0.1, 0.1], [-0.08, 0.09]])
+    P = Prism.of(ConvexRegion.from_vertices(np.column_stack([xy, xy @ [sx, sy]]), 1.0))
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform([-0.3, -0.3, -0.35], [0.3, 0.3, 0.25], size=(7, 1, 3))
+    pts = centre + rng.normal(scale=rng.uniform(0.005, 0.1), size=(7, 30, 3))
+    brute = P.signed_distance(pts).min(axis=1)
+    np.testing.assert_array_equal(P.min_distance(pts), brute)
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.4, 0.3), st.floats(-0.4, 0.4),
