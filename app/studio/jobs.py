@@ -210,8 +210,12 @@ class JobsMixin(StudioBase):
             self.plan_revision = self.revision if revision is None else revision
             used = (plan.get("stats") or {}).get("max_footsteps")
             if self.scenario.get("max_footsteps") is None and isinstance(used, int):
-                # the automatic horizon, greyed out (the slider ends at the scenario's bound)
+                # the automatic horizon, greyed out; the slider ends at the scenario's bound,
+                # the automatic horizon may go beyond it (up to 1000 steps): its label says so
                 self.gui_horizon.value = min(MAX_FOOTSTEPS, used)
+                self.gui_horizon.label = (
+                    "Max footsteps" if used <= MAX_FOOTSTEPS else f"Max footsteps ({used})"
+                )
             self.drawn.clear_sim()  # a check belongs to the plan it ran
             self.check = None
             self.timeline = Timeline(plan, self._robot_model())

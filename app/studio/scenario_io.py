@@ -240,6 +240,8 @@ class ScenarioMixin(StudioBase):
         auto = bool(self.gui_auto_horizon.value)
         s["max_footsteps"] = None if auto else int(self.gui_horizon.value)
         self.gui_horizon.disabled = auto
+        if not auto:  # the slider's value is the horizon (no longer the last plan's)
+            self.gui_horizon.label = "Max footsteps"
         for k, h in self.gui_costs.items():
             s["costs"][k] = float(h.value)
         auto_time = bool(self.gui_auto_time.value)

@@ -335,8 +335,9 @@ def test_the_route_is_drawn_where_it_leaves_the_straight_line(studio):
 
 def test_automatic_horizon_box(studio):
     """'Automatic horizon' writes max_footsteps null (the planner sizes the horizon from the
-    route) and greys the slider out, which then shows the horizon the last plan used;
-    unticked, the slider's value is the horizon again."""
+    route) and greys the slider out, which then shows the horizon the last plan used (in its
+    label where it is beyond the slider's end); unticked, the slider's value is the horizon
+    again."""
     from types import SimpleNamespace
     from unittest.mock import MagicMock
 
@@ -346,10 +347,15 @@ def test_automatic_horizon_box(studio):
     plan["stats"]["max_footsteps"] = 36
     studio.show_plan(plan)
     assert studio.gui_horizon.value == 36 and studio.gui_horizon.disabled
+    assert studio.gui_horizon.label == "Max footsteps"
+    plan["stats"]["max_footsteps"] = 342  # gaps-hexapod's: beyond the slider's 240
+    studio.show_plan(plan)
+    assert studio.gui_horizon.value == 240 and studio.gui_horizon.label == "Max footsteps (342)"
     studio.gui_auto_horizon.value = False
     studio.gui_horizon.value = 40
     studio._on_settings(SimpleNamespace(client=MagicMock()))
     assert studio.scenario["max_footsteps"] == 40 and not studio.gui_horizon.disabled
+    assert studio.gui_horizon.label == "Max footsteps"
     studio.gui_auto_horizon.value = True
     studio._on_settings(SimpleNamespace(client=MagicMock()))
     assert studio.scenario["max_footsteps"] is None and studio.gui_horizon.disabled
