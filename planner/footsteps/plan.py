@@ -472,6 +472,7 @@ class _Pass:
         self.limits: list[str] = []
         self.result_extras: dict = {}
         self.late = False  # the stage's time ran out during this pass (first answers since)
+        self.fallback = False  # chunks whose MIQP fails keep their first answer (pass 2)
         self.late_at_start = False  # ... before its first chunk (the MIQP pass stopped there)
         self.complete = False  # every chunk planned (the walk ends at the goal or the horizon)
         self.fatal: str | None = None
@@ -609,8 +610,8 @@ class _Walk:
         return fa
 
     def searched(self, here: _Chunk, st: Structure, fa):
-        """``fa``, or where it is pass 2's unsearched answer, the searched one (the chunk keeps
-        its first answer: the MIQP failed or the time is up)."""
+        """``fa``, or where it is pass 2's unsearched answer (or None), the searched one (the
+        chunk keeps its first answer: the MIQP failed or the time is up)."""
         key = here.key()
         if key in self.answers:
             return self.answers[key]
@@ -628,6 +629,7 @@ class _Walk:
         robot, sc, params = self.robot, self.scenario, self.params
         N_total = self.N_total
         acc = _Pass(self)
+        acc.fallback = exact and fallback
         chunk = self.chunk
         turning = False  # this chunk only finishes a turn the previous one would stop in
         stalls = 0  # chunks in a row without progress toward their target
@@ -737,9 +739,14 @@ class _Walk:
         # hexapod detour: 36.6 s for a 30 s limit)
         reserve = max(0, self.first_chunks - acc.chunks - 1) * self.first_chunk_s
         remaining = deadline - time.perf_counter() - reserve
+        share = min(remaining, 2 * remaining / chunks_left)
+        if fa is None and acc.fallback and (acc.late or remaining <= 0.5 or share < MIN_MIQP_S):
+            # pass 2's short answer found nothing, and the time is (nearly) up: the whole
+            # search, whose answer the chunk then keeps (as it would have before the MIQP)
+            fa = self.searched(here, st0, fa)
         # with a first answer to fall back on, the deadline is the stage's wall time; without
         # one, a chunk gets at least 2 s (a plan needs every chunk)
-        left = max(min(remaining, 2 * remaining / chunks_left), 0.0 if fa else 2.0)
+        left = max(share, 0.0 if fa else 2.0)
         if cap_s is not None:
             left = min(left, cap_s)
         t0 = time.perf_counter()
@@ -795,9 +802,11 @@ class _Walk:
                    build_s=round(c.build_time_s, 4), gap=out.gap,
                    integer_variables=c.integer_variables)  # fmt: skip
         acc.chunk_log.append(log)
-        use_first = fa is not None and out.status in ("infeasible", "error")
-        if use_first:
+        failed = out.status in ("infeasible", "error")
+        if failed and acc.fallback:  # pass 2: the chunk keeps the searched first answer
             fa = self.searched(here, st0, fa)
+        use_first = fa is not None and failed
+        if use_first:
             # the MIQP failed where a feasible point exists (a time-out without incumbent,
             # a numerical failure; "infeasible" here is the solver's error, the first answer
             # proves feasibility): the first answer is the chunk
