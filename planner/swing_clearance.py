@@ -94,10 +94,10 @@ class Prism:
         p = np.asarray(p, float)
         n_s, k = p.shape[:2]
         lb = (p.reshape(-1, 3) @ self.A.T - self.b).max(axis=1).reshape(n_s, k)
-        rows = np.arange(n_s)
-        upper = self.signed_distance(p[rows, lb.argmin(axis=1)])
+        rows, best = np.arange(n_s), lb.argmin(axis=1)
+        upper = self.signed_distance(p[rows, best])
         cand = lb <= upper[:, None]
-        cand[rows, lb.argmin(axis=1)] = False  # measured already
+        cand[rows, best] = False  # measured already
         out = upper.copy()
         si, ki = np.nonzero(cand)
         if len(si):

@@ -47,7 +47,7 @@ from planner.plan import Plan, Swing
 from planner.swing import planned_swing_point, swing_point
 from planner.swing_clearance import LegShapes, Prism, leg_shapes, prisms_of, segment_distance
 from robots.frames import rot_z
-from robots.ik import IK_ITERATIONS, IK_RESEED, IK_RESEED_ITERATIONS, IK_TOL, LegIK, ik_step1
+from robots.ik import IK_ITERATIONS, IK_RESEED, IK_RESEED_ITERATIONS, IK_TOL, LegIK, ik_step
 from robots.model import RobotModel
 
 MARGIN = 0.01  # [m] clearance every sample of a moving foot keeps, foot and shank
@@ -84,9 +84,8 @@ class SwingResult:
 
 class _OneLeg:
     """:class:`robots.ik.LegIK`'s iteration for one leg alone (the same model, limits, knee
-    branch, step (:func:`robots.ik.ik_step1`: :func:`robots.ik.ik_step` for one leg) and
-    reseed; the legs are independent chains), ten times cheaper than solving every leg per
-    sample."""
+    branch, step (:func:`robots.ik.ik_step`) and reseed; the legs are independent chains),
+    ten times cheaper than solving every leg per sample."""
 
     def __init__(self, ik: LegIK, l: int) -> None:
         self.model, self.data = ik.model, ik.model.createData()
@@ -107,7 +106,8 @@ class _OneLeg:
             if err < IK_TOL or it == iterations:
                 return err
             qa = q[self.qi]
-            dq = ik_step1(J[:3, self.vi], e, qa, self.lower, self.upper)
+            dq = ik_step(J[None, :3, self.vi], e[None], qa[None], self.lower[None],
+                         self.upper[None])[0]  # fmt: skip
             q[self.qi] = np.minimum(np.maximum(qa + dq, self.lower), self.upper)
         raise AssertionError("unreachable")
 

@@ -80,30 +80,6 @@ def ik_step(
     return dq
 
 
-def ik_step1(J: np.ndarray, e: np.ndarray, q: np.ndarray, lower: np.ndarray,
-             upper: np.ndarray) -> np.ndarray:  # fmt: skip
-    """:func:`ik_step` for one leg: ``J`` (3, n), ``e`` (3,), ``q``, ``lower``, ``upper`` (n,);
-    the step (n,) [rad]. The same step, without the batch axes, which cost the swing planner
-    (one leg per call, ~20,000 calls a plan) most of the step's time."""
-    lam = (IK_DAMPING**2 + float((e * e).sum())) * _EYE3
-    Jf, free = J, None
-    while True:
-        Jt = Jf.T
-        dq = Jt @ np.linalg.solve(Jf @ Jt + lam, e)
-        out = ((q <= lower + 1e-9) & (dq < 0)) | ((q >= upper - 1e-9) & (dq > 0))
-        if free is not None:
-            out &= free > 0
-        if not out.any():
-            break
-        free = np.ones(len(q)) if free is None else free
-        free[out] = 0.0
-        Jf = J * free[None, :]
-    big = float(np.abs(dq).max())
-    if big > IK_STEP:
-        dq = dq * min(1.0, IK_STEP / max(big, 1e-300))
-    return dq
-
-
 class LegIK:
     """Per-leg inverse kinematics of the foot frames with pinocchio (trunk frame fixed).
 

@@ -601,12 +601,9 @@ class _Walk:
         if key in self.answers:
             return self.answers[key]
         thr = self.scenario.costs.roughness_threshold
-        if search:
-            fa = first_answer(st, pp, thr, STALL_PROGRESS)
-        else:
-            fa = first_answer(st, pp, thr, 0.0, max_tries=START_TRIES)
-        if search:
-            self.answers[key] = fa
+        if not search:
+            return first_answer(st, pp, thr, 0.0, max_tries=START_TRIES)
+        fa = self.answers[key] = first_answer(st, pp, thr, STALL_PROGRESS)
         return fa
 
     def searched(self, here: _Chunk, st: Structure, fa):
@@ -740,7 +737,11 @@ class _Walk:
         reserve = max(0, self.first_chunks - acc.chunks - 1) * self.first_chunk_s
         remaining = deadline - time.perf_counter() - reserve
         share = min(remaining, 2 * remaining / chunks_left)
-        if fa is None and acc.fallback and (acc.late or remaining <= 0.5 or share < MIN_MIQP_S):
+
+        def time_up(limit: float) -> bool:  # past the stage's limit, or too little left
+            return acc.late or remaining <= 0.5 or limit < MIN_MIQP_S
+
+        if fa is None and acc.fallback and time_up(share):
             # pass 2's short answer found nothing, and the time is (nearly) up: the whole
             # search, whose answer the chunk then keeps (as it would have before the MIQP)
             fa = self.searched(here, st0, fa)
@@ -752,7 +753,7 @@ class _Walk:
         t0 = time.perf_counter()
         # past the stage's limit (or too little of it left for an MIQP to find anything):
         # this and every later chunk of the pass keep their first answers
-        late = fa is not None and (acc.late or remaining <= 0.5 or left < MIN_MIQP_S)
+        late = fa is not None and time_up(left)
         acc.late = late
         if late and acc.chunks == 0 and self.first_chunks:
             # the MIQP pass has no time for its first chunk: it would be first answers only,
