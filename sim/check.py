@@ -337,6 +337,8 @@ def check_plan(
             foot_xyz = data.site_xpos[scene.foot_sites]
             if not mon.fell:
                 _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt)
+                if mon.fell and other >= 0:
+                    mon.fall_reason += _leg_phase(m, ref, scene, other, t)
                 if mon.fell:
                     stop_at = min(n_steps, step + int(0.3 / dt))
             if ref.t_start <= t <= ref.t_end:
@@ -579,6 +581,29 @@ def plan_notes(plan: Plan, robot, ik_error: float, motion: str = "cwc") -> list[
         if fz and min(fz) < 0.05 * m.mass * 9.81:
             notes.append(f"total normal force drops to {min(fz):.2f} N (near flight)")
     return notes
+
+
+def _leg_phase(m, ref, scene, geom: int, t: float) -> str:
+    """What the leg owning ``geom`` was doing at ``t`` by the plan: `` (RH standing, 0.31 s
+    after its touch-down)`` or `` (RH swinging, 40 % into its swing)``; "" for a geom on no
+    leg (the trunk). A touching stance leg points at the stance posture (the shank keep-out),
+    a swinging one at the swing plan."""
+    body = int(m.geom_bodyid[geom])
+    for l, fg in enumerate(scene.foot_geoms):
+        b = int(m.geom_bodyid[fg])
+        while b not in (body, scene.trunk_body, 0):  # up the leg's chain to the trunk
+            b = int(m.body_parentid[b])
+        if b != body or b == scene.trunk_body:
+            continue
+        leg = ref.legs[l]
+        st = ref.stance_of(l, t)
+        if st is not None:
+            return f" ({leg} standing, {t - st.t0:.2f} s after its touch-down)"
+        sw = ref.swing_of(l, t)
+        if sw is not None:
+            return f" ({leg} swinging, {100 * sw[2]:.0f} % into its swing)"
+        return f" ({leg})"
+    return ""
 
 
 def _fall_checks(mon, scene, data, table, k, robot, settings, t, other, cos_tilt) -> None:

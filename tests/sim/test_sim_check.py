@@ -324,3 +324,27 @@ def test_a_pushed_walk_is_shoved_mid_walk_and_reproducibly(littledog_crawl):
     # ... and moves the trunk (a pushed start's 0.1 m/s moved it 0.6 mm at 0.1 s; this crawl
     # stands on three feet, so the shove moves it little more)
     assert gap.max() > 1e-3
+
+
+def test_a_touching_leg_is_named_with_its_phase(littledog_crawl):
+    """A fall by a leg geom says which leg, and whether the plan had it standing or swinging
+    (from the reference's stances), so a study can tell a stance posture from a swing."""
+    from sim.check import _leg_phase
+    from sim.gains import gains_for
+    from sim.scene import build_scene
+
+    robot = robots.load("littledog")
+    scene = build_scene(littledog_crawl.scenario, robot, gains_for(robot))
+    ref = MotionReference(littledog_crawl, robot)
+    m = scene.model
+    l = ref.legs.index("LH")
+    lower = int(m.body_parentid[m.geom_bodyid[scene.foot_geoms[l]]])  # the foot's parent link
+    geom = next(g for g in range(m.ngeom) if m.geom_bodyid[g] == lower)
+    a, b, _ = next((a, b, 0) for a, b in zip(ref.stances[l][:-1], ref.stances[l][1:]))
+    t_stand, t_swing = 0.5 * (a.t0 + a.t1), a.t1 + 0.25 * (b.t0 - a.t1)
+    assert _leg_phase(m, ref, scene, geom, t_stand) == (
+        f" (LH standing, {t_stand - a.t0:.2f} s after its touch-down)"
+    )
+    assert _leg_phase(m, ref, scene, geom, t_swing) == " (LH swinging, 25 % into its swing)"
+    trunk_geom = next(g for g in range(m.ngeom) if m.geom_bodyid[g] == scene.trunk_body)
+    assert _leg_phase(m, ref, scene, trunk_geom, t_stand) == ""
