@@ -286,7 +286,8 @@ def check_plan(
     t_ticks = table.t  # the control ticks (_prepare)
     ctl = TrackingController(scene, table, robot, gains, stance=settings.stance_control,
                              log=controller_log is not None,
-                             early_touch=settings.early_touch)  # fmt: skip
+                             early_touch=settings.early_touch,
+                             swing_inertia=settings.swing_inertia)  # fmt: skip
     data = mujoco.MjData(m)
 
     # initial state: the reference at the plan's first instant

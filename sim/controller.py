@@ -4,6 +4,7 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
 
     tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff
     tau_ff = h_leg(q, qd) - J_foot^T (f_plan + f_corr)     (the force term in stance only)
+             + M_ll qdd_ref                               (swinging legs only)
 
 * ``h_leg`` -- the leg rows of MuJoCo's bias force (gravity and Coriolis of the whole tree,
   ``qfrc_bias``): the torque that holds the leg itself, swinging or standing.
@@ -15,6 +16,10 @@ Law, per leg joint (MuJoCo position actuators, PD integrated implicitly by MuJoC
   Being a function of the plan alone, it is computed once for the whole plan at
   :data:`IK_RATE` and interpolated.
 * ``qd_ref`` -- its time derivative (finite differences of the IK samples).
+* ``M_ll qdd_ref`` -- a swinging leg's inertial feed-forward: the leg block of MuJoCo's mass
+  matrix times the reference joint accelerations (second differences of the IK samples), the
+  trunk's acceleration left out (``CheckSettings.swing_inertia``, on; docs/check.md, "Swing
+  tracking").
 * ``f_plan`` -- the plan's contact force on each stance foot (ground on foot, world axes).
 * stance feet roll: a foot sphere on the ground turns with the lower leg, so its centre moves
   by ``r (dphi x n)`` (rolling without slip); the reference moves it too (computed along the
@@ -140,6 +145,8 @@ class ControlTable:
         land_xy, land_region: per tick and swinging leg, the planned touch-down point (x-y)
             [m] (N, L, 2) and the index of its region (N, L) (-1 in stance / unknown).
         regions: the scenario's regions as ``(A_xy, b_xy)`` half-planes (``A p <= b``).
+        qdd: joint target accelerations [rad/s^2], (N, n_joints): central second differences
+            of the IK samples (the swing legs' inertial feed-forward).
     """
 
     t: np.ndarray
@@ -162,6 +169,7 @@ class ControlTable:
     land_xy: np.ndarray | None = None
     land_region: np.ndarray | None = None
     regions: list | None = None
+    qdd: np.ndarray | None = None
 
     def index(self, t: float) -> int:
         """The tick at or just before ``t``."""
@@ -268,6 +276,8 @@ def control_table(
     Q = np.array(Q)
     Qd = np.zeros_like(Q)
     Qd[:-1] = np.diff(Q, axis=0) * ik_rate
+    Qdd = np.zeros_like(Q)
+    Qdd[1:-1] = (Q[2:] - 2.0 * Q[1:-1] + Q[:-2]) * ik_rate**2
 
     # to the ticks: before the plan its first instant, after it its last
     tc = np.clip(t_ticks, ref.t_start, ref.t_end)
@@ -290,7 +300,7 @@ def control_table(
                         np.where(st, 1.0, lerp(blend)),
                         float(max(errs)), lerp(phi), lerp(omega),
                         land_xy[i0], land_region[i0],
-                        [(r.A_xy, r.b_xy) for r in ref.regions])  # fmt: skip
+                        [(r.A_xy, r.b_xy) for r in ref.regions], lerp(Qdd))  # fmt: skip
 
 
 def terrain_attitude(
@@ -395,6 +405,7 @@ class TrackingController:
         stance: str = "qp",
         log: bool = False,
         early_touch: str = "drive",
+        swing_inertia: bool = True,
     ) -> None:
         if stance not in STANCE_MODES:
             raise ValueError(f"stance must be one of {STANCE_MODES}, got {stance!r}")
@@ -428,6 +439,12 @@ class TrackingController:
         # the trunk-attitude reference rotations of every tick, once (Rodrigues, vectorised)
         self._R_tilt = None if table.tilt is None else _exp3_many(table.tilt)
         self.tau_ff = np.zeros(len(scene.joint_dof))
+        self.swing_inertia = swing_inertia and table.qdd is not None
+        self._acc = np.zeros(scene.model.nv)  # joint accelerations of the swinging legs
+        self._Macc = np.zeros(scene.model.nv)
+        self._leg_of_joint = np.concatenate(
+            [np.full(len(c), l) for l, c in enumerate(self.leg_cols)]
+        ).astype(int)
         L = len(robot.legs)
         self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
         self._lift = np.zeros((L, 2))
@@ -454,6 +471,8 @@ class TrackingController:
         self._load_start[loaded & ~self._was_loaded] = k
         self._was_loaded = loaded.copy()
         tau = data.qfrc_bias[self._all_dofs]  # each leg's own gravity + Coriolis
+        if self.swing_inertia and not stance_now.all():
+            tau = tau + self._swing_inertia(data, k, stance_now)
         dq = np.zeros_like(self.tau_ff)
         c = data.subtree_com[sc.trunk_body]
         mujoco.mj_subtreeVel(sc.model, data)
@@ -522,6 +541,17 @@ class TrackingController:
                 dq[self.leg_cols[l]] = J.T @ np.linalg.solve(J @ J.T + _EYE3_DAMP, e)
         self.tau_ff = tau
         data.ctrl[sc.actuators] = tb.q[k] + dq + (g.kd * tb.qd[k] + tau) / g.kp
+
+    def _swing_inertia(self, data: mujoco.MjData, k: int, stance_now: np.ndarray) -> np.ndarray:
+        """The swinging legs' inertial feed-forward ``M_ll qdd_ref`` (computed torque on the
+        leg's joints, the trunk's acceleration left out), all joints' order; zero on stance
+        legs. Without it a go2 walk's CoM error reached twice as far (docs/check.md, "Swing
+        tracking")."""
+        swing = ~stance_now[self._leg_of_joint]  # per joint: its leg swings
+        acc = self._acc
+        acc[self._all_dofs] = np.where(swing, self.table.qdd[k], 0.0)  # type: ignore[index]
+        mujoco.mj_mulM(self.scene.model, data, self._Macc, acc)
+        return np.where(swing, self._Macc[self._all_dofs], 0.0)
 
     def _early_touch(self, data: mujoco.MjData, k: int, l: int, J: np.ndarray) -> float:
         """The upward foot offset [m] (world z) that keeps swinging leg ``l``, touching the

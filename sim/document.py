@@ -69,6 +69,11 @@ class CheckSettings(BaseModel):
             feet (:func:`sim.controller.terrain_attitude`), the default before 2026-12-24;
             ``"momentum"`` or ``"terrain"`` one of them. Measured in docs/check.md, "Trunk
             attitude".
+        swing_inertia: the swinging legs' joint torques carry their inertial feed-forward
+            ``M_ll qdd_ref`` on top of gravity and Coriolis (computed torque;
+            :meth:`sim.controller.TrackingController._swing_inertia`); False: the check's law
+            before 2026-12-25, the PD alone accelerating the leg. Measured in docs/check.md,
+            "Swing tracking".
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -89,6 +94,7 @@ class CheckSettings(BaseModel):
     stance_control: Literal["qp", "jt"] = "jt"
     early_touch: Literal["hold", "drive"] = "drive"
     trunk_attitude: Literal["full", "momentum", "terrain", "level"] = "level"
+    swing_inertia: bool = True
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""

@@ -147,3 +147,44 @@ def test_the_trunk_attitude_reference_is_the_settings_choice():
     assert tilts["full"] > 1e-3
     with pytest.raises(ValueError, match="trunk_attitude"):
         CheckSettings(trunk_attitude="tilted")  # type: ignore[arg-type]
+
+
+def test_swinging_legs_get_their_inertial_feed_forward_and_stance_legs_none():
+    """``_swing_inertia`` is the leg block of MuJoCo's mass matrix times the reference joint
+    accelerations, on the swinging legs only; the table's accelerations are the central
+    second differences of its targets; ``swing_inertia=False`` leaves the law as it was."""
+    import mujoco
+
+    from sim.check import _prepare
+    from sim.controller import TrackingController
+
+    robot = robots.load("littledog")
+    plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.04, cycles=1, gait="trot")
+    s = CheckSettings().resolved(robot.nominal_height)
+    prep = _prepare(plan, robot, s, "cwc")
+    tb, sc = prep.table, prep.scene
+    k = next(i for i in range(len(tb.t)) if (~tb.stance[i]).sum() == 2 and abs(tb.qdd[i]).max())
+    ctl = TrackingController(sc, tb, robot, prep.gains)
+    data = mujoco.MjData(sc.model)
+    data.qpos[:] = sc.start_qpos
+    data.qpos[sc.joint_qpos] = tb.q[k]
+    mujoco.mj_forward(sc.model, data)
+    M = np.zeros((sc.model.nv, sc.model.nv))
+    mujoco.mj_fullM(sc.model, data, M)
+    out = ctl._swing_inertia(data, k, tb.stance[k])
+    for l, cols in enumerate(ctl.leg_cols):
+        dofs = np.asarray(sc.joint_dof)[cols]
+        want = M[np.ix_(dofs, dofs)] @ tb.qdd[k][cols] if not tb.stance[k, l] else 0.0
+        np.testing.assert_allclose(out[cols], want, atol=1e-12)
+    assert np.abs(out).max() > 0
+    # the accelerations are the differences of the rates: at a tick on an IK sample (100 Hz
+    # samples, 250 Hz ticks) qdd = (qd of the sample - qd of the one before) x 100 Hz
+    from sim.controller import IK_RATE
+
+    pos = (tb.t - tb.t[0]) * IK_RATE
+    on = [i for i in range(1, len(tb.t)) if abs(pos[i] - round(pos[i])) < 1e-6
+          and prep.ref.t_start < tb.t[i] < prep.ref.t_end]  # fmt: skip
+    assert on
+    for i in on:
+        np.testing.assert_allclose(tb.qdd[i], (tb.qd[i] - tb.qd[i - 1]) * IK_RATE, atol=1e-6)
+    assert not TrackingController(sc, tb, robot, prep.gains, swing_inertia=False).swing_inertia
