@@ -84,6 +84,8 @@ class KeepOut:
     regions: list[ConvexRegion]
     cut: list[int]
     whole: list[int] = field(default_factory=list)
+    #: per leg its own regions (``keep_out(per_leg=True)``), else None
+    by_leg: list[list[ConvexRegion]] | None = None
 
     def summary(self) -> list[str]:
         """What the plan's message says of it (nothing when nothing was cut)."""
@@ -136,20 +138,62 @@ def leg_clouds(robot: RobotModel) -> list[LegCloud]:
 
 
 def keep_out(regions: list[ConvexRegion], solids: list[ConvexRegion], robot: RobotModel,
-             yaw_range: tuple[float, float], margin: float) -> KeepOut:  # fmt: skip
+             yaw_range: tuple[float, float], margin: float,
+             per_leg: bool = False) -> KeepOut:  # fmt: skip
     """``regions`` (the footholds' regions, already inset from their edges) with every part cut
     off where a standing shank would come within ``margin`` [m] of another of ``solids`` (the
-    same regions whole: the terrain the check builds; module docstring)."""
-    key = _key(regions + solids, robot, yaw_range, margin)
+    same regions whole: the terrain the check builds; module docstring).
+
+    ``per_leg``: each leg's regions are cut for that leg's own shank only
+    (:attr:`KeepOut.by_leg`; :func:`leg_regions` turns them into one region list and each
+    leg's allowed part of it); ``regions`` then holds the cut common to every leg."""
+    key = _key(regions + solids, robot, yaw_range, margin) + ("L" if per_leg else "")
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
     clouds = leg_clouds(robot)
     lo, hi = yaw_range
     yaws = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / YAW_STEP)) + 1))
-    prisms = prisms_of(solids)
-    polys = [shapely.Polygon(r.vertices[:, :2]) for r in regions]
-    solid_xy = [shapely.Polygon(r.vertices[:, :2]) for r in solids]
+    ctx = _Terrain(regions, solids)
+    if per_leg:
+        cuts = [_cut(ctx, [c], yaws, robot.foot_radius, margin) for c in clouds]
+        by_leg = [c[0] for c in cuts]
+        cut = sorted({i for c in cuts for i in c[1]})
+        whole = sorted({i for c in cuts for i in c[2]})
+        # regions cut alike for every leg are cut in ``regions`` too
+        common = [
+            by_leg[0][i] if all(b[i] is by_leg[0][i] for b in by_leg) else regions[i]
+            for i in range(len(regions))
+        ]
+        res = KeepOut(common, cut, whole, by_leg)
+    else:
+        out, cut, whole = _cut(ctx, clouds, yaws, robot.foot_radius, margin)
+        res = KeepOut(out, cut, whole)
+    if len(_CACHE) > 16:
+        _CACHE.clear()
+    _CACHE[key] = res
+    return res
+
+
+@dataclass
+class _Terrain:
+    """The shapes :func:`_cut` measures with, built once per call."""
+
+    regions: list[ConvexRegion]
+    solids: list[ConvexRegion]
+
+    def __post_init__(self) -> None:
+        self.prisms = prisms_of(self.solids)
+        self.polys = [shapely.Polygon(r.vertices[:, :2]) for r in self.regions]
+        self.solid_xy = [shapely.Polygon(r.vertices[:, :2]) for r in self.solids]
+
+
+def _cut(ctx: _Terrain, clouds: list[LegCloud], yaws: np.ndarray, foot_radius: float,
+         margin: float) -> tuple[list[ConvexRegion], list[int], list[int]]:  # fmt: skip
+    """The regions cut where a standing shape of ``clouds`` (one leg's or every leg's) would
+    come within ``margin`` of another solid: (regions, indices cut, indices left whole)."""
+    regions, solids, prisms = ctx.regions, ctx.solids, ctx.prisms
+    polys, solid_xy = ctx.polys, ctx.solid_xy
     # a shape of the standing leg reaches this far from the foot centre horizontally
     reach = max(float((np.hypot(*c.points[:, :2].T) + c.radii).max()) for c in clouds) + margin
     # every leg's spheres at every sampled yaw, world offsets from the foot centre (Y, K, 3)
@@ -168,7 +212,7 @@ def keep_out(regions: list[ConvexRegion], solids: list[ConvexRegion], robot: Rob
             if solid.vertices[:, 2].max() + margin < reg.vertices[:, 2].min() + low:
                 continue
             blocked = _blocked(reg, polys[i], prisms[q], solid_xy[q], offsets, radii,
-                               robot.foot_radius, margin, reach)  # fmt: skip
+                               foot_radius, margin, reach)  # fmt: skip
             if len(blocked):
                 cuts.append(_half_plane(polys[i], solid_xy[q], blocked))
         if not cuts:
@@ -181,11 +225,51 @@ def keep_out(regions: list[ConvexRegion], solids: list[ConvexRegion], robot: Rob
             continue
         out[i] = _clipped(reg, xy)
         cut.append(i)
-    res = KeepOut(out, cut, whole)
-    if len(_CACHE) > 16:
-        _CACHE.clear()
-    _CACHE[key] = res
-    return res
+    return out, cut, whole
+
+
+@dataclass(frozen=True)
+class LegRegions:
+    """Per-leg regions as one list (what stage 1 plans over): ``regions`` holds every
+    distinct version of each region (its cut for some legs, whole or cut otherwise for the
+    others), ``origin[e]`` the index of the region version ``e`` was made from, ``legs[l]``
+    the versions leg ``l`` may stand on (one per region), ``of_leg[l][r]`` the version of
+    region ``r`` for leg ``l``."""
+
+    regions: list[ConvexRegion]
+    origin: list[int]
+    legs: tuple[tuple[int, ...], ...]
+    of_leg: tuple[tuple[int, ...], ...]
+
+
+def leg_regions(by_leg: list[list[ConvexRegion]]) -> LegRegions:
+    """One list of the legs' region versions (:class:`LegRegions`): a region every leg has
+    alike stays one entry at its own index; a region cut differently for some legs gets an
+    entry per distinct version, appended after the terrain's regions."""
+    R = len(by_leg[0])
+    regions = [by_leg[0][r] for r in range(R)]
+    origin = list(range(R))
+    of_leg = [[r for r in range(R)] for _ in by_leg]
+    for r in range(R):
+        versions: list[ConvexRegion] = [by_leg[0][r]]
+        idx = [r]
+        for l, b in enumerate(by_leg):
+            v = b[r]
+            q = next((j for j, w in enumerate(versions) if _same(w, v)), None)
+            if q is None:
+                versions.append(v)
+                regions.append(v)
+                origin.append(r)
+                idx.append(len(regions) - 1)
+                q = len(versions) - 1
+            of_leg[l][r] = idx[q]
+    legs = tuple(tuple(sorted(o)) for o in of_leg)
+    return LegRegions(regions, origin, legs, tuple(tuple(o) for o in of_leg))
+
+
+def _same(a: ConvexRegion, b: ConvexRegion) -> bool:
+    return a is b or (a.vertices.shape == b.vertices.shape
+                      and bool(np.array_equal(a.vertices, b.vertices)))  # fmt: skip
 
 
 def _blocked(reg: ConvexRegion, poly, prism: Prism, other_poly, offsets: np.ndarray,

@@ -82,6 +82,12 @@ class FootstepParams:
     # footholds instead; docs/design-notes.md, "stance keep-out")
     stance_keepout: bool = False
     keepout_margin: float = 0.025
+    # with the keep-out on: each leg's regions cut for its own shank only (keepout.py,
+    # ``per_leg``), not every region for every leg's shank
+    keepout_per_leg: bool = True
+    # set by the planner, not by hand: per leg the indices of the regions it may stand on
+    # (the per-leg keep-out's region versions, keepout.leg_regions); None: every region
+    leg_regions: tuple[tuple[int, ...], ...] | None = None
 
     @property
     def families(self) -> tuple[str, ...]:

@@ -13,7 +13,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,7 +21,7 @@ from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import STALL_PROGRESS as FIRST_STALL
 from planner.footsteps.first import FirstAnswer, answer_stalls, first_answer
-from planner.footsteps.keepout import keep_out
+from planner.footsteps.keepout import keep_out, leg_regions
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
 from planner.footsteps.route import Route, plan_route
@@ -203,11 +203,19 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     regions = [r.inset(margin) for r in regions]
     sy, gy = scenario.start.yaw, scenario.goal.yaw
     notes: list[str] = []
+    origin = None  # per region of the plan's list, the scenario region it was cut from
     if params.stance_keepout:  # and off where a standing shank would touch another region
         ko = keep_out(regions, solids, robot, walk_yaw_range(sy, gy, params),
-                      params.keepout_margin)  # fmt: skip
+                      params.keepout_margin, per_leg=params.keepout_per_leg)  # fmt: skip
         regions = ko.regions
         notes += ko.summary()
+        if ko.by_leg is not None:  # each leg on its own cut of each region
+            lr = leg_regions(ko.by_leg)
+            if len(lr.regions) > len(regions):
+                regions, origin = lr.regions, lr.origin
+                params = replace(params, leg_regions=lr.legs)
+                start_reg = [lr.of_leg[k][r] for k, r in enumerate(start_reg)]
+                goal_reg = [lr.of_leg[k][r] for k, r in enumerate(goal_reg)]
     probe = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                             robot.n_legs, params)  # fmt: skip
     found = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
@@ -244,6 +252,7 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
                  yaw_range)  # fmt: skip
     walk.notes = notes
     walk.cycles = cycles
+    walk.origin = origin
     return walk, need, full
 
 
@@ -523,10 +532,13 @@ class _Pass:
         centre = float(np.linalg.norm(self.stance[:, :2].mean(axis=0)
                                       - walk.goal[:, :2].mean(axis=0)))  # fmt: skip
         dyaw = wrap_angle(self.yaw - walk.scenario.goal.yaw)
+        steps = list(self.footsteps)
+        if walk.origin is not None:  # per-leg region versions: the scenario's region indices
+            steps = [s.model_copy(update={"region": walk.origin[s.region]}) for s in steps]
         return FootstepResult(
             status=self.status or "error",  # type: ignore[arg-type]
             message="; ".join(msgs),
-            footsteps=list(self.footsteps),
+            footsteps=steps,
             objective=self.objective,
             build_time_s=self.build_t,
             solve_time_s=self.solve_t,
@@ -569,6 +581,9 @@ class _Walk:
         self.first_chunks = 0  # chunks of pass 1's complete plan (0: none)
         self.first_chunk_s = 0.0  # [s] pass 1's wall time per chunk
         self.cycles = 0.0  # the gait cycles the walk needs by estimate (walk_cycles)
+        #: per region of ``regions``, the scenario region it was cut from (the per-leg
+        #: keep-out's versions, keepout.leg_regions); None: the scenario's own order
+        self.origin: list[int] | None = None
         # the first answers pass 1 found, by chunk (_Chunk.key): pass 2's chunk that starts
         # where pass 1's did (always the first) reuses its answer instead of searching again
         self.answers: dict[tuple, FirstAnswer | None] = {}

@@ -388,9 +388,12 @@ def build_structure(
             cur = nxt & (d0 <= step_bound[k] * j + 1e-9)
             hop_by_leg[k].append({int(b) for b in np.flatnonzero(cur)})
         reach_sets[k] = hop_by_leg[k][-1]
+    legs_ok = params.leg_regions  # the per-leg keep-out: each leg on its own region versions
     for i in range(N):
         k, j = i % n, i // n + 1
         cand = sorted(hop_by_leg[k][j]) if params.prune_regions else list(range(R))
+        if legs_ok is not None:
+            cand = [r for r in cand if r in legs_ok[k]] or cand
         candidates.append(cand)
     bbox = np.zeros((N, 4))
     zrange = np.zeros((N, 2))

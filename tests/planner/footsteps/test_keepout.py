@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as hs
 
 import robots
-from planner.footsteps.keepout import STANCE_SHIFTS, keep_out
+from planner.footsteps.keepout import STANCE_SHIFTS, keep_out, leg_regions
 from planner.swing_clearance import prisms_of
 from planner.swing_plan import LegPoser
 from robots.frames import rot_z
@@ -28,9 +28,10 @@ def _regions(block_z: float, gap: float) -> list[ConvexRegion]:
     return [ConvexRegion.from_vertices(r["vertices"], 1.0) for r in (floor, block)]
 
 
-def _stance_clearance(regions, robot, foot_xy, region, yaws) -> float:
-    """The least clearance of any leg's shank standing on ``foot_xy`` of ``region``, at the
-    stance postures and ``yaws``, against the other regions' solids (exact capsules)."""
+def _stance_clearance(regions, robot, foot_xy, region, yaws, legs=None) -> float:
+    """The least clearance of any leg's shank (of ``legs``, default all) standing on
+    ``foot_xy`` of ``region``, at the stance postures and ``yaws``, against the other regions'
+    solids (exact capsules)."""
     prisms = prisms_of(regions)
     others = [p for i, p in enumerate(prisms) if i != region]
     poser = LegPoser(robot, others)
@@ -39,6 +40,8 @@ def _stance_clearance(regions, robot, foot_xy, region, yaws) -> float:
     foot = foot + robot.foot_radius * reg.normal
     worst = np.inf
     for l, leg in enumerate(robot.legs):
+        if legs is not None and leg.name not in legs:
+            continue
         lo, hi = leg.reach_box_B
         for shift in STANCE_SHIFTS:
             dx = shift * float(hi[0] if shift > 0 else -lo[0])
@@ -117,12 +120,41 @@ def test_a_planned_walk_onto_a_block_keeps_its_standing_shanks_clear():
         "solver": {"time_limit_s": 60.0},
     }
     sc = Scenario.model_validate(doc)
-    res = plan_footsteps(sc, DOG, sc.region_objects(),
-                         params=FootstepParams(stance_keepout=True))  # fmt: skip
-    assert res.status in ("optimal", "feasible")
-    assert "stance keep-out: 1 region(s) trimmed" in res.message
-    on_floor = [f for f in res.footsteps[DOG.n_legs :] if f.region == 0]
-    assert on_floor and any(f.region == 1 for f in res.footsteps)
-    for f in on_floor:
-        clear = _stance_clearance(solids, DOG, f.position[:2], 0, [f.yaw])
-        assert clear >= MARGIN - 3e-3, (f, clear)
+    for per_leg in (False, True):
+        params = FootstepParams(stance_keepout=True, keepout_per_leg=per_leg)
+        res = plan_footsteps(sc, DOG, sc.region_objects(), params=params)
+        assert res.status in ("optimal", "feasible")
+        assert "stance keep-out: 1 region(s) trimmed" in res.message
+        assert {f.region for f in res.footsteps} == {0, 1}  # the scenario's region indices
+        on_floor = [f for f in res.footsteps[DOG.n_legs :] if f.region == 0]
+        assert on_floor and any(f.region == 1 for f in res.footsteps)
+        for f in on_floor:
+            # per leg: the foot's own shank clears; otherwise every leg's would
+            legs = [f.leg] if per_leg else None
+            clear = _stance_clearance(solids, DOG, f.position[:2], 0, [f.yaw], legs)
+            assert clear >= MARGIN - 3e-3, (per_leg, f, clear)
+
+
+def test_per_leg_cuts_trim_each_leg_for_its_own_shank():
+    """A block ahead of the floor: LittleDog's hind knees point forward, its front knees
+    back, so the hind legs lose more of the floor's front edge than the front legs; each
+    leg's new edge clears that leg's shank and not (all) the others'. ``leg_regions`` lists
+    the versions once each, the common one at the region's own index."""
+    solids = _regions(block_z=0.08, gap=0.02)
+    ko = keep_out(solids, solids, DOG, (0.0, 0.0), MARGIN, per_leg=True)
+    assert ko.by_leg is not None and ko.cut == [0]
+    edge = {leg.name: float(b[0].vertices[:, 0].max()) for leg, b in zip(DOG.legs, ko.by_leg)}
+    assert edge["LH"] == pytest.approx(edge["RH"], abs=1e-6)
+    assert edge["LF"] == pytest.approx(edge["RF"], abs=1e-6)
+    assert edge["LH"] < edge["LF"] - 0.005  # the forward knee needs more room
+    glob = keep_out(solids, solids, DOG, (0.0, 0.0), MARGIN).regions[0]
+    assert float(glob.vertices[:, 0].max()) == pytest.approx(min(edge.values()), abs=1e-6)
+    for name, x in edge.items():
+        assert _stance_clearance(solids, DOG, (x, 0.0), 0, [0.0], [name]) >= MARGIN - 2e-3
+    # the block is cut for nobody: one entry; the floor has two versions (front, hind)
+    lr = leg_regions(ko.by_leg)
+    assert len(lr.regions) == 3 and lr.origin == [0, 1, 0]
+    front, hind = lr.of_leg[0][0], lr.of_leg[2][0]
+    assert front != hind and {front, hind} == {0, 2}
+    assert all(lr.of_leg[l][1] == 1 for l in range(4))
+    assert lr.legs[0] == tuple(sorted((front, 1))) and lr.legs[2] == tuple(sorted((hind, 1)))
