@@ -28,10 +28,17 @@ Off by default (``FootstepParams.stance_keepout``): measured on the plates study
 falls from 12 to 7 on 22 terrains but passed one walk more in 50, the others now landing a foot
 3-5 cm off its foothold (docs/design-notes.md, "stance keep-out").
 
-Assumptions, said as such: the trunk level (the check's controller tilts it with the plane of
-the feet, sim/controller.py), the same cut for every leg (a cut made for a hind shank also
-takes the area from a front foot), footholds checked on the region's plane. Cached per
-terrain, robot, yaw range and margin.
+Per leg (``FootstepParams.keepout_per_leg``, on whenever the keep-out is): each leg's regions
+are cut for that leg's shank alone (LittleDog's hind knees point forward, its front knees
+back, so a block ahead takes more of a floor from the hind feet). Stage 1 plans over one list
+holding every version of each region once (:func:`leg_regions`: a region cut alike for every
+leg keeps its index, the other versions are appended), each step allowed only its leg's
+versions (``FootstepParams.leg_regions``, structure.py's candidates); the footsteps are read
+out with the scenario's region indices.
+
+Assumptions, said as such: the trunk level (the check's reference is, sim/controller.py),
+footholds checked on the region's plane. Cached per terrain, robot, yaw range, margin and
+mode.
 
 Units: m, rad; world frame, z up.
 """

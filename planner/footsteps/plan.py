@@ -234,7 +234,7 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     full = build_structure(
         robot, regions, start, start_reg, sy, goal, goal_reg, gy, N_total, params, yaw_range,
     )  # fmt: skip
-    need, why = steps_lower_bound(full)
+    need, why = steps_lower_bound(full, origin)
     if auto and need > N_total and N_total < AUTO_MAX_FOOTSTEPS:
         n = robot.n_legs
         N_total = min(AUTO_MAX_FOOTSTEPS, -(-need // n) * n + 2 * n)

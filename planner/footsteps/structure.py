@@ -433,13 +433,16 @@ def build_structure(
     )  # fmt: skip
 
 
-def steps_lower_bound(struct: Structure) -> tuple[int, str]:
+def steps_lower_bound(struct: Structure, origin: list[int] | None = None) -> tuple[int, str]:
     """A lower bound on the steps any plan needs to put every foot on its goal foothold.
 
     Each own step of leg k moves its foot at most ``step_bound[k]`` (implied by the reach
     constraints, see :func:`build_structure`); leg ``k``'s ``j``-th step is plan step
     ``k + (j-1) n``. Also hop counts over the region graph. Returns (steps, explanation).
+    ``origin``: the scenario region of each of ``struct.regions`` (the per-leg keep-out's
+    versions), so an error names the scenario's regions.
     """
+    name = (lambda r: origin[r]) if origin is not None else (lambda r: r)
     n = struct.n
     need = 0
     worst = ""
@@ -472,9 +475,10 @@ def steps_lower_bound(struct: Structure) -> tuple[int, str]:
             far = shapely.ops.nearest_points(there, near)[0]
             raise InfeasibleError(
                 "footsteps",
-                f"the goal region {b} of leg {k} cannot be reached from its start region {a}: "
-                f"no region within a step ({struct.step_bound[k]:.3f} m, height change "
-                f"≤ Δz_max = {dz:.3f} m) of region {last} toward the goal; region {last} "
+                f"the goal region {name(b)} of leg {k} cannot be reached from its start region "
+                f"{name(a)}: no region within a step ({struct.step_bound[k]:.3f} m, height "
+                f"change ≤ Δz_max = {dz:.3f} m) of region {name(last)} toward the goal; region "
+                f"{name(last)} "
                 f"(its edge at x = {near.x + 0.0:.2f} m, y = {near.y + 0.0:.2f} m) is "
                 f"{dist[last, b]:.3f} m from the goal region (at x = {far.x + 0.0:.2f} m, "
                 f"y = {far.y + 0.0:.2f} m), measured between the regions as the footholds "
