@@ -56,11 +56,71 @@ def _plan_swings(result: Plan, robot) -> str:
 
 
 def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool = True,
-         on_first: Callable[[Plan], None] | None = None) -> Plan:  # fmt: skip
+         on_first: Callable[[Plan], None] | None = None,
+         stance_repair: bool = True) -> Plan:  # fmt: skip
     """Plan footsteps, gait and (if ``motion`` and ``scenario.motion.enabled``) the CoM motion.
 
     ``on_first`` (strategy "anytime"): called with the first complete footstep plan (status
-    "feasible", no motion) as soon as it exists, while the exact MIQPs still run."""
+    "feasible", no motion) as soon as it exists, while the exact MIQPs still run.
+    ``stance_repair``: where the plan's own stance clearance says a standing shank touches a
+    neighbouring region, move those footholds off it and plan again
+    (:mod:`planner.stance_repair`)."""
+    result = _plan(scenario, progress, motion, on_first, None)
+    if stance_repair and result.swings and result.status in ("optimal", "feasible"):
+        result = _repair(scenario, progress, result)
+    return result
+
+
+def _repair(scenario: Scenario, progress: Progress | None, result: Plan) -> Plan:
+    """The stance repair's rounds (planner/stance_repair.py): cut, re-plan, keep the better."""
+    import time
+
+    from planner.footsteps import FootstepParams
+    from planner.stance_repair import ROUNDS, cuts_for, describe, least_stance_clearance
+
+    t0 = time.perf_counter()
+    robot = robots.load(scenario.robot)
+    cuts: list = []
+    best, rounds, note, kept = result, 0, "", 0
+    report = progress or _noop
+
+    def again(f: float, msg: str) -> None:  # the re-plan's progress, said as such
+        report(f, f"stance repair: {msg}")
+
+    for _ in range(ROUNDS):
+        new, _notes = cuts_for(best, robot)
+        have = {(c.leg, c.region) for c in cuts}
+        new = [c for c in new if (c.leg, c.region) not in have]
+        if not new:
+            break
+        cuts += new
+        rounds += 1
+        params = FootstepParams(
+            leg_cuts=tuple((c.leg, c.region, *c.normal, c.offset) for c in cuts)
+        )
+        cand = _plan(scenario, again, True, None, params)
+        if (cand.status in ("optimal", "feasible") and cand.swings
+                and least_stance_clearance(cand) > least_stance_clearance(best)):  # fmt: skip
+            best, kept = cand, len(cuts)
+            note = describe(cuts, robot)
+        else:
+            note = (f"stance repair: re-planned with {len(cuts)} foothold(s) moved, not kept "
+                    f"({cand.status}; least stance clearance "
+                    f"{least_stance_clearance(cand) * 1000:.0f} mm against "
+                    f"{least_stance_clearance(best) * 1000:.0f} mm)")  # fmt: skip
+            break
+    if rounds:
+        best.stats.stance_repairs = kept
+        best.stats.stance_repair_rounds = rounds
+        best.stats.stance_repair_s = time.perf_counter() - t0
+        best.message = "; ".join(m for m in (best.message, note) if m)
+    return best
+
+
+def _plan(scenario: Scenario, progress: Progress | None, motion: bool,
+          on_first: Callable[[Plan], None] | None, params) -> Plan:  # fmt: skip
+    """One pass of the planner (stage 1 with ``params``, then the motion and the swings)."""
+
     from planner import footsteps as stage1  # local: heavy solver imports
     from planner.footsteps.solver import solver_identity
 
@@ -108,7 +168,9 @@ def plan(scenario: Scenario, *, progress: Progress | None = None, motion: bool =
 
     report(0.0, "footsteps: building the MIQP")
     try:
-        fs = stage1.plan_footsteps(scenario, robot, regions, progress=report, on_first=first)
+        fs = stage1.plan_footsteps(
+            scenario, robot, regions, progress=report, on_first=first, params=params
+        )
     except ScenarioError:
         raise
     except InfeasibleError as e:

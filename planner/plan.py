@@ -122,6 +122,12 @@ class Stats(Doc):
     swing_margin_m: float | None = None
     swings_raised: int = 0
     swings_unclear: int = 0
+    # the stance repair (planner/stance_repair.py): footholds moved off a neighbour a standing
+    # shank touched, the re-plans run, and the wall time they took [s] (stage 1's time above
+    # is the returned plan's own)
+    stance_repairs: int = 0
+    stance_repair_rounds: int = 0
+    stance_repair_s: float = 0.0
 
 
 class Plan(Doc):

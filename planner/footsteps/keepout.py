@@ -230,7 +230,7 @@ def _cut(ctx: _Terrain, clouds: list[LegCloud], yaws: np.ndarray, foot_radius: f
         if area < MIN_AREA_FRACTION * reg.area_xy:
             whole.append(i)
             continue
-        out[i] = _clipped(reg, xy)
+        out[i] = clipped_region(reg, xy)
         cut.append(i)
     return out, cut, whole
 
@@ -338,7 +338,7 @@ def _half_plane(poly, other_poly, blocked: np.ndarray) -> tuple[np.ndarray, floa
     return n, float((blocked @ n).min()) - 0.5 * GRID
 
 
-def _clipped(reg: ConvexRegion, xy: np.ndarray) -> ConvexRegion:
+def clipped_region(reg: ConvexRegion, xy: np.ndarray) -> ConvexRegion:
     """``reg`` cut to its clipped polygon ``xy`` (x-y), without the collinear or repeated
     vertices a clip can leave, on the region's plane."""
     poly = shapely.Polygon(xy).simplify(1e-7)

@@ -88,6 +88,10 @@ class FootstepParams:
     # set by the planner, not by hand: per leg the indices of the regions it may stand on
     # (the per-leg keep-out's region versions, keepout.leg_regions); None: every region
     leg_regions: tuple[tuple[int, ...], ...] | None = None
+    # per-leg cuts of regions, (leg, region, n_x, n_y, c): that leg's foot on that region
+    # keeps n · p_xy <= c [m] (planner/stance_repair.py sets them from a plan's own stance
+    # clearances); () none
+    leg_cuts: tuple[tuple[int, int, float, float, float], ...] = ()
 
     @property
     def families(self) -> tuple[str, ...]:

@@ -16,12 +16,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
+import shapely
 
 from planner.errors import InfeasibleError, PlanningError
 from planner.footsteps.builder import compiled, compiled_polish, set_parameters
 from planner.footsteps.first import STALL_PROGRESS as FIRST_STALL
 from planner.footsteps.first import FirstAnswer, answer_stalls, first_answer
-from planner.footsteps.keepout import keep_out, leg_regions
+from planner.footsteps.keepout import clipped_region, keep_out, leg_regions
 from planner.footsteps.params import FootstepParams
 from planner.footsteps.polish import polish
 from planner.footsteps.route import Route, plan_route
@@ -41,7 +42,7 @@ from planner.results import FootstepResult
 from planner.scenario import AUTO_BUDGET_MAX_S, Scenario
 from robots.frames import rot2, wrap_angle
 from robots.model import RobotModel
-from terrains.region import ConvexRegion
+from terrains.region import ConvexRegion, clip_xy
 
 Progress = Callable[[float, str], None]
 
@@ -204,18 +205,24 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     sy, gy = scenario.start.yaw, scenario.goal.yaw
     notes: list[str] = []
     origin = None  # per region of the plan's list, the scenario region it was cut from
+    by_leg = None  # per leg its own regions
     if params.stance_keepout:  # and off where a standing shank would touch another region
         ko = keep_out(regions, solids, robot, walk_yaw_range(sy, gy, params),
                       params.keepout_margin, per_leg=params.keepout_per_leg)  # fmt: skip
         regions = ko.regions
         notes += ko.summary()
-        if ko.by_leg is not None:  # each leg on its own cut of each region
-            lr = leg_regions(ko.by_leg)
-            if len(lr.regions) > len(regions):
-                regions, origin = lr.regions, lr.origin
-                params = replace(params, leg_regions=lr.legs)
-                start_reg = [lr.of_leg[k][r] for k, r in enumerate(start_reg)]
-                goal_reg = [lr.of_leg[k][r] for k, r in enumerate(goal_reg)]
+        by_leg = ko.by_leg
+    if params.leg_cuts:  # the stance repair's cuts (planner/stance_repair.py)
+        by_leg, skipped = _apply_leg_cuts(by_leg or [list(regions)] * robot.n_legs,
+                                          params.leg_cuts)  # fmt: skip
+        notes += skipped
+    if by_leg is not None:  # each leg on its own cut of each region
+        lr = leg_regions(by_leg)
+        if len(lr.regions) > len(regions):
+            regions, origin = lr.regions, lr.origin
+            params = replace(params, leg_regions=lr.legs)
+            start_reg = [lr.of_leg[k][r] for k, r in enumerate(start_reg)]
+            goal_reg = [lr.of_leg[k][r] for k, r in enumerate(goal_reg)]
     probe = build_structure(robot, regions, start, start_reg, sy, goal, goal_reg, gy,
                             robot.n_legs, params)  # fmt: skip
     found = plan_route(probe, scenario.start.xy, sy, scenario.goal.xy, gy)
@@ -254,6 +261,27 @@ def _prepare(scenario, robot, regions, params, allow_partial, report):
     walk.cycles = cycles
     walk.origin = origin
     return walk, need, full
+
+
+def _apply_leg_cuts(by_leg: list[list[ConvexRegion]], cuts) -> tuple[list[list[ConvexRegion]],
+                                                                      list[str]]:  # fmt: skip
+    """``by_leg`` with each cut ``(leg, region, n_x, n_y, c)`` applied to that leg's version
+    of the region (``n · p_xy <= c``), except where it would leave less than the stance
+    repair's minimum area (then the notes say so)."""
+    from planner.stance_repair import MIN_AREA_FRACTION
+
+    out = [list(b) for b in by_leg]
+    notes = []
+    for leg, r, nx, ny, c in cuts:
+        reg = out[leg][r]
+        xy = clip_xy(reg.vertices[:, :2], np.array([[nx, ny]]), np.array([c]))
+        area = float(shapely.Polygon(xy).area) if len(xy) >= 3 else 0.0
+        if area < MIN_AREA_FRACTION * reg.area_xy:
+            notes.append(f"stance repair: region {r} left whole for leg {leg} (the cut would "
+                         f"leave {area / max(reg.area_xy, 1e-12):.0%} of it)")  # fmt: skip
+            continue
+        out[leg][r] = clipped_region(reg, xy)
+    return out, notes
 
 
 def auto_horizon(robot: RobotModel, cycles: float) -> int:
