@@ -12,17 +12,21 @@ from __future__ import annotations
 import numpy as np
 
 
-def swing_blend(tau: float) -> float:
+def swing_blend(tau):
     """Horizontal progress of a swing at time progress ``tau``: a quintic smooth step over
-    tau in [0.15, 0.85] (0 before, 1 after)."""
-    u = float(np.clip((tau - 0.15) / 0.7, 0.0, 1.0))
+    tau in [0.15, 0.85] (0 before, 1 after); a float for a float, an array for an array."""
+    if np.ndim(tau) == 0:
+        u = min(max((float(tau) - 0.15) / 0.7, 0.0), 1.0)  # np.clip: ~5 us a call
+    else:
+        u = np.clip((np.asarray(tau, float) - 0.15) / 0.7, 0.0, 1.0)
     return u**3 * (10 - 15 * u + 6 * u * u)
 
 
 def swing_point(
-    p0: np.ndarray, p1: np.ndarray, tau: float, clearance: float, top: float | None = None
+    p0: np.ndarray, p1: np.ndarray, tau, clearance: float, top: float | None = None
 ) -> np.ndarray:
-    """Foot-centre point of a swing from ``p0`` to ``p1`` at progress ``tau`` in [0, 1] [m].
+    """Foot-centre point of a swing from ``p0`` to ``p1`` at progress ``tau`` in [0, 1] [m],
+    (3,); (n, 3) for an array ``tau`` (n,).
 
     Horizontal: a smooth (quintic) step ``s`` over tau in [0.15, 0.85]; vertical: the end
     heights blended by ``s`` plus a bump ``16 h tau^2 (1 - tau)^2`` (zero velocity at lift-off
@@ -32,14 +36,19 @@ def swing_point(
     higher. (A rise-move-descend profile was measured and not kept: docs/check.md, "Measured
     choices".)
     """
-    tau = float(np.clip(tau, 0.0, 1.0))
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    s = swing_blend(tau)
-    p = p0 + s * (p1 - p0)
-    z_line = p0[2] + s * (p1[2] - p0[2])
     z_top = max(p0[2], p1[2], -np.inf if top is None else top)
     h = z_top + clearance - 0.5 * (p0[2] + p1[2])
-    p[2] = z_line + 16.0 * h * (tau * (1.0 - tau)) ** 2
+    if np.ndim(tau) == 0:
+        tau = min(max(float(tau), 0.0), 1.0)
+        s = swing_blend(tau)
+        p = p0 + s * (p1 - p0)
+        p[2] = p0[2] + s * (p1[2] - p0[2]) + 16.0 * h * (tau * (1.0 - tau)) ** 2
+        return p
+    tau = np.clip(np.asarray(tau, float), 0.0, 1.0)
+    s = swing_blend(tau)[:, None]
+    p = p0 + s * (p1 - p0)
+    p[:, 2] = p0[2] + s[:, 0] * (p1[2] - p0[2]) + 16.0 * h * (tau * (1.0 - tau)) ** 2
     return p
 
 
@@ -76,8 +85,9 @@ def _bump(tau):
     return 16.0 * (tau * (1.0 - tau)) ** 2
 
 
-def planned_swing_point(waypoints: np.ndarray, t: float) -> np.ndarray:
-    """Foot-centre point of a planned swing (``Plan.swings``) at time ``t`` [m], (3,).
+def planned_swing_point(waypoints: np.ndarray, t) -> np.ndarray:
+    """Foot-centre point of a planned swing (``Plan.swings``) at time ``t`` [m], (3,); (n, 3)
+    for an array ``t`` (n,).
 
     ``waypoints`` (n, 4) are ``[t, x, y, z]`` from lift-off (the first) to touch-down (the
     last). Horizontal: :func:`swing_blend` of the time progress between the first and last
@@ -90,14 +100,15 @@ def planned_swing_point(waypoints: np.ndarray, t: float) -> np.ndarray:
     t0, t1 = wp[0, 0], wp[-1, 0]
     p0, p1 = wp[0, 1:], wp[-1, 1:]
     u = (wp[:, 0] - t0) / (t1 - t0)
-    line = p0[2] + np.array([swing_blend(x) for x in u]) * (p1[2] - p0[2])
+    line = p0[2] + swing_blend(u) * (p1[2] - p0[2])
     m = int(np.argmin(np.abs(u - 0.5)))
     h = (wp[m, 3] - line[m]) / _bump(u[m])
     rest = wp[:, 3] - (line + h * _bump(u))
-    tau = (t - t0) / (t1 - t0)
+    scalar = np.ndim(t) == 0
+    tau = np.atleast_1d((np.asarray(t, float) - t0) / (t1 - t0))
     s = swing_blend(tau)
-    p = p0 + s * (p1 - p0)
-    p[2] = p0[2] + s * (p1[2] - p0[2]) + h * float(_bump(np.clip(tau, 0.0, 1.0)))
+    p = p0 + s[:, None] * (p1 - p0)
+    p[:, 2] = p0[2] + s * (p1[2] - p0[2]) + h * _bump(np.clip(tau, 0.0, 1.0))
     if np.abs(rest).max() > 1e-12:
-        p[2] += profile_z(wp[:, 0], rest, t)
-    return p
+        p[:, 2] += profile_z(wp[:, 0], rest, np.atleast_1d(np.asarray(t, float)))
+    return p[0] if scalar else p

@@ -86,7 +86,7 @@ from robots.frames import rot_z
 from robots.ik import LegIK
 from robots.model import RobotModel
 from sim.gains import Gains
-from sim.reference import MotionReference, swing_blend
+from sim.reference import MotionReference
 from sim.scene import Scene
 from sim.stance_qp import contact_map, moment_lever, solve_stance
 
@@ -203,35 +203,20 @@ def control_table(
     L = len(ref.legs)
     n_ik = int(np.ceil((ref.t_end - ref.t_start) * ik_rate)) + 1
     t_ik = ref.t_start + np.arange(n_ik) / ik_rate
+    smp = ref.sample(t_ik)  # the reference on the IK grid (vectorised)
+    stance, blend, normal, mu = smp.stance, smp.blend, smp.normal, smp.mu
+    force, feet, com, com_vel = smp.force, smp.feet, smp.com, smp.com_vel
+    yaw, ground, land_xy, land_region = smp.yaw, smp.ground, smp.land_xy, smp.land_region
+    base = np.zeros((n_ik, 3))
     Q, errs = [], []
-    stance = np.zeros((n_ik, L), dtype=bool)
-    blend = np.ones((n_ik, L))
-    normal, mu = np.zeros((n_ik, L, 3)), np.ones((n_ik, L))
-    force, feet = np.zeros((n_ik, L, 3)), np.zeros((n_ik, L, 3))
-    com, com_vel, base = np.zeros((n_ik, 3)), np.zeros((n_ik, 3)), np.zeros((n_ik, 3))
-    yaw, ground = np.zeros(n_ik), np.zeros(n_ik)
-    land_xy, land_region = np.zeros((n_ik, L, 2)), np.full((n_ik, L), -1, dtype=int)
     roll, roll_lift = np.zeros((L, 3)), np.zeros((L, 3))  # rolled sphere-centre shift [m]
     R_prev: list[np.ndarray | None] = [None] * L
     q_full: list[np.ndarray] = []
-    for i, t in enumerate(t_ik):
-        t = float(t)
-        com[i], com_vel[i] = ref.com_at(t)
-        yaw[i] = ref.yaw_at(t)
+    for i in range(n_ik):
         # the trunk where the whole robot's CoM (legs at the last IK joints) is the planned one
         base[i] = com[i] - rot_z(yaw[i]) @ ik.com_B()
-        ground[i] = ref.ground_height_at(t)
-        for l in range(L):
-            stance[i, l] = ref.stance_of(l, t) is not None
-            sw = ref.swing_of(l, t)
-            if sw is not None:
-                blend[i, l] = swing_blend(sw[2])
-                land_xy[i, l], land_region[i, l] = sw[1].point[:2], sw[1].region
-            st_l = ref.stance_of(l, t) or (sw[1] if sw is not None else ref.stances[l][-1])
-            normal[i, l], mu[i, l] = st_l.normal, st_l.mu
-            force[i, l] = ref.force_at(l, t)
-            feet[i, l] = ref.foot_at(l, t)
-            if rolling:
+        if rolling:
+            for l in range(L):
                 if stance[i, l]:
                     if i > 0 and not stance[i - 1, l]:
                         roll[l] = 0.0  # touch-down: the sphere centre is the planned one

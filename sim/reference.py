@@ -278,6 +278,111 @@ class MotionReference:
             zs = [self.foot_at(l, t)[2] - self.robot.foot_radius for l in range(len(self.legs))]
         return float(np.mean(zs))
 
+    # --- the same queries at many instants at once ------------------------------------
+    def sample(self, ts: np.ndarray) -> ReferenceSamples:
+        """The reference at the times ``ts`` (n,) [s], vectorised: per instant and leg what
+        :meth:`stance_of`, :meth:`swing_of`, :meth:`foot_at`, :meth:`force_at`,
+        :meth:`com_at`, :meth:`yaw_at` and :meth:`ground_height_at` give one at a time (the
+        same numbers, tests/sim/test_sim_reference.py), about 20x faster than those calls on a
+        control table's IK grid."""
+        ts = np.asarray(ts, dtype=float)
+        n, L = len(ts), len(self.legs)
+        stance = np.zeros((n, L), dtype=bool)
+        blend = np.ones((n, L))
+        normal, mu = np.zeros((n, L, 3)), np.ones((n, L))
+        force, feet = np.zeros((n, L, 3)), np.zeros((n, L, 3))
+        land_xy, land_region = np.zeros((n, L, 2)), np.full((n, L), -1, dtype=int)
+        ground_z = np.zeros((n, L))  # stance contact height (where in stance)
+        tc = np.clip(ts, self.t_start, self.t_end)
+        k = np.clip(np.searchsorted(self.t, tc, side="right") - 1, 0, len(self.t) - 2)
+        w = ((tc - self.t[k]) / (self.t[k + 1] - self.t[k]))[:, None]
+        for l in range(L):
+            sts = self.stances[l]
+            # before the first stance: its centre; otherwise the last one's until overwritten
+            feet[:, l] = np.where((ts < sts[0].t0)[:, None], sts[0].centre, sts[-1].centre)
+            normal[:, l], mu[:, l] = sts[-1].normal, sts[-1].mu
+            for st in reversed(sts):  # the first stance containing t wins, as stance_of
+                m = (st.t0 <= ts) & (ts <= st.t1)
+                stance[m, l] = True
+                feet[m, l], normal[m, l], mu[m, l] = st.centre, st.normal, st.mu
+                ground_z[m, l] = st.point[2]
+            fl = (1 - w) * self.forces[k, l] + w * self.forces[k + 1, l]
+            force[:, l] = np.where(stance[:, l, None], fl, 0.0)
+            for a, b in zip(sts[:-1], sts[1:]):
+                m = (a.t1 < ts) & (ts < b.t0)
+                if not m.any():
+                    continue
+                tau = (ts[m] - a.t1) / (b.t0 - a.t1)
+                stance[m, l] = False  # swing_of comes first in foot_at
+                blend[m, l] = swing_blend(tau)
+                land_xy[m, l], land_region[m, l] = b.point[:2], b.region
+                normal[m, l], mu[m, l] = b.normal, b.mu
+                force[m, l] = 0.0
+                wp = self.planned_swing(l, a, b)
+                feet[m, l] = (
+                    planned_swing_point(wp, ts[m]) if wp is not None else swing_point(
+                        a.centre, b.centre, tau, self.robot.swing_height, self.swing_top(a, b))
+                )  # fmt: skip
+        n_st = stance.sum(axis=1)
+        r = self.robot.foot_radius
+        ground = np.where(
+            n_st > 0,
+            (ground_z * stance).sum(axis=1) / np.maximum(n_st, 1),
+            (feet[:, :, 2] - r).mean(axis=1),
+        )
+        com, com_vel = self._com_many(ts)
+        yaw = np.asarray(interp_yaw(ts, self._yaw_t, self._yaw), dtype=float)
+        return ReferenceSamples(ts, stance, blend, normal, mu, force, feet, land_xy,
+                                land_region, com, com_vel, yaw, ground)  # fmt: skip
+
+    def _com_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`com_at` at every time of ``ts`` (n,): (n, 3), (n, 3)."""
+        tc = np.clip(ts, self.t_start, self.t_end)
+        k = np.clip(np.searchsorted(self.t, tc, side="right") - 1, 0, len(self.t) - 2)
+        h = (self.t[k + 1] - self.t[k])[:, None]
+        s = (tc - self.t[k])[:, None] / h
+        p0, p1 = self.com[k], self.com[k + 1]
+        v0, v1 = self.com_vel[k] * h, self.com_vel[k + 1] * h
+        pos = ((2 * s**3 - 3 * s**2 + 1) * p0 + (s**3 - 2 * s**2 + s) * v0
+               + (-2 * s**3 + 3 * s**2) * p1 + (s**3 - s**2) * v1)  # fmt: skip
+        vel = ((6 * s**2 - 6 * s) * p0 + (3 * s**2 - 4 * s + 1) * v0
+               + (-6 * s**2 + 6 * s) * p1 + (3 * s**2 - 2 * s) * v1) / h  # fmt: skip
+        vel[ts != tc] = 0.0
+        return pos, vel
+
+
+@dataclass
+class ReferenceSamples:
+    """:meth:`MotionReference.sample`: the reference at times ``t`` (n,) [s].
+
+    Attributes:
+        stance: leg in planned stance, (n, L).
+        blend: horizontal swing progress (:func:`swing_blend`; 1 outside swings), (n, L).
+        normal, mu: contact normal (n, L, 3) and friction (n, L) of the current stance, the
+            next one while swinging, the last one otherwise.
+        force: planned ground force [N] (zero in swing), (n, L, 3).
+        feet: reference foot-sphere centres [m], (n, L, 3).
+        land_xy, land_region: while swinging, the touch-down point (x-y) [m] (n, L, 2) and its
+            region index (n, L) (-1 otherwise).
+        com, com_vel: planned CoM [m] and its velocity [m/s], (n, 3).
+        yaw: trunk yaw [rad], (n,).
+        ground: mean height of the stance contact points [m], (n,).
+    """
+
+    t: np.ndarray
+    stance: np.ndarray
+    blend: np.ndarray
+    normal: np.ndarray
+    mu: np.ndarray
+    force: np.ndarray
+    feet: np.ndarray
+    land_xy: np.ndarray
+    land_region: np.ndarray
+    com: np.ndarray
+    com_vel: np.ndarray
+    yaw: np.ndarray
+    ground: np.ndarray
+
 
 SWING_SAMPLES = 25  # points along a swing's path at which the terrain height is read
 
