@@ -90,7 +90,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     settings = CheckSettings(stance_control=args.stance, push_kind=args.push_kind,
                              early_touch=args.early_touch,
-                             trunk_attitude=args.trunk_attitude)  # fmt: skip
+                             trunk_attitude=args.trunk_attitude,
+                             swing_tracking=args.swing_tracking)  # fmt: skip
     result = check_plan(plan_doc, settings, motion=args.motion, surface=surface,
                         surface_note=note)  # fmt: skip
     out = Path(args.output) if args.output else Path(args.plan).with_suffix(".check.json")
@@ -319,6 +320,13 @@ def build_parser() -> argparse.ArgumentParser:
         **setting("trunk_attitude"),
         help="the trunk's attitude reference: level as planned (default), or turned against "
         "the swing legs' momentum and onto the plane of the feet (full), or one of them",
+    )
+    sc.add_argument(
+        "--swing-tracking",
+        **setting("swing_tracking"),
+        help="a swinging foot's target: relative to the planned trunk (trunk, carrying the "
+        "trunk's error), its world height (height) or its world position (world) at the "
+        "measured trunk pose (docs/check.md, 'Swing tracking')",
     )
     sc.set_defaults(func=_cmd_check)
 

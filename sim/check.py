@@ -287,7 +287,8 @@ def check_plan(
     ctl = TrackingController(scene, table, robot, gains, stance=settings.stance_control,
                              log=controller_log is not None,
                              early_touch=settings.early_touch,
-                             swing_inertia=settings.swing_inertia)  # fmt: skip
+                             swing_inertia=settings.swing_inertia,
+                             swing_tracking=settings.swing_tracking)  # fmt: skip
     data = mujoco.MjData(m)
 
     # initial state: the reference at the plan's first instant

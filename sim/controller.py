@@ -120,6 +120,8 @@ EARLY_TOUCH_MODES = ("hold", "drive")
 #: foot still on the ground as its swing starts (a late touch-down's target below it) is
 #: lifted as planned; held there it was raised by up to 2 cm at lift-off (go2, ZMP motion)
 EARLY_TOUCH_BLEND = 0.5
+#: how a swinging foot follows its reference (CheckSettings.swing_tracking)
+SWING_TRACKING_MODES = ("trunk", "height", "world")
 
 
 @dataclass
@@ -392,11 +394,16 @@ class TrackingController:
         log: bool = False,
         early_touch: str = "drive",
         swing_inertia: bool = True,
+        swing_tracking: str = "trunk",
     ) -> None:
         if stance not in STANCE_MODES:
             raise ValueError(f"stance must be one of {STANCE_MODES}, got {stance!r}")
         if early_touch not in EARLY_TOUCH_MODES:
             raise ValueError(f"early_touch must be one of {EARLY_TOUCH_MODES}, got {early_touch!r}")
+        if swing_tracking not in SWING_TRACKING_MODES:
+            raise ValueError(
+                f"swing_tracking must be one of {SWING_TRACKING_MODES}, got {swing_tracking!r}"
+            )
         self.scene, self.table, self.gains = scene, table, gains
         self.stance_mode = stance
         #: per tick (t index, loaded legs, commanded forces (n, 3), normals, mus, QP status)
@@ -432,6 +439,10 @@ class TrackingController:
             [np.full(len(c), l) for l, c in enumerate(self.leg_cols)]
         ).astype(int)
         L = len(robot.legs)
+        #: which components of a swinging foot's trunk-pose error its joint target takes out
+        self._track_mask = {"trunk": None, "height": np.array([0.0, 0.0, 1.0]),
+                            "world": np.ones(3)}[swing_tracking]  # fmt: skip
+        self._track = np.zeros((L, 3))  # that correction per leg, world [m]
         self.offset = np.zeros((L, 2))  # foothold correction of each foot (world x-y) [m]
         self._lift = np.zeros((L, 2))
         self._was_stance = np.ones(L, dtype=bool)
@@ -512,6 +523,8 @@ class TrackingController:
                 e[2] = self._early_touch(data, k, l, J)
             if stance_now[l] and not self._landed[l]:
                 e = e - self.touchdown_depth * tb.normal[k, l]
+            if self._track_mask is not None:
+                e = e + self._swing_track(data, k, l, J)
             if e[0] != 0.0 or e[1] != 0.0 or e[2] != 0.0:
                 moved.append((l, J, e))
         # joint offsets J^+ dx of the corrected feet, one batched solve per tick when the legs
@@ -538,6 +551,25 @@ class TrackingController:
         acc[self._all_dofs] = np.where(swing, self.table.qdd[k], 0.0)  # type: ignore[index]
         mujoco.mj_mulM(self.scene.model, data, self._Macc, acc)
         return np.where(swing, self._Macc[self._all_dofs], 0.0)
+
+    def _swing_track(self, data: mujoco.MjData, k: int, l: int, J: np.ndarray) -> np.ndarray:
+        """The world offset [m] that puts leg ``l``'s foot, until it lands, on its reference
+        point in the world rather than relative to the trunk: the reference foot minus where
+        the joint target ``q_ref`` puts the foot at the measured trunk pose (to first order
+        ``p + J (q_ref - q)``), in the components ``CheckSettings.swing_tracking`` names.
+        Without it a swinging foot carries the trunk's tracking error: a LittleDog trunk 1 cm
+        low and 2 cm aside put a descending front shank on a plate (docs/check.md, "Swing
+        tracking"). After the touch-down the correction fades with ``LANDING_BLEND_S``, as
+        the landing error does."""
+        if self._landed[l]:
+            self._track[l] *= 1.0 - min(1.0, self._dt / LANDING_BLEND_S)
+        else:
+            cols = self.leg_cols[l]
+            pred = data.site_xpos[self._sites[l]] + J @ (
+                self.table.q[k][cols] - data.qpos[self._qpos[cols]]
+            )
+            self._track[l] = (self.table.feet[k, l] - pred) * self._track_mask
+        return self._track[l]
 
     def _early_touch(self, data: mujoco.MjData, k: int, l: int, J: np.ndarray) -> float:
         """The upward foot offset [m] (world z) that keeps swinging leg ``l``, touching the

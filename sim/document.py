@@ -74,6 +74,11 @@ class CheckSettings(BaseModel):
             :meth:`sim.controller.TrackingController._swing_inertia`); False: the check's law
             before 2026-12-25, the PD alone accelerating the leg. Measured in docs/check.md,
             "Swing tracking".
+        swing_tracking: where a swinging foot's joint target puts it: ``"trunk"`` (default)
+            at its reference relative to the planned trunk pose, so it carries the trunk's
+            tracking error; ``"height"`` its world height taken from the reference at the
+            measured trunk pose; ``"world"`` all of its world position
+            (:meth:`sim.controller.TrackingController._swing_track`).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -95,6 +100,7 @@ class CheckSettings(BaseModel):
     early_touch: Literal["hold", "drive"] = "drive"
     trunk_attitude: Literal["full", "momentum", "terrain", "level"] = "level"
     swing_inertia: bool = True
+    swing_tracking: Literal["trunk", "height", "world"] = "trunk"
 
     def resolved(self, nominal_height: float) -> CheckSettings:
         """A copy with every ``None`` threshold set from the robot's nominal height [m]."""

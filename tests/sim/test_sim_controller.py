@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
@@ -188,3 +189,49 @@ def test_swinging_legs_get_their_inertial_feed_forward_and_stance_legs_none():
     for i in on:
         np.testing.assert_allclose(tb.qdd[i], (tb.qd[i] - tb.qd[i - 1]) * IK_RATE, atol=1e-6)
     assert not TrackingController(sc, tb, robot, prep.gains, swing_inertia=False).swing_inertia
+
+
+@pytest.mark.parametrize("mode", ["trunk", "height", "world"])
+def test_a_swinging_foot_follows_its_reference_in_the_frame_the_settings_name(mode):
+    """The trunk 2 cm ahead, 1 cm aside and 1 cm low of its plan at a tick where a leg swings:
+    with ``swing_tracking="world"`` the joint target puts that foot (at the measured trunk
+    pose) on its world reference; ``"height"`` at its reference height, carrying the trunk's
+    horizontal error; ``"trunk"`` (the default) where the planned trunk would have it, the
+    whole error carried (the capture-point step turned off). The foot is posed by the
+    commanded joint targets (MuJoCo forward kinematics), so the answer does not lean on the
+    controller's own first-order model."""
+    import mujoco
+
+    from robots.frames import yaw_quat_wxyz
+    from sim.check import _prepare
+    from sim.controller import TrackingController
+
+    robot = robots.load("littledog")
+    plan = crawl_plan(_scenario("flat-littledog"), robot, step=0.04, cycles=1, gait="trot")
+    prep = _prepare(plan, robot, CheckSettings().resolved(robot.nominal_height), "cwc")
+    tb, sc = prep.table, prep.scene
+    g = dataclasses.replace(prep.gains, step_gain=0.0)  # no capture-point step on top
+    k = next(i for i in range(len(tb.t))
+             if (~tb.stance[i]).sum() == 2 and 0.3 < tb.blend[i].min() < 0.7)  # fmt: skip
+    l = int(np.flatnonzero(~tb.stance[k])[0])
+    shift = np.array([0.02, 0.01, -0.01])  # [m] the trunk's error, world
+    data = mujoco.MjData(sc.model)
+    data.qpos[:] = sc.start_qpos
+    data.qpos[0:3] = tb.base[k] + shift
+    data.qpos[3:7] = yaw_quat_wxyz(float(tb.yaw[k]))
+    data.qpos[sc.joint_qpos] = tb.q[k]
+    mujoco.mj_forward(sc.model, data)
+    ctl = TrackingController(sc, tb, robot, g, stance="jt", swing_tracking=mode)
+    ctl.control(data, k, np.zeros(len(robot.legs), dtype=bool))
+    # the joint targets: ctrl = q_target + (kd qd_ref + tau_ff) / kp
+    q_target = data.ctrl[sc.actuators] - (g.kd * tb.qd[k] + ctl.tau_ff) / g.kp
+    data.qpos[sc.joint_qpos] = q_target
+    mujoco.mj_forward(sc.model, data)
+    foot = data.site_xpos[sc.foot_sites[l]]
+    carried = {"trunk": shift, "height": shift * [1, 1, 0], "world": np.zeros(3)}[mode]
+    # the correction is first order (J+ of the leg at the measured pose): of a 2.4 cm move on
+    # LittleDog's 10 cm leg it leaves ~15 %
+    tol = 1.5e-3 if mode == "trunk" else 0.2 * np.linalg.norm(shift)
+    assert np.linalg.norm(foot - tb.feet[k, l] - carried) < tol, (foot - tb.feet[k, l], carried)
+    with pytest.raises(ValueError, match="swing_tracking"):
+        TrackingController(sc, tb, robot, g, swing_tracking="joint")
