@@ -3,8 +3,8 @@
 The MIQP reaches SCIP through cvxpy's conic interface, which adds each constraint row with
 Python expressions. Per built-in, the first chunk's model is built the way cvxpy's
 ``SCIP._add_constraints`` does it (one walk over the whole constraint matrix per
-second-order cone) and the way :class:`StartedSCIP` does (one walk in all), median of 5;
-both models are written out and compared byte for byte.
+second-order cone) and the way :class:`StartedSCIP` does (one walk over its CSR rows, one
+``Expr`` per row), median of 5; both models are written out and compared byte for byte.
 ``python -m bench --only scip_model``.
 """
 
@@ -74,10 +74,13 @@ def run() -> str:
         "## SCIP's model of a chunk (issue 11)\n\n"
         "Building the first chunk's SCIP model from cvxpy's problem data (median of 5): "
         "cvxpy's `SCIP` interface walks the whole constraint matrix once per second-order "
-        "cone; `StartedSCIP` walks it once. *Same model*: the two models written out are "
+        "cone and adds each row as a `quicksum` of products; `StartedSCIP` walks its CSR rows "
+        "once and makes each row one `Expr` from a `{Term: coefficient}` dictionary (since "
+        "2026-12-25; before, one pass with `quicksum`: 0.046 / 0.618 / 0.092 s on 12-18). "
+        "*Same model*: the two models written out are "
         "byte-identical (so SCIP's search, and the fingerprints, are unchanged). Every MIQP "
         "solve builds its model anew: a walk pays this once per chunk (the default scenario "
         "11 times, stepping_stones-hexapod 18).\n\n"
-        "| scenario | rows | cones | cvxpy's build [s] | one pass [s] | speed-up | same model |\n"
+        "| scenario | rows | cones | cvxpy's build [s] | ours [s] | speed-up | same model |\n"
         "|---|---:|---:|---:|---:|---:|---|\n" + "\n".join(rows)
     )

@@ -19,6 +19,8 @@ from typing import Any
 
 import cvxpy.settings as s
 import numpy as np
+import scipy.sparse as sp
+from cvxpy.reductions.solvers.conic_solvers.conic_solver import dims_to_solver_dict
 from cvxpy.reductions.solvers.conic_solvers.scip_conif import SCIP
 
 #: cvxpy's name for the custom solver (must differ from every built-in solver's name)
@@ -56,24 +58,38 @@ class StartedSCIP(SCIP):
             self.start_stored = _add_start(model, variables, data["param_prob"], start)
         return self._solve(model, variables, constraints, data, dims)
 
+    def _define_data(self, data: dict[str, Any]) -> tuple:
+        """cvxpy's ``_define_data`` without its dictionary-of-keys copy of ``A``: a CSR matrix
+        with sorted indices (each row's terms in ascending column order, the order cvxpy's dok
+        walk gives them; 0.13 s of a hexapod chunk's 0.6 s build was the conversion)."""
+        A = sp.csr_array(data[s.A])
+        A.sum_duplicates()
+        A.sort_indices()
+        return A, data[s.B], data[s.C], dims_to_solver_dict(data[s.DIMS])
+
     def _add_constraints(self, model, variables: list, A: Any, b, dims: dict) -> list:
         """cvxpy's ``_add_constraints`` with the same rows, variables and terms in the same
-        order (so SCIP gets the same model), but the matrix is walked once: cvxpy's version
-        walks all of ``A`` once per second-order cone (40 cones x 3,000 entries per chunk:
-        1.4 s of the default scenario's 16 s stage 1, measured)."""
-        from pyscipopt.scip import quicksum
+        order (so SCIP gets the same model: a test compares the two written out), built from
+        the CSR rows of :meth:`_define_data`: each linear row is one ``Expr`` made from its
+        ``{Term: coefficient}`` dictionary instead of a ``quicksum`` of products, and the matrix
+        is walked once (cvxpy's version walks all of ``A`` once per second-order cone: 40 cones x
+        3,000 entries per chunk were 1.4 s of the default scenario's 16 s stage 1). flat-hexapod's
+        chunk (15,093 rows) builds in ~0.12 s instead of 0.59 s (BENCHMARKS.md, "SCIP's model")."""
+        from pyscipopt.scip import Expr, Term, quicksum
 
-        rows: dict[int, list] = {}
-        for (i, j), coef in A.items():  # the dok order cvxpy's loops see, per row
-            rows.setdefault(i, []).append((coef, variables[j]))
+        A = sp.csr_array(A)  # a dok from cvxpy's own _define_data is accepted too
+        A.sum_duplicates()
+        A.sort_indices()
+        ptr, cols, vals = A.indptr.tolist(), A.indices.tolist(), A.data.tolist()
+        terms = [Term(v) for v in variables]
         n_eq, n_leq = dims[s.EQ_DIM], dims[s.LEQ_DIM]
         out: list = []
         for i in range(n_eq + n_leq):
-            terms = rows.get(i)
-            if not terms:
+            lo, hi = ptr[i], ptr[i + 1]
+            if lo == hi:
                 out.append(None)
                 continue
-            expr = quicksum(coef * var for coef, var in terms)
+            expr = Expr({terms[j]: v for j, v in zip(cols[lo:hi], vals[lo:hi])})
             out.append(model.addCons(expr == b[i] if i < n_eq else expr <= b[i]))
         start = n_eq + n_leq
         socs, links = [], []
@@ -83,7 +99,9 @@ class StartedSCIP(SCIP):
                 cone.append(model.addVar(obj=0, name=f"soc_t_{i}", vtype="CONTINUOUS",
                                          lb=0 if not cone else None, ub=None))  # fmt: skip
             for q, i in enumerate(range(start, start + size)):
-                expr = b[i] - quicksum(coef * var for coef, var in rows.get(i, []))
+                lo, hi = ptr[i], ptr[i + 1]
+                row = zip(cols[lo:hi], vals[lo:hi])
+                expr = b[i] - quicksum(coef * variables[j] for j, coef in row)
                 links.append(model.addCons(cone[q] == expr))
             t = cone[0] * cone[0]
             socs.append(model.addCons(quicksum([v * v for v in cone[1:]]) <= t))
