@@ -758,6 +758,24 @@ class _Walk:
         log["quick"] = True
         return self._exact_chunk(acc, st, c, here, deadline, log, k, fa, cap_s=QUICK_S)
 
+    def _ends_walk(self, c, st: Structure, here: _Chunk) -> bool:
+        """Whether chunk ``c`` (solved) ends the walk as it stands: it aims at the goal and
+        its final stance is within half ``goal_tolerance`` of the goal stance, its yaw within
+        half :data:`GOAL_YAW_CONTINUE` of the goal yaw (:meth:`run` then stops after it,
+        whatever the horizon left). Such a chunk keeps the legs its MIQP stopped early: no
+        chunk follows it, so it need not be whole cycles. Without this test a walk with an
+        automatic horizon re-solved its last chunk with trimming off (a hexapod turn in place of
+        1.33 rad: the re-solve took 29 s of its 43 s stage 1 and ended at the same objective to
+        1e-6; measured 2026-12-25)."""
+        if not here.final:
+            return False
+        _, stance, _, yaw, _, _ = _read_out(c, st, self.robot, 0)
+        # half the tolerances: the polish that follows may move the point a little (it must
+        # still stop the walk)
+        near = _farthest_foot(stance, self.goal) <= 0.5 * self.params.goal_tolerance
+        turned = abs(wrap_angle(yaw - self.scenario.goal.yaw)) <= 0.5 * GOAL_YAW_CONTINUE
+        return near and turned
+
     def _exact_chunk(self, acc: _Pass, st, c, here, deadline, log, k, fa, *,
                      cap_s: float | None = None):  # fmt: skip
         """Chunk ``k`` by its MIQP (then polish); the first answer where the MIQP fails.
@@ -902,7 +920,8 @@ class _Walk:
             acc.messages.append(f"chunk {k}: {out.message}")
         t_val = np.round(np.asarray(c.v.t.value)).astype(int)
         last_cycle_trimmed = bool(t_val[(st.M - 1) * n :].all())
-        if t_val.any() and not last_cycle_trimmed and acc.used + Nc < N_total:
+        if (t_val.any() and not last_cycle_trimmed and acc.used + Nc < N_total
+                and not self._ends_walk(c, st, here)):  # fmt: skip
             # some legs stopped but the walk goes on in another chunk: chunks must be whole
             # cycles for the plan order to concatenate, so re-solve this one without trimming
             alt = FootstepParams(**{**params.__dict__, "trim_reach_factor": 1e-9})

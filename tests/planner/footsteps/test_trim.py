@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import robots
+from planner.footsteps.params import FootstepParams
 from terrains import builders
 from tests.planner.footsteps.footstep_cases import regions_scenario, solve_chunk
 
@@ -89,4 +90,41 @@ def test_a_failed_resolve_without_trimming_keeps_the_chunks_own_solution(monkeyp
     res = plan_footsteps(sc, robot, sc.region_objects())
     assert retried, "no chunk was re-solved without trimming"
     assert res.status in ("optimal", "feasible"), res.message
+    assert check_plan(res.footsteps, sc, robot, sc.region_objects()) == []
+
+
+@pytest.mark.slow
+def test_a_last_chunk_that_ends_at_the_goal_keeps_its_trimmed_steps(monkeypatch):
+    """The re-solve without trimming is only for a chunk another chunk follows. The default
+    scenario's last chunk stops one leg early at the goal while the automatic horizon has steps
+    left: it ends the walk, so it is kept as its MIQP chose it (no re-solve), and the plan still
+    reaches the goal and passes the stage-1 checks."""
+    from planner.footsteps import plan as footplan
+    from planner.scenario import Scenario
+    from terrains import scenarios
+    from tests.planner.plan_checks import check_plan
+
+    events: list[str] = []
+    ends, problem = footplan._Walk._ends_walk, footplan._Chunk.problem
+
+    def spy_ends(self, c, st, here):
+        out = ends(self, c, st, here)
+        events.append(f"ends={out}")
+        return out
+
+    def spy_problem(self, params, miqp=True):
+        if params.trim_reach_factor == 1e-9:
+            events.append("resolve")
+        return problem(self, params, miqp)
+
+    monkeypatch.setattr(footplan._Walk, "_ends_walk", spy_ends)
+    monkeypatch.setattr(footplan._Chunk, "problem", spy_problem)
+    sc = Scenario.model_validate(scenarios.load("stepping_stones-littledog"))
+    robot = robots.load(sc.robot)
+    res = footplan.plan_footsteps(sc, robot, sc.region_objects())
+    assert "ends=True" in events, events
+    assert "resolve" not in events[events.index("ends=True") :], events
+    assert res.status == "optimal", res.message
+    assert res.extras["goal_error_m"] <= FootstepParams().goal_tolerance
+    assert len(res.footsteps) % robot.n_legs != 0  # a leg stopped in the last cycle
     assert check_plan(res.footsteps, sc, robot, sc.region_objects()) == []
