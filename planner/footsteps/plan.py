@@ -743,10 +743,16 @@ class _Walk:
             stalls = stalls + 1 if stuck and not stop else 0
             if stalls >= STALL_CHUNKS:
                 x, y = acc.stance[:, :2].mean(axis=0)
+                gx, gy = here.goal[:, :2].mean(axis=0)
                 aim = "the goal" if here.final else "its way point"
-                acc.messages.append(f"the walk stalls at ({x:.2f}, {y:.2f}) m: {stalls} "
-                                    f"chunks in a row came no nearer {aim}, so planning "
-                                    "stops there")  # fmt: skip
+                # the aim's pose and the trunk's yaw: a route way point the chunks cannot
+                # turn to (a hexapod on narrow stones ended 0.25 rad short of 1.57 rad) reads
+                # differently from a goal ahead they cannot step toward
+                acc.messages.append(f"the walk stalls at ({x:.2f}, {y:.2f}) m, trunk yaw "
+                                    f"{acc.yaw:.2f} rad: {stalls} chunks in a row came no "
+                                    f"nearer {aim} (feet centred at ({gx:.2f}, {gy:.2f}) m, "
+                                    f"yaw {here.goal_yaw:.2f} rad), so planning stops "
+                                    "there")  # fmt: skip
                 break
         acc.complete = True
         return acc

@@ -240,6 +240,9 @@ def test_a_walk_that_stalls_stops_and_says_where():
     regions = sc.region_objects()
     res = plan_footsteps(sc, robot, regions)
     assert "the walk stalls at (" in res.message and "planning stops there" in res.message
+    # it names what it was aiming at, and the trunk's yaw where it stopped
+    assert "no nearer the goal (feet centred at (2.00, 0.00) m, yaw 0.00 rad)" in res.message
+    assert ", trunk yaw " in res.message
     log = res.extras["chunk_log"]
     assert len(log) * res.extras["chunk_log"][0]["steps"] < res.extras["max_footsteps"]
     # the last STALL_CHUNKS chunks brought the final stance no nearer: the plan ends there
