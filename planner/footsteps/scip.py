@@ -59,25 +59,23 @@ class StartedSCIP(SCIP):
         return self._solve(model, variables, constraints, data, dims)
 
     def _define_data(self, data: dict[str, Any]) -> tuple:
-        """cvxpy's ``_define_data`` without its dictionary-of-keys copy of ``A``: a CSR matrix
-        with sorted indices (each row's terms in ascending column order, the order cvxpy's dok
-        walk gives them; 0.13 s of a hexapod chunk's 0.6 s build was the conversion)."""
-        A = sp.csr_array(data[s.A])
-        A.sum_duplicates()
-        A.sort_indices()
-        return A, data[s.B], data[s.C], dims_to_solver_dict(data[s.DIMS])
+        """cvxpy's ``_define_data`` without its dictionary-of-keys copy of ``A`` (0.13 s of a
+        hexapod chunk's 0.6 s build): ``A`` as cvxpy gave it, read by row in
+        :meth:`_add_constraints`."""
+        return data[s.A], data[s.B], data[s.C], dims_to_solver_dict(data[s.DIMS])
 
     def _add_constraints(self, model, variables: list, A: Any, b, dims: dict) -> list:
         """cvxpy's ``_add_constraints`` with the same rows, variables and terms in the same
         order (so SCIP gets the same model: a test compares the two written out), built from
-        the CSR rows of :meth:`_define_data`: each linear row is one ``Expr`` made from its
+        ``A``'s CSR rows with sorted indices (each row's terms in ascending column order, the
+        order cvxpy's dok walk gives them): each linear row is one ``Expr`` made from its
         ``{Term: coefficient}`` dictionary instead of a ``quicksum`` of products, and the matrix
         is walked once (cvxpy's version walks all of ``A`` once per second-order cone: 40 cones x
         3,000 entries per chunk were 1.4 s of the default scenario's 16 s stage 1). flat-hexapod's
         chunk (15,093 rows) builds in ~0.12 s instead of 0.59 s (BENCHMARKS.md, "SCIP's model")."""
         from pyscipopt.scip import Expr, Term, quicksum
 
-        A = sp.csr_array(A)  # a dok from cvxpy's own _define_data is accepted too
+        A = sp.csr_array(A)  # from cvxpy's CSC (or the dok of cvxpy's own _define_data)
         A.sum_duplicates()
         A.sort_indices()
         ptr, cols, vals = A.indptr.tolist(), A.indices.tolist(), A.data.tolist()
